@@ -1,0 +1,117 @@
+// probebake: glTF scene in, probes.bin (+ EXR debug images) out. This file only parses the
+// command line, calls lib/, and maps the result to an exit code.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include "exit_codes.h"
+#include "info.h"
+#include "pipeline.h"
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};  // set by SIGINT / SIGTERM, polled by the bake
+
+extern "C" void onSignal(int) { g_interrupted = true; }
+
+bool parseVec3(const std::string& text, glm::vec3* out) {
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  if (!(in >> out->x >> c1 >> out->y >> c2 >> out->z) || c1 != ',' || c2 != ',') return false;
+  in >> std::ws;
+  return in.eof();
+}
+
+int usageError(const std::string& message) {
+  std::fprintf(stderr, "error: %s (see probebake --help)\n", message.c_str());
+  return probebake::kExitUsage;
+}
+
+int runInfoVerb(int argc, char** argv) {
+  CLI::App app{"Print what a probe file holds.", "probebake info"};
+  std::string path;
+  bool json = false;
+  app.add_option("file", path, "probes.bin to read")->required();
+  app.add_flag("--json", json, "machine-readable output: header, conventions, every probe's "
+                               "position and SH coefficients");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usageError(e.what());
+  }
+  return probebake::runInfo(path, json);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace probebake;
+  if (argc >= 2 && std::strcmp(argv[1], "info") == 0) return runInfoVerb(argc - 1, argv + 1);
+
+  CLI::App app{
+      "probebake: offline light-probe baker. Bakes L2 spherical-harmonic irradiance probes\n"
+      "for a glTF 2.0 scene and writes a probe file for run-time interpolation.\n\n"
+      "  probebake scene.gltf -o probes.bin [options]\n"
+      "  probebake info probes.bin [--json]\n",
+      "probebake"};
+  app.set_version_flag("--version", "probebake " PROBEBAKE_VERSION);
+  PipelineSettings s;
+  std::string sky = "0,0,0";
+  bool quiet = false;
+  app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
+  app.add_option("-o,--output", s.output_path, "probe file to write")->required();
+  app.add_option("--spacing", s.grid.spacing,
+                 "light-grid spacing in scene units (default: longest extent / 8)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--positions", s.positions_path,
+                 "JSON array of [x, y, z] (scene space): bake probes exactly there");
+  app.add_option("--samples", s.bake.samples, "paths per probe")
+      ->default_val(s.bake.samples)
+      ->check(CLI::Range(1u, 1u << 24));
+  app.add_option("--seed", s.bake.seed, "random seed")->default_val(s.bake.seed);
+  app.add_option("--max-bounces", s.bake.max_bounces, "path length cap (Russian roulette ends "
+                                                      "most paths earlier)")
+      ->default_val(s.bake.max_bounces)
+      ->check(CLI::Range(1u, 1024u));
+  app.add_option("--threads", s.threads, "worker threads (0: all cores); never changes output")
+      ->default_val(0)
+      ->check(CLI::Range(0, 4096));
+  app.add_option("--sky", sky, "constant sky radiance r,g,b in cd/m^2")->default_val(sky);
+  app.add_option("--scene-index", s.import.scene_index, "glTF scene to bake (default: the "
+                                                        "file's default scene)");
+  app.add_option("--debug-dir", s.debug_dir, "write EXR debug images (sphere_atlas.exr) here");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usageError(e.what());
+  }
+  if (!parseVec3(sky, &s.import.sky) || !(s.import.sky.x >= 0 && s.import.sky.y >= 0 &&
+                                          s.import.sky.z >= 0) ||
+      !std::isfinite(s.import.sky.x + s.import.sky.y + s.import.sky.z))
+    return usageError("--sky '" + sky + "': expected three finite numbers >= 0, as r,g,b");
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  s.bake.cancel = &g_interrupted;
+  Reporter reporter(Reporter::modeForStderr(quiet));
+  PipelineResult result;
+  const Status status = runPipeline(s, reporter, &result);
+  if (!status.isOk()) {
+    std::fprintf(stderr, "error: %s\n", status.message().c_str());
+    return exitCodeFor(status.code());
+  }
+  std::ostringstream done;
+  done.precision(3);
+  done << "baked " << result.probes << " probes in " << result.bake_seconds << " s ("
+       << double(result.rays) / std::max(1e-9, result.bake_seconds) * 1e-6 << " Mrays/s); wrote";
+  for (const auto& w : result.written) done << " " << w;
+  reporter.stage(done.str());
+  return kExitOk;
+}

@@ -1,0 +1,74 @@
+// probes.bin: the versioned, checksummed probe file (byte layout in formats/SPEC.md).
+// Encoding and decoding work on memory only; the caller owns file I/O. The decoder treats its
+// input as hostile: every count is bounded by the bytes that remain before anything is
+// allocated, every checksum is verified and every invariant checked.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "probebake/sh.h"
+
+namespace probebake {
+
+constexpr uint16_t kProbeFileVersionMajor = 1;
+constexpr uint16_t kProbeFileVersionMinor = 0;
+
+// Deringing window applied to the stored SH (header byte; SPEC.md).
+enum class ShWindow : uint8_t { kNone = 0 };
+
+// Per-probe flags (PST0 chunk).
+enum ProbeFlags : uint32_t {
+  kProbeValid = 1u << 0,
+};
+
+struct ProbeStats {
+  uint32_t flags = kProbeValid;
+  uint32_t samples = 0;        // Monte Carlo paths traced for this probe
+  float irradiance_error = 0;  // standard error of E(n) over the 6 axes, relative to max E
+};
+
+// Interpolation cells over the probes. dimension 0: one cell {p, -, -, -} (a single probe);
+// 1: segments {a, b, -, -}; 2: triangles {a, b, c, -}; 3: positively oriented tetrahedra.
+// Unused vertex slots hold kNoIndex. neighbours[c][j] is the cell across the facet opposite
+// vertex j, or -1 on the hull.
+constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
+struct Cells {
+  uint32_t dimension = 3;
+  std::vector<std::array<uint32_t, 4>> vertices;
+  std::vector<std::array<int32_t, 4>> neighbours;
+};
+
+struct ProbeFile {
+  uint16_t version_major = kProbeFileVersionMajor;
+  uint16_t version_minor = kProbeFileVersionMinor;
+  ShWindow window = ShWindow::kNone;
+  std::vector<std::array<float, 3>> positions;  // glTF world space, metres
+  std::vector<ShRgb> radiance_sh;               // cd/m^2, linear Rec.709
+  std::vector<ProbeStats> stats;
+  Cells cells;
+  // Provenance: UTF-8 "key=value\n" lines (tool version, settings, hashes). Never
+  // timestamps, host names or absolute paths.
+  std::string metadata;
+};
+
+struct DecodeResult {
+  bool ok = false;
+  std::string error;  // "chunk SHR0 at offset 96: ..." when !ok
+  ProbeFile file;
+  std::vector<std::string> skipped_chunks;  // unknown optional chunks, by type
+};
+
+// Serialises `file`. The caller must pass consistent data (every per-probe array sized like
+// positions); violations are reported as an empty result with `error` set.
+std::vector<uint8_t> encodeProbeFile(const ProbeFile& file, std::string* error);
+
+DecodeResult decodeProbeFile(const uint8_t* data, size_t size);
+
+// Four-character chunk type as printed in messages, e.g. "POS0".
+std::string chunkTypeName(uint32_t type);
+
+}  // namespace probebake

@@ -1,0 +1,370 @@
+// probes.bin v1 encoder and hostile-input decoder. Layout: formats/SPEC.md.
+#include "probebake/probe_file.h"
+
+#include <cmath>
+#include <cstring>
+#include <map>
+
+#include "probebake/crc32c.h"
+
+namespace probebake {
+namespace {
+
+constexpr uint8_t kMagic[8] = {0x89, 'P', 'R', 'B', '\r', '\n', 0x1A, '\n'};
+constexpr uint32_t kHeaderSize = 64;
+constexpr uint32_t kTableEntrySize = 32;
+constexpr uint32_t kAlignment = 16;
+constexpr uint32_t kChunkRequired = 1u << 0;
+
+constexpr uint32_t fourcc(const char (&s)[5]) {
+  return uint32_t(uint8_t(s[0])) | uint32_t(uint8_t(s[1])) << 8 | uint32_t(uint8_t(s[2])) << 16 |
+         uint32_t(uint8_t(s[3])) << 24;
+}
+constexpr uint32_t kChunkPositions = fourcc("POS0");
+constexpr uint32_t kChunkRadianceSh = fourcc("SHR0");
+constexpr uint32_t kChunkStats = fourcc("PST0");
+constexpr uint32_t kChunkCells = fourcc("CEL0");
+constexpr uint32_t kChunkMetadata = fourcc("META");
+
+// Convention bytes at header offset 24 (SPEC.md §2). Every v1 file states them; a reader that
+// finds other values refuses the file rather than guess.
+constexpr uint8_t kConventions[7] = {
+    1,  // space: glTF world (right-handed, +Y up, metres)
+    2,  // SH order (L2, 9 coefficients)
+    1,  // coefficient order: ACN, i = l(l+1)+m
+    1,  // normalisation: orthonormal real SH, no Condon-Shortley phase
+    1,  // quantity: radiance SH
+    1,  // colour: linear Rec.709 RGB
+    1,  // units: cd/m^2 (irradiance reconstructs in lux)
+};
+
+uint64_t alignUp(uint64_t v) { return (v + kAlignment - 1) / kAlignment * kAlignment; }
+
+class Writer {
+ public:
+  void u8(uint8_t v) { bytes.push_back(v); }
+  void u16(uint16_t v) { for (int i = 0; i < 2; ++i) u8(uint8_t(v >> (8 * i))); }
+  void u32(uint32_t v) { for (int i = 0; i < 4; ++i) u8(uint8_t(v >> (8 * i))); }
+  void u64(uint64_t v) { for (int i = 0; i < 8; ++i) u8(uint8_t(v >> (8 * i))); }
+  void i32(int32_t v) { u32(uint32_t(v)); }
+  void f32(float v) {
+    uint32_t u;
+    std::memcpy(&u, &v, 4);
+    u32(u);
+  }
+  void pad() { while (bytes.size() % kAlignment) u8(0); }
+  void putU32At(size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes[at + i] = uint8_t(v >> (8 * i));
+  }
+  void putU64At(size_t at, uint64_t v) {
+    for (int i = 0; i < 8; ++i) bytes[at + i] = uint8_t(v >> (8 * i));
+  }
+  std::vector<uint8_t> bytes;
+};
+
+uint16_t getU16(const uint8_t* p) { return uint16_t(p[0] | p[1] << 8); }
+uint32_t getU32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+uint64_t getU64(const uint8_t* p) { return uint64_t(getU32(p)) | uint64_t(getU32(p + 4)) << 32; }
+float getF32(const uint8_t* p) {
+  const uint32_t u = getU32(p);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+
+struct ChunkEntry {
+  uint32_t type, flags;
+  uint64_t offset, length;
+  uint32_t crc;
+};
+
+std::string hex(uint32_t v) {
+  static const char* digits = "0123456789abcdef";
+  std::string s = "0x";
+  for (int i = 7; i >= 0; --i) s += digits[(v >> (4 * i)) & 0xF];
+  return s;
+}
+
+}  // namespace
+
+std::string chunkTypeName(uint32_t type) {
+  std::string s;
+  for (int i = 0; i < 4; ++i) {
+    const char c = char((type >> (8 * i)) & 0xFF);
+    if (c < 0x20 || c > 0x7E) return hex(type);
+    s += c;
+  }
+  return s;
+}
+
+std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
+  const size_t n = f.positions.size();
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return std::vector<uint8_t>();
+  };
+  if (f.radiance_sh.size() != n || f.stats.size() != n)
+    return fail("per-probe arrays differ in length (positions " + std::to_string(n) + ", sh " +
+                std::to_string(f.radiance_sh.size()) + ", stats " +
+                std::to_string(f.stats.size()) + ")");
+  if (f.cells.vertices.size() != f.cells.neighbours.size())
+    return fail("cell vertex and neighbour arrays differ in length");
+  if (n > 0xFFFFFFFEu || f.cells.vertices.size() > 0x0FFFFFFFu) return fail("too many probes");
+
+  struct Payload {
+    uint32_t type, flags;
+    Writer data;
+  };
+  std::vector<Payload> chunks;
+  {
+    Payload c{kChunkPositions, kChunkRequired, {}};
+    for (const auto& p : f.positions) for (float v : p) c.data.f32(v);
+    chunks.push_back(std::move(c));
+  }
+  {
+    Payload c{kChunkRadianceSh, kChunkRequired, {}};
+    for (const auto& sh : f.radiance_sh) for (float v : sh) c.data.f32(v);
+    chunks.push_back(std::move(c));
+  }
+  {
+    Payload c{kChunkStats, kChunkRequired, {}};
+    for (const auto& s : f.stats) {
+      c.data.u32(s.flags);
+      c.data.u32(s.samples);
+      c.data.f32(s.irradiance_error);
+      c.data.u32(0);
+    }
+    chunks.push_back(std::move(c));
+  }
+  {
+    Payload c{kChunkCells, kChunkRequired, {}};
+    c.data.u32(f.cells.dimension);
+    c.data.u32(uint32_t(f.cells.vertices.size()));
+    for (const auto& v : f.cells.vertices) for (uint32_t i : v) c.data.u32(i);
+    for (const auto& nb : f.cells.neighbours) for (int32_t i : nb) c.data.i32(i);
+    chunks.push_back(std::move(c));
+  }
+  {
+    Payload c{kChunkMetadata, 0, {}};
+    for (char ch : f.metadata) c.data.u8(uint8_t(ch));
+    chunks.push_back(std::move(c));
+  }
+
+  Writer w;
+  for (uint8_t b : kMagic) w.u8(b);
+  w.u16(f.version_major);
+  w.u16(f.version_minor);
+  w.u32(kHeaderSize);
+  w.u32(uint32_t(chunks.size()));
+  w.u32(uint32_t(n));
+  for (uint8_t b : kConventions) w.u8(b);
+  w.u8(uint8_t(f.window));
+  w.u32(0);  // flags
+  const size_t table_crc_at = w.bytes.size();
+  w.u32(0);  // table CRC, patched below
+  while (w.bytes.size() < kHeaderSize - 4) w.u8(0);
+  const size_t header_crc_at = w.bytes.size();
+  w.u32(0);
+
+  const size_t table_at = w.bytes.size();
+  for (const auto& c : chunks) {
+    w.u32(c.type);
+    w.u32(c.flags);
+    w.u64(0);
+    w.u64(c.data.bytes.size());
+    w.u32(crc32c(c.data.bytes.data(), c.data.bytes.size()));
+    w.u32(0);
+  }
+  w.pad();
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    w.putU64At(table_at + i * kTableEntrySize + 8, w.bytes.size());
+    w.bytes.insert(w.bytes.end(), chunks[i].data.bytes.begin(), chunks[i].data.bytes.end());
+    w.pad();
+  }
+  w.putU32At(table_crc_at,
+             crc32c(w.bytes.data() + table_at, chunks.size() * kTableEntrySize));
+  w.putU32At(header_crc_at, crc32c(w.bytes.data(), header_crc_at));
+  return std::move(w.bytes);
+}
+
+DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
+  DecodeResult r;
+  auto fail = [&](const std::string& m) {
+    r.ok = false;
+    r.error = m;
+    r.file = ProbeFile{};
+    return r;
+  };
+  if (data == nullptr && size != 0) return fail("no data");
+  if (size < kHeaderSize)
+    return fail("header: file is " + std::to_string(size) + " bytes, a header needs " +
+                std::to_string(kHeaderSize));
+  if (std::memcmp(data, kMagic, 8) != 0) {
+    if (data[0] == 0x89 && data[1] == 'P' && data[2] == 'R' && data[3] == 'B')
+      return fail("header offset 4: magic line-ending bytes changed (expected 0d 0a 1a 0a): "
+                  "the file went through a text-mode transfer");
+    return fail("header offset 0: not a probes.bin file (magic mismatch)");
+  }
+  const uint16_t major = getU16(data + 8), minor = getU16(data + 10);
+  if (major != kProbeFileVersionMajor)
+    return fail("header offset 8: version " + std::to_string(major) + "." +
+                std::to_string(minor) + " is not readable by this reader (reads " +
+                std::to_string(kProbeFileVersionMajor) + ".x)");
+  const uint32_t header_size = getU32(data + 12);
+  if (header_size < kHeaderSize || header_size % 4 != 0 || header_size > size)
+    return fail("header offset 12: header size " + std::to_string(header_size) +
+                " invalid (expected a multiple of 4, at least 64, within the " +
+                std::to_string(size) + "-byte file)");
+  const uint32_t header_crc = getU32(data + header_size - 4);
+  if (crc32c(data, header_size - 4) != header_crc)
+    return fail("header: checksum mismatch (stored " + hex(header_crc) + ", computed " +
+                hex(crc32c(data, header_size - 4)) + ")");
+  for (int i = 0; i < 7; ++i)
+    if (data[24 + i] != kConventions[i])
+      return fail("header offset " + std::to_string(24 + i) + ": convention byte " +
+                  std::to_string(data[24 + i]) + " is not the v1 convention " +
+                  std::to_string(kConventions[i]));
+  if (data[31] != uint8_t(ShWindow::kNone))
+    return fail("header offset 31: unknown SH window " + std::to_string(data[31]));
+  r.file.version_major = major;
+  r.file.version_minor = minor;
+  r.file.window = ShWindow(data[31]);
+
+  const uint32_t chunk_count = getU32(data + 16);
+  const uint64_t probe_count = getU32(data + 20);
+  if (uint64_t(chunk_count) > (size - header_size) / kTableEntrySize)
+    return fail("header offset 16: chunk count " + std::to_string(chunk_count) +
+                " needs more bytes than the file holds");
+  const uint8_t* table = data + header_size;
+  const uint32_t table_crc = getU32(data + 36);
+  if (crc32c(table, size_t(chunk_count) * kTableEntrySize) != table_crc)
+    return fail("chunk table: checksum mismatch");
+
+  // Every chunk lies after the table, in increasing order, 16-aligned, with zero padding in
+  // between; the file ends at the last chunk's padded end. So every byte is covered by a
+  // checksum or must be zero.
+  uint64_t cursor = uint64_t(header_size) + uint64_t(chunk_count) * kTableEntrySize;
+  for (uint64_t i = cursor; i < std::min<uint64_t>(alignUp(cursor), size); ++i)
+    if (data[i] != 0) return fail("offset " + std::to_string(i) + ": non-zero padding");
+  cursor = alignUp(cursor);
+  std::map<uint32_t, ChunkEntry> known;
+  for (uint32_t i = 0; i < chunk_count; ++i) {
+    const uint8_t* e = table + size_t(i) * kTableEntrySize;
+    ChunkEntry c{getU32(e), getU32(e + 4), getU64(e + 8), getU64(e + 16), getU32(e + 24)};
+    const std::string where = "chunk " + chunkTypeName(c.type) + " (table entry " +
+                              std::to_string(i) + ")";
+    if (getU32(e + 28) != 0) return fail(where + ": reserved field is not zero");
+    if (c.offset != cursor)
+      return fail(where + ": offset " + std::to_string(c.offset) + ", expected " +
+                  std::to_string(cursor));
+    if (c.length > size - c.offset)
+      return fail(where + ": length " + std::to_string(c.length) + " runs past the end of the " +
+                  std::to_string(size) + "-byte file");
+    if (crc32c(data + c.offset, size_t(c.length)) != c.crc)
+      return fail(where + " at offset " + std::to_string(c.offset) + ": checksum mismatch");
+    const uint64_t end = c.offset + c.length;
+    for (uint64_t b = end; b < std::min<uint64_t>(alignUp(end), size); ++b)
+      if (data[b] != 0) return fail("offset " + std::to_string(b) + ": non-zero padding");
+    cursor = alignUp(end);
+    const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
+                          c.type == kChunkStats || c.type == kChunkCells ||
+                          c.type == kChunkMetadata;
+    if (!is_known) {
+      if (c.flags & kChunkRequired)
+        return fail(where + ": unknown chunk is marked required");
+      r.skipped_chunks.push_back(chunkTypeName(c.type));
+      continue;
+    }
+    if (!known.emplace(c.type, c).second) return fail(where + ": appears twice");
+  }
+  if (cursor != size)
+    return fail("file is " + std::to_string(size) + " bytes but its chunks end at " +
+                std::to_string(cursor));
+
+  auto sized = [&](uint32_t type, uint64_t each, const ChunkEntry** out) -> std::string {
+    auto it = known.find(type);
+    if (it == known.end()) return "chunk " + chunkTypeName(type) + ": missing";
+    if (it->second.length != probe_count * each)
+      return "chunk " + chunkTypeName(type) + " at offset " + std::to_string(it->second.offset) +
+             ": length " + std::to_string(it->second.length) + ", expected " +
+             std::to_string(probe_count * each) + " for " + std::to_string(probe_count) +
+             " probes";
+    *out = &it->second;
+    return "";
+  };
+  const ChunkEntry *pos = nullptr, *sh = nullptr, *st = nullptr;
+  for (const std::string& m : {sized(kChunkPositions, 12, &pos),
+                               sized(kChunkRadianceSh, uint64_t(kShFloats) * 4, &sh),
+                               sized(kChunkStats, 16, &st)})
+    if (!m.empty()) return fail(m);
+  auto& f = r.file;
+  f.positions.resize(probe_count);
+  f.radiance_sh.resize(probe_count);
+  f.stats.resize(probe_count);
+  for (uint64_t p = 0; p < probe_count; ++p) {
+    for (int k = 0; k < 3; ++k) {
+      f.positions[p][k] = getF32(data + pos->offset + p * 12 + k * 4);
+      if (!std::isfinite(f.positions[p][k]))
+        return fail("chunk POS0: probe " + std::to_string(p) + " has a non-finite position");
+    }
+    for (int k = 0; k < kShFloats; ++k) {
+      f.radiance_sh[p][k] = getF32(data + sh->offset + p * kShFloats * 4 + k * 4);
+      if (!std::isfinite(f.radiance_sh[p][k]))
+        return fail("chunk SHR0: probe " + std::to_string(p) + " coefficient " +
+                    std::to_string(k) + " is not finite");
+    }
+    const uint8_t* s = data + st->offset + p * 16;
+    f.stats[p] = {getU32(s), getU32(s + 4), getF32(s + 8)};
+    if (getU32(s + 12) != 0 || !std::isfinite(f.stats[p].irradiance_error) ||
+        f.stats[p].irradiance_error < 0)
+      return fail("chunk PST0: probe " + std::to_string(p) + " has invalid statistics");
+  }
+
+  auto cel = known.find(kChunkCells);
+  if (cel == known.end()) return fail("chunk CEL0: missing");
+  {
+    const ChunkEntry& c = cel->second;
+    const std::string where = "chunk CEL0 at offset " + std::to_string(c.offset);
+    if (c.length < 8) return fail(where + ": shorter than its 8-byte count header");
+    const uint32_t dim = getU32(data + c.offset), count = getU32(data + c.offset + 4);
+    if (dim > 3) return fail(where + ": dimension " + std::to_string(dim) + " (expected 0..3)");
+    if (c.length != 8 + uint64_t(count) * 32)
+      return fail(where + ": length " + std::to_string(c.length) + ", expected " +
+                  std::to_string(8 + uint64_t(count) * 32) + " for " + std::to_string(count) +
+                  " cells");
+    if (probe_count == 0 && count != 0) return fail(where + ": cells without probes");
+    f.cells.dimension = dim;
+    f.cells.vertices.resize(count);
+    f.cells.neighbours.resize(count);
+    const uint8_t* v = data + c.offset + 8;
+    const uint8_t* nb = v + uint64_t(count) * 16;
+    for (uint32_t i = 0; i < count; ++i) {
+      for (uint32_t j = 0; j < 4; ++j) {
+        const uint32_t vi = getU32(v + (uint64_t(i) * 4 + j) * 4);
+        const int32_t ni = int32_t(getU32(nb + (uint64_t(i) * 4 + j) * 4));
+        const bool used = j <= dim;
+        if (used ? vi >= probe_count : vi != kNoIndex)
+          return fail(where + ": cell " + std::to_string(i) + " vertex " + std::to_string(j) +
+                      " is " + std::to_string(vi) + " (expected " +
+                      (used ? "< " + std::to_string(probe_count) : std::string("unused")) + ")");
+        if (used ? (ni < -1 || ni >= int64_t(count)) : ni != -1)
+          return fail(where + ": cell " + std::to_string(i) + " neighbour " + std::to_string(j) +
+                      " is " + std::to_string(ni));
+        f.cells.vertices[i][j] = vi;
+        f.cells.neighbours[i][j] = ni;
+      }
+    }
+  }
+  if (auto meta = known.find(kChunkMetadata); meta != known.end()) {
+    const auto& c = meta->second;
+    f.metadata.assign(reinterpret_cast<const char*>(data + c.offset), size_t(c.length));
+    if (f.metadata.find('\0') != std::string::npos)
+      return fail("chunk META at offset " + std::to_string(c.offset) + ": contains a NUL byte");
+  }
+  r.ok = true;
+  return r;
+}
+
+}  // namespace probebake

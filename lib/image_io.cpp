@@ -1,0 +1,54 @@
+#include "image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cstdio>
+
+#include "atomic_file.h"
+
+namespace probebake {
+
+Status writeExrTemporary(const Image& image, const std::string& temporary,
+                         const std::string& target) {
+  using namespace OIIO;
+  const int nc = int(image.channels.size());
+  if (image.width <= 0 || image.height <= 0 || nc == 0 ||
+      image.pixels.size() != size_t(image.width) * size_t(image.height) * size_t(nc))
+    return {ErrorCode::kInternal, target + ": inconsistent image buffer"};
+  ImageSpec spec(image.width, image.height, nc, TypeDesc::FLOAT);
+  spec.channelnames = image.channels;
+  spec.channelformats.clear();
+  for (int c = 0; c < nc; ++c)
+    spec.channelformats.push_back(image.half[size_t(c)] ? TypeDesc::HALF : TypeDesc::FLOAT);
+  spec.attribute("compression", "zip");
+  spec.attribute("oiio:ColorSpace", "Linear");
+  // No timestamps, software strings or host names: identical input gives identical bytes.
+  for (const auto& [key, value] : image.attributes) spec.attribute(key, value);
+  // OIIO's EXR writer stamps the current time unless DateTime is set: pin it to a
+  // placeholder so repeated bakes give identical bytes.
+  spec.attribute("DateTime", "0000:00:00 00:00:00");
+  auto out = ImageOutput::create("openexr");
+  if (!out) return {ErrorCode::kInternal, "OpenImageIO has no OpenEXR writer: " + geterror()};
+  if (!out->open(temporary, spec))
+    return {ErrorCode::kIo, target + ": cannot write: " + out->geterror()};
+  const bool wrote = out->write_image(TypeDesc::FLOAT, image.pixels.data());
+  const bool closed = out->close();
+  if (!wrote || !closed) {
+    std::remove(temporary.c_str());
+    return {ErrorCode::kIo, target + ": write failed: " + out->geterror()};
+  }
+  // Verify by reading back: a full disk can leave a short file behind a successful close().
+  auto in = ImageInput::open(temporary);
+  std::vector<float> check(image.pixels.size());
+  const bool readable = in && in->spec().width == image.width &&
+                        in->spec().height == image.height && in->spec().nchannels == nc &&
+                        in->read_image(0, 0, 0, nc, TypeDesc::FLOAT, check.data());
+  if (in) in->close();
+  if (!readable) {
+    std::remove(temporary.c_str());
+    return {ErrorCode::kIo, target + ": the written EXR does not read back"};
+  }
+  return syncFile(temporary);
+}
+
+}  // namespace probebake

@@ -1,0 +1,27 @@
+// EXR output through OpenImageIO: the only file that includes OIIO headers.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "status.h"
+
+namespace probebake {
+
+// A float image with named channels, row-major, channel-interleaved, row 0 at the top.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  std::vector<bool> half;  // per channel: store as half (true) or float (false)
+  std::vector<float> pixels;
+  std::vector<std::pair<std::string, std::string>> attributes;  // string metadata
+};
+
+// Writes `image` as a ZIP-compressed OpenEXR file to `temporary`, reads it back to verify
+// (OIIO's close() always reports success), and syncs it. The caller renames it into place.
+// Errors name `target`, the file the user asked for.
+Status writeExrTemporary(const Image& image, const std::string& temporary,
+                         const std::string& target);
+
+}  // namespace probebake

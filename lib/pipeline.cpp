@@ -1,0 +1,189 @@
+#include "pipeline.h"
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "atomic_file.h"
+#include "debug_images.h"
+#include "positions_file.h"
+#include "ray_tracer.h"
+
+namespace probebake {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// FNV-1a, 64-bit: provenance hashes of the scene and settings (not a security measure).
+class Fnv1a {
+ public:
+  void add(const void* data, size_t size) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < size; ++i) hash_ = (hash_ ^ p[i]) * 0x100000001B3ull;
+  }
+  template <typename T>
+  void addVector(const std::vector<T>& v) {
+    add(v.data(), v.size() * sizeof(T));
+  }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)hash_);
+    return buf;
+  }
+
+ private:
+  uint64_t hash_ = 0xCBF29CE484222325ull;
+};
+
+std::string sceneHash(const Scene& s) {
+  Fnv1a h;
+  h.addVector(s.vertices);
+  h.addVector(s.triangles);
+  h.addVector(s.triangle_material);
+  for (const auto& m : s.materials) {
+    h.add(&m.albedo, sizeof m.albedo);
+    h.add(&m.emission, sizeof m.emission);
+    const char ds = m.double_sided ? 1 : 0;
+    h.add(&ds, 1);
+  }
+  h.add(&s.sky, sizeof s.sky);
+  return h.hex();
+}
+
+std::string formatFloat(float v) {
+  std::ostringstream o;
+  o.precision(9);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, ProbeFile* file,
+                       PipelineResult* result) {
+  *result = PipelineResult{};
+  const auto start = Clock::now();
+  std::unique_ptr<tbb::global_control> limit;
+  if (settings.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  size_t(settings.threads));
+
+  reporter.stage("import " + settings.scene_path);
+  Scene scene;
+  PB_RETURN_IF_ERROR(importGltf(settings.scene_path, settings.import, reporter, &scene));
+  reporter.stage("scene: " + std::to_string(scene.counts.triangles_kept) + " triangles (" +
+                 std::to_string(scene.counts.triangles_degenerate +
+                                scene.counts.triangles_non_finite) +
+                 " dropped), " + std::to_string(scene.counts.emissive_triangles) + " emissive");
+
+  std::vector<glm::vec3> positions;
+  float spacing = 0;
+  std::string placement;
+  if (!settings.positions_path.empty()) {
+    PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &positions));
+    placement = "positions";
+  } else {
+    PB_RETURN_IF_ERROR(placeGrid(scene.bounds, settings.grid, &positions, &spacing));
+    placement = "grid";
+  }
+  reporter.stage("place: " + std::to_string(positions.size()) + " probes (" + placement +
+                 (spacing > 0 ? ", spacing " + formatFloat(spacing) : std::string()) + ")");
+
+  // Cells first: a probe set the interpolation cannot use fails before the expensive bake.
+  Cells cells;
+  PB_RETURN_IF_ERROR(buildCells(positions, &cells, &result->cells));
+  if (result->cells.unused_probes)
+    reporter.warning(std::to_string(result->cells.unused_probes) +
+                     " probes are not vertices of any cell");
+  if (result->cells.slivers)
+    reporter.warning(std::to_string(result->cells.slivers) + " sliver tetrahedra");
+
+  std::unique_ptr<RayTracer> tracer;
+  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+  reporter.stage("bake: " + std::to_string(positions.size()) + " probes x " +
+                 std::to_string(settings.bake.samples) + " samples");
+  std::vector<ProbeBake> baked;
+  const auto bake_start = Clock::now();
+  PB_RETURN_IF_ERROR(bakeProbes(scene, *tracer, positions, settings.bake, reporter, &baked,
+                                &result->rays));
+  result->bake_seconds = std::chrono::duration<double>(Clock::now() - bake_start).count();
+
+  *file = ProbeFile{};
+  for (size_t i = 0; i < positions.size(); ++i) {
+    file->positions.push_back({positions[i].x, positions[i].y, positions[i].z});
+    file->radiance_sh.push_back(baked[i].radiance_sh);
+    file->stats.push_back(baked[i].stats);
+  }
+  file->cells = std::move(cells);
+  std::ostringstream settings_text;
+  settings_text << "placement=" << placement << "\n"
+                << "spacing=" << formatFloat(spacing) << "\n"
+                << "samples=" << settings.bake.samples << "\n"
+                << "seed=" << settings.bake.seed << "\n"
+                << "max_bounces=" << settings.bake.max_bounces << "\n"
+                << "roulette_depth=" << settings.bake.roulette_depth << "\n"
+                << "estimator=path-tracing, uniform sphere directions, plain Monte Carlo\n"
+                << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
+                << formatFloat(scene.sky.z) << "\n";
+  Fnv1a settings_hash;
+  const std::string st = settings_text.str();
+  settings_hash.add(st.data(), st.size());
+  file->metadata = "tool=probebake " PROBEBAKE_VERSION "\n"
+                   "scene=" + std::filesystem::path(settings.scene_path).filename().string() +
+                   "\n" "scene_hash=" + sceneHash(scene) + "\n" + st +
+                   "settings_hash=" + settings_hash.hex() + "\n";
+  result->probes = positions.size();
+  result->total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return Status::ok();
+}
+
+Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result) {
+  ProbeFile file;
+  PB_RETURN_IF_ERROR(bakeToProbeFile(settings, reporter, &file, result));
+  std::string error;
+  const std::vector<uint8_t> bytes = encodeProbeFile(file, &error);
+  if (bytes.empty()) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
+
+  // Stage every output as a temporary, then rename them all: no partial output.
+  std::vector<std::pair<std::string, std::string>> staged;  // temporary, target
+  auto discard = [&] {
+    for (const auto& s : staged) std::remove(s.first.c_str());
+  };
+  const std::string probes_tmp = temporaryPathFor(settings.output_path);
+  PB_RETURN_IF_ERROR(writeTemporary(probes_tmp, settings.output_path, bytes));
+  staged.emplace_back(probes_tmp, settings.output_path);
+  if (!settings.debug_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(settings.debug_dir, ec);
+    if (ec) {
+      discard();
+      return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
+    }
+    const std::string atlas = (std::filesystem::path(settings.debug_dir) / "sphere_atlas.exr").string();
+    const std::string atlas_tmp = temporaryPathFor(atlas);
+    Image img = sphereAtlas(file, 32,
+                            {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                             {"probebake:settings", file.metadata}});
+    const Status s = writeExrTemporary(img, atlas_tmp, atlas);
+    if (!s.isOk()) {
+      discard();
+      return s;
+    }
+    staged.emplace_back(atlas_tmp, atlas);
+  }
+  for (const auto& [tmp, target] : staged) {
+    const Status s = commitFile(tmp, target);
+    if (!s.isOk()) {
+      discard();
+      return s;
+    }
+    result->written.push_back(target);
+  }
+  return Status::ok();
+}
+
+}  // namespace probebake

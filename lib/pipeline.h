@@ -1,0 +1,44 @@
+// The whole bake, stage by stage (DESIGN.md §2): import -> ray tracer -> placement -> bake ->
+// cells -> probes.bin (+ debug images). The app fills PipelineSettings and calls runPipeline.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "bake.h"
+#include "gltf_import.h"
+#include "placement.h"
+#include "progress.h"
+#include "status.h"
+#include "tetrahedralize.h"
+
+namespace probebake {
+
+struct PipelineSettings {
+  std::string scene_path;
+  std::string output_path;
+  std::string debug_dir;       // empty: no debug images
+  std::string positions_path;  // empty: place a grid
+  ImportOptions import;
+  GridSettings grid;
+  BakeSettings bake;
+  int threads = 0;  // 0: all cores. Never changes the output bytes.
+};
+
+struct PipelineResult {
+  size_t probes = 0;
+  uint64_t rays = 0;
+  double bake_seconds = 0, total_seconds = 0;
+  CellReport cells;
+  std::vector<std::string> written;  // final paths, in write order
+};
+
+// Builds the probe file in memory for the given settings (no file written).
+Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, ProbeFile* file,
+                       PipelineResult* result);
+
+// Runs everything and writes the outputs atomically: either every output is replaced, or
+// none is touched.
+Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result);
+
+}  // namespace probebake

@@ -1,0 +1,38 @@
+// The one sink through which lib/ talks to the user: stage lines, warnings, a progress bar.
+// Thread-safe: the bake reports progress from worker threads.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace probebake {
+
+class Reporter {
+ public:
+  enum class Mode { kQuiet, kLines, kBar };
+  explicit Reporter(Mode mode) : mode_(mode) {}
+  // kBar when stderr is a terminal, kLines otherwise, kQuiet when quiet.
+  static Mode modeForStderr(bool quiet);
+
+  void stage(const std::string& text);
+  // Warnings are deduplicated by text and counted; in quiet mode they are still collected.
+  void warning(const std::string& text);
+  void progress(uint64_t done, uint64_t total, uint64_t rays);
+  void finishProgress();
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
+ private:
+  Mode mode_;
+  std::mutex mutex_;
+  std::vector<std::string> warnings_;
+  std::map<std::string, int> warning_counts_;
+  std::string stage_;
+  std::chrono::steady_clock::time_point stage_start_{}, last_draw_{};
+  bool bar_drawn_ = false;
+};
+
+}  // namespace probebake

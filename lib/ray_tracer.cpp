@@ -1,0 +1,129 @@
+#include "ray_tracer.h"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace probebake {
+
+struct RayTracer::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::string first_error;
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+namespace {
+
+void onEmbreeError(void* user, RTCError code, const char* message) {
+  auto* impl = static_cast<RayTracer::Impl*>(user);
+  if (impl->first_error.empty())
+    impl->first_error = "Embree error " + std::to_string(int(code)) + ": " +
+                        (message ? message : "(no message)");
+}
+
+bool finite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+bool validRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far) {
+  return finite(o) && finite(d) && std::isfinite(t_near) && !std::isnan(t_far) &&
+         t_near <= t_far && (d.x != 0 || d.y != 0 || d.z != 0);
+}
+
+RTCRay makeRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far) {
+  RTCRay r{};
+  r.org_x = o.x;
+  r.org_y = o.y;
+  r.org_z = o.z;
+  r.dir_x = d.x;
+  r.dir_y = d.y;
+  r.dir_z = d.z;
+  r.tnear = t_near;
+  r.tfar = t_far;
+  r.mask = 0xFFFFFFFFu;
+  r.flags = 0;
+  return r;
+}
+
+}  // namespace
+
+RayTracer::RayTracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RayTracer::~RayTracer() = default;
+
+Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
+  auto impl = std::make_unique<Impl>();
+  // Embree's "verbose=0" keeps it silent; the error callback keeps the first error.
+  impl->device = rtcNewDevice("verbose=0");
+  if (!impl->device)
+    return {ErrorCode::kInternal, "Embree: cannot create a device (error " +
+                                      std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
+  rtcSetDeviceErrorFunction(impl->device, &onEmbreeError, impl.get());
+  impl->scene = rtcNewScene(impl->device);
+  rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
+  if (!scene.triangles.empty()) {
+    RTCGeometry geom = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree-owned buffers (it pads them for its 16-byte vertex loads); the Scene is copied.
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                          RTC_FORMAT_FLOAT3, 12,
+                                                          scene.vertices.size()));
+    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, scene.triangles.size()));
+    if (!v || !idx) {
+      rtcReleaseGeometry(geom);
+      return {ErrorCode::kInternal, "Embree: cannot allocate geometry buffers: " +
+                                        impl->first_error};
+    }
+    for (size_t i = 0; i < scene.vertices.size(); ++i) {
+      v[3 * i + 0] = scene.vertices[i].x;
+      v[3 * i + 1] = scene.vertices[i].y;
+      v[3 * i + 2] = scene.vertices[i].z;
+    }
+    // Embree does not check index buffers: Scene guarantees indices are in range.
+    for (size_t i = 0; i < scene.triangles.size(); ++i) {
+      idx[3 * i + 0] = scene.triangles[i].x;
+      idx[3 * i + 1] = scene.triangles[i].y;
+      idx[3 * i + 2] = scene.triangles[i].z;
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(impl->scene, geom, 0);
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(impl->scene);
+  if (!impl->first_error.empty()) return {ErrorCode::kInternal, impl->first_error};
+  out->reset(new RayTracer(std::move(impl)));
+  return Status::ok();
+}
+
+bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far,
+                          Hit* hit) const {
+  if (!validRay(o, d, t_near, t_far)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray = makeRay(o, d, t_near, t_far);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit->triangle = rh.hit.primID;
+  hit->t = rh.ray.tfar;
+  return true;
+}
+
+bool RayTracer::occluded(const glm::vec3& o, const glm::vec3& d, float t_near,
+                         float t_far) const {
+  if (!validRay(o, d, t_near, t_far)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r = makeRay(o, d, t_near, t_far);
+  rtcOccluded1(impl_->scene, &ctx, &r);
+  return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+}  // namespace probebake

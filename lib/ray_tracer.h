@@ -1,0 +1,39 @@
+// Embree 3 behind one adapter: the only file that includes rtcore.h.
+// Embree aborts on a NaN/Inf ray (DESIGN.md §4), so every ray is checked here first.
+#pragma once
+
+#include <memory>
+
+#include "scene.h"
+#include "status.h"
+
+namespace probebake {
+
+struct Hit {
+  uint32_t triangle = 0;
+  float t = 0;
+};
+
+class RayTracer {
+ public:
+  // Builds the BVH over scene.triangles. The scene must outlive the tracer.
+  static Status build(const Scene& scene, std::unique_ptr<RayTracer>* out);
+  ~RayTracer();
+  RayTracer(const RayTracer&) = delete;
+  RayTracer& operator=(const RayTracer&) = delete;
+
+  // Closest hit along origin + t dir for t in (t_near, t_far). `dir` need not be unit length;
+  // t is in units of |dir|. A non-finite ray returns false (no hit) and is counted.
+  bool intersect(const glm::vec3& origin, const glm::vec3& dir, float t_near, float t_far,
+                 Hit* hit) const;
+  // Any hit in (t_near, t_far)?
+  bool occluded(const glm::vec3& origin, const glm::vec3& dir, float t_near, float t_far) const;
+
+  struct Impl;  // Embree handles; defined in ray_tracer.cpp
+
+ private:
+  explicit RayTracer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace probebake

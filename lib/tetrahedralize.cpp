@@ -1,0 +1,261 @@
+#include "tetrahedralize.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#define TETLIBRARY  // Debian builds libtet with it: declares the switch-string entry point
+#include <tetgen.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <numeric>
+
+namespace probebake {
+namespace {
+
+using glm::dvec3;
+
+std::string probeName(size_t i) { return "probe " + std::to_string(i); }
+
+// Computes adjacency: neighbours[c][j] = the cell sharing the facet opposite vertex j.
+Status linkNeighbours(uint32_t dim, Cells* cells) {
+  struct Facet {
+    std::array<uint32_t, 3> key;  // sorted vertex ids, unused slots kNoIndex
+    uint32_t cell, slot;
+  };
+  std::vector<Facet> facets;
+  facets.reserve(cells->vertices.size() * (dim + 1));
+  for (uint32_t c = 0; c < cells->vertices.size(); ++c)
+    for (uint32_t j = 0; j <= dim; ++j) {
+      std::array<uint32_t, 3> key = {kNoIndex, kNoIndex, kNoIndex};
+      uint32_t k = 0;
+      for (uint32_t v = 0; v <= dim; ++v)
+        if (v != j) key[k++] = cells->vertices[c][v];
+      // Sort the k <= 3 ids (unused slots stay kNoIndex, which sorts last).
+      if (key[0] > key[1]) std::swap(key[0], key[1]);
+      if (key[1] > key[2]) std::swap(key[1], key[2]);
+      if (key[0] > key[1]) std::swap(key[0], key[1]);
+      facets.push_back({key, c, j});
+    }
+  std::sort(facets.begin(), facets.end(), [](const Facet& a, const Facet& b) {
+    return a.key != b.key ? a.key < b.key : a.cell < b.cell;
+  });
+  cells->neighbours.assign(cells->vertices.size(), {-1, -1, -1, -1});
+  for (size_t i = 0; i < facets.size();) {
+    size_t j = i + 1;
+    while (j < facets.size() && facets[j].key == facets[i].key) ++j;
+    if (j - i > 2)
+      return {ErrorCode::kInternal, "cell complex is not a manifold: a facet is shared by " +
+                                        std::to_string(j - i) + " cells"};
+    if (j - i == 2) {
+      cells->neighbours[facets[i].cell][facets[i].slot] = int32_t(facets[i + 1].cell);
+      cells->neighbours[facets[i + 1].cell][facets[i + 1].slot] = int32_t(facets[i].cell);
+    }
+    i = j;
+  }
+  return Status::ok();
+}
+
+bool readAll(int fd, std::vector<int32_t>* out) {
+  std::vector<char> bytes;
+  char buf[65536];
+  for (;;) {
+    const ssize_t got = read(fd, buf, sizeof buf);
+    if (got == 0) break;
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    bytes.insert(bytes.end(), buf, buf + got);
+  }
+  if (bytes.size() % 4) return false;
+  out->resize(bytes.size() / 4);
+  if (!bytes.empty()) std::memcpy(out->data(), bytes.data(), bytes.size());
+  return true;
+}
+
+bool writeAll(int fd, const void* data, size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t put = write(fd, p, size);
+    if (put < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += put;
+    size -= size_t(put);
+  }
+  return true;
+}
+
+// Runs TetGen's Delaunay tetrahedralization of `points` in a child process. On success
+// `tets` holds 4 indices per tetrahedron.
+Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>* tets) {
+  static std::mutex serialise;  // TetGen keeps global state; one call at a time
+  std::lock_guard<std::mutex> lock(serialise);
+  int fds[2];
+  if (pipe(fds) != 0) return {ErrorCode::kInternal, "TetGen: cannot create a pipe"};
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return {ErrorCode::kInternal, "TetGen: cannot fork"};
+  }
+  if (pid == 0) {
+    // Child: TetGen prints to stdout; silence it. Only async-signal-safe exits from here on.
+    close(fds[0]);
+    const int devnull = open("/dev/null", O_WRONLY);
+    if (devnull >= 0) dup2(devnull, STDOUT_FILENO);
+    int code = 0;
+    try {
+      tetgenio in, out;
+      in.firstnumber = 0;
+      in.numberofpoints = int(points.size());
+      in.pointlist = new REAL[points.size() * 3];
+      for (size_t i = 0; i < points.size(); ++i)
+        for (int k = 0; k < 3; ++k) in.pointlist[3 * i + size_t(k)] = points[i][k];
+      char switches[] = "Qz";  // quiet, zero-based indices; Delaunay of the point set
+      tetrahedralize(switches, &in, &out);
+      const int32_t count = out.numberoftetrahedra;
+      if (out.numberofcorners != 4 ||
+          !writeAll(fds[1], &count, sizeof count) ||
+          !writeAll(fds[1], out.tetrahedronlist, size_t(count) * 4 * sizeof(int)))
+        code = 2;
+    } catch (...) {
+      code = 3;  // TetGen throws an int on errors it detects
+    }
+    close(fds[1]);
+    _exit(code);
+  }
+  close(fds[1]);
+  std::vector<int32_t> data;
+  const bool read_ok = readAll(fds[0], &data);
+  close(fds[0]);
+  int wstatus = 0;
+  while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(wstatus))
+    return {ErrorCode::kInternal, "TetGen crashed (signal " + std::to_string(WTERMSIG(wstatus)) +
+                                      ", " + strsignal(WTERMSIG(wstatus)) + ") on " +
+                                      std::to_string(points.size()) + " probes"};
+  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || !read_ok || data.empty() ||
+      data.size() != 1 + size_t(std::max(0, data[0])) * 4)
+    return {ErrorCode::kInternal, "TetGen failed on " + std::to_string(points.size()) +
+                                      " probes (exit " + std::to_string(WEXITSTATUS(wstatus)) +
+                                      ")"};
+  tets->assign(data.begin() + 1, data.end());
+  return Status::ok();
+}
+
+}  // namespace
+
+Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellReport* report) {
+  *cells = Cells{};
+  *report = CellReport{};
+  const size_t n = positions.size();
+  if (n == 0) return {ErrorCode::kBadInput, "no probes to interpolate between"};
+  std::vector<dvec3> p(n);
+  for (size_t i = 0; i < n; ++i) {
+    p[i] = dvec3(positions[i]);
+    if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || !std::isfinite(p[i].z))
+      return {ErrorCode::kBadInput, probeName(i) + " has a non-finite position"};
+  }
+  if (n > 0x7FFFFFFF) return {ErrorCode::kBadInput, "too many probes"};
+  dvec3 lo = p[0], hi = p[0];
+  for (const auto& q : p) {
+    lo = glm::min(lo, q);
+    hi = glm::max(hi, q);
+  }
+  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  const double tol = kDegenerateTolerance * extent;
+
+  // Coincident probes (exact or within tol): TetGen would renumber or crash on them.
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return p[a].x != p[b].x ? p[a].x < p[b].x : (p[a].y != p[b].y ? p[a].y < p[b].y : a < b);
+  });
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n && p[order[j]].x - p[order[i]].x <= tol; ++j)
+      if (glm::length(p[order[j]] - p[order[i]]) <= tol) {
+        const auto a = std::min(order[i], order[j]), b = std::max(order[i], order[j]);
+        return {ErrorCode::kBadInput,
+                probeName(a) + " and " + probeName(b) +
+                    " coincide (closer than 1e-6 of the probe set's extent); remove one"};
+      }
+
+  if (n == 1) {
+    report->dimension = cells->dimension = 0;
+    cells->vertices.push_back({0, kNoIndex, kNoIndex, kNoIndex});
+    cells->neighbours.push_back({-1, -1, -1, -1});
+    return Status::ok();
+  }
+  // Affine dimension: a, the farthest point b from a, the farthest c from line ab, the
+  // farthest d from plane abc.
+  const dvec3 a = p[0];
+  size_t ib = 0;
+  for (size_t i = 1; i < n; ++i)
+    if (glm::length(p[i] - a) > glm::length(p[ib] - a)) ib = i;
+  const dvec3 axis = glm::normalize(p[ib] - a);
+  double line_dist = 0;
+  size_t ic = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double d = glm::length(glm::cross(p[i] - a, axis));
+    if (d > line_dist) line_dist = d, ic = i;
+  }
+  if (line_dist <= tol) {
+    // Collinear: a chain of segments in order along the line.
+    std::vector<uint32_t> chain(n);
+    std::iota(chain.begin(), chain.end(), 0u);
+    std::sort(chain.begin(), chain.end(), [&](uint32_t u, uint32_t v) {
+      return glm::dot(p[u] - a, axis) < glm::dot(p[v] - a, axis);
+    });
+    if (chain.front() > chain.back()) std::reverse(chain.begin(), chain.end());  // canonical
+    report->dimension = cells->dimension = 1;
+    for (size_t i = 0; i + 1 < n; ++i) cells->vertices.push_back({chain[i], chain[i + 1], kNoIndex, kNoIndex});
+    return linkNeighbours(1, cells);
+  }
+  const dvec3 normal = glm::normalize(glm::cross(p[ib] - a, p[ic] - a));
+  double plane_dist = 0;
+  for (size_t i = 0; i < n; ++i) plane_dist = std::max(plane_dist, std::abs(glm::dot(p[i] - a, normal)));
+  if (plane_dist <= tol)
+    return {ErrorCode::kBadInput,
+            "the " + std::to_string(n) +
+                " probes are coplanar (within 1e-6 of their extent of one plane); the 2-D "
+                "triangle fallback is not implemented yet, so add a second layer of probes"};
+
+  std::vector<int32_t> tets;
+  PB_RETURN_IF_ERROR(runTetgenIsolated(p, &tets));
+  report->dimension = cells->dimension = 3;
+  std::vector<char> used(n, 0);
+  double mean_edge = extent / std::cbrt(double(n));
+  const double regular = mean_edge * mean_edge * mean_edge / (6.0 * std::sqrt(2.0));
+  for (size_t t = 0; t * 4 < tets.size(); ++t) {
+    std::array<uint32_t, 4> v;
+    for (int k = 0; k < 4; ++k) {
+      const int32_t idx = tets[t * 4 + size_t(k)];
+      if (idx < 0 || size_t(idx) >= n)
+        return {ErrorCode::kInternal, "TetGen returned vertex index " + std::to_string(idx) +
+                                          " for " + std::to_string(n) + " probes"};
+      v[size_t(k)] = uint32_t(idx);
+      used[size_t(idx)] = 1;
+    }
+    double vol = glm::dot(p[v[1]] - p[v[0]], glm::cross(p[v[2]] - p[v[0]], p[v[3]] - p[v[0]])) / 6.0;
+    if (vol < 0) {
+      std::swap(v[2], v[3]);
+      vol = -vol;
+    }
+    if (!(vol > 0))
+      return {ErrorCode::kInternal, "TetGen returned a flat tetrahedron (" + std::to_string(t) + ")"};
+    if (vol < 1e-6 * regular) ++report->slivers;
+    cells->vertices.push_back(v);
+  }
+  for (char u : used) report->unused_probes += u ? 0 : 1;
+  return linkNeighbours(3, cells);
+}
+
+}  // namespace probebake

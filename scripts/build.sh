@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Configures and builds probebake in build/ (Release with debug info; warnings on).
+# Extra arguments go to the CMake configure step, e.g. -DPROBEBAKE_SANITIZE=ON.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR=${BUILD_DIR:-build}
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
+cmake --build "$BUILD_DIR" -j "$(nproc)"

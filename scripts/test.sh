@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The README's second command (and CI's): install what is missing, build, run every test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install_deps.sh
+bash scripts/build.sh
+ctest --test-dir build --output-on-failure -j "$(nproc)"

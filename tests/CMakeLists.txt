@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+
+add_executable(probebake_tests
+  bake_test.cpp
+  gltf_import_test.cpp
+  pipeline_test.cpp
+  probe_file_test.cpp
+  sh_test.cpp
+  tetrahedralize_test.cpp
+)
+target_link_libraries(probebake_tests PRIVATE probebake::lib GTest::gtest GTest::gtest_main)
+target_compile_definitions(probebake_tests PRIVATE
+  PROBEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(probebake_tests DISCOVERY_TIMEOUT 60)
+
+# The command-line contract: exit codes, one-line errors, atomic outputs, determinism.
+add_test(NAME cli_contract
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
+# Optional: real public scenes from the team's shared folder (absent in clones elsewhere).
+# Skips (exit 77) unless PROBEBAKE_SHARED_DIR or a sibling "shared" folder exists.
+add_test(NAME shared_scenes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shared_scenes_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+set_tests_properties(shared_scenes PROPERTIES SKIP_RETURN_CODE 77)

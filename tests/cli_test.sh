@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# The command-line contract (README "Exit codes"): exit codes, one-line errors on stderr that
+# name the file, no partial output, earlier output intact, identical bytes for any threads.
+# Usage: cli_test.sh path/to/probebake path/to/source
+set -uo pipefail
+PB=$(realpath "$1")
+SRC=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect CODE NEEDLE -- command...: exit code CODE, exactly one 'error: ' line on stderr that
+# contains NEEDLE, nothing on stdout; other stderr lines only stage lines or warnings. With
+# -q added, the error line is all of stderr.
+expect() {
+  local code=$1 needle=$2
+  shift 3
+  "$@" >"$T/stdout" 2>"$T/stderr"
+  local rc=$?
+  [ "$rc" -eq "$code" ] || fail "$* -> exit $rc, expected $code ($(head -c 300 "$T/stderr"))"
+  [ "$(grep -c '^error: ' "$T/stderr")" -eq 1 ] || fail "$* -> not one error line: $(head -c 300 "$T/stderr")"
+  grep -vqE '^(error|warning|probebake): ' "$T/stderr" && fail "$* -> unexpected stderr: $(cat "$T/stderr")"
+  grep '^error: ' "$T/stderr" | grep -qF -- "$needle" || fail "$* -> error lacks '$needle': $(cat "$T/stderr")"
+  [ -s "$T/stdout" ] && fail "$* -> wrote to stdout"
+  if [ "$1" = "$PB" ] && [ "${2:-}" != info ] && [ $# -gt 1 ]; then
+    "$@" -q >/dev/null 2>"$T/stderr_q"
+    [ "$(wc -l <"$T/stderr_q")" -eq 1 ] || fail "$* -q -> stderr is not one line: $(cat "$T/stderr_q")"
+  fi
+}
+
+# --help and --version: stdout, exit 0.
+"$PB" --help >"$T/out" 2>"$T/err" || fail "--help exit $?"
+grep -q -- "--positions" "$T/out" || fail "--help lacks --positions"
+[ -s "$T/err" ] && fail "--help wrote to stderr"
+"$PB" --version | grep -q '^probebake [0-9]' || fail "--version"
+
+# Usage errors: 64.
+expect 64 "scene" -- "$PB"
+expect 64 "--sky" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --sky 1,2
+expect 64 "--bogus" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --bogus
+
+# Bad input: 65, the file named, nothing written.
+printf '{"asset": [' >"$T/broken.gltf"
+expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/broken.bin"
+[ -e "$T/broken.bin" ] && fail "a failed bake wrote its output"
+echo '[[0,0,0],[1,0,0],[0,0,1],[1,0,1]]' >"$T/coplanar.json"
+expect 65 "coplanar" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/coplanar.json"
+echo '[[0,0,0],[1,0]]' >"$T/short.json"
+expect 65 "short.json: /1" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/short.json"
+
+# Unsupported required extension: 69, naming it.
+sed 's/"asset"/"extensionsRequired":["KHR_draco_mesh_compression"],"asset"/' \
+  "$SRC/scenes/furnace_box.gltf" >"$T/draco.gltf"
+expect 69 "KHR_draco_mesh_compression" -- "$PB" "$T/draco.gltf" -o "$T/d.bin"
+
+# I/O: 74.
+expect 74 "missing.gltf" -- "$PB" "$T/missing.gltf" -o "$T/m.bin"
+expect 74 "no-such-dir" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/no-such-dir/p.bin" --samples 8
+
+# A failed run leaves the earlier output byte-identical.
+"$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/keep.bin" --samples 16 || fail "furnace bake"
+cp "$T/keep.bin" "$T/keep.orig"
+expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/keep.bin"
+cmp -s "$T/keep.bin" "$T/keep.orig" || fail "earlier output changed by a failed run"
+ls -a "$T" | grep -q 'tmp-' && fail "temporary file left behind"
+
+# Success: quiet means nothing at all; info reads it back; --json parses.
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
+  >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"
+[ -s "$T/out" ] || [ -s "$T/err" ] && fail "-q printed something"
+"$PB" info "$T/a.bin" | grep -q "probes: 512" || fail "info text"
+"$PB" info --json "$T/a.bin" >"$T/a.json" || fail "info --json"
+python3 - "$T/a.json" <<'PY' || fail "info --json content"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["probe_count"] == 512 == len(d["probes"]), d["probe_count"]
+p = d["probes"][0]
+assert len(p["position"]) == 3 and len(p["radiance_sh"]) == 9 and len(p["radiance_sh"][0]) == 3
+assert d["conventions"]["sh_ordering"] == "acn"
+PY
+head -c 100 "$T/a.bin" >"$T/trunc.bin"
+expect 65 "trunc.bin" -- "$PB" info "$T/trunc.bin"
+
+# Determinism: other thread count, other working directory, relative paths: same bytes.
+mkdir -p "$T/elsewhere" && cp "$SRC/scenes/cornell_box.gltf" "$T/elsewhere/"
+(cd "$T/elsewhere" && "$PB" -q cornell_box.gltf -o b.bin --samples 32 --threads 2 --debug-dir db) ||
+  fail "bake from another folder"
+cmp -s "$T/a.bin" "$T/elsewhere/b.bin" || fail "probes.bin differs between 1 and 2 threads / folders"
+cmp -s "$T/da/sphere_atlas.exr" "$T/elsewhere/db/sphere_atlas.exr" || fail "atlas EXR differs"
+
+# Interrupted: SIGINT during a long bake exits 130 and writes nothing.
+"$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/int.bin" --samples 200000 --threads 1 2>"$T/int.err" &
+pid=$!
+sleep 1
+kill -INT $pid
+wait $pid
+rc=$?
+[ $rc -eq 130 ] || fail "SIGINT -> exit $rc, expected 130"
+[ -e "$T/int.bin" ] && fail "interrupted bake wrote output"
+
+if [ $fails -gt 0 ]; then
+  echo "$fails failure(s)"
+  exit 1
+fi
+echo "cli contract: all checks passed"

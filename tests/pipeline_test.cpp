@@ -1,0 +1,103 @@
+// The whole pipeline on bundled scenes: outputs, determinism, atomicity.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "atomic_file.h"
+#include "pipeline.h"
+#include "test_util.h"
+
+namespace probebake {
+namespace {
+
+using testing::TempDir;
+
+PipelineSettings cornell(const std::string& out) {
+  PipelineSettings s;
+  s.scene_path = testing::sourcePath("scenes/cornell_box.gltf");
+  s.output_path = out;
+  s.grid.spacing = 0.15f;
+  s.bake.samples = 64;
+  return s;
+}
+
+std::vector<uint8_t> bytesOf(const std::string& path) {
+  std::vector<uint8_t> b;
+  EXPECT_TRUE(readFile(path, &b).isOk()) << path;
+  return b;
+}
+
+TEST(Pipeline, ProbeFileAndAtlasAreByteIdenticalForOneAndTwoThreads) {
+  TempDir dir;
+  std::vector<uint8_t> probes[2], atlas[2];
+  for (int threads : {1, 2}) {
+    PipelineSettings s = cornell(dir.file("p" + std::to_string(threads) + ".bin"));
+    s.threads = threads;
+    s.debug_dir = dir.file("debug" + std::to_string(threads));
+    Reporter quiet(Reporter::Mode::kQuiet);
+    PipelineResult r;
+    const Status st = runPipeline(s, quiet, &r);
+    ASSERT_TRUE(st.isOk()) << st.message();
+    EXPECT_EQ(r.written.size(), 2u);
+    probes[threads - 1] = bytesOf(s.output_path);
+    atlas[threads - 1] = bytesOf(s.debug_dir + "/sphere_atlas.exr");
+  }
+  EXPECT_FALSE(probes[0].empty());
+  EXPECT_EQ(probes[0], probes[1]);
+  EXPECT_EQ(atlas[0], atlas[1]);
+}
+
+TEST(Pipeline, WrittenFileDecodesWithTheGridAndCells) {
+  TempDir dir;
+  PipelineSettings s = cornell(dir.file("p.bin"));
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  ASSERT_TRUE(runPipeline(s, quiet, &r).isOk());
+  const auto bytes = bytesOf(s.output_path);
+  const DecodeResult d = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(d.ok) << d.error;
+  EXPECT_EQ(d.file.positions.size(), 4u * 4u * 4u);  // ceil(0.55 / 0.15) = 4 per axis
+  EXPECT_EQ(d.file.cells.dimension, 3u);
+  EXPECT_GT(d.file.cells.vertices.size(), 0u);
+  EXPECT_NE(d.file.metadata.find("samples=64"), std::string::npos);
+  EXPECT_NE(d.file.metadata.find("scene=cornell_box.gltf"), std::string::npos);
+  // No absolute paths in the artifact.
+  EXPECT_EQ(d.file.metadata.find(PROBEBAKE_SOURCE_DIR), std::string::npos);
+  for (const auto& st : d.file.stats) EXPECT_EQ(st.samples, 64u);
+}
+
+TEST(Pipeline, FailedRunLeavesTheEarlierOutputUntouched) {
+  TempDir dir;
+  const std::string out = dir.write("probes.bin", "earlier output");
+  PipelineSettings s = cornell(out);
+  s.positions_path = dir.write("coplanar.json", "[[0,0.1,0],[0.1,0.1,0],[0,0.1,0.1],[0.1,0.1,0.1]]");
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  const Status st = runPipeline(s, quiet, &r);
+  EXPECT_EQ(st.code(), ErrorCode::kBadInput);
+  std::ifstream in(out);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "earlier output");
+  // And no temporary left behind.
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.file(""))) files += e.is_regular_file();
+  EXPECT_EQ(files, 2u);
+}
+
+TEST(Pipeline, PositionsFileIsBakedExactlyThere) {
+  TempDir dir;
+  PipelineSettings s = cornell(dir.file("p.bin"));
+  s.positions_path = dir.write("pos.json", "[[0,0.3,0],[0.1,0.2,0.05],[-0.1,0.4,-0.1],[0.05,0.1,0.2],[0,0.45,0.1]]");
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  ProbeFile f;
+  ASSERT_TRUE(bakeToProbeFile(s, quiet, &f, &r).isOk());
+  ASSERT_EQ(f.positions.size(), 5u);
+  EXPECT_EQ(f.positions[1][0], 0.1f);
+  EXPECT_EQ(f.positions[1][1], 0.2f);
+  EXPECT_EQ(f.positions[1][2], 0.05f);
+}
+
+}  // namespace
+}  // namespace probebake

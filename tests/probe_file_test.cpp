@@ -1,0 +1,139 @@
+// probes.bin: round trip, and hostile input (every truncation, every bit flip) is refused.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "probebake/crc32c.h"
+#include "probebake/probe_file.h"
+
+namespace probebake {
+namespace {
+
+ProbeFile smallFile() {
+  ProbeFile f;
+  const float pos[5][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+  for (int i = 0; i < 5; ++i) {
+    f.positions.push_back({pos[i][0], pos[i][1], pos[i][2]});
+    ShRgb sh;
+    for (int k = 0; k < kShFloats; ++k) sh[size_t(k)] = float(i * 100 + k) * 0.01f - 0.3f;
+    f.radiance_sh.push_back(sh);
+    f.stats.push_back({kProbeValid, uint32_t(64 + i), 0.01f * float(i)});
+  }
+  f.cells.dimension = 3;
+  f.cells.vertices = {{0, 1, 2, 3}, {1, 2, 3, 4}};
+  f.cells.neighbours = {{1, -1, -1, -1}, {-1, -1, -1, 0}};
+  f.metadata = "tool=probebake test\nseed=1\n";
+  return f;
+}
+
+std::vector<uint8_t> encode(const ProbeFile& f) {
+  std::string error;
+  auto bytes = encodeProbeFile(f, &error);
+  EXPECT_FALSE(bytes.empty()) << error;
+  return bytes;
+}
+
+TEST(Crc32c, MatchesPublishedCheckValue) {
+  // The standard check value of CRC-32C over "123456789" (RFC 3720 family).
+  EXPECT_EQ(crc32c("123456789", 9), 0xE3069283u);
+  EXPECT_EQ(crc32c("", 0), 0u);
+  // Running checksum equals one-shot.
+  EXPECT_EQ(crc32c("6789", 4, crc32c("12345", 5)), 0xE3069283u);
+}
+
+TEST(ProbeFile, RoundTripPreservesEveryField) {
+  const ProbeFile f = smallFile();
+  const auto bytes = encode(f);
+  EXPECT_EQ(bytes.size() % 16, 0u);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.positions, f.positions);
+  EXPECT_EQ(r.file.radiance_sh, f.radiance_sh);
+  ASSERT_EQ(r.file.stats.size(), f.stats.size());
+  for (size_t i = 0; i < f.stats.size(); ++i) {
+    EXPECT_EQ(r.file.stats[i].flags, f.stats[i].flags);
+    EXPECT_EQ(r.file.stats[i].samples, f.stats[i].samples);
+    EXPECT_EQ(r.file.stats[i].irradiance_error, f.stats[i].irradiance_error);
+  }
+  EXPECT_EQ(r.file.cells.dimension, 3u);
+  EXPECT_EQ(r.file.cells.vertices, f.cells.vertices);
+  EXPECT_EQ(r.file.cells.neighbours, f.cells.neighbours);
+  EXPECT_EQ(r.file.metadata, f.metadata);
+  // Encoding is a pure function of the data.
+  EXPECT_EQ(encode(r.file), bytes);
+}
+
+TEST(ProbeFile, EmptyProbeSetRoundTrips) {
+  ProbeFile f;
+  f.cells.dimension = 0;
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.file.positions.empty());
+}
+
+TEST(ProbeFile, EveryTruncationIsRefused) {
+  const auto bytes = encode(smallFile());
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    const DecodeResult r = decodeProbeFile(bytes.data(), n);
+    EXPECT_FALSE(r.ok) << "truncated to " << n << " bytes was accepted";
+    EXPECT_FALSE(r.error.empty());
+  }
+}
+
+TEST(ProbeFile, EveryBitFlipIsRefused) {
+  const auto bytes = encode(smallFile());
+  for (size_t i = 0; i < bytes.size(); ++i)
+    for (int b = 0; b < 8; ++b) {
+      auto copy = bytes;
+      copy[i] ^= uint8_t(1u << b);
+      const DecodeResult r = decodeProbeFile(copy.data(), copy.size());
+      EXPECT_FALSE(r.ok) << "flip of bit " << b << " at byte " << i << " was accepted";
+    }
+}
+
+TEST(ProbeFile, TextModeTransferIsNamed) {
+  auto bytes = encode(smallFile());
+  bytes.erase(bytes.begin() + 4);  // CR LF -> LF, as a text-mode copy does
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("text-mode"), std::string::npos) << r.error;
+}
+
+TEST(ProbeFile, NewerMajorVersionIsRefusedByName) {
+  ProbeFile f = smallFile();
+  f.version_major = 2;
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("version 2.0"), std::string::npos) << r.error;
+}
+
+TEST(ProbeFile, NewerMinorVersionIsRead) {
+  ProbeFile f = smallFile();
+  f.version_minor = 7;
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.version_minor, 7);
+}
+
+TEST(ProbeFile, OutOfRangeCellIndexIsRejectedByTheEncoderChecksAndDecoder) {
+  ProbeFile f = smallFile();
+  f.cells.vertices[1][3] = 99;  // the encoder does not validate topology; the decoder must
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("cell 1 vertex 3"), std::string::npos) << r.error;
+}
+
+TEST(ProbeFile, InconsistentArraysAreNotEncoded) {
+  ProbeFile f = smallFile();
+  f.stats.pop_back();
+  std::string error;
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  EXPECT_FALSE(error.empty());
+}
+
+}  // namespace
+}  // namespace probebake

@@ -1,0 +1,159 @@
+// Cells over probe sets, including the sets on which TetGen itself kills the process.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tetrahedralize.h"
+
+namespace probebake {
+namespace {
+
+double tetVolume(const std::vector<glm::vec3>& p, const std::array<uint32_t, 4>& t) {
+  const glm::dvec3 a(p[t[0]]), b(p[t[1]]), c(p[t[2]]), d(p[t[3]]);
+  return glm::dot(b - a, glm::cross(c - a, d - a)) / 6.0;
+}
+
+void expectSymmetricAdjacency(const Cells& cells) {
+  for (size_t c = 0; c < cells.vertices.size(); ++c)
+    for (int j = 0; j < 4; ++j) {
+      const int32_t nb = cells.neighbours[c][size_t(j)];
+      if (nb < 0) continue;
+      bool back = false;
+      for (int k = 0; k < 4; ++k) back |= cells.neighbours[size_t(nb)][size_t(k)] == int32_t(c);
+      EXPECT_TRUE(back) << "cell " << c << " -> " << nb << " has no way back";
+    }
+}
+
+std::vector<glm::vec3> grid(int nx, int ny, int nz, float spacing = 1.0f) {
+  std::vector<glm::vec3> p;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) p.push_back(glm::vec3(float(i), float(j), float(k)) * spacing);
+  return p;
+}
+
+TEST(Cells, GridTetrahedraArePositiveAndFillTheHull) {
+  const auto p = grid(4, 3, 5, 0.5f);
+  Cells cells;
+  CellReport report;
+  const Status s = buildCells(p, &cells, &report);
+  ASSERT_TRUE(s.isOk()) << s.message();
+  EXPECT_EQ(cells.dimension, 3u);
+  double volume = 0;
+  for (const auto& t : cells.vertices) {
+    const double v = tetVolume(p, t);
+    EXPECT_GT(v, 0);
+    volume += v;
+  }
+  EXPECT_NEAR(volume, 1.5 * 1.0 * 2.0, 1e-9);
+  EXPECT_EQ(report.unused_probes, 0u);
+  expectSymmetricAdjacency(cells);
+  // Every interior facet has a neighbour: the hull of a box has 2 triangles per face.
+  size_t hull = 0;
+  for (const auto& nb : cells.neighbours)
+    for (int32_t n : nb) hull += n < 0;
+  EXPECT_EQ(hull, 2u * 2u * (3 * 2 + 3 * 4 + 2 * 4));  // 2 sides x 2 triangles per square
+}
+
+TEST(Cells, RandomPointsTetrahedralizeWithEveryProbeUsed) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-5, 5);
+  std::vector<glm::vec3> p(2000);
+  for (auto& q : p) q = {u(rng), u(rng), u(rng)};
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells(p, &cells, &report).isOk());
+  EXPECT_EQ(report.unused_probes, 0u);
+  expectSymmetricAdjacency(cells);
+}
+
+TEST(Cells, NoProbesIsAnError) {
+  Cells cells;
+  CellReport report;
+  EXPECT_EQ(buildCells({}, &cells, &report).code(), ErrorCode::kBadInput);
+}
+
+TEST(Cells, OneProbeIsASingleConstantCell) {
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells({{1, 2, 3}}, &cells, &report).isOk());
+  EXPECT_EQ(cells.dimension, 0u);
+  ASSERT_EQ(cells.vertices.size(), 1u);
+  EXPECT_EQ(cells.vertices[0][0], 0u);
+  EXPECT_EQ(cells.vertices[0][1], kNoIndex);
+}
+
+TEST(Cells, CollinearProbesFallBackToOrderedSegments) {
+  // Out of order along the line, as --positions may give them.
+  const std::vector<glm::vec3> p = {{2, 2, 2}, {0, 0, 0}, {3, 3, 3}, {1, 1, 1}};
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells(p, &cells, &report).isOk());
+  EXPECT_EQ(cells.dimension, 1u);
+  ASSERT_EQ(cells.vertices.size(), 3u);
+  EXPECT_EQ(cells.vertices[0][0], 1u);
+  EXPECT_EQ(cells.vertices[0][1], 3u);
+  EXPECT_EQ(cells.vertices[2][1], 2u);
+  expectSymmetricAdjacency(cells);
+  // Two probes are collinear too.
+  ASSERT_TRUE(buildCells({{0, 0, 0}, {0, 1, 0}}, &cells, &report).isOk());
+  EXPECT_EQ(cells.dimension, 1u);
+}
+
+TEST(Cells, CoplanarProbesAreRefusedWithAClearMessageNotASignal) {
+  Cells cells;
+  CellReport report;
+  for (const auto& p : {grid(5, 1, 5), std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}}) {
+    const Status s = buildCells(p, &cells, &report);
+    EXPECT_EQ(s.code(), ErrorCode::kBadInput);
+    EXPECT_NE(s.message().find("coplanar"), std::string::npos) << s.message();
+  }
+}
+
+TEST(Cells, CoincidentProbesAreNamed) {
+  Cells cells;
+  CellReport report;
+  auto p = grid(3, 3, 3);
+  p.push_back(p[13]);
+  const Status s = buildCells(p, &cells, &report);
+  EXPECT_EQ(s.code(), ErrorCode::kBadInput);
+  EXPECT_NE(s.message().find("probe 13 and probe 27"), std::string::npos) << s.message();
+  // All identical.
+  EXPECT_EQ(buildCells({{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}}, &cells, &report).code(),
+            ErrorCode::kBadInput);
+}
+
+TEST(Cells, NonFinitePositionsAreRefused) {
+  Cells cells;
+  CellReport report;
+  auto p = grid(2, 2, 2);
+  p[3].y = NAN;
+  EXPECT_EQ(buildCells(p, &cells, &report).code(), ErrorCode::kBadInput);
+  p[3].y = INFINITY;
+  EXPECT_EQ(buildCells(p, &cells, &report).code(), ErrorCode::kBadInput);
+}
+
+TEST(Cells, FarOutlierMakesTheRestCoincideAndIsRefused) {
+  // At an extent/spacing ratio of 1e13 TetGen aborts; here the unit grid collapses within
+  // the 1e-6 tolerance and the set is refused by name instead.
+  auto p = grid(2, 2, 2);
+  p.push_back({1e13f, 0, 0});
+  Cells cells;
+  CellReport report;
+  EXPECT_EQ(buildCells(p, &cells, &report).code(), ErrorCode::kBadInput);
+}
+
+TEST(Cells, SingleTetrahedronIsPositivelyOriented) {
+  // Given in negative orientation.
+  const std::vector<glm::vec3> p = {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}};
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells(p, &cells, &report).isOk());
+  ASSERT_EQ(cells.vertices.size(), 1u);
+  EXPECT_NEAR(tetVolume(p, cells.vertices[0]), 1.0 / 6.0, 1e-12);
+  for (int32_t n : cells.neighbours[0]) EXPECT_EQ(n, -1);
+}
+
+}  // namespace
+}  // namespace probebake
