@@ -32,37 +32,46 @@ struct Confinement {
   std::string refused;  // the first path refused, for the error message
 };
 
-bool insideRoot(const Confinement& c, const std::string& path, fs::path* resolved) {
+enum class Where { kInside, kOutside, kInvalid };
+
+Where locate(const Confinement& c, const std::string& path, fs::path* resolved) {
+  if (path.empty()) return Where::kInvalid;
   std::error_code ec;
   fs::path p = fs::weakly_canonical(fs::path(path), ec);
-  if (ec) return false;
+  if (ec) return Where::kInvalid;
   auto r = c.root.begin();
   auto q = p.begin();
   for (; r != c.root.end(); ++r, ++q)
-    if (q == p.end() || *r != *q) return false;
+    if (q == p.end() || *r != *q) return Where::kOutside;
   *resolved = p;
-  return true;
+  return Where::kInside;
+}
+
+// True when `path` may be read. tinygltf probes each URI against several search paths; a
+// candidate it built from the asset folder that resolves outside it is a "../" escape, and
+// the first one is recorded for the error message.
+bool allowed(Confinement* c, const std::string& path, fs::path* resolved) {
+  const Where w = locate(*c, path, resolved);
+  const std::string root = c->root.string();
+  if (w == Where::kOutside && c->refused.empty() && path.compare(0, root.size(), root) == 0)
+    c->refused = path.substr(std::min(path.size(), root.size() + 1));
+  return w == Where::kInside;
 }
 
 bool fileExists(const std::string& path, void* user) {
-  auto* c = static_cast<Confinement*>(user);
   fs::path resolved;
   std::error_code ec;
-  if (!insideRoot(*c, path, &resolved)) {
-    if (c->refused.empty()) c->refused = path;
-    return false;
-  }
-  return fs::is_regular_file(resolved, ec);
+  return allowed(static_cast<Confinement*>(user), path, &resolved) &&
+         fs::is_regular_file(resolved, ec);
 }
 
 std::string expandPath(const std::string& path, void*) { return path; }
 
 bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path,
                    void* user) {
-  auto* c = static_cast<Confinement*>(user);
   fs::path resolved;
-  if (!insideRoot(*c, path, &resolved)) {
-    if (c->refused.empty()) c->refused = path;
+  if (!allowed(static_cast<Confinement*>(user), path, &resolved)) {
+    if (err) *err += "cannot read '" + path + "'\n";
     return false;
   }
   std::ifstream in(resolved, std::ios::binary);
@@ -475,9 +484,8 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
     return {ErrorCode::kBadInput, path + ": the glTF parser failed"};
   }
   if (!ok && !confinement.refused.empty()) {
-    const std::string rel = fs::path(confinement.refused).lexically_relative(confinement.root).string();
-    return {ErrorCode::kBadInput, path + ": a URI resolves to '" + rel +
-                                      "', outside the asset's folder; refused"};
+    return {ErrorCode::kBadInput, path + ": URI '" + confinement.refused +
+                                      "' resolves outside the asset's folder; refused"};
   }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();

@@ -87,7 +87,9 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &positions));
     placement = "positions";
   } else {
-    PB_RETURN_IF_ERROR(placeGrid(scene.bounds, settings.grid, &positions, &spacing));
+    const Status placed = placeGrid(scene.bounds, settings.grid, &positions, &spacing);
+    if (!placed.isOk())
+      return {placed.code(), settings.scene_path + ": " + placed.message()};
     placement = "grid";
   }
   reporter.stage("place: " + std::to_string(positions.size()) + " probes (" + placement +

@@ -28,6 +28,7 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
                                      " probes; raise --spacing"};
   }
   out->reserve(size_t(total));
+  const float flat_step = longest > 0 ? std::min(spacing, longest) : spacing;
   for (uint64_t k = 0; k < count[2]; ++k)
     for (uint64_t j = 0; j < count[1]; ++j)
       for (uint64_t i = 0; i < count[0]; ++i) {
@@ -36,9 +37,9 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
                              (double(k) + 0.5) / double(count[2])};
         glm::vec3 p;
         for (int a = 0; a < 3; ++a) p[a] = float(double(bounds.min[a]) + f[a] * double(extent[a]));
-        // A flat scene (zero extent on an axis) still gets two layers, one spacing apart.
+        // A flat scene (zero extent on an axis) still gets two layers, one layer step apart.
         for (int a = 0; a < 3; ++a)
-          if (extent[a] == 0.0f) p[a] = bounds.min[a] + spacing * float(f[a] - 0.5) * 2.0f;
+          if (extent[a] == 0.0f) p[a] = bounds.min[a] + flat_step * float(f[a] - 0.5) * 2.0f;
         out->push_back(p);
       }
   if (spacing_used) *spacing_used = spacing;

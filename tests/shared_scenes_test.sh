@@ -12,7 +12,7 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fails=0
 while IFS= read -r -d '' f; do
-  timeout 300 "$PB" -q "$f" -o "$T/p.bin" --samples 16 --spacing 1e9 2>"$T/err"
+  timeout 300 "$PB" -q "$f" -o "$T/p.bin" --samples 4 2>"$T/err"
   rc=$?
   case $rc in
     0|65|69|74) ;;
