@@ -17,6 +17,7 @@ add_library(probebake_lib STATIC
   debug_images.cpp
   gltf_import.cpp
   image_io.cpp
+  lights.cpp
   pipeline.cpp
   placement.cpp
   positions_file.cpp

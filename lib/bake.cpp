@@ -6,13 +6,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lights.h"
 #include "probebake/sh.h"
 #include "sampling.h"
 
 namespace probebake {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr float kPi = 3.14159265358979323846f;
+constexpr float kInvPi = 1.0f / kPi;
+constexpr float kSpherePdf = 1.0f / (4.0f * kPi);
 
 // The six axis normals at which the error estimate is taken.
 const glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -20,75 +23,156 @@ const glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0,
 struct PathContext {
   const Scene& scene;
   const RayTracer& tracer;
+  const EmitterTable& emitters;
   const std::vector<glm::vec3>& normals;  // unit front-face normal per triangle
   float offset_floor;                     // smallest ray offset, scene units
   const BakeSettings& settings;
+  bool light_sampling;  // next_event and there are emitters
+  uint64_t* rays;
 };
 
-// Radiance arriving at `origin` from direction `dir` (cd/m^2), by Lambertian path tracing
-// with BSDF sampling only (emission is found by hitting it).
-glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir, Rng& rng,
-                           uint64_t* rays) {
+bool emitsTowards(const Material& m, const glm::vec3& normal, const glm::vec3& dir_out) {
+  return m.double_sided || glm::dot(normal, dir_out) > 0.0f;
+}
+
+// Ray offset: a few float ulps of the point's coordinates, at least the floor.
+float offsetAt(const PathContext& c, const glm::vec3& p) {
+  return 1e-5f * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) + c.offset_floor;
+}
+
+bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance) {
+  ++*c.rays;
+  const float far = std::isinf(distance) ? INFINITY : distance * (1.0f - 1e-4f);
+  return !c.tracer.occluded(from, dir, 0.0f, far);
+}
+
+// One emitter sample seen from `x`: emitted radiance / pdf, the direction in *dir and the
+// solid-angle pdf in *pdf (0 when the sample is occluded or faces away). The caller applies
+// the MIS weight against its other strategy.
+glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, Rng& rng, glm::vec3* dir,
+                        float* pdf) {
+  *pdf = 0;
+  const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next();
+  const EmitterTable::Sample s = c.emitters.sample(u0, u1, u2);
+  const glm::vec3 d = s.point - x;
+  const float dist = glm::length(d);
+  if (!(dist > 0)) return glm::vec3(0.0f);
+  *dir = d / dist;
+  const glm::vec3& n = c.normals[s.triangle];
+  const Material& m = c.scene.materials[c.scene.triangle_material[s.triangle]];
+  if (!emitsTowards(m, n, -*dir)) return glm::vec3(0.0f);
+  *pdf = c.emitters.pdfSolidAngle(s.triangle, x, s.point, n);
+  if (!(*pdf > 0) || !visible(c, x, *dir, dist)) return glm::vec3(0.0f);
+  return m.emission / *pdf;
+}
+
+// Radiance arriving at `origin` from direction `dir` (cd/m^2), excluding punctual lights seen
+// directly from the origin. `dir_pdf` is the density with which `dir` was chosen (for MIS with
+// emitter sampling at the origin).
+glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir, float dir_pdf,
+                           Rng& rng) {
   glm::vec3 radiance(0.0f), throughput(1.0f);
-  float t_near = 0.0f;
   for (uint32_t depth = 0;; ++depth) {
     Hit hit;
-    ++*rays;
-    if (!c.tracer.intersect(origin, dir, t_near, INFINITY, &hit)) {
+    ++*c.rays;
+    if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
       radiance += throughput * c.scene.sky;
       break;
     }
     const Material& m = c.scene.materials[c.scene.triangle_material[hit.triangle]];
     const glm::vec3& n = c.normals[hit.triangle];
+    const glm::vec3 x = origin + hit.t * dir;
     const bool front = glm::dot(n, dir) < 0.0f;
-    if (front || m.double_sided) radiance += throughput * m.emission;
+    if ((front || m.double_sided) && (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0)) {
+      float w = 1.0f;
+      if (c.light_sampling)
+        w = powerHeuristic(dir_pdf, c.emitters.pdfSolidAngle(hit.triangle, origin, x, n));
+      radiance += throughput * m.emission * w;
+    }
     if (depth + 1 >= c.settings.max_bounces) break;
+    // Both faces scatter: continue on the side the ray arrived from.
+    const glm::vec3 ns = front ? n : -n;
+    const glm::vec3 p = x + offsetAt(c, x) * ns;
+    const glm::vec3 f = m.albedo * kInvPi;  // Lambertian BRDF
+    if (f.x > 0 || f.y > 0 || f.z > 0) {
+      // Next-event estimation: punctual lights, then one emitter sample.
+      for (const auto& light : c.scene.lights) {
+        glm::vec3 wl;
+        float dist;
+        const glm::vec3 e = punctualIlluminance(light, p, &wl, &dist);
+        const float cos_x = glm::dot(ns, wl);
+        if (cos_x > 0 && (e.x > 0 || e.y > 0 || e.z > 0) && visible(c, p, wl, dist))
+          radiance += throughput * f * e * cos_x;
+      }
+      if (c.light_sampling) {
+        glm::vec3 wl;
+        float pdf;
+        const glm::vec3 le = sampleEmitter(c, p, rng, &wl, &pdf);
+        const float cos_x = glm::dot(ns, wl);
+        if (pdf > 0 && cos_x > 0)
+          radiance += throughput * f * le * cos_x * powerHeuristic(pdf, cos_x * kInvPi);
+      }
+    }
     throughput *= m.albedo;
     if (depth + 1 >= c.settings.roulette_depth) {
       const float q = std::min(0.95f, std::max({throughput.x, throughput.y, throughput.z}));
       if (!(q > 0.0f) || rng.next() >= q) break;
       throughput /= q;
     }
-    // Both faces scatter: continue on the side the ray arrived from.
-    const glm::vec3 ns = front ? n : -n;
-    // Offset the new origin off the surface by a few float ulps of its coordinates.
-    origin = origin + hit.t * dir;
-    const float magnitude = std::max({std::abs(origin.x), std::abs(origin.y), std::abs(origin.z)});
-    origin += (1e-5f * magnitude + c.offset_floor) * ns;
+    origin = p;
     dir = cosineHemisphere(rng.next(), rng.next(), ns);
-    t_near = 0.0f;
+    dir_pdf = std::max(0.0f, glm::dot(dir, ns)) * kInvPi;
   }
   return radiance;
 }
 
-ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t probe_id,
-                  uint64_t* rays) {
+ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t probe_id) {
   Rng rng = probeStream(c.settings.seed, probe_id);
   const uint32_t n = std::max<uint32_t>(1, c.settings.samples);
-  double sum[kShFloats] = {}, sum_sq[kShFloats] = {};
-  // Per axis-normal luminance irradiance estimates: sums of e and e^2 for the variance.
-  double e_sum[6] = {}, e_sq[6] = {};
   double axis_basis[6][kShCoefficients];
   for (int a = 0; a < 6; ++a) {
     const auto y = shBasis<double>(kAxes[a].x, kAxes[a].y, kAxes[a].z);
-    for (int i = 0; i < kShCoefficients; ++i)
-      axis_basis[a][i] = kShCosineLobe[shBand(i)] * y[i];
+    for (int i = 0; i < kShCoefficients; ++i) axis_basis[a][i] = kShCosineLobe[shBand(i)] * y[i];
   }
+  // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean.
+  double exact[kShFloats] = {};
+  for (const auto& light : c.scene.lights) {
+    glm::vec3 wl;
+    float dist;
+    const glm::vec3 e = punctualIlluminance(light, position, &wl, &dist);
+    if ((e.x > 0 || e.y > 0 || e.z > 0) && visible(c, position, wl, dist)) {
+      const auto y = shBasis<double>(wl.x, wl.y, wl.z);
+      for (int i = 0; i < kShCoefficients; ++i)
+        for (int ch = 0; ch < 3; ++ch) exact[i * 3 + ch] += double(e[ch]) * y[i];
+    }
+  }
+
+  double sum[kShFloats] = {}, sum_sq[kShFloats] = {};
+  double e_sum[6] = {}, e_sq[6] = {};  // luminance irradiance per axis normal
   for (uint32_t k = 0; k < n; ++k) {
+    double contrib[kShFloats] = {};
+    auto add = [&](const glm::vec3& value, const glm::vec3& dir) {
+      const auto y = shBasis<double>(dir.x, dir.y, dir.z);
+      for (int i = 0; i < kShCoefficients; ++i)
+        for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
+    };
     const glm::vec3 dir = uniformSphere(rng.next(), rng.next());
-    const glm::vec3 l = incomingRadiance(c, position, dir, rng, rays);
-    const auto y = shBasis<double>(dir.x, dir.y, dir.z);
-    const double lum = 0.2126 * l.x + 0.7152 * l.y + 0.0722 * l.z;
-    for (int i = 0; i < kShCoefficients; ++i)
-      for (int ch = 0; ch < 3; ++ch) {
-        const double v = 4.0 * kPi * double(l[ch]) * y[i];
-        sum[i * 3 + ch] += v;
-        sum_sq[i * 3 + ch] += v * v;
-      }
+    add(incomingRadiance(c, position, dir, kSpherePdf, rng) / kSpherePdf, dir);
+    if (c.light_sampling) {
+      glm::vec3 wl;
+      float pdf;
+      const glm::vec3 le = sampleEmitter(c, position, rng, &wl, &pdf);
+      if (pdf > 0) add(le * powerHeuristic(pdf, kSpherePdf), wl);
+    }
+    for (int i = 0; i < kShFloats; ++i) {
+      sum[i] += contrib[i];
+      sum_sq[i] += contrib[i] * contrib[i];
+    }
     for (int a = 0; a < 6; ++a) {
       double e = 0;
-      for (int i = 0; i < kShCoefficients; ++i) e += axis_basis[a][i] * y[i];
-      e *= 4.0 * kPi * lum;
+      for (int i = 0; i < kShCoefficients; ++i)
+        e += axis_basis[a][i] *
+             (0.2126 * contrib[i * 3] + 0.7152 * contrib[i * 3 + 1] + 0.0722 * contrib[i * 3 + 2]);
       e_sum[a] += e;
       e_sq[a] += e * e;
     }
@@ -97,15 +181,19 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   for (int i = 0; i < kShFloats; ++i) {
     const double mean = sum[i] / n;
     const double var = n > 1 ? std::max(0.0, (sum_sq[i] - n * mean * mean) / (n - 1)) : 0.0;
-    out.radiance_sh[size_t(i)] = float(mean);
+    out.radiance_sh[size_t(i)] = float(mean + exact[i]);
     out.radiance_sh_stderr[size_t(i)] = float(std::sqrt(var / n));
   }
   double worst_se = 0, largest_e = 0;
   for (int a = 0; a < 6; ++a) {
+    double exact_e = 0;
+    for (int i = 0; i < kShCoefficients; ++i)
+      exact_e += axis_basis[a][i] *
+                 (0.2126 * exact[i * 3] + 0.7152 * exact[i * 3 + 1] + 0.0722 * exact[i * 3 + 2]);
     const double mean = e_sum[a] / n;
     const double var = n > 1 ? std::max(0.0, (e_sq[a] - n * mean * mean) / (n - 1)) : 0.0;
     worst_se = std::max(worst_se, std::sqrt(var / n));
-    largest_e = std::max(largest_e, std::abs(mean));
+    largest_e = std::max(largest_e, std::abs(mean + exact_e));
   }
   out.stats.samples = n;
   out.stats.irradiance_error = largest_e > 0 ? float(worst_se / largest_e) : 0.0f;
@@ -128,26 +216,28 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
     const glm::vec3 &a = scene.vertices[t.x], &b = scene.vertices[t.y], &cc = scene.vertices[t.z];
     normals[i] = glm::normalize(glm::cross(b - a, cc - a));
   }
-  // Offsets scale with the scene (metres or millimetres) and with the hit's coordinates.
-  const PathContext ctx{scene, tracer, normals, 1e-7f * scene.scale(), settings};
-
+  const EmitterTable emitters(scene);
   out->assign(positions.size(), ProbeBake{});
   std::atomic<uint64_t> done{0}, rays{0};
   std::atomic<bool> cancelled{false};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, positions.size(), 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        if (cancelled.load(std::memory_order_relaxed)) return;
-                        if (settings.cancel && settings.cancel->load()) {
-                          cancelled = true;
-                          return;
-                        }
-                        uint64_t local_rays = 0;
-                        (*out)[i] = bakeOne(ctx, positions[i], i, &local_rays);
-                        rays += local_rays;
-                        reporter.progress(++done, positions.size(), rays.load());
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, positions.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          if (cancelled.load(std::memory_order_relaxed)) return;
+          if (settings.cancel && settings.cancel->load()) {
+            cancelled = true;
+            return;
+          }
+          uint64_t local_rays = 0;
+          // Offsets scale with the scene (metres or millimetres) and the hit's coordinates.
+          const PathContext ctx{scene,    tracer,   emitters,
+                                normals,  1e-7f * scene.scale(), settings,
+                                settings.next_event && !emitters.empty(), &local_rays};
+          (*out)[i] = bakeOne(ctx, positions[i], i);
+          rays += local_rays;
+          reporter.progress(++done, positions.size(), rays.load());
+        }
+      });
   reporter.finishProgress();
   if (rays_traced) *rays_traced = rays.load();
   if (cancelled) return {ErrorCode::kInterrupted, "interrupted during the bake"};

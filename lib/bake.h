@@ -18,6 +18,10 @@ struct BakeSettings {
   uint64_t seed = 0;
   uint32_t max_bounces = 64;  // hard cap; Russian roulette ends most paths far earlier
   uint32_t roulette_depth = 3;
+  // Next-event estimation of emissive triangles, combined with BSDF (and, at the probe,
+  // sphere) sampling by multiple importance sampling. Off: emitters are found only by hitting
+  // them (plain path tracing). Punctual lights are always sampled: nothing can hit them.
+  bool next_event = true;
   const std::atomic<bool>* cancel = nullptr;  // polled between probes
 };
 
@@ -27,11 +31,16 @@ struct ProbeBake {
   ProbeStats stats;
 };
 
-// Estimator (plain Monte Carlo): N uniform directions w_k on the sphere, radiance L(w_k)
-// from a path traced from the probe, L_i = (4 pi / N) sum_k L(w_k) Y_i(w_k). Each sample's
-// contribution is accumulated in double in sample order, so the result is independent of
-// threads. stats.irradiance_error is the standard error of E(n) (luminance) over the 6
-// axis normals, relative to the largest of the 6 irradiances.
+// Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.
+//  - Punctual lights seen from the probe are delta functions: each adds E_perp Y_i(w_light)
+//    exactly, after one shadow ray (no noise).
+//  - Everything else: per sample k, a uniform direction w_k (pdf 1/4pi) with the radiance of
+//    a path traced along it, plus (next_event) one emitter sample w'_k with its solid-angle
+//    pdf, the two combined by the power heuristic. Paths do next-event estimation at every
+//    Lambertian vertex the same way and end by Russian roulette.
+// Each sample's 27 contributions are accumulated in double in sample order, so the result is
+// independent of threads. stats.irradiance_error is the standard error of E(n) (luminance)
+// over the 6 axis normals, relative to the largest of the 6 irradiances.
 //
 // Runs over probes in parallel with TBB (limit threads with tbb::global_control).
 Status bakeProbes(const Scene& scene, const RayTracer& tracer,

@@ -21,7 +21,8 @@ constexpr int kMaxJsonDepth = 128;  // nlohmann's recursive parser overflows the
 
 // Extensions whose presence in extensionsRequired we honour (or can ignore without changing
 // diffuse lighting).
-const std::set<std::string> kSupportedRequired = {"KHR_materials_emissive_strength"};
+const std::set<std::string> kSupportedRequired = {"KHR_materials_emissive_strength",
+                                                  "KHR_lights_punctual"};
 
 // ---- confined file access -------------------------------------------------------------
 // tinygltf resolves buffer and image URIs against the asset folder and follows "../" and
@@ -133,6 +134,8 @@ class Importer {
 
  private:
   Status readMaterials();
+  Status readLights();
+  Status addLight(int node, const tinygltf::Node& n, const glm::mat4& world_from_node);
   Status visit(int node, const glm::mat4& parent_from_world, std::vector<char>* seen);
   Status addMesh(int mesh, const glm::mat4& world_from_mesh);
   Status readPositions(int accessor, const std::string& pointer, std::vector<glm::vec3>* out);
@@ -148,6 +151,7 @@ class Importer {
   Reporter& reporter_;
   Scene* scene_;
   uint32_t default_material_ = 0;
+  std::vector<PunctualLight> light_defs_;  // model lights in local space, by index
 };
 
 Status Importer::view(int a, const std::string& pointer, size_t element_size,
@@ -282,6 +286,68 @@ Status Importer::readMaterials() {
   return Status::ok();
 }
 
+Status Importer::readLights() {
+  for (size_t i = 0; i < model_.lights.size(); ++i) {
+    const auto& l = model_.lights[i];
+    const std::string p = "/extensions/KHR_lights_punctual/lights/" + std::to_string(i);
+    PunctualLight out;
+    if (l.type == "point") out.type = PunctualLight::Type::kPoint;
+    else if (l.type == "spot") out.type = PunctualLight::Type::kSpot;
+    else if (l.type == "directional") out.type = PunctualLight::Type::kDirectional;
+    else return bad(p + "/type", "unknown light type '" + l.type + "'");
+    glm::vec3 colour(1.0f);
+    if (!l.color.empty()) {
+      if (l.color.size() != 3) return bad(p + "/color", "expected 3 components");
+      colour = glm::vec3(float(l.color[0]), float(l.color[1]), float(l.color[2]));
+    }
+    for (int c = 0; c < 3; ++c)
+      if (!(colour[c] >= 0.0f) || !std::isfinite(colour[c]))
+        return bad(p + "/color", "components must be finite and >= 0");
+    if (!(l.intensity >= 0) || !std::isfinite(l.intensity))
+      return bad(p + "/intensity", "must be a finite number >= 0");
+    out.intensity = colour * float(l.intensity);
+    if (!(l.range >= 0) || !std::isfinite(l.range))
+      return bad(p + "/range", "must be a finite number > 0");
+    out.range = out.type == PunctualLight::Type::kDirectional ? 0.0f : float(l.range);
+    if (out.type == PunctualLight::Type::kSpot) {
+      const double inner = l.spot.innerConeAngle, outer = l.spot.outerConeAngle;
+      if (!(inner >= 0 && inner < outer && outer <= 1.5707963267948966))
+        return bad(p + "/spot", "expected 0 <= innerConeAngle < outerConeAngle <= pi/2, found " +
+                                    std::to_string(inner) + " and " + std::to_string(outer));
+      out.cos_inner = float(std::cos(inner));
+      out.cos_outer = float(std::cos(outer));
+    }
+    light_defs_.push_back(out);
+  }
+  return Status::ok();
+}
+
+Status Importer::addLight(int node_index, const tinygltf::Node& node,
+                          const glm::mat4& world_from_node) {
+  auto ext = node.extensions.find("KHR_lights_punctual");
+  if (ext == node.extensions.end()) return Status::ok();
+  const std::string p = "/nodes/" + std::to_string(node_index) + "/extensions/KHR_lights_punctual/light";
+  if (!ext->second.Has("light") || !ext->second.Get("light").IsInt())
+    return bad(p, "expected a light index");
+  const int li = ext->second.Get("light").GetNumberAsInt();
+  if (li < 0 || size_t(li) >= light_defs_.size())
+    return bad(p, "light " + std::to_string(li) + " does not exist (" +
+                      std::to_string(light_defs_.size()) + " lights)");
+  PunctualLight l = light_defs_[size_t(li)];
+  // Lights sit at the node's origin and shine along its local -Z (KHR_lights_punctual).
+  l.position = glm::vec3(world_from_node[3]);
+  const glm::vec3 dir = -glm::vec3(world_from_node[2]);
+  if (!(glm::length(dir) > 0)) return bad("/nodes/" + std::to_string(node_index), "light node has a degenerate transform");
+  l.direction = glm::normalize(dir);
+  switch (l.type) {
+    case PunctualLight::Type::kPoint: ++scene_->counts.point_lights; break;
+    case PunctualLight::Type::kSpot: ++scene_->counts.spot_lights; break;
+    case PunctualLight::Type::kDirectional: ++scene_->counts.directional_lights; break;
+  }
+  if (glm::any(glm::greaterThan(l.intensity, glm::vec3(0.0f)))) scene_->lights.push_back(l);
+  return Status::ok();
+}
+
 Status Importer::addMesh(int mesh_index, const glm::mat4& world_from_mesh) {
   const std::string mp = "/meshes/" + std::to_string(mesh_index);
   if (mesh_index < 0 || size_t(mesh_index) >= model_.meshes.size())
@@ -385,6 +451,7 @@ Status Importer::visit(int root, const glm::mat4& world_from_parent, std::vector
       if (!std::isfinite(glm::value_ptr(world_from_node)[i]))
         return bad(np, "transform is not finite");
     if (node.mesh >= 0) PB_RETURN_IF_ERROR(addMesh(node.mesh, world_from_node));
+    PB_RETURN_IF_ERROR(addLight(item.node, node, world_from_node));
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
       stack.push_back({*it, world_from_node});
   }
@@ -402,9 +469,7 @@ Status Importer::run(int scene_index) {
               path_ + ": /extensionsRequired: requires extension " + e +
                   ", which probebake does not support"};
   PB_RETURN_IF_ERROR(readMaterials());
-  if (auto it = model_.extensions.find("KHR_lights_punctual"); it != model_.extensions.end())
-    warn("/extensions/KHR_lights_punctual",
-         "punctual lights are not baked yet; the bake sees emissive surfaces and the sky only");
+  PB_RETURN_IF_ERROR(readLights());
   std::vector<char> seen(model_.nodes.size(), 0);
   std::vector<int> roots;
   if (scene_index >= 0) {
@@ -500,7 +565,7 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
     return {ErrorCode::kBadInput, path + ": " + e.what()};
   }
   if (scene->triangles.empty())
-    reporter.warning(path + ": the scene has no triangles; probes see only the sky");
+    reporter.warning(path + ": the scene has no triangles; probes see only the sky and lights");
   return Status::ok();
 }
 

@@ -18,6 +18,18 @@ struct Material {
   bool double_sided = false;
 };
 
+// KHR_lights_punctual, in world space. Intensity is colour x intensity: cd for point and
+// spot lights, lux for directional lights.
+struct PunctualLight {
+  enum class Type { kPoint, kSpot, kDirectional };
+  Type type = Type::kPoint;
+  glm::vec3 position{0.0f};              // point, spot
+  glm::vec3 direction{0.0f, 0.0f, -1.0f};  // unit, the way light travels (spot, directional)
+  glm::vec3 intensity{0.0f};
+  float range = 0.0f;  // 0: infinite
+  float cos_inner = 1.0f, cos_outer = 0.70710678f;  // spot cone (defaults 0 and pi/4)
+};
+
 struct Bounds {
   glm::vec3 min{0.0f}, max{0.0f};
   bool empty = true;
@@ -32,6 +44,7 @@ struct ImportCounts {
   uint64_t triangles_non_finite = 0;
   uint64_t primitives_skipped = 0;    // points / lines
   uint64_t emissive_triangles = 0;
+  uint64_t point_lights = 0, spot_lights = 0, directional_lights = 0;
 };
 
 struct Scene {
@@ -39,6 +52,7 @@ struct Scene {
   std::vector<glm::uvec3> triangles;  // counter-clockwise = front, as in glTF
   std::vector<uint32_t> triangle_material;
   std::vector<Material> materials;
+  std::vector<PunctualLight> lights;
   glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2
   Bounds bounds;        // of the triangles
   ImportCounts counts;

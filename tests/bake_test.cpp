@@ -23,7 +23,7 @@ struct Baked {
 };
 
 Baked bake(Scene scene, const std::vector<glm::vec3>& positions, uint32_t samples,
-           uint64_t seed = 7) {
+           uint64_t seed = 7, bool next_event = true) {
   Baked b;
   b.scene = std::move(scene);
   EXPECT_TRUE(RayTracer::build(b.scene, &b.tracer).isOk());
@@ -31,6 +31,7 @@ Baked bake(Scene scene, const std::vector<glm::vec3>& positions, uint32_t sample
   BakeSettings s;
   s.samples = samples;
   s.seed = seed;
+  s.next_event = next_event;
   const Status st = bakeProbes(b.scene, *b.tracer, positions, s, quiet, &b.probes, nullptr);
   EXPECT_TRUE(st.isOk()) << st.message();
   return b;
@@ -107,6 +108,118 @@ TEST(Bake, GroundPlaneUnderUniformSkyGivesRhoPiLFromBelow) {
   const double se = double(p.stats.irradiance_error) * std::max(e_up, e_down);
   EXPECT_NEAR(up[0], e_up, kSigmas * se);
   EXPECT_NEAR(down[0], e_down, kSigmas * se);
+}
+
+TEST(Bake, PointLightIsProjectedExactlyWithInverseSquareFalloff) {
+  // 1 cd at 1 m above the probe: E_perp = 1 lux, so L_i = Y_i(+y) exactly (one shadow ray).
+  // 4 cd at 2 m gives the same. The L2 reconstruction of a delta overshoots the true clamped
+  // cosine: E(+y) = sum_l A_l (2l+1)/(4pi) = 1/4 + 1/2 + 5/16 = 1.0625 lux, not 1.
+  for (auto [intensity, height] : {std::pair{1.0f, 1.0f}, std::pair{4.0f, 2.0f}}) {
+    Scene s;
+    PunctualLight l;
+    l.position = {0, height, 0};
+    l.intensity = glm::vec3(intensity);
+    s.lights.push_back(l);
+    const Baked b = bake(std::move(s), {{0, 0, 0}}, 16);
+    const auto y = shBasis<double>(0, 1, 0);
+    for (int i = 0; i < kShCoefficients; ++i)
+      EXPECT_NEAR(b.probes[0].radiance_sh[size_t(i * 3)], y[size_t(i)], 1e-6) << i;
+    EXPECT_NEAR(irradianceFromRadianceSh(b.probes[0].radiance_sh, 0, 1, 0)[0], 1.0625, 1e-5);
+  }
+}
+
+TEST(Bake, DirectionalLightGivesTheExactShOfADelta) {
+  Scene s;
+  PunctualLight l;
+  l.type = PunctualLight::Type::kDirectional;
+  l.direction = {0, -1, 0};  // shining down
+  l.intensity = {1.0f, 0.5f, 2.0f};  // lux
+  s.lights.push_back(l);
+  // A blocker between the second probe and the sun.
+  s.materials.push_back({});
+  s.addTriangle({9, 5, -1}, {9, 5, 1}, {11, 5, 0}, 0);
+  const Baked b = bake(std::move(s), {{0, 0, 0}, {10, 0, 0}}, 16);
+  const auto y = shBasis<double>(0, 1, 0);
+  for (int i = 0; i < kShCoefficients; ++i)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(b.probes[0].radiance_sh[size_t(i * 3 + c)], l.intensity[c] * y[size_t(i)], 1e-6);
+      EXPECT_EQ(b.probes[1].radiance_sh[size_t(i * 3 + c)], 0.0f) << "shadowed probe lit";
+    }
+}
+
+TEST(Bake, SpotConeFalloffFollowsKhrLightsPunctual) {
+  // Spot at the origin shining along -y, inner 10 deg, outer 30 deg. Probes 1 m away at 0,
+  // 20 and 40 degrees off axis get 1, ((cos20 - cos30)/(cos10 - cos30))^2 and 0 lux.
+  Scene s;
+  PunctualLight l;
+  l.type = PunctualLight::Type::kSpot;
+  l.direction = {0, -1, 0};
+  l.intensity = glm::vec3(1.0f);
+  l.cos_inner = std::cos(10 * float(kPi) / 180);
+  l.cos_outer = std::cos(30 * float(kPi) / 180);
+  s.lights.push_back(l);
+  std::vector<glm::vec3> at;
+  for (float deg : {0.0f, 20.0f, 40.0f}) {
+    const float a = deg * float(kPi) / 180;
+    at.push_back({std::sin(a), -std::cos(a), 0});
+  }
+  const Baked b = bake(std::move(s), at, 16);
+  const double ramp = (std::cos(20 * kPi / 180) - std::cos(30 * kPi / 180)) /
+                      (std::cos(10 * kPi / 180) - std::cos(30 * kPi / 180));
+  const double expected[3] = {1.0, ramp * ramp, 0.0};
+  for (int p = 0; p < 3; ++p)  // L00 = E_perp Y00
+    EXPECT_NEAR(b.probes[size_t(p)].radiance_sh[0], expected[p] * 0.282094791773878, 1e-6) << p;
+}
+
+// Solid angle of an a x b rectangle seen from distance h on its axis, and the cosine-weighted
+// solid angle (pi x the point-to-rectangle form factor), both closed forms.
+double rectangleSolidAngle(double a, double b, double h) {
+  return 4 * std::asin(a * b / std::sqrt((a * a + 4 * h * h) * (b * b + 4 * h * h)));
+}
+double rectangleProjectedSolidAngle(double a, double b, double h) {
+  // Four corner rectangles (a/2 x b/2), each pi F with F the parallel corner form factor.
+  const double x = a / 2 / h, y = b / 2 / h;
+  const double corner = 0.5 * (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
+                               y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y)));
+  return 4 * corner;
+}
+
+TEST(Bake, EmissiveQuadMatchesSolidAngleAndFormFactorWithAndWithoutLightSampling) {
+  // A 0.6 x 0.4 single-sided quad of radiance 3 cd/m^2 facing down, 0.5 m above the probe.
+  // L00 = Le Y00 Omega; the +y linear coefficient = Le c1 (pi F).
+  const double a = 0.6, bw = 0.4, h = 0.5, le = 3.0;
+  auto make = [&] {
+    Scene s;
+    s.materials.push_back(Material{glm::vec3(0.0f), glm::vec3(float(le)), false});
+    const float x = float(a / 2), z = float(bw / 2), y = float(h);
+    s.addTriangle({-x, y, -z}, {x, y, -z}, {x, y, z}, 0);  // normal -y: faces the probe
+    s.addTriangle({-x, y, -z}, {x, y, z}, {-x, y, z}, 0);
+    return s;
+  };
+  const double l00 = le * 0.282094791773878 * rectangleSolidAngle(a, bw, h);
+  const double l1y = le * 0.488602511902919921 * rectangleProjectedSolidAngle(a, bw, h);
+  for (bool nee : {true, false}) {
+    const Baked b = bake(make(), {{0, 0, 0}}, 20000, 11, nee);
+    const auto& p = b.probes[0];
+    EXPECT_NEAR(p.radiance_sh[0], l00, kSigmas * p.radiance_sh_stderr[0]) << "nee " << nee;
+    EXPECT_NEAR(p.radiance_sh[3], l1y, kSigmas * p.radiance_sh_stderr[3]) << "nee " << nee;
+    // Error bars small enough that the test has teeth (plain MC hits the quad 6% of the time).
+    EXPECT_LT(p.radiance_sh_stderr[0], (nee ? 0.005 : 0.04) * l00) << "nee " << nee;
+  }
+}
+
+TEST(Bake, LightSamplingReducesNoiseOnASmallEmitter) {
+  // Same estimand, far fewer paths find a small light by chance: the NEE+MIS error bar must
+  // be several times smaller at equal samples (this is what the option is for).
+  const Scene cornell = [] {
+    Scene s;
+    Reporter quiet(Reporter::Mode::kQuiet);
+    EXPECT_TRUE(importGltf(testing::sourcePath("scenes/cornell_box.gltf"), {}, quiet, &s).isOk());
+    return s;
+  }();
+  const Baked mis = bake(cornell, {{0, 0.3f, 0.1f}}, 1024, 3, true);
+  const Baked plain = bake(cornell, {{0, 0.3f, 0.1f}}, 1024, 3, false);
+  EXPECT_LT(mis.probes[0].stats.irradiance_error * 3, plain.probes[0].stats.irradiance_error);
 }
 
 TEST(Bake, ResultIsIdenticalForOneAndTwoThreads) {
