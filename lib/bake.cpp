@@ -149,6 +149,9 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
 
   double sum[kShFloats] = {}, sum_sq[kShFloats] = {};
   double e_sum[6] = {}, e_sq[6] = {};  // luminance irradiance per axis normal
+  // Probe directions: a randomly shifted Fibonacci lattice (RQMC). The per-sample variance
+  // below is the plain Monte Carlo formula, which overstates the error of this estimator.
+  const glm::vec2 shift(rng.next(), rng.next());
   for (uint32_t k = 0; k < n; ++k) {
     double contrib[kShFloats] = {};
     auto add = [&](const glm::vec3& value, const glm::vec3& dir) {
@@ -156,7 +159,8 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
     };
-    const glm::vec3 dir = uniformSphere(rng.next(), rng.next());
+    const glm::vec2 u = shiftedFibonacci(k, n, shift);
+    const glm::vec3 dir = uniformSphere(u.x, u.y);
     add(incomingRadiance(c, position, dir, kSpherePdf, rng) / kSpherePdf, dir);
     if (c.light_sampling) {
       glm::vec3 wl;

@@ -34,7 +34,8 @@ struct ProbeBake {
 // Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.
 //  - Punctual lights seen from the probe are delta functions: each adds E_perp Y_i(w_light)
 //    exactly, after one shadow ray (no noise).
-//  - Everything else: per sample k, a uniform direction w_k (pdf 1/4pi) with the radiance of
+//  - Everything else: per sample k, a direction w_k (pdf 1/4pi; a randomly shifted Fibonacci
+//    lattice, so the set is stratified but each one uniform) with the radiance of
 //    a path traced along it, plus (next_event) one emitter sample w'_k with its solid-angle
 //    pdf, the two combined by the power heuristic. Paths do next-event estimation at every
 //    Lambertian vertex the same way and end by Russian roulette.

@@ -11,14 +11,15 @@ EmitterTable::EmitterTable(const Scene& scene) : scene_(scene) {
   std::vector<double> area;
   for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
     const Material& m = scene.materials[scene.triangle_material[i]];
-    const double lum = 0.2126 * m.emission.x + 0.7152 * m.emission.y + 0.0722 * m.emission.z;
     const double peak = std::max({m.emission.x, m.emission.y, m.emission.z});
     if (!(peak > 0)) continue;
     const auto& t = scene.triangles[i];
     const glm::dvec3 a(scene.vertices[t.x]), b(scene.vertices[t.y]), c(scene.vertices[t.z]);
     const double ar = 0.5 * glm::length(glm::cross(b - a, c - a));
-    // Power ~ luminance x area x faces; coloured emitters with zero luminance still count.
-    power.push_back(std::max(lum, 1e-3 * peak) * ar * (m.double_sided ? 2.0 : 1.0));
+    // Power ~ mean channel radiance x area x faces: every channel gets its share of samples
+    // (luminance would starve saturated blue emitters).
+    const double mean = (double(m.emission.x) + m.emission.y + m.emission.z) / 3.0;
+    power.push_back(mean * ar * (m.double_sided ? 2.0 : 1.0));
     area.push_back(ar);
     triangles_.push_back(i);
   }

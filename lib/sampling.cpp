@@ -36,6 +36,16 @@ Rng probeStream(uint64_t seed, uint64_t probe_id) {
   return Rng(mix64(seed ^ mix64(probe_id)), mix64(probe_id + 0x632BE59BD9B4E019ull));
 }
 
+glm::vec2 shiftedFibonacci(uint32_t k, uint32_t n, const glm::vec2& shift) {
+  constexpr double kInvPhi = 0.6180339887498948482;
+  double u = (double(k) + 0.5) / double(n) + double(shift.x);
+  double v = double(k) * kInvPhi + double(shift.y);
+  u -= std::floor(u);
+  v -= std::floor(v);
+  // Keep strictly below 1 after rounding to float.
+  return {std::min(float(u), 0.99999994f), std::min(float(v), 0.99999994f)};
+}
+
 glm::vec3 uniformSphere(float u1, float u2) {
   const float z = 1.0f - 2.0f * u1;
   const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));

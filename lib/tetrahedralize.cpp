@@ -151,6 +151,76 @@ Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>*
   return Status::ok();
 }
 
+// Coplanar probes: a 2-D Delaunay triangulation, obtained from TetGen by lifting. The points
+// are projected exactly onto their plane (so no four of them span volume) and two apexes are
+// added at +-2 x the set's diameter along the normal. Then no sphere through both apexes is
+// empty (it holds every probe on one side of the centroid), so every tetrahedron has exactly
+// one apex, and the bases of the upper ones triangulate the convex hull; a base's empty
+// sphere test is its circumcircle test, as in the plane.
+Status buildTriangles(const std::vector<dvec3>& p, const dvec3& origin, const dvec3& axis_u,
+                      const dvec3& normal, double extent, Cells* cells, CellReport* report) {
+  const size_t n = p.size();
+  const dvec3 axis_v = glm::normalize(glm::cross(normal, axis_u));
+  // An axis-aligned plane (a one-floor grid) keeps its two other coordinates as they are:
+  // exact, so collinear rows stay exactly collinear.
+  int flat_axis = -1;
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(std::abs(normal[k]) - 1.0) < 1e-12) flat_axis = k;
+  std::vector<dvec3> lifted(n + 2);
+  glm::dvec2 centroid(0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const dvec3 d = p[i] - origin;
+    lifted[i] = flat_axis >= 0 ? dvec3(p[i][(flat_axis + 1) % 3], p[i][(flat_axis + 2) % 3], 0.0)
+                               : dvec3(glm::dot(d, axis_u), glm::dot(d, axis_v), 0.0);
+    centroid += glm::dvec2(lifted[i]) / double(n);
+  }
+  const double h = 2.0 * std::sqrt(3.0) * extent;  // >= 2 x the diameter
+  const uint32_t up = uint32_t(n), down = uint32_t(n + 1);
+  lifted[up] = dvec3(centroid, h);
+  lifted[down] = dvec3(centroid, -h);
+  std::vector<int32_t> tets;
+  PB_RETURN_IF_ERROR(runTetgenIsolated(lifted, &tets));
+  std::vector<char> used(n, 0);
+  for (size_t t = 0; t * 4 < tets.size(); ++t) {
+    std::array<uint32_t, 4> v{};
+    int apexes = 0, k = 0;
+    bool upper = false;
+    for (int j = 0; j < 4; ++j) {
+      const int32_t idx = tets[t * 4 + size_t(j)];
+      if (idx < 0 || size_t(idx) > n + 1)
+        return {ErrorCode::kInternal, "TetGen returned vertex index " + std::to_string(idx)};
+      if (uint32_t(idx) >= up) {
+        ++apexes;
+        upper = uint32_t(idx) == up;
+      } else {
+        v[size_t(k++)] = uint32_t(idx);
+      }
+    }
+    if (apexes != 1)
+      return {ErrorCode::kInternal, "2-D fallback: lifted tetrahedron " + std::to_string(t) +
+                                        " has " + std::to_string(apexes) + " apexes"};
+    if (!upper) continue;
+    // Counter-clockwise in the plane's (u, v) frame, i.e. about `normal`.
+    const auto& A = lifted[v[0]];
+    const auto& B = lifted[v[1]];
+    const auto& C = lifted[v[2]];
+    const double area2 = (B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x);
+    // Rounding in a tilted plane's projection can leave a hull row slightly convex: TetGen
+    // then returns a needle triangle there. Drop it (its area is nil) and count it.
+    if (std::abs(area2) <= 1e-12 * extent * extent) {
+      ++report->slivers;
+      continue;
+    }
+    if (area2 < 0) std::swap(v[1], v[2]);
+    v[3] = kNoIndex;
+    for (int j = 0; j < 3; ++j) used[v[size_t(j)]] = 1;
+    cells->vertices.push_back(v);
+  }
+  for (char u : used) report->unused_probes += u ? 0 : 1;
+  report->dimension = cells->dimension = 2;
+  return linkNeighbours(2, cells);
+}
+
 }  // namespace
 
 Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellReport* report) {
@@ -222,11 +292,7 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
   const dvec3 normal = glm::normalize(glm::cross(p[ib] - a, p[ic] - a));
   double plane_dist = 0;
   for (size_t i = 0; i < n; ++i) plane_dist = std::max(plane_dist, std::abs(glm::dot(p[i] - a, normal)));
-  if (plane_dist <= tol)
-    return {ErrorCode::kBadInput,
-            "the " + std::to_string(n) +
-                " probes are coplanar (within 1e-6 of their extent of one plane); the 2-D "
-                "triangle fallback is not implemented yet, so add a second layer of probes"};
+  if (plane_dist <= tol) return buildTriangles(p, a, axis, normal, extent, cells, report);
 
   std::vector<int32_t> tets;
   PB_RETURN_IF_ERROR(runTetgenIsolated(p, &tets));

@@ -1,5 +1,7 @@
-// Interpolation cells over the probe positions: TetGen for 3-D sets, guarded; a 1-D chain for
-// collinear sets; a single cell for one probe. The only file that includes tetgen.h.
+// Interpolation cells over the probe positions, falling back with the set's dimension (the
+// source article's rule): tetrahedra for 3-D sets, triangles for coplanar ones, a chain of
+// segments for collinear ones, a single cell for one probe. The only file that includes
+// tetgen.h.
 //
 // Debian's TetGen 1.5.0 kills the process (SIGABRT / SIGSEGV, no exception) on fewer than 4
 // points, coplanar, collinear or identical points, NaN/Inf, and extreme extent ratios, and it

@@ -45,8 +45,12 @@ expect 64 "--bogus" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --bogu
 printf '{"asset": [' >"$T/broken.gltf"
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/broken.bin"
 [ -e "$T/broken.bin" ] && fail "a failed bake wrote its output"
-echo '[[0,0,0],[1,0,0],[0,0,1],[1,0,1]]' >"$T/coplanar.json"
-expect 65 "coplanar" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/coplanar.json"
+echo '[[0,0,0],[0.5,0,0],[0,0,0.5],[0,0,0]]' >"$T/coincident.json"
+expect 65 "probe 0 and probe 3 coincide" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/coincident.json"
+# A coplanar set (one floor) falls back to triangles.
+echo '[[0,0,0],[0.5,0,0],[0,0,0.5],[0.5,0,0.5]]' >"$T/coplanar.json"
+"$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/coplanar.json" --samples 8 || fail "coplanar bake"
+"$PB" info "$T/c.bin" | grep -q "cells: 2 triangles" || fail "coplanar set did not give 2 triangles"
 echo '[[0,0,0],[1,0]]' >"$T/short.json"
 expect 65 "short.json: /1" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/short.json"
 

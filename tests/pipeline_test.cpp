@@ -71,7 +71,7 @@ TEST(Pipeline, FailedRunLeavesTheEarlierOutputUntouched) {
   TempDir dir;
   const std::string out = dir.write("probes.bin", "earlier output");
   PipelineSettings s = cornell(out);
-  s.positions_path = dir.write("coplanar.json", "[[0,0.1,0],[0.1,0.1,0],[0,0.1,0.1],[0.1,0.1,0.1]]");
+  s.positions_path = dir.write("coincident.json", "[[0,0.1,0],[0.1,0.1,0],[0,0.1,0.1],[0,0.1,0]]");
   Reporter quiet(Reporter::Mode::kQuiet);
   PipelineResult r;
   const Status st = runPipeline(s, quiet, &r);

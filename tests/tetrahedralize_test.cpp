@@ -101,14 +101,55 @@ TEST(Cells, CollinearProbesFallBackToOrderedSegments) {
   EXPECT_EQ(cells.dimension, 1u);
 }
 
-TEST(Cells, CoplanarProbesAreRefusedWithAClearMessageNotASignal) {
+double triangleArea(const std::vector<glm::vec3>& p, const std::array<uint32_t, 4>& t) {
+  const glm::dvec3 a(p[t[0]]), b(p[t[1]]), c(p[t[2]]);
+  return 0.5 * glm::length(glm::cross(b - a, c - a));
+}
+
+TEST(Cells, CoplanarProbeGridFallsBackToTrianglesCoveringTheHull) {
+  // A one-floor grid: TetGen alone aborts the process on it.
+  const auto p = grid(5, 1, 4, 0.5f);
   Cells cells;
   CellReport report;
-  for (const auto& p : {grid(5, 1, 5), std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}}) {
-    const Status s = buildCells(p, &cells, &report);
-    EXPECT_EQ(s.code(), ErrorCode::kBadInput);
-    EXPECT_NE(s.message().find("coplanar"), std::string::npos) << s.message();
+  const Status s = buildCells(p, &cells, &report);
+  ASSERT_TRUE(s.isOk()) << s.message();
+  EXPECT_EQ(cells.dimension, 2u);
+  double area = 0;
+  for (const auto& t : cells.vertices) {
+    EXPECT_EQ(t[3], kNoIndex);
+    const double a = triangleArea(p, t);
+    EXPECT_GT(a, 0);
+    area += a;
   }
+  EXPECT_NEAR(area, 2.0 * 1.5, 1e-9);
+  EXPECT_EQ(cells.vertices.size(), 2u * 4u * 3u);
+  EXPECT_EQ(report.unused_probes, 0u);
+  expectSymmetricAdjacency(cells);
+  // Consistent orientation: every triangle's normal points the same way.
+  const auto n0 = glm::cross(glm::dvec3(p[cells.vertices[0][1]] - p[cells.vertices[0][0]]),
+                             glm::dvec3(p[cells.vertices[0][2]] - p[cells.vertices[0][0]]));
+  for (const auto& t : cells.vertices) {
+    const auto nt = glm::cross(glm::dvec3(p[t[1]] - p[t[0]]), glm::dvec3(p[t[2]] - p[t[0]]));
+    EXPECT_GT(glm::dot(n0, nt), 0);
+  }
+}
+
+TEST(Cells, ThreeProbesAndTiltedPlanesGiveTriangles) {
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells({{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}, &cells, &report).isOk());
+  EXPECT_EQ(cells.dimension, 2u);
+  EXPECT_EQ(cells.vertices.size(), 1u);
+  // A random set on a tilted plane, off the origin.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-3, 3);
+  std::vector<glm::vec3> p;
+  const glm::vec3 e1 = glm::normalize(glm::vec3(1, 1, 0)), e2 = glm::normalize(glm::vec3(-1, 1, 2));
+  for (int i = 0; i < 300; ++i) p.push_back(glm::vec3(10, -4, 7) + u(rng) * e1 + u(rng) * e2);
+  ASSERT_TRUE(buildCells(p, &cells, &report).isOk());
+  EXPECT_EQ(cells.dimension, 2u);
+  EXPECT_EQ(report.unused_probes, 0u);
+  expectSymmetricAdjacency(cells);
 }
 
 TEST(Cells, CoincidentProbesAreNamed) {

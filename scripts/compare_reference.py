@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Bakes the Cycles reference scenes at the reference probe positions and compares irradiance.
+
+The reference (the team's shared/reference folder, not part of this repository) holds Blender
+Cycles panoramas projected onto probebake's SH basis. For every reference probe this bakes the
+same scene at the same position with the same constant background, reconstructs E(n) from our
+L2 SH for n = +-X, +-Y, +-Z, and compares with the reference's `irradiance_6dir_from_sh`.
+
+  python3 scripts/compare_reference.py [--reference DIR] [--probebake BIN] [--samples N]
+        [--csv OUT.csv] [extra probebake args...]
+
+Error per probe and axis: |E_ours - E_ref| / E_ref,max(probe) per channel, where
+E_ref,max(probe) is the probe's largest reference irradiance (so a dark axis does not turn a
+tiny absolute error into a huge relative one); also reported: the plain per-axis relative error
+where E_ref > 5% of the probe's maximum. Exit 0 always (a report, not a test); 77 when the
+reference folder is absent.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import shlex
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+AXES = {"+X": (1, 0, 0), "-X": (-1, 0, 0), "+Y": (0, 1, 0), "-Y": (0, -1, 0),
+        "+Z": (0, 0, 1), "-Z": (0, 0, -1)}
+A = (math.pi, 2 * math.pi / 3, math.pi / 4)
+BAND = (0, 1, 1, 1, 2, 2, 2, 2, 2)
+
+
+def basis(x, y, z):
+    return (0.282094791773878143, 0.488602511902919921 * y, 0.488602511902919921 * z,
+            0.488602511902919921 * x, 1.092548430592079070 * x * y,
+            1.092548430592079070 * y * z, 0.315391565252520006 * (3 * z * z - 1),
+            1.092548430592079070 * x * z, 0.546274215296039535 * (x * x - y * y))
+
+
+def irradiance(sh, n):
+    b = basis(*n)
+    return [sum(A[BAND[i]] * b[i] * sh[i][c] for i in range(9)) for c in range(3)]
+
+
+def cases(reference):
+    """(scene, probes file, reference json, background) per reference file."""
+    out = {}
+    summary = json.load(open(os.path.join(reference, "validation", "summary.json")))
+    for c in summary["cases"]:
+        args = shlex.split(c["command"])
+        rest = args[args.index("--") + 1:]
+        scene, probes, result = rest[0], rest[1], rest[2]
+        bg = "0"
+        if "--background" in rest:
+            bg = rest[rest.index("--background") + 1]
+        if "--cull-single-sided" in rest or not result.endswith(".json"):
+            continue
+        out[result] = (scene, probes, result, bg, c["case"])
+    res = json.load(open(os.path.join(reference, "results", "cornell_cycles_reference.json")))
+    out["results/cornell_cycles_reference.json"] = (
+        res["scene"], res["probes_file"], "results/cornell_cycles_reference.json", "0", "cornell")
+    return list(out.values())
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--reference", default=os.environ.get(
+        "PROBEBAKE_REFERENCE_DIR", os.path.join(ROOT, "..", "shared", "reference")))
+    ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
+    ap.add_argument("--samples", type=int, default=None, help="default: probebake's default")
+    ap.add_argument("--csv", default=None)
+    ap.add_argument("extra", nargs="*", help="extra probebake arguments (after --)")
+    a = ap.parse_args()
+    if not os.path.isdir(a.reference):
+        print("no reference folder at %s: skipped" % a.reference)
+        return 77
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for scene, probes, result, bg, case in cases(a.reference):
+            ref = json.load(open(os.path.join(a.reference, result)))
+            out = os.path.join(tmp, "p.bin")
+            cmd = [a.probebake, "-q", os.path.join(a.reference, scene), "-o", out,
+                   "--positions", os.path.join(a.reference, probes),
+                   "--sky", ",".join([bg] * 3)] + a.extra
+            if a.samples:
+                cmd += ["--samples", str(a.samples)]
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            if r.returncode != 0:
+                print("%s: probebake failed (%d): %s" % (case, r.returncode, r.stderr.strip()))
+                continue
+            info = json.loads(subprocess.run([a.probebake, "info", "--json", out],
+                                             capture_output=True, text=True, check=True).stdout)
+            for ours, theirs in zip(info["probes"], ref["probes"]):
+                ref_e = theirs["irradiance_6dir_from_sh"]
+                emax = max(max(v) for v in ref_e.values())
+                for axis, n in AXES.items():
+                    e = irradiance(ours["radiance_sh"], n)
+                    for ch in range(3):
+                        rv = ref_e[axis][ch]
+                        rows.append({
+                            "case": case, "probe": theirs["name"], "axis": axis, "channel": "RGB"[ch],
+                            "ours": e[ch], "reference": rv,
+                            "reference_stderr": theirs["irradiance_6dir_from_sh_stderr"][axis][ch],
+                            "err_over_max": (e[ch] - rv) / emax if emax > 0 else 0.0,
+                            "rel_err": (e[ch] - rv) / rv if rv > 0.05 * emax else float("nan"),
+                            "our_rel_stderr": ours["irradiance_error"],
+                        })
+    if a.csv:
+        with open(a.csv, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
+    print("| case | probes | RMS err/max | max err/max | RMS rel err (E > 5% max) |")
+    print("|---|---:|---:|---:|---:|")
+    by = {}
+    for r in rows:
+        by.setdefault(r["case"], []).append(r)
+    for case, rs in list(by.items()) + [("ALL", rows)]:
+        em = [r["err_over_max"] for r in rs]
+        rel = [r["rel_err"] for r in rs if not math.isnan(r["rel_err"])]
+        probes = len({(r["case"], r["probe"]) for r in rs})
+        print("| %s | %d | %.3f%% | %.3f%% | %.3f%% |" % (
+            case, probes, 100 * math.sqrt(sum(x * x for x in em) / len(em)),
+            100 * max(abs(x) for x in em),
+            100 * math.sqrt(sum(x * x for x in rel) / max(1, len(rel)))))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
