@@ -5,3 +5,7 @@ add_executable(probebake probebake/main.cpp probebake/info.cpp)
 target_link_libraries(probebake PRIVATE probebake::lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(probebake PRIVATE ${PROBEBAKE_WARNINGS})
 install(TARGETS probebake RUNTIME DESTINATION bin)
+
+add_executable(probebake_bench probebake_bench/main.cpp)
+target_link_libraries(probebake_bench PRIVATE probebake::lib CLI11::CLI11)
+target_compile_options(probebake_bench PRIVATE ${PROBEBAKE_WARNINGS})

@@ -1,10 +1,14 @@
 #include "ray_tracer.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 #include <cmath>
 #include <limits>
 #include <string>
+
+#include "sampling.h"
 
 namespace probebake {
 
@@ -124,6 +128,34 @@ bool RayTracer::occluded(const glm::vec3& o, const glm::vec3& d, float t_near,
   RTCRay r = makeRay(o, d, t_near, t_far);
   rtcOccluded1(impl_->scene, &ctx, &r);
   return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+}  // namespace probebake
+
+namespace probebake {
+
+uint64_t RayTracer::rawIntersect(const std::vector<glm::vec3>& origins, uint32_t rays_per_origin,
+                                 uint64_t seed) const {
+  RTCScene scene = impl_->scene;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, origins.size(), 1), uint64_t(0),
+      [&](const tbb::blocked_range<size_t>& r, uint64_t hits) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          Rng rng = probeStream(seed, i);
+          for (uint32_t k = 0; k < rays_per_origin; ++k) {
+            const glm::vec3 d = uniformSphere(rng.next(), rng.next());
+            RTCRayHit rh{};
+            rh.ray = makeRay(origins[i], d, 0.0f, INFINITY);
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(scene, &ctx, &rh);
+            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+          }
+        }
+        return hits;
+      },
+      [](uint64_t a, uint64_t b) { return a + b; });
 }
 
 }  // namespace probebake

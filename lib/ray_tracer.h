@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "scene.h"
 #include "status.h"
@@ -28,6 +29,12 @@ class RayTracer {
                  Hit* hit) const;
   // Any hit in (t_near, t_far)?
   bool occluded(const glm::vec3& origin, const glm::vec3& dir, float t_near, float t_far) const;
+
+  // Benchmark baseline: `rays_per_origin` incoherent closest-hit rays (uniform random
+  // directions) from each origin, straight through rtcIntersect1 with no checks or shading,
+  // in parallel over origins (TBB). Returns the number of hits, so the work cannot be elided.
+  uint64_t rawIntersect(const std::vector<glm::vec3>& origins, uint32_t rays_per_origin,
+                        uint64_t seed) const;
 
   struct Impl;  // Embree handles; defined in ray_tracer.cpp
 

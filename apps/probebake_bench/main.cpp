@@ -1,0 +1,79 @@
+// probebake_bench: the bake's ray rate against raw Embree rtcIntersect1 on the same scene,
+// the same probes and the same thread count, measured in one run (a ratio, not a time).
+//
+//   probebake_bench scene.gltf [--threads N] [--samples N] [--spacing S] [--repeat R]
+//
+// Prints one line per thread count: bake Mrays/s (all rays: paths, shadow rays), raw
+// rtcIntersect1 Mrays/s (uniform random directions from the probes, nothing else), their
+// ratio, and for threads > 1 the speedup of the bake over one thread.
+#include <CLI/CLI.hpp>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "bake.h"
+#include "gltf_import.h"
+#include "placement.h"
+
+int main(int argc, char** argv) {
+  using namespace probebake;
+  using Clock = std::chrono::steady_clock;
+  CLI::App app{"Ray rate of the bake against raw Embree on the same scene and threads."};
+  std::string scene_path;
+  std::vector<int> threads = {1, 2};
+  BakeSettings bake;
+  bake.samples = 512;
+  GridSettings grid;
+  int repeat = 3;
+  app.add_option("scene", scene_path, "glTF scene")->required();
+  app.add_option("--threads", threads, "thread counts to measure")->default_val(threads);
+  app.add_option("--samples", bake.samples, "paths per probe")->default_val(bake.samples);
+  app.add_option("--spacing", grid.spacing, "grid spacing (default: extent / 8)");
+  app.add_option("--repeat", repeat, "repetitions; the best is kept")->default_val(repeat);
+  CLI11_PARSE(app, argc, argv);
+
+  Reporter quiet(Reporter::Mode::kQuiet);
+  Scene scene;
+  Status s = importGltf(scene_path, {}, quiet, &scene);
+  std::vector<glm::vec3> probes;
+  if (s.isOk()) s = placeGrid(scene.bounds, grid, &probes, nullptr);
+  std::unique_ptr<RayTracer> tracer;
+  if (s.isOk()) s = RayTracer::build(scene, &tracer);
+  if (!s.isOk()) {
+    std::fprintf(stderr, "error: %s\n", s.message().c_str());
+    return 65;
+  }
+  std::printf("scene %s: %zu triangles, %zu probes, %u samples/probe\n", scene_path.c_str(),
+              scene.triangles.size(), probes.size(), bake.samples);
+  std::printf("threads  bake_Mrays/s  raw_embree_Mrays/s  bake/raw  bake_speedup_vs_1\n");
+  double one_thread_rate = 0;
+  for (int t : threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(t));
+    double best_bake = 0, best_raw = 0;
+    for (int r = 0; r < repeat; ++r) {
+      std::vector<ProbeBake> out;
+      uint64_t rays = 0;
+      auto t0 = Clock::now();
+      (void)bakeProbes(scene, *tracer, probes, bake, quiet, &out, &rays);
+      const double bake_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      best_bake = std::max(best_bake, double(rays) / bake_s);
+      // The same number of rays as the bake traced, spread over the same probes.
+      const uint32_t per_probe = uint32_t(std::max<uint64_t>(1, rays / probes.size()));
+      t0 = Clock::now();
+      const uint64_t hits = tracer->rawIntersect(probes, per_probe, uint64_t(r));
+      const double raw_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      best_raw = std::max(best_raw, double(per_probe) * double(probes.size()) / raw_s);
+      if (hits == uint64_t(-1)) std::puts("");  // keep `hits` observable
+    }
+    if (t == 1) one_thread_rate = best_bake;
+    std::printf("%7d  %12.2f  %18.2f  %8.3f  %17s\n", t, best_bake * 1e-6, best_raw * 1e-6,
+                best_bake / best_raw,
+                one_thread_rate > 0 && t > 1
+                    ? std::to_string(best_bake / one_thread_rate).substr(0, 5).c_str()
+                    : "-");
+  }
+  return 0;
+}
