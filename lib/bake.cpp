@@ -128,7 +128,10 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
 
 ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t probe_id) {
   Rng rng = probeStream(c.settings.seed, probe_id);
-  const uint32_t n = std::max<uint32_t>(1, c.settings.samples);
+  const bool adaptive = c.settings.target_error > 0;
+  const uint32_t max_n = std::max<uint32_t>(1, adaptive ? c.settings.max_samples : c.settings.samples);
+  const uint32_t min_n = adaptive ? std::clamp<uint32_t>(c.settings.min_samples, 2, max_n) : max_n;
+  constexpr uint32_t kBatch = 64;  // convergence is checked every kBatch samples after min_n
   double axis_basis[6][kShCoefficients];
   for (int a = 0; a < 6; ++a) {
     const auto y = shBasis<double>(kAxes[a].x, kAxes[a].y, kAxes[a].z);
@@ -149,17 +152,39 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
 
   double sum[kShFloats] = {}, sum_sq[kShFloats] = {};
   double e_sum[6] = {}, e_sq[6] = {};  // luminance irradiance per axis normal
-  // Probe directions: a randomly shifted Fibonacci lattice (RQMC). The per-sample variance
-  // below is the plain Monte Carlo formula, which overstates the error of this estimator.
+  // Probe directions: a randomly shifted R2 sequence (RQMC). The per-sample variance below is
+  // the plain Monte Carlo formula, which overstates the error of this estimator: the
+  // convergence test errs on the safe side.
   const glm::vec2 shift(rng.next(), rng.next());
-  for (uint32_t k = 0; k < n; ++k) {
+  auto relativeError = [&](uint32_t n, double* worst_se, double* largest_e) {
+    *worst_se = 0;
+    *largest_e = 0;
+    for (int a = 0; a < 6; ++a) {
+      double exact_e = 0;
+      for (int i = 0; i < kShCoefficients; ++i)
+        exact_e += axis_basis[a][i] *
+                   (0.2126 * exact[i * 3] + 0.7152 * exact[i * 3 + 1] + 0.0722 * exact[i * 3 + 2]);
+      const double mean = e_sum[a] / n;
+      const double var = n > 1 ? std::max(0.0, (e_sq[a] - n * mean * mean) / (n - 1)) : 0.0;
+      *worst_se = std::max(*worst_se, std::sqrt(var / n));
+      *largest_e = std::max(*largest_e, std::abs(mean + exact_e));
+    }
+    return *largest_e > 0 ? *worst_se / *largest_e : 0.0;
+  };
+  uint32_t n = 0;
+  for (uint32_t k = 0; k < max_n; ++k) {
+    if (k >= min_n && (k - min_n) % kBatch == 0) {
+      double se, le;
+      if (relativeError(k, &se, &le) <= double(c.settings.target_error)) break;
+    }
+    n = k + 1;
     double contrib[kShFloats] = {};
     auto add = [&](const glm::vec3& value, const glm::vec3& dir) {
       const auto y = shBasis<double>(dir.x, dir.y, dir.z);
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
     };
-    const glm::vec2 u = shiftedFibonacci(k, n, shift);
+    const glm::vec2 u = shiftedR2(k, shift);
     const glm::vec3 dir = uniformSphere(u.x, u.y);
     add(incomingRadiance(c, position, dir, kSpherePdf, rng) / kSpherePdf, dir);
     if (c.light_sampling) {
@@ -188,19 +213,9 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     out.radiance_sh[size_t(i)] = float(mean + exact[i]);
     out.radiance_sh_stderr[size_t(i)] = float(std::sqrt(var / n));
   }
-  double worst_se = 0, largest_e = 0;
-  for (int a = 0; a < 6; ++a) {
-    double exact_e = 0;
-    for (int i = 0; i < kShCoefficients; ++i)
-      exact_e += axis_basis[a][i] *
-                 (0.2126 * exact[i * 3] + 0.7152 * exact[i * 3 + 1] + 0.0722 * exact[i * 3 + 2]);
-    const double mean = e_sum[a] / n;
-    const double var = n > 1 ? std::max(0.0, (e_sq[a] - n * mean * mean) / (n - 1)) : 0.0;
-    worst_se = std::max(worst_se, std::sqrt(var / n));
-    largest_e = std::max(largest_e, std::abs(mean + exact_e));
-  }
+  double worst_se, largest_e;
   out.stats.samples = n;
-  out.stats.irradiance_error = largest_e > 0 ? float(worst_se / largest_e) : 0.0f;
+  out.stats.irradiance_error = float(relativeError(n, &worst_se, &largest_e));
   return out;
 }
 

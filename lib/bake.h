@@ -14,7 +14,14 @@
 namespace probebake {
 
 struct BakeSettings {
-  uint32_t samples = 1024;   // directions per probe
+  // Convergence: with target_error > 0 each probe traces batches of paths from min_samples
+  // until its relative irradiance standard error (ProbeStats::irradiance_error) is at most
+  // target_error, or max_samples is reached. With target_error = 0 every probe traces exactly
+  // `samples`.
+  uint32_t samples = 1024;
+  float target_error = 0.01f;
+  uint32_t min_samples = 256;
+  uint32_t max_samples = 16384;
   uint64_t seed = 0;
   uint32_t max_bounces = 64;  // hard cap; Russian roulette ends most paths far earlier
   uint32_t roulette_depth = 3;

@@ -106,8 +106,13 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
 
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
-  reporter.stage("bake: " + std::to_string(positions.size()) + " probes x " +
-                 std::to_string(settings.bake.samples) + " samples");
+  const BakeSettings& b = settings.bake;
+  reporter.stage("bake: " + std::to_string(positions.size()) + " probes, " +
+                 (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
+                                           std::to_string(b.max_samples) +
+                                           " samples to a relative error of " +
+                                           std::to_string(b.target_error).substr(0, 6)
+                                     : std::to_string(b.samples) + " samples"));
   std::vector<ProbeBake> baked;
   const auto bake_start = Clock::now();
   PB_RETURN_IF_ERROR(bakeProbes(scene, *tracer, positions, settings.bake, reporter, &baked,
@@ -124,11 +129,15 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   std::ostringstream settings_text;
   settings_text << "placement=" << placement << "\n"
                 << "spacing=" << formatFloat(spacing) << "\n"
-                << "samples=" << settings.bake.samples << "\n"
+                << "samples=" << (b.target_error > 0 ? 0 : b.samples) << "\n"
+                << "target_error=" << formatFloat(b.target_error) << "\n"
+                << "min_samples=" << b.min_samples << "\n"
+                << "max_samples=" << b.max_samples << "\n"
+                << "next_event=" << (b.next_event ? "mis" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"
                 << "max_bounces=" << settings.bake.max_bounces << "\n"
                 << "roulette_depth=" << settings.bake.roulette_depth << "\n"
-                << "estimator=path-tracing, uniform sphere directions, plain Monte Carlo\n"
+                << "estimator=path tracing; R2 RQMC probe directions; NEE+MIS; exact punctual\n"
                 << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
                 << formatFloat(scene.sky.z) << "\n";
   Fnv1a settings_hash;

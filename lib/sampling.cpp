@@ -36,10 +36,11 @@ Rng probeStream(uint64_t seed, uint64_t probe_id) {
   return Rng(mix64(seed ^ mix64(probe_id)), mix64(probe_id + 0x632BE59BD9B4E019ull));
 }
 
-glm::vec2 shiftedFibonacci(uint32_t k, uint32_t n, const glm::vec2& shift) {
-  constexpr double kInvPhi = 0.6180339887498948482;
-  double u = (double(k) + 0.5) / double(n) + double(shift.x);
-  double v = double(k) * kInvPhi + double(shift.y);
+glm::vec2 shiftedR2(uint32_t k, const glm::vec2& shift) {
+  constexpr double kA1 = 0.7548776662466927;  // 1 / g, g = 1.3247... (plastic number)
+  constexpr double kA2 = 0.5698402909980532;  // 1 / g^2
+  double u = 0.5 + kA1 * double(k) + double(shift.x);
+  double v = 0.5 + kA2 * double(k) + double(shift.y);
   u -= std::floor(u);
   v -= std::floor(v);
   // Keep strictly below 1 after rounding to float.

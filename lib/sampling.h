@@ -27,11 +27,11 @@ class Rng {
 // The stream of probe `probe_id` under `seed`.
 Rng probeStream(uint64_t seed, uint64_t probe_id);
 
-// Point k of n of a randomly shifted Fibonacci lattice in [0,1)^2 (a rank-1 lattice with
-// generator (1/n, 1/phi), Cranley-Patterson rotated by `shift`): each point is uniformly
-// distributed, so estimates stay unbiased, while the set covers the square evenly
-// (randomised quasi-Monte Carlo).
-glm::vec2 shiftedFibonacci(uint32_t k, uint32_t n, const glm::vec2& shift);
+// Point k of the R2 sequence in [0,1)^2 (additive recurrence with the plastic number,
+// Roberts 2018), Cranley-Patterson rotated by `shift`: each point is uniformly distributed, so
+// estimates stay unbiased, while any prefix covers the square evenly (randomised quasi-Monte
+// Carlo that can be extended one sample at a time, as adaptive sampling needs).
+glm::vec2 shiftedR2(uint32_t k, const glm::vec2& shift);
 
 // Uniform direction on the unit sphere from (u1, u2) in [0,1)^2. pdf = 1 / (4 pi).
 glm::vec3 uniformSphere(float u1, float u2);

@@ -30,6 +30,7 @@ Baked bake(Scene scene, const std::vector<glm::vec3>& positions, uint32_t sample
   Reporter quiet(Reporter::Mode::kQuiet);
   BakeSettings s;
   s.samples = samples;
+  s.target_error = 0;  // fixed count: these tests derive tolerances from it
   s.seed = seed;
   s.next_event = next_event;
   const Status st = bakeProbes(b.scene, *b.tracer, positions, s, quiet, &b.probes, nullptr);
@@ -220,6 +221,37 @@ TEST(Bake, LightSamplingReducesNoiseOnASmallEmitter) {
   const Baked mis = bake(cornell, {{0, 0.3f, 0.1f}}, 1024, 3, true);
   const Baked plain = bake(cornell, {{0, 0.3f, 0.1f}}, 1024, 3, false);
   EXPECT_LT(mis.probes[0].stats.irradiance_error * 3, plain.probes[0].stats.irradiance_error);
+}
+
+TEST(Bake, AdaptiveSamplingStopsEachProbeAtTheTargetError) {
+  Scene scene = loadScene("cornell_box.gltf");
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  Reporter quiet(Reporter::Mode::kQuiet);
+  BakeSettings s;
+  s.target_error = 0.02f;
+  s.min_samples = 128;
+  s.max_samples = 8192;
+  const std::vector<glm::vec3> positions = {{0, 0.5f, 0}, {0, 0.3f, 0.2f}, {0.2f, 0.1f, 0.25f}};
+  std::vector<ProbeBake> out;
+  ASSERT_TRUE(bakeProbes(scene, *tracer, positions, s, quiet, &out, nullptr).isOk());
+  uint32_t fewest = UINT32_MAX, most = 0;
+  for (const auto& p : out) {
+    EXPECT_GE(p.stats.samples, s.min_samples);
+    EXPECT_LE(p.stats.samples, s.max_samples);
+    if (p.stats.samples < s.max_samples) EXPECT_LE(p.stats.irradiance_error, s.target_error);
+    fewest = std::min(fewest, p.stats.samples);
+    most = std::max(most, p.stats.samples);
+  }
+  EXPECT_LT(fewest, most) << "every probe took the same count: nothing adapted";
+  // Deterministic for any thread count, like the fixed-count bake.
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  std::vector<ProbeBake> again;
+  ASSERT_TRUE(bakeProbes(scene, *tracer, positions, s, quiet, &again, nullptr).isOk());
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].radiance_sh, again[i].radiance_sh);
+    EXPECT_EQ(out[i].stats.samples, again[i].stats.samples);
+  }
 }
 
 TEST(Bake, ResultIsIdenticalForOneAndTwoThreads) {

@@ -19,6 +19,7 @@ PipelineSettings cornell(const std::string& out) {
   s.output_path = out;
   s.grid.spacing = 0.15f;
   s.bake.samples = 64;
+  s.bake.target_error = 0;
   return s;
 }
 

@@ -70,9 +70,19 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
-  app.add_option("--samples", s.bake.samples, "paths per probe")
-      ->default_val(s.bake.samples)
-      ->check(CLI::Range(1u, 1u << 24));
+  auto* samples = app.add_option("--samples", s.bake.samples,
+                                 "fixed paths per probe (turns off --target-error)")
+                      ->check(CLI::Range(1u, 1u << 24));
+  app.add_option("--target-error", s.bake.target_error,
+                 "stop each probe when its relative irradiance standard error is this low")
+      ->default_val(s.bake.target_error)
+      ->check(CLI::Range(0.0f, 1.0f));
+  app.add_option("--min-samples", s.bake.min_samples, "paths per probe before the first check")
+      ->default_val(s.bake.min_samples)
+      ->check(CLI::Range(2u, 1u << 24));
+  app.add_option("--max-samples", s.bake.max_samples, "paths per probe at most")
+      ->default_val(s.bake.max_samples)
+      ->check(CLI::Range(2u, 1u << 24));
   app.add_option("--seed", s.bake.seed, "random seed")->default_val(s.bake.seed);
   app.add_option("--max-bounces", s.bake.max_bounces, "path length cap (Russian roulette ends "
                                                       "most paths earlier)")
@@ -92,6 +102,9 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     return usageError(e.what());
   }
+  if (samples->count() > 0) s.bake.target_error = 0.0f;
+  if (s.bake.min_samples > s.bake.max_samples)
+    return usageError("--min-samples exceeds --max-samples");
   if (!parseVec3(sky, &s.import.sky) || !(s.import.sky.x >= 0 && s.import.sky.y >= 0 &&
                                           s.import.sky.z >= 0) ||
       !std::isfinite(s.import.sky.x + s.import.sky.y + s.import.sky.z))
