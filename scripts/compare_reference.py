@@ -12,7 +12,7 @@ L2 SH for n = +-X, +-Y, +-Z, and compares with the reference's `irradiance_6dir_
 Error per probe and axis: |E_ours - E_ref| / E_ref,max(probe) per channel, where
 E_ref,max(probe) is the probe's largest reference irradiance (so a dark axis does not turn a
 tiny absolute error into a huge relative one); also reported: the plain per-axis relative error
-where E_ref > 5% of the probe's maximum. Exit 0 always (a report, not a test); 77 when the
+where E_ref > 5% of the probe's maximum. The CSV (--csv) has every probe, axis and channel. Exit 0 always (a report, not a test); 77 when the
 reference folder is absent.
 """
 import argparse
@@ -118,7 +118,11 @@ def main():
     by = {}
     for r in rows:
         by.setdefault(r["case"], []).append(r)
-    for case, rs in list(by.items()) + [("ALL", rows)]:
+    # Single-sided back faces: Cycles (default) shades and emits from them, probebake treats a
+    # single-sided face as emitting from its front only (README "Conventions"), so that case
+    # measures the convention, not the estimator.
+    same_convention = [r for r in rows if "single_sided" not in r["case"]]
+    for case, rs in list(by.items()) + [("ALL", rows), ("ALL but single-sided", same_convention)]:
         em = [r["err_over_max"] for r in rs]
         rel = [r["rel_err"] for r in rs if not math.isnan(r["rel_err"])]
         probes = len({(r["case"], r["probe"]) for r in rs})
