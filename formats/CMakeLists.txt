@@ -2,6 +2,7 @@ add_library(probebake_formats
   src/crc32c.cpp
   src/sh.cpp
   src/probe_file.cpp
+  src/interpolation.cpp
 )
 add_library(probebake::formats ALIAS probebake_formats)
 target_include_directories(probebake_formats PUBLIC

@@ -126,6 +126,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     file->stats.push_back(baked[i].stats);
   }
   file->cells = std::move(cells);
+  file->sh_half = settings.sh_half;
   std::ostringstream settings_text;
   settings_text << "placement=" << placement << "\n"
                 << "spacing=" << formatFloat(spacing) << "\n"

@@ -23,6 +23,7 @@ struct PipelineSettings {
   GridSettings grid;
   BakeSettings bake;
   int threads = 0;  // 0: all cores. Never changes the output bytes.
+  bool sh_half = false;  // store SH as float16
 };
 
 struct PipelineResult {

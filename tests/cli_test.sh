@@ -86,6 +86,28 @@ assert d["conventions"]["sh_ordering"] == "acn"
 PY
 head -c 100 "$T/a.bin" >"$T/trunc.bin"
 expect 65 "trunc.bin" -- "$PB" info "$T/trunc.bin"
+"$PB" info --probes "$T/a.bin" | grep -cE '^  [0-9]+  ' | grep -qx 512 || fail "info --probes rows"
+
+# sample: the cell, its weights, irradiance.
+"$PB" sample "$T/a.bin" --at 0,0.3,0.1 >"$T/s.txt" || fail "sample exit $?"
+grep -q "inside" "$T/s.txt" && grep -q "E(+Y" "$T/s.txt" || fail "sample output: $(cat "$T/s.txt")"
+"$PB" sample "$T/a.bin" --at 0,0.3,0.1 --normal 0,2,0 --json | python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+assert abs(sum(w["weight"] for w in d["weights"]) - 1) < 1e-5, d["weights"]
+assert d["irradiance"]["n"]["normal"] == [0, 1, 0]' || fail "sample --json"
+expect 64 "--at" -- "$PB" sample "$T/a.bin" --at 1,2
+expect 65 "trunc.bin" -- "$PB" sample "$T/trunc.bin" --at 0,0,0
+
+# compare: idiff's exit codes (0 pass, 1 warn, 2 fail, 3 not comparable, 4 unreadable).
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/seed1.bin" --samples 32 --seed 1 || fail "seed bake"
+"$PB" compare "$T/a.bin" "$T/a.bin" >"$T/c.txt"; [ $? -eq 0 ] || fail "compare identical"
+"$PB" compare "$T/a.bin" "$T/seed1.bin" >"$T/c.txt"; [ $? -eq 2 ] || fail "compare different seed not 2"
+grep -q "^  probe [0-9]* at .* differs by" "$T/c.txt" || fail "compare does not name probes"
+"$PB" compare "$T/a.bin" "$T/seed1.bin" --fail 10 --warn 0.001 >/dev/null; [ $? -eq 1 ] || fail "compare warn not 1"
+"$PB" compare "$T/a.bin" "$T/seed1.bin" --fail 0 --failpercent 100 --warn 10 >/dev/null; [ $? -eq 0 ] || fail "failpercent 100 not 0"
+"$PB" compare "$T/a.bin" "$T/c.bin" >/dev/null; [ $? -eq 3 ] || fail "compare of different probe sets not 3"
+"$PB" compare "$T/a.bin" "$T/trunc.bin" >/dev/null 2>&1; [ $? -eq 4 ] || fail "compare unreadable not 4"
 
 # Determinism: other thread count, other working directory, relative paths: same bytes.
 mkdir -p "$T/elsewhere" && cp "$SRC/scenes/cornell_box.gltf" "$T/elsewhere/"

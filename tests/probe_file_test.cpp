@@ -1,6 +1,7 @@
 // probes.bin: round trip, and hostile input (every truncation, every bit flip) is refused.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "probebake/crc32c.h"
@@ -116,6 +117,57 @@ TEST(ProbeFile, NewerMinorVersionIsRead) {
   const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_EQ(r.file.version_minor, 7);
+}
+
+TEST(ProbeFile, HalfFloatShRoundTripsAtHalfPrecisionAndHalfTheSize) {
+  ProbeFile f = smallFile();
+  const auto full = encode(f);
+  f.sh_half = true;
+  const auto half = encode(f);
+  EXPECT_LT(half.size(), full.size());
+  const DecodeResult r = decodeProbeFile(half.data(), half.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.file.sh_half);
+  for (size_t p = 0; p < f.radiance_sh.size(); ++p)
+    for (int k = 0; k < kShFloats; ++k) {
+      const float v = f.radiance_sh[p][size_t(k)];
+      EXPECT_EQ(r.file.radiance_sh[p][size_t(k)], halfToFloat(floatToHalf(v)));
+      EXPECT_NEAR(r.file.radiance_sh[p][size_t(k)], v, std::abs(v) * 1e-3f + 1e-7f);
+    }
+  // Every bit flip of the half file is caught too.
+  for (size_t i = 0; i < half.size(); ++i) {
+    auto copy = half;
+    copy[i] ^= 0x10;
+    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "byte " << i;
+  }
+}
+
+TEST(ProbeFile, HalfConversionIsExactOnRepresentableValues) {
+  for (float v : {0.0f, -0.0f, 1.0f, -2.5f, 65504.0f, 6.103515625e-05f, 5.9604645e-08f, 0.333251953125f})
+    EXPECT_EQ(halfToFloat(floatToHalf(v)), v) << v;
+  EXPECT_TRUE(std::isinf(halfToFloat(floatToHalf(1e6f))));
+  EXPECT_EQ(floatToHalf(1.0f + 1.0f / 4096), floatToHalf(1.0f));  // ties to even
+}
+
+TEST(ProbeFile, NewerMinorWithAnUnknownOptionalChunkIsReadAndTheChunkSkipped) {
+  ProbeFile f = smallFile();
+  f.version_minor = 1;  // a hand-made "v1.1"
+  f.extra_chunks.push_back({"XTRA", false, {1, 2, 3, 4, 5}});
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.skipped_chunks.size(), 1u);
+  EXPECT_EQ(r.skipped_chunks[0], "XTRA");
+  EXPECT_EQ(r.file.positions, f.positions);
+}
+
+TEST(ProbeFile, UnknownRequiredChunkIsRefused) {
+  ProbeFile f = smallFile();
+  f.extra_chunks.push_back({"NEED", true, {9}});
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("chunk NEED"), std::string::npos) << r.error;
 }
 
 TEST(ProbeFile, OutOfRangeCellIndexIsRejectedByTheEncoderChecksAndDecoder) {

@@ -1,4 +1,6 @@
-#include "info.h"
+#include <CLI/CLI.hpp>
+
+#include "verbs.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -10,18 +12,31 @@
 
 namespace probebake {
 
-int runInfo(const std::string& path, bool json) {
+bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* size, int* exit_code) {
   std::vector<uint8_t> bytes;
   const Status read = readFile(path, &bytes);
   if (!read.isOk()) {
     std::fprintf(stderr, "error: %s\n", read.message().c_str());
-    return exitCodeFor(read.code());
+    *exit_code = exitCodeFor(read.code());
+    return false;
   }
-  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
-  if (!r.ok) {
-    std::fprintf(stderr, "error: %s: %s\n", path.c_str(), r.error.c_str());
-    return kExitBadInput;
+  *out = decodeProbeFile(bytes.data(), bytes.size());
+  if (size) *size = bytes.size();
+  if (!out->ok) {
+    std::fprintf(stderr, "error: %s: %s\n", path.c_str(), out->error.c_str());
+    *exit_code = kExitBadInput;
+    return false;
   }
+  return true;
+}
+
+namespace {
+
+int runInfo(const std::string& path, bool json, bool list_probes) {
+  DecodeResult r;
+  size_t size = 0;
+  int code = 0;
+  if (!loadProbeFile(path, &r, &size, &code)) return code;
   const ProbeFile& f = r.file;
   const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
   float worst = 0, mean = 0;
@@ -32,10 +47,11 @@ int runInfo(const std::string& path, bool json) {
   if (!f.stats.empty()) mean /= float(f.stats.size());
   if (!json) {
     std::printf("%s: probes.bin v%u.%u, %zu bytes, checksums ok\n", path.c_str(),
-                f.version_major, f.version_minor, bytes.size());
+                f.version_major, f.version_minor, size);
     std::printf("  conventions: glTF world (+Y up, metres); radiance SH L2 (9 x RGB), ACN order, "
                 "orthonormal, no Condon-Shortley phase; linear Rec.709; cd/m^2; window none\n");
-    std::printf("  probes: %zu\n", f.positions.size());
+    std::printf("  probes: %zu (SH stored as %s)\n", f.positions.size(),
+                f.sh_half ? "float16" : "float32");
     std::printf("  cells: %zu %s\n", f.cells.vertices.size(), dims[f.cells.dimension]);
     std::printf("  irradiance error (relative std. error): mean %.4g, worst %.4g\n", mean, worst);
     for (const auto& s : r.skipped_chunks) std::printf("  skipped unknown chunk %s\n", s.c_str());
@@ -46,6 +62,16 @@ int runInfo(const std::string& path, bool json) {
       if (end == std::string::npos) end = f.metadata.size();
       std::printf("    %s\n", f.metadata.substr(start, end - start).c_str());
       start = end + 1;
+    }
+    if (list_probes) {
+      std::printf("  id  position  flags  samples  error  radiance_sh[coefficient][R G B]\n");
+      for (size_t i = 0; i < f.positions.size(); ++i) {
+        std::printf("  %zu  %.9g %.9g %.9g  %u  %u  %.4g ", i, f.positions[i][0],
+                    f.positions[i][1], f.positions[i][2], f.stats[i].flags, f.stats[i].samples,
+                    f.stats[i].irradiance_error);
+        for (int k = 0; k < kShFloats; ++k) std::printf(" %.9g", f.radiance_sh[i][size_t(k)]);
+        std::printf("\n");
+      }
     }
     return kExitOk;
   }
@@ -62,6 +88,8 @@ int runInfo(const std::string& path, bool json) {
   j["irradiance_error"] = {{"mean", mean}, {"worst", worst}};
   j["metadata"] = f.metadata;
   j["skipped_chunks"] = r.skipped_chunks;
+  j["sh_storage"] = f.sh_half ? "float16" : "float32";
+  j["bytes"] = size;
   auto& probes = j["probes"] = nlohmann::ordered_json::array();
   for (size_t i = 0; i < f.positions.size(); ++i) {
     nlohmann::ordered_json p;
@@ -78,6 +106,27 @@ int runInfo(const std::string& path, bool json) {
   }
   std::printf("%s\n", j.dump(1).c_str());
   return kExitOk;
+}
+
+}  // namespace
+
+int runInfoVerb(int argc, char** argv) {
+  CLI::App app{"Print what a probe file holds: header, conventions, counts, error summary.",
+               "probebake info"};
+  std::string path;
+  bool json = false, probes = false;
+  app.add_option("file", path, "probes.bin to read")->required();
+  app.add_flag("--json", json, "machine-readable output, every probe included");
+  app.add_flag("--probes", probes,
+               "text output lists every probe: position, flags, sample count, error, SH");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "error: %s (see probebake info --help)\n", e.what());
+    return kExitUsage;
+  }
+  return runInfo(path, json, probes);
 }
 
 }  // namespace probebake

@@ -9,7 +9,8 @@
 #include <sstream>
 
 #include "exit_codes.h"
-#include "info.h"
+#include "cli_util.h"
+#include "verbs.h"
 #include "pipeline.h"
 
 namespace {
@@ -18,46 +19,21 @@ std::atomic<bool> g_interrupted{false};  // set by SIGINT / SIGTERM, polled by t
 
 extern "C" void onSignal(int) { g_interrupted = true; }
 
-bool parseVec3(const std::string& text, glm::vec3* out) {
-  std::istringstream in(text);
-  char c1 = 0, c2 = 0;
-  if (!(in >> out->x >> c1 >> out->y >> c2 >> out->z) || c1 != ',' || c2 != ',') return false;
-  in >> std::ws;
-  return in.eof();
-}
-
-int usageError(const std::string& message) {
-  std::fprintf(stderr, "error: %s (see probebake --help)\n", message.c_str());
-  return probebake::kExitUsage;
-}
-
-int runInfoVerb(int argc, char** argv) {
-  CLI::App app{"Print what a probe file holds.", "probebake info"};
-  std::string path;
-  bool json = false;
-  app.add_option("file", path, "probes.bin to read")->required();
-  app.add_flag("--json", json, "machine-readable output: header, conventions, every probe's "
-                               "position and SH coefficients");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return usageError(e.what());
-  }
-  return probebake::runInfo(path, json);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace probebake;
   if (argc >= 2 && std::strcmp(argv[1], "info") == 0) return runInfoVerb(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "sample") == 0) return runSampleVerb(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "compare") == 0) return runCompareVerb(argc - 1, argv + 1);
 
   CLI::App app{
       "probebake: offline light-probe baker. Bakes L2 spherical-harmonic irradiance probes\n"
       "for a glTF 2.0 scene and writes a probe file for run-time interpolation.\n\n"
       "  probebake scene.gltf -o probes.bin [options]\n"
-      "  probebake info probes.bin [--json]\n",
+      "  probebake info probes.bin [--json] [--probes]\n"
+      "  probebake sample probes.bin --at x,y,z [--normal nx,ny,nz] [--json]\n"
+      "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n",
       "probebake"};
   app.set_version_flag("--version", "probebake " PROBEBAKE_VERSION);
   PipelineSettings s;
@@ -95,20 +71,24 @@ int main(int argc, char** argv) {
   app.add_option("--scene-index", s.import.scene_index, "glTF scene to bake (default: the "
                                                         "file's default scene)");
   app.add_option("--debug-dir", s.debug_dir, "write EXR debug images (sphere_atlas.exr) here");
+  app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    return usageError(e.what());
+    return usageError("", e.what());
   }
   if (samples->count() > 0) s.bake.target_error = 0.0f;
   if (s.bake.min_samples > s.bake.max_samples)
-    return usageError("--min-samples exceeds --max-samples");
-  if (!parseVec3(sky, &s.import.sky) || !(s.import.sky.x >= 0 && s.import.sky.y >= 0 &&
+    return usageError("", "--min-samples exceeds --max-samples");
+  float sky_rgb[3];
+  const bool sky_ok = parseTriple(sky, sky_rgb);
+  s.import.sky = glm::vec3(sky_rgb[0], sky_rgb[1], sky_rgb[2]);
+  if (!sky_ok || !(s.import.sky.x >= 0 && s.import.sky.y >= 0 &&
                                           s.import.sky.z >= 0) ||
       !std::isfinite(s.import.sky.x + s.import.sky.y + s.import.sky.z))
-    return usageError("--sky '" + sky + "': expected three finite numbers >= 0, as r,g,b");
+    return usageError("", "--sky '" + sky + "': expected three finite numbers >= 0, as r,g,b");
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);

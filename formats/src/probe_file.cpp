@@ -22,6 +22,7 @@ constexpr uint32_t fourcc(const char (&s)[5]) {
 }
 constexpr uint32_t kChunkPositions = fourcc("POS0");
 constexpr uint32_t kChunkRadianceSh = fourcc("SHR0");
+constexpr uint32_t kChunkRadianceShHalf = fourcc("SHH0");
 constexpr uint32_t kChunkStats = fourcc("PST0");
 constexpr uint32_t kChunkCells = fourcc("CEL0");
 constexpr uint32_t kChunkMetadata = fourcc("META");
@@ -89,6 +90,56 @@ std::string hex(uint32_t v) {
 
 }  // namespace
 
+uint16_t floatToHalf(float f) {
+  uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const uint32_t sign = (x >> 16) & 0x8000u;
+  const uint32_t exp = (x >> 23) & 0xFFu;
+  uint32_t mant = x & 0x7FFFFFu;
+  if (exp == 0xFF) return uint16_t(sign | 0x7C00u | (mant ? 0x200u : 0u));  // inf / nan
+  const int e = int(exp) - 127 + 15;
+  if (e >= 31) return uint16_t(sign | 0x7C00u);  // overflow
+  if (e <= 0) {                                    // subnormal or zero
+    if (e < -10) return uint16_t(sign);
+    mant |= 0x800000u;
+    const uint32_t shift = uint32_t(14 - e);
+    uint32_t h = mant >> shift;
+    const uint32_t rem = mant & ((1u << shift) - 1), half = 1u << (shift - 1);
+    if (rem > half || (rem == half && (h & 1u))) ++h;
+    return uint16_t(sign | h);
+  }
+  uint32_t h = uint32_t(e) << 10 | mant >> 13;
+  const uint32_t rem = mant & 0x1FFFu;
+  if (rem > 0x1000u || (rem == 0x1000u && (h & 1u))) ++h;  // may carry into the exponent
+  return uint16_t(sign | h);
+}
+
+float halfToFloat(uint16_t h) {
+  const uint32_t sign = uint32_t(h & 0x8000u) << 16;
+  const uint32_t exp = (h >> 10) & 0x1Fu, mant = h & 0x3FFu;
+  uint32_t x;
+  if (exp == 0) {
+    if (mant == 0) {
+      x = sign;
+    } else {  // subnormal: normalise
+      int e = -1;
+      uint32_t m = mant;
+      do {
+        ++e;
+        m <<= 1;
+      } while (!(m & 0x400u));
+      x = sign | uint32_t(127 - 15 - e) << 23 | (m & 0x3FFu) << 13;
+    }
+  } else if (exp == 31) {
+    x = sign | 0x7F800000u | mant << 13;
+  } else {
+    x = sign | (exp + 127 - 15) << 23 | mant << 13;
+  }
+  float f;
+  std::memcpy(&f, &x, 4);
+  return f;
+}
+
 std::string chunkTypeName(uint32_t type) {
   std::string s;
   for (int i = 0; i < 4; ++i) {
@@ -123,7 +174,11 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
     for (const auto& p : f.positions) for (float v : p) c.data.f32(v);
     chunks.push_back(std::move(c));
   }
-  {
+  if (f.sh_half) {
+    Payload c{kChunkRadianceShHalf, kChunkRequired, {}};
+    for (const auto& sh : f.radiance_sh) for (float v : sh) c.data.u16(floatToHalf(v));
+    chunks.push_back(std::move(c));
+  } else {
     Payload c{kChunkRadianceSh, kChunkRequired, {}};
     for (const auto& sh : f.radiance_sh) for (float v : sh) c.data.f32(v);
     chunks.push_back(std::move(c));
@@ -149,6 +204,14 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
   {
     Payload c{kChunkMetadata, 0, {}};
     for (char ch : f.metadata) c.data.u8(uint8_t(ch));
+    chunks.push_back(std::move(c));
+  }
+  for (const auto& extra : f.extra_chunks) {
+    if (extra.type.size() != 4) return fail("extra chunk type '" + extra.type + "' is not 4 characters");
+    Payload c{uint32_t(uint8_t(extra.type[0])) | uint32_t(uint8_t(extra.type[1])) << 8 |
+                  uint32_t(uint8_t(extra.type[2])) << 16 | uint32_t(uint8_t(extra.type[3])) << 24,
+              extra.required ? kChunkRequired : 0u, {}};
+    c.data.bytes = extra.data;
     chunks.push_back(std::move(c));
   }
 
@@ -269,7 +332,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
       if (data[b] != 0) return fail("offset " + std::to_string(b) + ": non-zero padding");
     cursor = alignUp(end);
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
-                          c.type == kChunkStats || c.type == kChunkCells ||
+                          c.type == kChunkRadianceShHalf || c.type == kChunkStats || c.type == kChunkCells ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -295,10 +358,16 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     return "";
   };
   const ChunkEntry *pos = nullptr, *sh = nullptr, *st = nullptr;
-  for (const std::string& m : {sized(kChunkPositions, 12, &pos),
-                               sized(kChunkRadianceSh, uint64_t(kShFloats) * 4, &sh),
-                               sized(kChunkStats, 16, &st)})
+  const bool has_f32 = known.count(kChunkRadianceSh), has_f16 = known.count(kChunkRadianceShHalf);
+  if (has_f32 && has_f16) return fail("chunks SHR0 and SHH0: both present, expected one");
+  const bool half = has_f16;
+  for (const std::string& m :
+       {sized(kChunkPositions, 12, &pos),
+        half ? sized(kChunkRadianceShHalf, uint64_t(kShFloats) * 2, &sh)
+             : sized(kChunkRadianceSh, uint64_t(kShFloats) * 4, &sh),
+        sized(kChunkStats, 16, &st)})
     if (!m.empty()) return fail(m);
+  r.file.sh_half = half;
   auto& f = r.file;
   f.positions.resize(probe_count);
   f.radiance_sh.resize(probe_count);
@@ -310,10 +379,12 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
         return fail("chunk POS0: probe " + std::to_string(p) + " has a non-finite position");
     }
     for (int k = 0; k < kShFloats; ++k) {
-      f.radiance_sh[p][k] = getF32(data + sh->offset + p * kShFloats * 4 + k * 4);
+      f.radiance_sh[p][k] =
+          half ? halfToFloat(getU16(data + sh->offset + (p * kShFloats + k) * 2))
+               : getF32(data + sh->offset + (p * kShFloats + k) * 4);
       if (!std::isfinite(f.radiance_sh[p][k]))
-        return fail("chunk SHR0: probe " + std::to_string(p) + " coefficient " +
-                    std::to_string(k) + " is not finite");
+        return fail(std::string("chunk ") + (half ? "SHH0" : "SHR0") + ": probe " +
+                    std::to_string(p) + " coefficient " + std::to_string(k) + " is not finite");
     }
     const uint8_t* s = data + st->offset + p * 16;
     f.stats[p] = {getU32(s), getU32(s + 4), getF32(s + 8)};

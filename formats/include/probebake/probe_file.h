@@ -42,17 +42,29 @@ struct Cells {
   std::vector<std::array<int32_t, 4>> neighbours;
 };
 
+// A chunk the encoder writes verbatim after the known ones (extensions, tests of forward
+// compatibility). `type` is four ASCII characters.
+struct RawChunk {
+  std::string type;
+  bool required = false;
+  std::vector<uint8_t> data;
+};
+
 struct ProbeFile {
   uint16_t version_major = kProbeFileVersionMajor;
   uint16_t version_minor = kProbeFileVersionMinor;
   ShWindow window = ShWindow::kNone;
   std::vector<std::array<float, 3>> positions;  // glTF world space, metres
   std::vector<ShRgb> radiance_sh;               // cd/m^2, linear Rec.709
+  // Store the SH as IEEE half floats (chunk SHH0, half the size) instead of float32 (SHR0).
+  // Decoding sets it from what the file holds; values then carry half precision.
+  bool sh_half = false;
   std::vector<ProbeStats> stats;
   Cells cells;
   // Provenance: UTF-8 "key=value\n" lines (tool version, settings, hashes). Never
   // timestamps, host names or absolute paths.
   std::string metadata;
+  std::vector<RawChunk> extra_chunks;  // encoder only
 };
 
 struct DecodeResult {
@@ -67,6 +79,10 @@ struct DecodeResult {
 std::vector<uint8_t> encodeProbeFile(const ProbeFile& file, std::string* error);
 
 DecodeResult decodeProbeFile(const uint8_t* data, size_t size);
+
+// IEEE 754 binary16 conversions (round to nearest even; overflow to infinity).
+uint16_t floatToHalf(float f);
+float halfToFloat(uint16_t h);
 
 // Four-character chunk type as printed in messages, e.g. "POS0".
 std::string chunkTypeName(uint32_t type);

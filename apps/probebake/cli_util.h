@@ -1,0 +1,27 @@
+// Small parsing helpers shared by the verbs.
+#pragma once
+
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "exit_codes.h"
+
+namespace probebake {
+
+// "x,y,z" -> three floats; false on anything else.
+inline bool parseTriple(const std::string& text, float out[3]) {
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  if (!(in >> out[0] >> c1 >> out[1] >> c2 >> out[2]) || c1 != ',' || c2 != ',') return false;
+  in >> std::ws;
+  return in.eof();
+}
+
+inline int usageError(const std::string& verb, const std::string& message) {
+  std::fprintf(stderr, "error: %s (see probebake%s --help)\n", message.c_str(),
+               verb.empty() ? "" : (" " + verb).c_str());
+  return kExitUsage;
+}
+
+}  // namespace probebake

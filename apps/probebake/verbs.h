@@ -1,0 +1,18 @@
+// The probe-file verbs of the command line: info, sample, compare.
+#pragma once
+
+#include <string>
+
+#include "probebake/probe_file.h"
+
+namespace probebake {
+
+// Reads and decodes `path`; on failure prints one error line and returns false with the exit
+// code in *exit_code.
+bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* bytes, int* exit_code);
+
+int runInfoVerb(int argc, char** argv);
+int runSampleVerb(int argc, char** argv);
+int runCompareVerb(int argc, char** argv);
+
+}  // namespace probebake

@@ -1,0 +1,46 @@
+// Run-time probe interpolation over a probe file's cells (standard library only, for
+// engines): find the cell that holds a point by walking from a hint through the adjacency,
+// weight its probes barycentrically, evaluate the SH.
+//
+// Outside the cells' hull this version clamps to the nearest cell (the weights of its nearest
+// point), which is finite and bounded but not smooth across the hull.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "probebake/probe_file.h"
+
+namespace probebake {
+
+struct CellWeights {
+  int32_t cell = -1;  // -1 only for a file without cells
+  uint32_t count = 0;  // probes used: dimension + 1
+  std::array<uint32_t, 4> probes{};
+  std::array<float, 4> weights{};  // >= 0, sum to 1
+  bool inside = false;  // the point lies in the cell (not clamped)
+  uint32_t steps = 0;   // cells visited by the walk (diagnostics)
+};
+
+class ProbeInterpolator {
+ public:
+  // The file must outlive the interpolator and must have passed decodeProbeFile.
+  explicit ProbeInterpolator(const ProbeFile& file);
+
+  // Locates `p`; pass the previous result's cell as `hint` for coherent queries.
+  CellWeights locate(const std::array<float, 3>& p, int32_t hint = -1) const;
+  // Several sample points of one object (the source article's fix for large objects): the
+  // SH averaged over the points, each located from the previous one's cell.
+  ShRgb interpolateMany(const std::vector<std::array<float, 3>>& points) const;
+  ShRgb interpolate(const CellWeights& w) const;
+
+ private:
+  // Barycentric coordinates of p in cell c (projected onto the cell's span for 1-D and 2-D).
+  std::array<double, 4> barycentric(uint32_t c, const std::array<double, 3>& p) const;
+  CellWeights weightsFor(uint32_t c, const std::array<double, 4>& b, bool inside) const;
+
+  const ProbeFile& file_;
+};
+
+}  // namespace probebake

@@ -1,0 +1,139 @@
+#include "probebake/interpolation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace probebake {
+namespace {
+
+using V = std::array<double, 3>;
+
+V sub(const V& a, const V& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const V& a, const V& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+V cross(const V& a, const V& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+// Points within this (relative) tolerance of a facet count as inside, so a point on a shared
+// facet is found in either cell with the same weights.
+constexpr double kInsideTolerance = 1e-9;
+
+}  // namespace
+
+ProbeInterpolator::ProbeInterpolator(const ProbeFile& file) : file_(file) {}
+
+std::array<double, 4> ProbeInterpolator::barycentric(uint32_t c, const V& p) const {
+  const auto& cell = file_.cells.vertices[c];
+  auto pos = [&](uint32_t j) {
+    const auto& q = file_.positions[cell[j]];
+    return V{q[0], q[1], q[2]};
+  };
+  std::array<double, 4> b{0, 0, 0, 0};
+  switch (file_.cells.dimension) {
+    case 0:
+      b[0] = 1;
+      break;
+    case 1: {
+      const V a = pos(0), e = sub(pos(1), a);
+      const double t = dot(sub(p, a), e) / dot(e, e);
+      b = {1 - t, t, 0, 0};
+      break;
+    }
+    case 2: {
+      const V a = pos(0), e1 = sub(pos(1), a), e2 = sub(pos(2), a), d = sub(p, a);
+      const V n = cross(e1, e2);
+      const double nn = dot(n, n);
+      const double b1 = dot(cross(d, e2), n) / nn, b2 = dot(cross(e1, d), n) / nn;
+      b = {1 - b1 - b2, b1, b2, 0};
+      break;
+    }
+    default: {
+      const V a = pos(0), e1 = sub(pos(1), a), e2 = sub(pos(2), a), e3 = sub(pos(3), a);
+      const V d = sub(p, a);
+      const double vol = dot(e1, cross(e2, e3));
+      const double b1 = dot(d, cross(e2, e3)) / vol, b2 = dot(e1, cross(d, e3)) / vol,
+                   b3 = dot(e1, cross(e2, d)) / vol;
+      b = {1 - b1 - b2 - b3, b1, b2, b3};
+    }
+  }
+  return b;
+}
+
+CellWeights ProbeInterpolator::weightsFor(uint32_t c, const std::array<double, 4>& b,
+                                          bool inside) const {
+  CellWeights w;
+  w.cell = int32_t(c);
+  w.count = file_.cells.dimension + 1;
+  w.inside = inside;
+  double sum = 0;
+  std::array<double, 4> clamped{};
+  for (uint32_t j = 0; j < w.count; ++j) sum += clamped[j] = std::max(0.0, b[j]);
+  for (uint32_t j = 0; j < w.count; ++j) {
+    w.probes[j] = file_.cells.vertices[c][j];
+    w.weights[j] = float(sum > 0 ? clamped[j] / sum : 1.0 / w.count);
+  }
+  return w;
+}
+
+CellWeights ProbeInterpolator::locate(const std::array<float, 3>& pf, int32_t hint) const {
+  const auto& cells = file_.cells;
+  const size_t m = cells.vertices.size();
+  if (m == 0) return {};
+  const V p{pf[0], pf[1], pf[2]};
+  const uint32_t dim = cells.dimension;
+  uint32_t c = hint >= 0 && size_t(hint) < m ? uint32_t(hint) : 0;
+  // Walk: step across the facet opposite the most negative barycentric coordinate. The walk
+  // ends inside a cell, at the hull, or (degenerate cycles) after m steps.
+  uint32_t steps = 0;
+  for (; steps <= m; ++steps) {
+    const auto b = barycentric(c, p);
+    uint32_t worst = 0;
+    for (uint32_t j = 1; j <= dim; ++j)
+      if (b[j] < b[worst]) worst = j;
+    if (b[worst] >= -kInsideTolerance) {
+      CellWeights w = weightsFor(c, b, true);
+      w.steps = steps + 1;
+      return w;
+    }
+    const int32_t next = cells.neighbours[c][worst];
+    if (next < 0) break;  // at the hull: the point may be outside, or the walk was blocked
+    c = uint32_t(next);
+  }
+  // Robust fallback: the cell whose smallest barycentric coordinate is largest (the cell that
+  // holds p if any does; otherwise the nearest, whose clamped weights are used).
+  double best = -std::numeric_limits<double>::infinity();
+  uint32_t best_cell = c;
+  std::array<double, 4> best_b{};
+  for (uint32_t i = 0; i < m; ++i) {
+    const auto b = barycentric(i, p);
+    double lo = b[0];
+    for (uint32_t j = 1; j <= dim; ++j) lo = std::min(lo, b[j]);
+    if (lo > best) best = lo, best_cell = i, best_b = b;
+  }
+  CellWeights w = weightsFor(best_cell, best_b, best >= -kInsideTolerance);
+  w.steps = steps + 1 + uint32_t(m);
+  return w;
+}
+
+ShRgb ProbeInterpolator::interpolate(const CellWeights& w) const {
+  ShRgb out{};
+  for (uint32_t j = 0; j < w.count; ++j)
+    for (int k = 0; k < kShFloats; ++k)
+      out[size_t(k)] += w.weights[j] * file_.radiance_sh[w.probes[j]][size_t(k)];
+  return out;
+}
+
+ShRgb ProbeInterpolator::interpolateMany(const std::vector<std::array<float, 3>>& points) const {
+  ShRgb out{};
+  int32_t hint = -1;
+  for (const auto& p : points) {
+    const CellWeights w = locate(p, hint);
+    hint = w.cell;
+    const ShRgb sh = interpolate(w);
+    for (int k = 0; k < kShFloats; ++k) out[size_t(k)] += sh[size_t(k)] / float(points.size());
+  }
+  return out;
+}
+
+}  // namespace probebake

@@ -1,0 +1,109 @@
+// The run-time interpolation in formats/: weights, linear precision, walking, bounds.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "probebake/interpolation.h"
+#include "tetrahedralize.h"
+
+namespace probebake {
+namespace {
+
+// A probe file whose SH coefficient 0 (red) holds a linear function of position, so that
+// barycentric interpolation must reproduce it exactly inside the hull.
+ProbeFile linearField(const std::vector<glm::vec3>& p) {
+  ProbeFile f;
+  CellReport report;
+  EXPECT_TRUE(buildCells(p, &f.cells, &report).isOk());
+  for (const auto& q : p) {
+    f.positions.push_back({q.x, q.y, q.z});
+    ShRgb sh{};
+    sh[0] = 1.0f + 2.0f * q.x - 3.0f * q.y + 0.5f * q.z;
+    f.radiance_sh.push_back(sh);
+    f.stats.push_back({});
+  }
+  return f;
+}
+
+double field(const std::array<float, 3>& q) { return 1.0 + 2.0 * q[0] - 3.0 * q[1] + 0.5 * q[2]; }
+
+std::vector<glm::vec3> jitteredGrid(int n, float jitter, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-jitter, jitter);
+  std::vector<glm::vec3> p;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) p.push_back({float(i) + u(rng), float(j) + u(rng), float(k) + u(rng)});
+  return p;
+}
+
+TEST(Interpolation, WeightsSumToOneAndReproduceALinearFieldInside3D) {
+  const ProbeFile f = linearField(jitteredGrid(5, 0.2f, 1));
+  const ProbeInterpolator interp(f);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(0.3f, 3.7f);  // well inside the hull
+  int32_t hint = -1;
+  for (int i = 0; i < 500; ++i) {
+    const std::array<float, 3> q = {u(rng), u(rng), u(rng)};
+    const CellWeights w = interp.locate(q, hint);
+    hint = w.cell;
+    ASSERT_TRUE(w.inside);
+    float sum = 0;
+    for (uint32_t j = 0; j < w.count; ++j) {
+      EXPECT_GE(w.weights[j], 0.0f);
+      sum += w.weights[j];
+    }
+    EXPECT_NEAR(sum, 1.0f, 1e-6f);
+    EXPECT_NEAR(interp.interpolate(w)[0], field(q), 2e-5);
+  }
+}
+
+TEST(Interpolation, WalkFromAnyHintFindsTheSameAnswer) {
+  const ProbeFile f = linearField(jitteredGrid(4, 0.2f, 3));
+  const ProbeInterpolator interp(f);
+  const std::array<float, 3> q = {1.3f, 2.1f, 0.7f};
+  const CellWeights cold = interp.locate(q);
+  for (int32_t hint = 0; hint < int32_t(f.cells.vertices.size()); hint += 7) {
+    const CellWeights w = interp.locate(q, hint);
+    EXPECT_NEAR(interp.interpolate(w)[0], interp.interpolate(cold)[0], 1e-5);
+  }
+}
+
+TEST(Interpolation, CoplanarAndCollinearSetsInterpolateLinearly) {
+  std::vector<glm::vec3> plane, line;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 5; ++i) plane.push_back({float(i), 0.5f, float(j) * 0.7f});
+  for (int i = 0; i < 6; ++i) line.push_back({float(i), float(i), 0});
+  const ProbeFile fp = linearField(plane), fl = linearField(line);
+  ASSERT_EQ(fp.cells.dimension, 2u);
+  ASSERT_EQ(fl.cells.dimension, 1u);
+  const ProbeInterpolator ip(fp), il(fl);
+  const std::array<float, 3> q2 = {2.3f, 0.5f, 1.1f}, q1 = {3.4f, 3.4f, 0};
+  EXPECT_NEAR(ip.interpolate(ip.locate(q2))[0], field(q2), 1e-5);
+  EXPECT_NEAR(il.interpolate(il.locate(q1))[0], field(q1), 1e-5);
+}
+
+TEST(Interpolation, OutsideTheHullIsFiniteAndBoundedByTheProbes) {
+  const ProbeFile f = linearField(jitteredGrid(3, 0.1f, 4));
+  const ProbeInterpolator interp(f);
+  float lo = 1e30f, hi = -1e30f;
+  for (const auto& sh : f.radiance_sh) lo = std::min(lo, sh[0]), hi = std::max(hi, sh[0]);
+  for (const std::array<float, 3>& q : {std::array<float, 3>{-5, 1, 1}, {1, 40, 1}, {1e6f, -1e6f, 3}}) {
+    const CellWeights w = interp.locate(q);
+    EXPECT_FALSE(w.inside);
+    const float v = interp.interpolate(w)[0];
+    EXPECT_TRUE(std::isfinite(v));
+    EXPECT_GE(v, lo - 1e-4f);
+    EXPECT_LE(v, hi + 1e-4f);
+  }
+}
+
+TEST(Interpolation, SeveralSamplePointsAverage) {
+  const ProbeFile f = linearField(jitteredGrid(4, 0.1f, 5));
+  const ProbeInterpolator interp(f);
+  const ShRgb avg = interp.interpolateMany({{1, 1, 1}, {2, 2, 2}});
+  EXPECT_NEAR(avg[0], 0.5 * (field({1, 1, 1}) + field({2, 2, 2})), 1e-5);
+}
+
+}  // namespace
+}  // namespace probebake
