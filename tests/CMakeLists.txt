@@ -19,8 +19,25 @@ gtest_discover_tests(probebake_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 
+# The installed package: find_package(probebake) from a separate project, formats only.
+add_test(NAME installed_package_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:probebake>)
+
+# kill -9 while a large probes.bin is being written leaves the previous file intact.
+add_test(NAME kill_during_write
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
 # Optional: real public scenes from the team's shared folder (absent in clones elsewhere).
 # Skips (exit 77) unless PROBEBAKE_SHARED_DIR or a sibling "shared" folder exists.
 add_test(NAME shared_scenes
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shared_scenes_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(shared_scenes PROPERTIES SKIP_RETURN_CODE 77)
+
+# The probes.bin reader under libFuzzer + ASan + UBSan (clang), 300,000 runs per build.
+find_program(CLANGXX clang++)
+if(CLANGXX)
+  add_test(NAME fuzz_probe_file COMMAND ${CMAKE_COMMAND} -E env
+    PROBEBAKE=$<TARGET_FILE:probebake> FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz
+    bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 300000)
+endif()

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <cstring>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
 #include "probebake/crc32c.h"
 #include "probebake/probe_file.h"
 
@@ -177,6 +181,21 @@ TEST(ProbeFile, OutOfRangeCellIndexIsRejectedByTheEncoderChecksAndDecoder) {
   const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
   ASSERT_FALSE(r.ok);
   EXPECT_NE(r.error.find("cell 1 vertex 3"), std::string::npos) << r.error;
+}
+
+TEST(ProbeFile, FuzzFindingsStayFixed) {
+  // Each file under tests/fuzz/regressions once crashed the reader (scripts/fuzz.sh).
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(
+           std::string(PROBEBAKE_SOURCE_DIR) + "/tests/fuzz/regressions")) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+    EXPECT_FALSE(r.ok) << e.path();
+    ++files;
+  }
+  EXPECT_GT(files, 0u);
 }
 
 TEST(ProbeFile, InconsistentArraysAreNotEncoded) {

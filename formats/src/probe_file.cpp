@@ -10,6 +10,14 @@
 namespace probebake {
 namespace {
 
+// A fuzzing build can turn checksum verification off so that mutated files reach the chunk
+// parsers behind the checksums (scripts/fuzz.sh builds both ways). Never set in a release.
+#ifdef PROBEBAKE_FUZZING_SKIP_CHECKSUMS
+constexpr bool kVerifyChecksums = false;
+#else
+constexpr bool kVerifyChecksums = true;
+#endif
+
 constexpr uint8_t kMagic[8] = {0x89, 'P', 'R', 'B', '\r', '\n', 0x1A, '\n'};
 constexpr uint32_t kHeaderSize = 64;
 constexpr uint32_t kTableEntrySize = 32;
@@ -281,7 +289,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
                 " invalid (expected a multiple of 4, at least 64, within the " +
                 std::to_string(size) + "-byte file)");
   const uint32_t header_crc = getU32(data + header_size - 4);
-  if (crc32c(data, header_size - 4) != header_crc)
+  if (kVerifyChecksums && crc32c(data, header_size - 4) != header_crc)
     return fail("header: checksum mismatch (stored " + hex(header_crc) + ", computed " +
                 hex(crc32c(data, header_size - 4)) + ")");
   for (int i = 0; i < 7; ++i)
@@ -302,7 +310,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
                 " needs more bytes than the file holds");
   const uint8_t* table = data + header_size;
   const uint32_t table_crc = getU32(data + 36);
-  if (crc32c(table, size_t(chunk_count) * kTableEntrySize) != table_crc)
+  if (kVerifyChecksums && crc32c(table, size_t(chunk_count) * kTableEntrySize) != table_crc)
     return fail("chunk table: checksum mismatch");
 
   // Every chunk lies after the table, in increasing order, 16-aligned, with zero padding in
@@ -322,10 +330,10 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     if (c.offset != cursor)
       return fail(where + ": offset " + std::to_string(c.offset) + ", expected " +
                   std::to_string(cursor));
-    if (c.length > size - c.offset)
+    if (c.offset > size || c.length > size - c.offset)
       return fail(where + ": length " + std::to_string(c.length) + " runs past the end of the " +
                   std::to_string(size) + "-byte file");
-    if (crc32c(data + c.offset, size_t(c.length)) != c.crc)
+    if (kVerifyChecksums && crc32c(data + c.offset, size_t(c.length)) != c.crc)
       return fail(where + " at offset " + std::to_string(c.offset) + ": checksum mismatch");
     const uint64_t end = c.offset + c.length;
     for (uint64_t b = end; b < std::min<uint64_t>(alignUp(end), size); ++b)

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# kill -9 in the middle of writing a large probes.bin leaves the previous file byte-identical.
+# The bake writes a hidden temporary beside the target and renames it at the end; this test
+# waits until the temporary exists (the write has begun) and kills the process there.
+# Usage: kill_test.sh path/to/probebake path/to/source
+set -uo pipefail
+PB=$(realpath "$1")
+SRC=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/probes.bin" --samples 8 || { echo "FAIL: first bake"; exit 1; }
+cp "$T/probes.bin" "$T/previous.bin"
+killed_during_write=0
+for attempt in 1 2 3; do
+  # ~110k probes: a ~15 MB file.
+  "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/probes.bin" --samples 1 --spacing 0.0115 &
+  pid=$!
+  while kill -0 $pid 2>/dev/null; do
+    if compgen -G "$T/.probes.bin.tmp-*" >/dev/null; then
+      kill -9 $pid && killed_during_write=$((killed_during_write + 1))
+      break
+    fi
+  done
+  wait $pid 2>/dev/null
+  cmp -s "$T/probes.bin" "$T/previous.bin" || { echo "FAIL: previous probes.bin changed (attempt $attempt)"; exit 1; }
+  rm -f "$T"/.probes.bin.tmp-*
+done
+[ $killed_during_write -gt 0 ] || { echo "FAIL: never caught the write in progress"; exit 1; }
+echo "kill -9 during write: previous file intact in $killed_during_write of 3 attempts caught mid-write"
