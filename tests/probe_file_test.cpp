@@ -22,7 +22,8 @@ ProbeFile smallFile() {
     ShRgb sh;
     for (int k = 0; k < kShFloats; ++k) sh[size_t(k)] = float(i * 100 + k) * 0.01f - 0.3f;
     f.radiance_sh.push_back(sh);
-    f.stats.push_back({kProbeValid, uint32_t(64 + i), 0.01f * float(i)});
+    f.stats.push_back({kProbeValid | (i == 2 ? kProbeRelocated : 0u), uint32_t(64 + i),
+                       0.01f * float(i), {0.0f, i == 2 ? 0.125f : 0.0f, 0.0f}});
   }
   f.cells.dimension = 3;
   f.cells.vertices = {{0, 1, 2, 3}, {1, 2, 3, 4}};
@@ -59,6 +60,7 @@ TEST(ProbeFile, RoundTripPreservesEveryField) {
     EXPECT_EQ(r.file.stats[i].flags, f.stats[i].flags);
     EXPECT_EQ(r.file.stats[i].samples, f.stats[i].samples);
     EXPECT_EQ(r.file.stats[i].irradiance_error, f.stats[i].irradiance_error);
+    EXPECT_EQ(r.file.stats[i].offset, f.stats[i].offset);
   }
   EXPECT_EQ(r.file.cells.dimension, 3u);
   EXPECT_EQ(r.file.cells.vertices, f.cells.vertices);

@@ -98,6 +98,7 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
     p["flags"] = f.stats[i].flags;
     p["samples"] = f.stats[i].samples;
     p["irradiance_error"] = f.stats[i].irradiance_error;
+    p["offset"] = f.stats[i].offset;
     auto& sh = p["radiance_sh"] = nlohmann::ordered_json::array();
     for (int k = 0; k < kShCoefficients; ++k)
       sh.push_back({f.radiance_sh[i][size_t(k * 3)], f.radiance_sh[i][size_t(k * 3 + 1)],

@@ -197,6 +197,8 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
       c.data.u32(s.flags);
       c.data.u32(s.samples);
       c.data.f32(s.irradiance_error);
+      for (float v : s.offset) c.data.f32(v);
+      c.data.u32(0);
       c.data.u32(0);
     }
     chunks.push_back(std::move(c));
@@ -373,7 +375,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
        {sized(kChunkPositions, 12, &pos),
         half ? sized(kChunkRadianceShHalf, uint64_t(kShFloats) * 2, &sh)
              : sized(kChunkRadianceSh, uint64_t(kShFloats) * 4, &sh),
-        sized(kChunkStats, 16, &st)})
+        sized(kChunkStats, 32, &st)})
     if (!m.empty()) return fail(m);
   r.file.sh_half = half;
   auto& f = r.file;
@@ -394,11 +396,16 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
         return fail(std::string("chunk ") + (half ? "SHH0" : "SHR0") + ": probe " +
                     std::to_string(p) + " coefficient " + std::to_string(k) + " is not finite");
     }
-    const uint8_t* s = data + st->offset + p * 16;
-    f.stats[p] = {getU32(s), getU32(s + 4), getF32(s + 8)};
-    if (getU32(s + 12) != 0 || !std::isfinite(f.stats[p].irradiance_error) ||
-        f.stats[p].irradiance_error < 0)
-      return fail("chunk PST0: probe " + std::to_string(p) + " has invalid statistics");
+    const uint8_t* s = data + st->offset + p * 32;
+    f.stats[p] = {getU32(s), getU32(s + 4), getF32(s + 8),
+                  {getF32(s + 12), getF32(s + 16), getF32(s + 20)}};
+    const auto& ps = f.stats[p];
+    if ((ps.flags & ~kKnownProbeFlags) != 0 || getU32(s + 24) != 0 || getU32(s + 28) != 0 ||
+        !std::isfinite(ps.irradiance_error) || ps.irradiance_error < 0 ||
+        !std::isfinite(ps.offset[0] + ps.offset[1] + ps.offset[2]))
+      return fail("chunk PST0 at offset " + std::to_string(st->offset + p * 32) + ": probe " +
+                  std::to_string(p) + " has invalid statistics (flags " +
+                  std::to_string(ps.flags) + ")");
   }
 
   auto cel = known.find(kChunkCells);

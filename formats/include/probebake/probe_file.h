@@ -23,12 +23,15 @@ enum class ShWindow : uint8_t { kNone = 0 };
 // Per-probe flags (PST0 chunk).
 enum ProbeFlags : uint32_t {
   kProbeValid = 1u << 0,
+  kProbeRelocated = 1u << 1,  // moved from its placement point by `offset`
 };
+constexpr uint32_t kKnownProbeFlags = kProbeValid | kProbeRelocated;
 
 struct ProbeStats {
   uint32_t flags = kProbeValid;
   uint32_t samples = 0;        // Monte Carlo paths traced for this probe
   float irradiance_error = 0;  // standard error of E(n) over the 6 axes, relative to max E
+  std::array<float, 3> offset{};  // position minus the placement point (metres); 0 if not moved
 };
 
 // Interpolation cells over the probes. dimension 0: one cell {p, -, -, -} (a single probe);
