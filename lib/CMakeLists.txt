@@ -15,6 +15,7 @@ add_library(probebake_lib STATIC
   atomic_file.cpp
   bake.cpp
   debug_images.cpp
+  dering.cpp
   gltf_import.cpp
   image_io.cpp
   lights.cpp

@@ -29,7 +29,17 @@ struct PathContext {
   const BakeSettings& settings;
   bool light_sampling;  // next_event and there are emitters
   uint64_t* rays;
+  const ProbeInterpolator* feedback;  // probe feedback mode (may hold no file in pass 0)
+  bool feedback_mode;
+  int32_t* feedback_hint;
 };
+
+// MIS weight of a strategy with density `pdf` against one of density `other`: the power
+// heuristic, or (mis off) all weight to light sampling.
+float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
+  if (!c.settings.mis) return is_light_sample ? 1.0f : 0.0f;
+  return powerHeuristic(pdf, other);
+}
 
 bool emitsTowards(const Material& m, const glm::vec3& normal, const glm::vec3& dir_out) {
   return m.double_sided || glm::dot(normal, dir_out) > 0.0f;
@@ -68,10 +78,12 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, Rng& rng, glm:
 
 // Radiance arriving at `origin` from direction `dir` (cd/m^2), excluding punctual lights seen
 // directly from the origin. `dir_pdf` is the density with which `dir` was chosen (for MIS with
-// emitter sampling at the origin).
+// emitter sampling at the origin). *first_emission receives the part emitted by the first
+// surface hit itself.
 glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir, float dir_pdf,
-                           Rng& rng) {
+                           Rng& rng, glm::vec3* first_emission) {
   glm::vec3 radiance(0.0f), throughput(1.0f);
+  *first_emission = glm::vec3(0.0f);
   for (uint32_t depth = 0;; ++depth) {
     Hit hit;
     ++*c.rays;
@@ -86,10 +98,11 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     if ((front || m.double_sided) && (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0)) {
       float w = 1.0f;
       if (c.light_sampling)
-        w = powerHeuristic(dir_pdf, c.emitters.pdfSolidAngle(hit.triangle, origin, x, n));
+        w = misWeight(c, dir_pdf, c.emitters.pdfSolidAngle(hit.triangle, origin, x, n), false);
       radiance += throughput * m.emission * w;
+      if (depth == 0) *first_emission = m.emission * w;
     }
-    if (depth + 1 >= c.settings.max_bounces) break;
+    if (depth + 1 >= c.settings.max_bounces && !c.feedback_mode) break;
     // Both faces scatter: continue on the side the ray arrived from.
     const glm::vec3 ns = front ? n : -n;
     const glm::vec3 p = x + offsetAt(c, x) * ns;
@@ -110,8 +123,18 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
         const glm::vec3 le = sampleEmitter(c, p, rng, &wl, &pdf);
         const float cos_x = glm::dot(ns, wl);
         if (pdf > 0 && cos_x > 0)
-          radiance += throughput * f * le * cos_x * powerHeuristic(pdf, cos_x * kInvPi);
+          radiance += throughput * f * le * cos_x * misWeight(c, pdf, cos_x * kInvPi, true);
       }
+    }
+    if (c.feedback_mode) {
+      // End here: indirect light at x from the previous pass's probes.
+      if (c.feedback && (f.x > 0 || f.y > 0 || f.z > 0)) {
+        const CellWeights w = c.feedback->locate({p.x, p.y, p.z}, *c.feedback_hint, false);
+        *c.feedback_hint = w.cell;
+        const auto e = irradianceFromRadianceSh(c.feedback->interpolate(w), ns.x, ns.y, ns.z);
+        radiance += throughput * f * glm::max(glm::vec3(e[0], e[1], e[2]), glm::vec3(0.0f));
+      }
+      break;
     }
     throughput *= m.albedo;
     if (depth + 1 >= c.settings.roulette_depth) {
@@ -150,7 +173,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     }
   }
 
-  double sum[kShFloats] = {}, sum_sq[kShFloats] = {};
+  double sum[kShFloats] = {}, sum_sq[kShFloats] = {}, reflected[kShFloats] = {};
   double e_sum[6] = {}, e_sq[6] = {};  // luminance irradiance per axis normal
   // Probe directions: a randomly shifted R2 sequence (RQMC). The per-sample variance below is
   // the plain Monte Carlo formula, which overstates the error of this estimator: the
@@ -184,14 +207,24 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
     };
-    const glm::vec2 u = shiftedR2(k, shift);
+    glm::vec2 u = c.settings.low_discrepancy ? shiftedR2(k, shift) : glm::vec2(0.0f);
+    if (!c.settings.low_discrepancy) u = {rng.next(), rng.next()};
     const glm::vec3 dir = uniformSphere(u.x, u.y);
-    add(incomingRadiance(c, position, dir, kSpherePdf, rng) / kSpherePdf, dir);
+    glm::vec3 emitted;
+    glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, rng, &emitted);
+    if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
+    {
+      const auto y = shBasis<double>(dir.x, dir.y, dir.z);
+      const glm::vec3 r = glm::max(l - emitted, glm::vec3(0.0f)) / kSpherePdf;
+      for (int i = 0; i < kShCoefficients; ++i)
+        for (int ch = 0; ch < 3; ++ch) reflected[i * 3 + ch] += double(r[ch]) * y[i];
+    }
+    add(l / kSpherePdf, dir);
     if (c.light_sampling) {
       glm::vec3 wl;
       float pdf;
       const glm::vec3 le = sampleEmitter(c, position, rng, &wl, &pdf);
-      if (pdf > 0) add(le * powerHeuristic(pdf, kSpherePdf), wl);
+      if (pdf > 0) add(le * misWeight(c, pdf, kSpherePdf, true), wl);
     }
     for (int i = 0; i < kShFloats; ++i) {
       sum[i] += contrib[i];
@@ -211,6 +244,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     const double mean = sum[i] / n;
     const double var = n > 1 ? std::max(0.0, (sum_sq[i] - n * mean * mean) / (n - 1)) : 0.0;
     out.radiance_sh[size_t(i)] = float(mean + exact[i]);
+    out.reflected_sh[size_t(i)] = float(reflected[i] / n);
     out.radiance_sh_stderr[size_t(i)] = float(std::sqrt(var / n));
   }
   double worst_se, largest_e;
@@ -236,6 +270,8 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
     normals[i] = glm::normalize(glm::cross(b - a, cc - a));
   }
   const EmitterTable emitters(scene);
+  std::unique_ptr<ProbeInterpolator> feedback;
+  if (settings.feedback) feedback = std::make_unique<ProbeInterpolator>(*settings.feedback);
   out->assign(positions.size(), ProbeBake{});
   std::atomic<uint64_t> done{0}, rays{0};
   std::atomic<bool> cancelled{false};
@@ -248,10 +284,19 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
             return;
           }
           uint64_t local_rays = 0;
+          int32_t hint = -1;
           // Offsets scale with the scene (metres or millimetres) and the hit's coordinates.
-          const PathContext ctx{scene,    tracer,   emitters,
-                                normals,  1e-7f * scene.scale(), settings,
-                                settings.next_event && !emitters.empty(), &local_rays};
+          const PathContext ctx{scene,
+                                tracer,
+                                emitters,
+                                normals,
+                                1e-7f * scene.scale(),
+                                settings,
+                                settings.next_event && !emitters.empty(),
+                                &local_rays,
+                                feedback.get(),
+                                settings.probe_feedback,
+                                &hint};
           (*out)[i] = bakeOne(ctx, positions[i], i);
           rays += local_rays;
           reporter.progress(++done, positions.size(), rays.load());

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "probebake/interpolation.h"
 #include "probebake/probe_file.h"
 #include "progress.h"
 #include "ray_tracer.h"
@@ -29,12 +30,26 @@ struct BakeSettings {
   // sphere) sampling by multiple importance sampling. Off: emitters are found only by hitting
   // them (plain path tracing). Punctual lights are always sampled: nothing can hit them.
   bool next_event = true;
+  bool mis = true;              // with next_event: power-heuristic weights; off: emitters
+                                // only by light sampling (BSDF hits on them count 0)
+  bool low_discrepancy = true;  // probe directions from a shifted R2 sequence; off: random
+  // Firefly clamp: the radiance carried back along each probe direction is clamped to this,
+  // per channel (cd/m^2). 0: off (unbiased). Recorded in the file's metadata.
+  float clamp = 0.0f;
+  // Probe feedback (as DDGI does): paths end at their first surface hit, which adds its
+  // emission, its direct light (NEE) and albedo/pi x the irradiance interpolated there from
+  // `feedback` (the previous pass's reflected_sh; null in the first pass: one bounce).
+  bool probe_feedback = false;
+  const ProbeFile* feedback = nullptr;
   const std::atomic<bool>* cancel = nullptr;  // polled between probes
 };
 
 struct ProbeBake {
   ShRgb radiance_sh{};
   ShRgb radiance_sh_stderr{};  // standard error of each coefficient (not stored in probes.bin)
+  // Only the light that surfaces reflect towards the probe (plus sky): what a surface point
+  // does not already get from next-event estimation. Probe feedback reads this.
+  ShRgb reflected_sh{};
   ProbeStats stats;
 };
 

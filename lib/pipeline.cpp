@@ -10,6 +10,7 @@
 
 #include "atomic_file.h"
 #include "debug_images.h"
+#include "dering.h"
 #include "positions_file.h"
 #include "ray_tracer.h"
 
@@ -115,8 +116,26 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                                      : std::to_string(b.samples) + " samples"));
   std::vector<ProbeBake> baked;
   const auto bake_start = Clock::now();
-  PB_RETURN_IF_ERROR(bakeProbes(scene, *tracer, positions, settings.bake, reporter, &baked,
-                                &result->rays));
+  if (settings.feedback_passes == 0) {
+    PB_RETURN_IF_ERROR(bakeProbes(scene, *tracer, positions, settings.bake, reporter, &baked,
+                                  &result->rays));
+  } else {
+    // Pass 0: one bounce; pass k: one bounce plus the irradiance of pass k-1 at each hit.
+    ProbeFile previous;
+    for (const auto& p : positions) previous.positions.push_back({p.x, p.y, p.z});
+    previous.cells = cells;
+    for (uint32_t pass = 0; pass <= settings.feedback_passes; ++pass) {
+      BakeSettings pass_settings = settings.bake;
+      pass_settings.probe_feedback = true;
+      pass_settings.feedback = pass == 0 ? nullptr : &previous;
+      uint64_t rays = 0;
+      PB_RETURN_IF_ERROR(
+          bakeProbes(scene, *tracer, positions, pass_settings, reporter, &baked, &rays));
+      result->rays += rays;
+      previous.radiance_sh.clear();
+      for (const auto& pb : baked) previous.radiance_sh.push_back(pb.reflected_sh);
+    }
+  }
   result->bake_seconds = std::chrono::duration<double>(Clock::now() - bake_start).count();
 
   *file = ProbeFile{};
@@ -127,6 +146,16 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   }
   file->cells = std::move(cells);
   file->sh_half = settings.sh_half;
+  if (settings.dering) {
+    file->window = ShWindow::kPerProbeGaussian;
+    size_t windowed = 0;
+    for (size_t i = 0; i < file->radiance_sh.size(); ++i) {
+      file->stats[i].window = deringToNonNegative(&file->radiance_sh[i]);
+      windowed += file->stats[i].window > 0;
+    }
+    reporter.stage("dering: " + std::to_string(windowed) + " of " +
+                   std::to_string(file->radiance_sh.size()) + " probes windowed");
+  }
   std::ostringstream settings_text;
   settings_text << "placement=" << placement << "\n"
                 << "spacing=" << formatFloat(spacing) << "\n"
@@ -134,11 +163,16 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                 << "target_error=" << formatFloat(b.target_error) << "\n"
                 << "min_samples=" << b.min_samples << "\n"
                 << "max_samples=" << b.max_samples << "\n"
-                << "next_event=" << (b.next_event ? "mis" : "off") << "\n"
+                << "next_event=" << (b.next_event ? (b.mis ? "mis" : "nee") : "off") << "\n"
+                << "directions=" << (b.low_discrepancy ? "r2" : "random") << "\n"
+                << "clamp=" << formatFloat(b.clamp) << "\n"
+                << "feedback_passes=" << settings.feedback_passes << "\n"
+                << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"
                 << "max_bounces=" << settings.bake.max_bounces << "\n"
                 << "roulette_depth=" << settings.bake.roulette_depth << "\n"
-                << "estimator=path tracing; R2 RQMC probe directions; NEE+MIS; exact punctual\n"
+                << "estimator=" << (settings.feedback_passes ? "probe feedback" : "path tracing")
+                << "; exact punctual at the probe\n"
                 << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
                 << formatFloat(scene.sky.z) << "\n";
   Fnv1a settings_hash;

@@ -49,7 +49,8 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
     std::printf("%s: probes.bin v%u.%u, %zu bytes, checksums ok\n", path.c_str(),
                 f.version_major, f.version_minor, size);
     std::printf("  conventions: glTF world (+Y up, metres); radiance SH L2 (9 x RGB), ACN order, "
-                "orthonormal, no Condon-Shortley phase; linear Rec.709; cd/m^2; window none\n");
+                "orthonormal, no Condon-Shortley phase; linear Rec.709; cd/m^2; window %s\n",
+                f.window == ShWindow::kNone ? "none" : "per-probe Gaussian (deringed)");
     std::printf("  probes: %zu (SH stored as %s)\n", f.positions.size(),
                 f.sh_half ? "float16" : "float32");
     std::printf("  cells: %zu %s\n", f.cells.vertices.size(), dims[f.cells.dimension]);
@@ -82,7 +83,7 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
                       {"sh_ordering", "acn"},      {"sh_normalization", "orthonormal"},
                       {"condon_shortley", false},  {"quantity", "radiance"},
                       {"colour", "linear-rec709"}, {"units", "cd/m2"},
-                      {"window", "none"}};
+                      {"window", f.window == ShWindow::kNone ? "none" : "per-probe-gaussian"}};
   j["probe_count"] = f.positions.size();
   j["cells"] = {{"dimension", f.cells.dimension}, {"count", f.cells.vertices.size()}};
   j["irradiance_error"] = {{"mean", mean}, {"worst", worst}};
@@ -99,6 +100,7 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
     p["samples"] = f.stats[i].samples;
     p["irradiance_error"] = f.stats[i].irradiance_error;
     p["offset"] = f.stats[i].offset;
+    p["window"] = f.stats[i].window;
     auto& sh = p["radiance_sh"] = nlohmann::ordered_json::array();
     for (int k = 0; k < kShCoefficients; ++k)
       sh.push_back({f.radiance_sh[i][size_t(k * 3)], f.radiance_sh[i][size_t(k * 3 + 1)],

@@ -71,6 +71,25 @@ int main(int argc, char** argv) {
   app.add_option("--scene-index", s.import.scene_index, "glTF scene to bake (default: the "
                                                         "file's default scene)");
   app.add_option("--debug-dir", s.debug_dir, "write EXR debug images (sphere_atlas.exr) here");
+  std::string estimator = "mis";
+  app.add_option("--estimator", estimator,
+                 "plain (random directions, no light sampling), ld (low-discrepancy directions), "
+                 "nee (+ light sampling), mis (+ multiple importance sampling)")
+      ->default_val(estimator)
+      ->check(CLI::IsMember({"plain", "ld", "nee", "mis"}));
+  app.add_option("--feedback-passes", s.feedback_passes,
+                 "indirect light from the previous pass's probes (DDGI-style), K passes; 0 = "
+                 "full path tracing")
+      ->default_val(0)
+      ->check(CLI::Range(0u, 64u));
+  app.add_option("--clamp", s.bake.clamp,
+                 "firefly clamp on the radiance of each probe direction, cd/m^2 (biased; "
+                 "recorded in the file); 0 = off")
+      ->default_val(0)
+      ->check(CLI::Range(0.0f, 1e30f));
+  app.add_flag("--dering", s.dering,
+               "window each probe's SH just enough that its irradiance is nowhere negative "
+               "(recorded per probe)");
   app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   try {
@@ -80,6 +99,9 @@ int main(int argc, char** argv) {
     return usageError("", e.what());
   }
   if (samples->count() > 0) s.bake.target_error = 0.0f;
+  s.bake.low_discrepancy = estimator != "plain";
+  s.bake.next_event = estimator == "nee" || estimator == "mis";
+  s.bake.mis = estimator == "mis";
   if (s.bake.min_samples > s.bake.max_samples)
     return usageError("", "--min-samples exceeds --max-samples");
   float sky_rgb[3];

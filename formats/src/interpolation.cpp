@@ -76,7 +76,8 @@ CellWeights ProbeInterpolator::weightsFor(uint32_t c, const std::array<double, 4
   return w;
 }
 
-CellWeights ProbeInterpolator::locate(const std::array<float, 3>& pf, int32_t hint) const {
+CellWeights ProbeInterpolator::locate(const std::array<float, 3>& pf, int32_t hint,
+                                      bool exhaustive) const {
   const auto& cells = file_.cells;
   const size_t m = cells.vertices.size();
   if (m == 0) return {};
@@ -97,7 +98,14 @@ CellWeights ProbeInterpolator::locate(const std::array<float, 3>& pf, int32_t hi
       return w;
     }
     const int32_t next = cells.neighbours[c][worst];
-    if (next < 0) break;  // at the hull: the point may be outside, or the walk was blocked
+    if (next < 0) {  // at the hull: the point may be outside, or the walk was blocked
+      if (!exhaustive) {
+        CellWeights w = weightsFor(c, b, false);
+        w.steps = steps + 1;
+        return w;
+      }
+      break;
+    }
     c = uint32_t(next);
   }
   // Robust fallback: the cell whose smallest barycentric coordinate is largest (the cell that

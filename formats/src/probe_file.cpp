@@ -198,7 +198,7 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
       c.data.u32(s.samples);
       c.data.f32(s.irradiance_error);
       for (float v : s.offset) c.data.f32(v);
-      c.data.u32(0);
+      c.data.f32(s.window);
       c.data.u32(0);
     }
     chunks.push_back(std::move(c));
@@ -299,7 +299,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
       return fail("header offset " + std::to_string(24 + i) + ": convention byte " +
                   std::to_string(data[24 + i]) + " is not the v1 convention " +
                   std::to_string(kConventions[i]));
-  if (data[31] != uint8_t(ShWindow::kNone))
+  if (data[31] > uint8_t(ShWindow::kPerProbeGaussian))
     return fail("header offset 31: unknown SH window " + std::to_string(data[31]));
   r.file.version_major = major;
   r.file.version_minor = minor;
@@ -398,9 +398,11 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     }
     const uint8_t* s = data + st->offset + p * 32;
     f.stats[p] = {getU32(s), getU32(s + 4), getF32(s + 8),
-                  {getF32(s + 12), getF32(s + 16), getF32(s + 20)}};
+                  {getF32(s + 12), getF32(s + 16), getF32(s + 20)}, getF32(s + 24)};
     const auto& ps = f.stats[p];
-    if ((ps.flags & ~kKnownProbeFlags) != 0 || getU32(s + 24) != 0 || getU32(s + 28) != 0 ||
+    const bool window_ok = std::isfinite(ps.window) && ps.window >= 0 &&
+                           (f.window != ShWindow::kNone || ps.window == 0);
+    if ((ps.flags & ~kKnownProbeFlags) != 0 || !window_ok || getU32(s + 28) != 0 ||
         !std::isfinite(ps.irradiance_error) || ps.irradiance_error < 0 ||
         !std::isfinite(ps.offset[0] + ps.offset[1] + ps.offset[2]))
       return fail("chunk PST0 at offset " + std::to_string(st->offset + p * 32) + ": probe " +

@@ -28,8 +28,12 @@ class ProbeInterpolator {
   // The file must outlive the interpolator and must have passed decodeProbeFile.
   explicit ProbeInterpolator(const ProbeFile& file);
 
-  // Locates `p`; pass the previous result's cell as `hint` for coherent queries.
-  CellWeights locate(const std::array<float, 3>& p, int32_t hint = -1) const;
+  // Locates `p`; pass the previous result's cell as `hint` for coherent queries. When the
+  // walk reaches the hull, an exhaustive search over all cells finds the nearest one unless
+  // `exhaustive` is false, in which case the hull cell the walk reached is used (cheaper, and
+  // only approximately the nearest).
+  CellWeights locate(const std::array<float, 3>& p, int32_t hint = -1,
+                     bool exhaustive = true) const;
   // Several sample points of one object (the source article's fix for large objects): the
   // SH averaged over the points, each located from the previous one's cell.
   ShRgb interpolateMany(const std::vector<std::array<float, 3>>& points) const;

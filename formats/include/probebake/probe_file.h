@@ -18,7 +18,12 @@ constexpr uint16_t kProbeFileVersionMajor = 1;
 constexpr uint16_t kProbeFileVersionMinor = 0;
 
 // Deringing window applied to the stored SH (header byte; SPEC.md).
-enum class ShWindow : uint8_t { kNone = 0 };
+enum class ShWindow : uint8_t {
+  kNone = 0,
+  // Per-probe Gaussian window: band l scaled by exp(-s l(l+1)), s in ProbeStats::window,
+  // chosen per probe as the smallest that makes irradiance non-negative everywhere.
+  kPerProbeGaussian = 1,
+};
 
 // Per-probe flags (PST0 chunk).
 enum ProbeFlags : uint32_t {
@@ -32,6 +37,7 @@ struct ProbeStats {
   uint32_t samples = 0;        // Monte Carlo paths traced for this probe
   float irradiance_error = 0;  // standard error of E(n) over the 6 axes, relative to max E
   std::array<float, 3> offset{};  // position minus the placement point (metres); 0 if not moved
+  float window = 0;  // deringing strength s applied to this probe's SH (ShWindow); 0: none
 };
 
 // Interpolation cells over the probes. dimension 0: one cell {p, -, -, -} (a single probe);

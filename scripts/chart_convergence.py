@@ -1,0 +1,117 @@
+#!/usr/bin/python3
+"""Error against time for the bake's estimators on the bundled Cornell box (issue 4's chart).
+
+  /usr/bin/python3 scripts/chart_convergence.py [--probebake BIN] [--out docs/convergence]
+
+Probes: 27 points in free air above the blocks. Reference: the unbiased MIS estimator at
+2^18 paths per probe (its own standard error is printed). Each estimator is baked at
+16 ... 16384 paths per probe with a fixed count; error = RMS over probes, 6 axis normals and
+3 channels (and over --seeds seeds) of E - E_ref, relative to the mean reference irradiance;
+time = the bake's own wall time (probebake's "baked ... in X s"), 2 threads, mean over seeds. Writes OUT.csv and, when matplotlib is
+present (Debian: python3-matplotlib), OUT.png.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import subprocess
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+A = (math.pi, 2 * math.pi / 3, math.pi / 4)
+BAND = (0, 1, 1, 1, 2, 2, 2, 2, 2)
+METHODS = [
+    ("plain MC", ["--estimator", "plain"]),
+    ("low-discrepancy", ["--estimator", "ld"]),
+    ("LD + NEE", ["--estimator", "nee"]),
+    ("LD + NEE + MIS", ["--estimator", "mis"]),
+    ("MIS + probe feedback (3 passes)", ["--estimator", "mis", "--feedback-passes", "3"]),
+]
+
+
+def basis(x, y, z):
+    return (0.282094791773878143, 0.488602511902919921 * y, 0.488602511902919921 * z,
+            0.488602511902919921 * x, 1.092548430592079070 * x * y,
+            1.092548430592079070 * y * z, 0.315391565252520006 * (3 * z * z - 1),
+            1.092548430592079070 * x * z, 0.546274215296039535 * (x * x - y * y))
+
+
+def irradiance(sh):
+    out = []
+    for n in AXES:
+        b = basis(*n)
+        out += [sum(A[BAND[i]] * b[i] * sh[i][c] for i in range(9)) for c in range(3)]
+    return out
+
+
+def bake(pb, scene, positions, out, args):
+    r = subprocess.run([pb, scene, "-o", out, "--positions", positions, "--threads", "2"] + args,
+                       capture_output=True, text=True, check=True)
+    seconds = float(re.search(r"baked \d+ probes in ([0-9.eE+-]+) s", r.stderr).group(1))
+    info = json.loads(subprocess.run([pb, "info", "--json", out], capture_output=True,
+                                     text=True, check=True).stdout)
+    return seconds, [irradiance(p["radiance_sh"]) for p in info["probes"]]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "convergence"))
+    ap.add_argument("--reference-samples", type=int, default=1 << 18)
+    ap.add_argument("--seeds", type=int, default=4)
+    a = ap.parse_args()
+    scene = os.path.join(ROOT, "scenes", "cornell_box.gltf")
+    pts = [[x, y, z] for y in (0.40, 0.46, 0.52) for z in (-0.2, 0.0, 0.2) for x in (-0.2, 0.0, 0.2)]
+    with tempfile.TemporaryDirectory() as tmp:
+        pos = os.path.join(tmp, "pos.json")
+        json.dump(pts, open(pos, "w"))
+        _, ref = bake(a.probebake, scene, pos, os.path.join(tmp, "ref.bin"),
+                      ["--samples", str(a.reference_samples)])
+        mean_ref = sum(sum(p) for p in ref) / (len(ref) * len(ref[0]))
+        rows = []
+        for name, args in METHODS:
+            for n in (16, 64, 256, 1024, 4096, 16384):
+                sq, secs = [], 0.0
+                for seed in range(1, a.seeds + 1):  # RMS over seeds: one seed is one draw
+                    t, est = bake(a.probebake, scene, pos, os.path.join(tmp, "e.bin"),
+                                  args + ["--samples", str(n), "--seed", str(seed)])
+                    secs += t / a.seeds
+                    sq += [(e - r) ** 2 for pe, pr in zip(est, ref) for e, r in zip(pe, pr)]
+                err = math.sqrt(sum(sq) / len(sq)) / mean_ref
+                rows.append({"method": name, "samples": n, "seconds": secs, "rel_rms_error": err})
+                print("%-34s %6d samples  %8.4f s  error %.4f%%" % (name, n, secs, 100 * err))
+    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    with open(a.out + ".csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib not found: wrote %s.csv only" % a.out)
+        return
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    for name, _ in METHODS:
+        rs = [r for r in rows if r["method"] == name]
+        ax.loglog([r["seconds"] for r in rs], [100 * r["rel_rms_error"] for r in rs], "o-", label=name)
+        for r in rs:
+            ax.annotate(str(r["samples"]), (r["seconds"], 100 * r["rel_rms_error"]), fontsize=6,
+                        xytext=(3, 3), textcoords="offset points")
+    ax.set_xlabel("bake time, 27 probes, 2 threads (s)")
+    ax.set_ylabel("RMS irradiance error (% of mean)")
+    ax.set_title("Cornell box: error against time (labels: paths per probe)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(a.out + ".png")
+    print("wrote %s.csv and %s.png" % (a.out, a.out))
+
+
+if __name__ == "__main__":
+    main()
