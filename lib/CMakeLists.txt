@@ -16,6 +16,7 @@ add_library(probebake_lib STATIC
   bake.cpp
   debug_images.cpp
   dering.cpp
+  environment.cpp
   gltf_import.cpp
   image_io.cpp
   lights.cpp

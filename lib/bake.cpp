@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "environment.h"
 #include "lights.h"
 #include "probebake/sh.h"
 #include "sampling.h"
@@ -29,6 +30,7 @@ struct PathContext {
   const BakeSettings& settings;
   bool light_sampling;  // next_event and there are emitters
   uint64_t* rays;
+  const EnvironmentSampler* env;      // null: constant sky
   const ProbeInterpolator* feedback;  // probe feedback mode (may hold no file in pass 0)
   bool feedback_mode;
   int32_t* feedback_hint;
@@ -88,7 +90,14 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     Hit hit;
     ++*c.rays;
     if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
-      radiance += throughput * c.scene.sky;
+      if (c.env) {
+        const float w = c.settings.next_event ? misWeight(c, dir_pdf, c.env->pdf(dir), false) : 1.0f;
+        const glm::vec3 l = c.env->radiance(dir) * w;
+        radiance += throughput * l;
+        if (depth == 0) *first_emission = l;  // surfaces get it by their own env sampling
+      } else {
+        radiance += throughput * c.scene.sky;
+      }
       break;
     }
     const Material& m = c.scene.materials[c.scene.triangle_material[hit.triangle]];
@@ -124,6 +133,14 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
         const float cos_x = glm::dot(ns, wl);
         if (pdf > 0 && cos_x > 0)
           radiance += throughput * f * le * cos_x * misWeight(c, pdf, cos_x * kInvPi, true);
+      }
+      if (c.env && c.settings.next_event) {
+        float pdf;
+        const glm::vec3 wl = c.env->sample(rng.next(), rng.next(), rng.next(), &pdf);
+        const float cos_x = glm::dot(ns, wl);
+        if (pdf > 0 && cos_x > 0 && visible(c, p, wl, INFINITY))
+          radiance += throughput * f * c.env->radiance(wl) * (cos_x / pdf) *
+                      misWeight(c, pdf, cos_x * kInvPi, true);
       }
     }
     if (c.feedback_mode) {
@@ -226,6 +243,12 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       const glm::vec3 le = sampleEmitter(c, position, rng, &wl, &pdf);
       if (pdf > 0) add(le * misWeight(c, pdf, kSpherePdf, true), wl);
     }
+    if (c.env && c.settings.next_event) {
+      float pdf;
+      const glm::vec3 wl = c.env->sample(rng.next(), rng.next(), rng.next(), &pdf);
+      if (pdf > 0 && visible(c, position, wl, INFINITY))
+        add(c.env->radiance(wl) * (misWeight(c, pdf, kSpherePdf, true) / pdf), wl);
+    }
     for (int i = 0; i < kShFloats; ++i) {
       sum[i] += contrib[i];
       sum_sq[i] += contrib[i] * contrib[i];
@@ -270,6 +293,8 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
     normals[i] = glm::normalize(glm::cross(b - a, cc - a));
   }
   const EmitterTable emitters(scene);
+  std::unique_ptr<EnvironmentSampler> env;
+  if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
   std::unique_ptr<ProbeInterpolator> feedback;
   if (settings.feedback) feedback = std::make_unique<ProbeInterpolator>(*settings.feedback);
   out->assign(positions.size(), ProbeBake{});
@@ -294,6 +319,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                                 settings,
                                 settings.next_event && !emitters.empty(),
                                 &local_rays,
+                                env.get(),
                                 feedback.get(),
                                 settings.probe_feedback,
                                 &hint};

@@ -51,4 +51,31 @@ Status writeExrTemporary(const Image& image, const std::string& temporary,
   return syncFile(temporary);
 }
 
+Status readRgbImage(const std::string& path, int* width, int* height, std::vector<float>* rgb) {
+  using namespace OIIO;
+  auto in = ImageInput::open(path);
+  if (!in) {
+    std::string err = geterror();
+    for (auto& c : err)
+      if (c == '\n') c = ' ';
+    return {ErrorCode::kIo, path + ": cannot read image: " + err};
+  }
+  const ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels < 1 ||
+      int64_t(spec.width) * spec.height > (int64_t(1) << 28))
+    return {ErrorCode::kBadInput, path + ": image size " + std::to_string(spec.width) + "x" +
+                                      std::to_string(spec.height) + " is not usable"};
+  std::vector<float> all(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+  if (!in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, all.data()))
+    return {ErrorCode::kBadInput, path + ": cannot decode: " + in->geterror()};
+  in->close();
+  *width = spec.width;
+  *height = spec.height;
+  rgb->resize(size_t(spec.width) * size_t(spec.height) * 3);
+  for (size_t i = 0; i < size_t(spec.width) * size_t(spec.height); ++i)
+    for (int c = 0; c < 3; ++c)
+      (*rgb)[i * 3 + size_t(c)] = all[i * size_t(spec.nchannels) + size_t(std::min(c, spec.nchannels - 1))];
+  return Status::ok();
+}
+
 }  // namespace probebake

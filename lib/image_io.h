@@ -24,4 +24,8 @@ struct Image {
 Status writeExrTemporary(const Image& image, const std::string& temporary,
                          const std::string& target);
 
+// Reads the first three channels of an image file (EXR, HDR, anything OIIO reads) as linear
+// float RGB, row 0 at the top.
+Status readRgbImage(const std::string& path, int* width, int* height, std::vector<float>* rgb);
+
 }  // namespace probebake

@@ -11,6 +11,7 @@
 #include "atomic_file.h"
 #include "debug_images.h"
 #include "dering.h"
+#include "environment.h"
 #include "positions_file.h"
 #include "ray_tracer.h"
 
@@ -76,6 +77,9 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   reporter.stage("import " + settings.scene_path);
   Scene scene;
   PB_RETURN_IF_ERROR(importGltf(settings.scene_path, settings.import, reporter, &scene));
+  if (!settings.env_path.empty())
+    PB_RETURN_IF_ERROR(loadEnvironment(settings.env_path, settings.env_intensity,
+                                       settings.env_rotation, &scene.environment));
   reporter.stage("scene: " + std::to_string(scene.counts.triangles_kept) + " triangles (" +
                  std::to_string(scene.counts.triangles_degenerate +
                                 scene.counts.triangles_non_finite) +
@@ -167,6 +171,9 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                 << "directions=" << (b.low_discrepancy ? "r2" : "random") << "\n"
                 << "clamp=" << formatFloat(b.clamp) << "\n"
                 << "feedback_passes=" << settings.feedback_passes << "\n"
+                << "env=" << std::filesystem::path(settings.env_path).filename().string() << "\n"
+                << "env_intensity=" << formatFloat(settings.env_intensity) << "\n"
+                << "env_rotation=" << formatFloat(settings.env_rotation) << "\n"
                 << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"
                 << "max_bounces=" << settings.bake.max_bounces << "\n"

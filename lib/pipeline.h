@@ -19,6 +19,9 @@ struct PipelineSettings {
   std::string output_path;
   std::string debug_dir;       // empty: no debug images
   std::string positions_path;  // empty: place a grid
+  std::string env_path;        // equirectangular environment map (replaces the sky colour)
+  float env_intensity = 1.0f;
+  float env_rotation = 0.0f;   // degrees about +Y
   ImportOptions import;
   GridSettings grid;
   BakeSettings bake;

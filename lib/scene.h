@@ -30,6 +30,16 @@ struct PunctualLight {
   float cos_inner = 1.0f, cos_outer = 0.70710678f;  // spot cone (defaults 0 and pi/4)
 };
 
+// An equirectangular environment (cd/m^2, linear RGB, row 0 at the top). Direction d, after
+// undoing `rotation` (radians about +Y), maps to u = 0.5 + atan2(d.x, -d.z) / 2pi and
+// v = acos(d.y) / pi: +Y is the top row, the image centre looks along -Z.
+struct Environment {
+  int width = 0, height = 0;
+  std::vector<glm::vec3> texels;
+  float rotation = 0.0f;
+  bool empty() const { return texels.empty(); }
+};
+
 struct Bounds {
   glm::vec3 min{0.0f}, max{0.0f};
   bool empty = true;
@@ -53,7 +63,8 @@ struct Scene {
   std::vector<uint32_t> triangle_material;
   std::vector<Material> materials;
   std::vector<PunctualLight> lights;
-  glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2
+  glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2 (when there is no map)
+  Environment environment;  // replaces `sky` when not empty
   Bounds bounds;        // of the triangles
   ImportCounts counts;
 

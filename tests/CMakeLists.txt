@@ -3,6 +3,7 @@ find_package(GTest REQUIRED)
 add_executable(probebake_tests
   bake_test.cpp
   dering_test.cpp
+  environment_test.cpp
   gltf_import_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp

@@ -87,6 +87,15 @@ int main(int argc, char** argv) {
                  "recorded in the file); 0 = off")
       ->default_val(0)
       ->check(CLI::Range(0.0f, 1e30f));
+  auto* env = app.add_option("--env", s.env_path,
+                             "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, "
+                             "image centre towards -Z), importance-sampled");
+  app.add_option("--env-intensity", s.env_intensity, "scale of the environment map")
+      ->default_val(1.0f)
+      ->check(CLI::Range(0.0f, 1e30f));
+  app.add_option("--env-rotation", s.env_rotation, "rotation of the map about +Y, degrees")
+      ->default_val(0.0f)
+      ->check(CLI::Range(-36000.0f, 36000.0f));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
@@ -99,6 +108,8 @@ int main(int argc, char** argv) {
     return usageError("", e.what());
   }
   if (samples->count() > 0) s.bake.target_error = 0.0f;
+  if (env->count() > 0 && sky != "0,0,0")
+    return usageError("", "--env and --sky both give the environment; use one");
   s.bake.low_discrepancy = estimator != "plain";
   s.bake.next_event = estimator == "nee" || estimator == "mis";
   s.bake.mis = estimator == "mis";
