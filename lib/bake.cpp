@@ -224,19 +224,25 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
     };
-    glm::vec2 u = c.settings.low_discrepancy ? shiftedR2(k, shift) : glm::vec2(0.0f);
-    if (!c.settings.low_discrepancy) u = {rng.next(), rng.next()};
+    glm::vec2 u;
+    if (c.settings.low_discrepancy) {
+      u = shiftedR2(k, shift);
+    } else {
+      u.x = rng.next();
+      u.y = rng.next();
+    }
     const glm::vec3 dir = uniformSphere(u.x, u.y);
     glm::vec3 emitted;
     glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, rng, &emitted);
     if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
-    {
-      const auto y = shBasis<double>(dir.x, dir.y, dir.z);
-      const glm::vec3 r = glm::max(l - emitted, glm::vec3(0.0f)) / kSpherePdf;
-      for (int i = 0; i < kShCoefficients; ++i)
-        for (int ch = 0; ch < 3; ++ch) reflected[i * 3 + ch] += double(r[ch]) * y[i];
-    }
-    add(l / kSpherePdf, dir);
+    const auto y = shBasis<double>(dir.x, dir.y, dir.z);
+    const glm::vec3 value = l / kSpherePdf;
+    const glm::vec3 refl = glm::max(l - emitted, glm::vec3(0.0f)) / kSpherePdf;
+    for (int i = 0; i < kShCoefficients; ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        contrib[i * 3 + ch] += double(value[ch]) * y[size_t(i)];
+        reflected[i * 3 + ch] += double(refl[ch]) * y[size_t(i)];
+      }
     if (c.light_sampling) {
       glm::vec3 wl;
       float pdf;
