@@ -24,6 +24,7 @@ add_library(probebake_lib STATIC
   placement.cpp
   positions_file.cpp
   progress.cpp
+  report.cpp
   ray_tracer.cpp
   sampling.cpp
   scene.cpp

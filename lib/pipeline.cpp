@@ -13,6 +13,7 @@
 #include "dering.h"
 #include "environment.h"
 #include "positions_file.h"
+#include "report.h"
 #include "ray_tracer.h"
 
 namespace probebake {
@@ -190,6 +191,10 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                    "\n" "scene_hash=" + sceneHash(scene) + "\n" + st +
                    "settings_hash=" + settings_hash.hex() + "\n";
   result->probes = positions.size();
+  result->counts = scene.counts;
+  result->materials = scene.materials.size() - 1;  // without the glTF default material
+  result->lights = scene.lights.size();
+  result->placement = placement;
   result->total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return Status::ok();
 }
@@ -227,6 +232,17 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
       return s;
     }
     staged.emplace_back(atlas_tmp, atlas);
+  }
+  if (!settings.report_path.empty()) {
+    const std::string report_tmp = temporaryPathFor(settings.report_path);
+    const std::string text = reportJson(settings, *result, file, reporter.warnings());
+    const Status s = writeTemporary(report_tmp, settings.report_path,
+                                    std::vector<uint8_t>(text.begin(), text.end()));
+    if (!s.isOk()) {
+      discard();
+      return s;
+    }
+    staged.emplace_back(report_tmp, settings.report_path);
   }
   for (const auto& [tmp, target] : staged) {
     const Status s = commitFile(tmp, target);

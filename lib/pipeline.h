@@ -18,6 +18,7 @@ struct PipelineSettings {
   std::string scene_path;
   std::string output_path;
   std::string debug_dir;       // empty: no debug images
+  std::string report_path;     // empty: no JSON report
   std::string positions_path;  // empty: place a grid
   std::string env_path;        // equirectangular environment map (replaces the sky colour)
   float env_intensity = 1.0f;
@@ -38,6 +39,9 @@ struct PipelineResult {
   uint64_t rays = 0;
   double bake_seconds = 0, total_seconds = 0;
   CellReport cells;
+  ImportCounts counts;                // of the scene
+  size_t materials = 0, lights = 0;
+  std::string placement;
   std::vector<std::string> written;  // final paths, in write order
 };
 

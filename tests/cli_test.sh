@@ -116,6 +116,18 @@ mkdir -p "$T/elsewhere" && cp "$SRC/scenes/cornell_box.gltf" "$T/elsewhere/"
 cmp -s "$T/a.bin" "$T/elsewhere/b.bin" || fail "probes.bin differs between 1 and 2 threads / folders"
 cmp -s "$T/da/sphere_atlas.exr" "$T/elsewhere/db/sphere_atlas.exr" || fail "atlas EXR differs"
 
+# --report: counts, warnings and per-probe state; not written when the bake fails.
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" || fail "report bake"
+python3 - "$T/report.json" <<'PY' || fail "report content"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["scene_counts"]["triangles_kept"] == 36 and r["scene_counts"]["emissive_triangles"] == 2
+assert r["probes"]["count"] == 512 == len(r["per_probe"])
+assert all(p["samples"] == 16 for p in r["per_probe"])
+PY
+expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/report2.json"
+[ -e "$T/report2.json" ] && fail "a failed bake wrote its report"
+
 # Interrupted: SIGINT during a long bake exits 130 and writes nothing.
 "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/int.bin" --samples 200000 --threads 1 2>"$T/int.err" &
 pid=$!

@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
   app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
+  app.add_option("--report", s.report_path,
+                 "write a JSON report: scene counts, warnings, per-probe samples and error");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   try {
     app.parse(argc, argv);

@@ -1,0 +1,63 @@
+#include "report.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+namespace probebake {
+
+std::string reportJson(const PipelineSettings& settings, const PipelineResult& r,
+                       const ProbeFile& file, const std::vector<std::string>& warnings) {
+  nlohmann::ordered_json j;
+  j["tool"] = "probebake " PROBEBAKE_VERSION;
+  j["scene"] = std::filesystem::path(settings.scene_path).filename().string();
+  const auto& c = r.counts;
+  j["scene_counts"] = {{"nodes", c.nodes},
+                       {"triangles_kept", c.triangles_kept},
+                       {"triangles_dropped_degenerate", c.triangles_degenerate},
+                       {"triangles_dropped_non_finite", c.triangles_non_finite},
+                       {"primitives_skipped", c.primitives_skipped},
+                       {"materials", r.materials},
+                       {"emissive_triangles", c.emissive_triangles},
+                       {"lights", {{"point", c.point_lights},
+                                   {"spot", c.spot_lights},
+                                   {"directional", c.directional_lights}}}};
+  j["warnings"] = warnings;
+  const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
+  j["probes"] = {{"count", r.probes},
+                 {"placement", r.placement},
+                 {"cells", {{"dimension", r.cells.dimension},
+                            {"kind", dims[std::min<uint32_t>(r.cells.dimension, 3)]},
+                            {"count", file.cells.vertices.size()},
+                            {"slivers", r.cells.slivers},
+                            {"unused_probes", r.cells.unused_probes}}}};
+  uint64_t samples = 0, fewest = UINT64_MAX, most = 0;
+  double worst = 0, mean = 0;
+  auto& per = j["per_probe"] = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < file.stats.size(); ++i) {
+    const auto& s = file.stats[i];
+    samples += s.samples;
+    fewest = std::min<uint64_t>(fewest, s.samples);
+    most = std::max<uint64_t>(most, s.samples);
+    worst = std::max(worst, double(s.irradiance_error));
+    mean += s.irradiance_error;
+    per.push_back({{"id", i},
+                   {"position", file.positions[i]},
+                   {"flags", s.flags},
+                   {"samples", s.samples},
+                   {"irradiance_error", s.irradiance_error},
+                   {"window", s.window}});
+  }
+  if (!file.stats.empty()) mean /= double(file.stats.size());
+  j["bake"] = {{"paths", samples},
+               {"paths_per_probe", {{"min", file.stats.empty() ? 0 : fewest}, {"max", most}}},
+               {"irradiance_error", {{"mean", mean}, {"worst", worst}}},
+               {"target_error", settings.bake.target_error},
+               {"rays", r.rays},
+               {"seconds", r.bake_seconds},
+               {"total_seconds", r.total_seconds}};
+  j["metadata"] = file.metadata;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace probebake
