@@ -36,6 +36,32 @@ struct PathContext {
   int32_t* feedback_hint;
 };
 
+// The random numbers of one probe sample, by dimension: the first kLdDims from the probe's
+// shifted R_d sequence when low-discrepancy sampling is on, the rest (long paths, or all of
+// them when it is off) from the probe's PCG stream. Each use has a fixed dimension, so the
+// same decision of every sample draws from the same coordinate of the sequence.
+constexpr uint32_t kDimProbeEmitter = 0;  // 3 dims: emitter sample at the probe
+constexpr uint32_t kDimProbeEnv = 3;      // 3 dims: environment sample at the probe
+constexpr uint32_t kDimBounce = 6;        // then per bounce:
+constexpr uint32_t kDimsPerBounce = 9;    //   emitter 3, environment 3, BSDF 2, roulette 1
+constexpr uint32_t kLdBounces = 4;
+constexpr uint32_t kLdDims = kDimBounce + kDimsPerBounce * kLdBounces;
+
+class SampleDims {
+ public:
+  SampleDims(const RdSequence* seq, const float* shifts, uint64_t k, Rng& rng)
+      : seq_(seq), shifts_(shifts), k_(k), rng_(rng) {}
+  float operator()(uint32_t dim) const {
+    return seq_ && dim < kLdDims ? seq_->value(k_, dim, shifts_[dim]) : rng_.next();
+  }
+
+ private:
+  const RdSequence* seq_;
+  const float* shifts_;
+  uint64_t k_;
+  Rng& rng_;
+};
+
 // MIS weight of a strategy with density `pdf` against one of density `other`: the power
 // heuristic, or (mis off) all weight to light sampling.
 float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
@@ -61,10 +87,10 @@ bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, 
 // One emitter sample seen from `x`: emitted radiance / pdf, the direction in *dir and the
 // solid-angle pdf in *pdf (0 when the sample is occluded or faces away). The caller applies
 // the MIS weight against its other strategy.
-glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, Rng& rng, glm::vec3* dir,
-                        float* pdf) {
+glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDims& u,
+                        uint32_t dim, glm::vec3* dir, float* pdf) {
   *pdf = 0;
-  const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next();
+  const float u0 = u(dim), u1 = u(dim + 1), u2 = u(dim + 2);
   const EmitterTable::Sample s = c.emitters.sample(u0, u1, u2);
   const glm::vec3 d = s.point - x;
   const float dist = glm::length(d);
@@ -83,10 +109,11 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, Rng& rng, glm:
 // emitter sampling at the origin). *first_emission receives the part emitted by the first
 // surface hit itself.
 glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir, float dir_pdf,
-                           Rng& rng, glm::vec3* first_emission) {
+                           const SampleDims& u, glm::vec3* first_emission) {
   glm::vec3 radiance(0.0f), throughput(1.0f);
   *first_emission = glm::vec3(0.0f);
   for (uint32_t depth = 0;; ++depth) {
+    const uint32_t dim = kDimBounce + depth * kDimsPerBounce;
     Hit hit;
     ++*c.rays;
     if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
@@ -129,14 +156,14 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
       if (c.light_sampling) {
         glm::vec3 wl;
         float pdf;
-        const glm::vec3 le = sampleEmitter(c, p, rng, &wl, &pdf);
+        const glm::vec3 le = sampleEmitter(c, p, u, dim, &wl, &pdf);
         const float cos_x = glm::dot(ns, wl);
         if (pdf > 0 && cos_x > 0)
           radiance += throughput * f * le * cos_x * misWeight(c, pdf, cos_x * kInvPi, true);
       }
       if (c.env && c.settings.next_event) {
         float pdf;
-        const glm::vec3 wl = c.env->sample(rng.next(), rng.next(), rng.next(), &pdf);
+        const glm::vec3 wl = c.env->sample(u(dim + 3), u(dim + 4), u(dim + 5), &pdf);
         const float cos_x = glm::dot(ns, wl);
         if (pdf > 0 && cos_x > 0 && visible(c, p, wl, INFINITY))
           radiance += throughput * f * c.env->radiance(wl) * (cos_x / pdf) *
@@ -156,11 +183,11 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     throughput *= m.albedo;
     if (depth + 1 >= c.settings.roulette_depth) {
       const float q = std::min(0.95f, std::max({throughput.x, throughput.y, throughput.z}));
-      if (!(q > 0.0f) || rng.next() >= q) break;
+      if (!(q > 0.0f) || u(dim + 8) >= q) break;
       throughput /= q;
     }
     origin = p;
-    dir = cosineHemisphere(rng.next(), rng.next(), ns);
+    dir = cosineHemisphere(u(dim + 6), u(dim + 7), ns);
     dir_pdf = std::max(0.0f, glm::dot(dir, ns)) * kInvPi;
   }
   return radiance;
@@ -196,6 +223,10 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   // the plain Monte Carlo formula, which overstates the error of this estimator: the
   // convergence test errs on the safe side.
   const glm::vec2 shift(rng.next(), rng.next());
+  static const RdSequence kPathSequence(kLdDims);
+  float path_shifts[kLdDims];
+  for (float& v : path_shifts) v = rng.next();
+  const RdSequence* path_sequence = c.settings.low_discrepancy ? &kPathSequence : nullptr;
   auto relativeError = [&](uint32_t n, double* worst_se, double* largest_e) {
     *worst_se = 0;
     *largest_e = 0;
@@ -233,7 +264,8 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     }
     const glm::vec3 dir = uniformSphere(u.x, u.y);
     glm::vec3 emitted;
-    glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, rng, &emitted);
+    const SampleDims dims(path_sequence, path_shifts, k, rng);
+    glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, dims, &emitted);
     if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
     const auto y = shBasis<double>(dir.x, dir.y, dir.z);
     const glm::vec3 value = l / kSpherePdf;
@@ -246,12 +278,13 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     if (c.light_sampling) {
       glm::vec3 wl;
       float pdf;
-      const glm::vec3 le = sampleEmitter(c, position, rng, &wl, &pdf);
+      const glm::vec3 le = sampleEmitter(c, position, dims, kDimProbeEmitter, &wl, &pdf);
       if (pdf > 0) add(le * misWeight(c, pdf, kSpherePdf, true), wl);
     }
     if (c.env && c.settings.next_event) {
       float pdf;
-      const glm::vec3 wl = c.env->sample(rng.next(), rng.next(), rng.next(), &pdf);
+      const glm::vec3 wl = c.env->sample(dims(kDimProbeEnv), dims(kDimProbeEnv + 1),
+                                         dims(kDimProbeEnv + 2), &pdf);
       if (pdf > 0 && visible(c, position, wl, INFINITY))
         add(c.env->radiance(wl) * (misWeight(c, pdf, kSpherePdf, true) / pdf), wl);
     }

@@ -47,6 +47,25 @@ glm::vec2 shiftedR2(uint32_t k, const glm::vec2& shift) {
   return {std::min(float(u), 0.99999994f), std::min(float(v), 0.99999994f)};
 }
 
+RdSequence::RdSequence(uint32_t d) {
+  double phi = 2.0;  // Newton on x^(d+1) - x - 1 from above converges to the positive root
+  for (int it = 0; it < 200; ++it) {
+    const double f = std::pow(phi, d + 1) - phi - 1, df = (d + 1) * std::pow(phi, d) - 1;
+    phi -= f / df;
+  }
+  double a = 1.0;
+  for (uint32_t j = 0; j < d; ++j) {
+    a /= phi;
+    alpha_.push_back(a);
+  }
+}
+
+float RdSequence::value(uint64_t k, uint32_t j, float shift) const {
+  double v = double(shift) + double(k + 1) * alpha_[j];
+  v -= std::floor(v);
+  return std::min(float(v), 0.99999994f);
+}
+
 glm::vec3 uniformSphere(float u1, float u2) {
   const float z = 1.0f - 2.0f * u1;
   const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -32,6 +33,20 @@ Rng probeStream(uint64_t seed, uint64_t probe_id);
 // estimates stay unbiased, while any prefix covers the square evenly (randomised quasi-Monte
 // Carlo that can be extended one sample at a time, as adaptive sampling needs).
 glm::vec2 shiftedR2(uint32_t k, const glm::vec2& shift);
+
+// The d-dimensional additive-recurrence sequence R_d (Roberts 2018): point k has coordinate
+// j = frac(shift_j + (k + 1) alpha_j), alpha_j = phi_d^-(j+1), phi_d the positive root of
+// x^(d+1) = x + 1. Each point is uniform for a uniform random shift (unbiased RQMC); any
+// prefix of the sequence is evenly spread, so it can be extended sample by sample.
+class RdSequence {
+ public:
+  explicit RdSequence(uint32_t dimensions);
+  uint32_t dimensions() const { return uint32_t(alpha_.size()); }
+  float value(uint64_t k, uint32_t j, float shift) const;
+
+ private:
+  std::vector<double> alpha_;
+};
 
 // Uniform direction on the unit sphere from (u1, u2) in [0,1)^2. pdf = 1 / (4 pi).
 glm::vec3 uniformSphere(float u1, float u2);
