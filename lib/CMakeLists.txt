@@ -29,6 +29,7 @@ add_library(probebake_lib STATIC
   sampling.cpp
   scene.cpp
   tetrahedralize.cpp
+  visibility.cpp
 )
 add_library(probebake::lib ALIAS probebake_lib)
 target_include_directories(probebake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

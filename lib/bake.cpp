@@ -36,27 +36,31 @@ struct PathContext {
   int32_t* feedback_hint;
 };
 
-// The random numbers of one probe sample, by dimension: the first kLdDims from the probe's
-// shifted R_d sequence when low-discrepancy sampling is on, the rest (long paths, or all of
-// them when it is off) from the probe's PCG stream. Each use has a fixed dimension, so the
-// same decision of every sample draws from the same coordinate of the sequence.
+// The random numbers of one probe sample, by dimension. With low-discrepancy sampling on,
+// the probe's own light samples are randomly shifted R_d points: the emitter sample (dims
+// 0-2) from R_3, the environment sample (dims 3-5) from the first 3 coordinates of R_4, so
+// the two do not share a generator with each other or with the R2 directions. The path's
+// dimensions come from the probe's PCG stream: measured, R_d across 40 path dimensions made
+// the error worse (neighbouring coordinates of R_d for large d are nearly parallel for the
+// first hundreds of samples), and so would reusing one low-dimensional set at every bounce.
 constexpr uint32_t kDimProbeEmitter = 0;  // 3 dims: emitter sample at the probe
 constexpr uint32_t kDimProbeEnv = 3;      // 3 dims: environment sample at the probe
 constexpr uint32_t kDimBounce = 6;        // then per bounce:
 constexpr uint32_t kDimsPerBounce = 9;    //   emitter 3, environment 3, BSDF 2, roulette 1
-constexpr uint32_t kLdBounces = 4;
-constexpr uint32_t kLdDims = kDimBounce + kDimsPerBounce * kLdBounces;
 
 class SampleDims {
  public:
-  SampleDims(const RdSequence* seq, const float* shifts, uint64_t k, Rng& rng)
-      : seq_(seq), shifts_(shifts), k_(k), rng_(rng) {}
+  SampleDims(bool low_discrepancy, const float* shifts, uint64_t k, Rng& rng)
+      : ld_(low_discrepancy), shifts_(shifts), k_(k), rng_(rng) {}
   float operator()(uint32_t dim) const {
-    return seq_ && dim < kLdDims ? seq_->value(k_, dim, shifts_[dim]) : rng_.next();
+    static const RdSequence kR3(3), kR4(4);
+    if (!ld_ || dim >= kDimBounce) return rng_.next();
+    return dim < kDimProbeEnv ? kR3.value(k_, dim, shifts_[dim])
+                              : kR4.value(k_, dim - kDimProbeEnv, shifts_[dim]);
   }
 
  private:
-  const RdSequence* seq_;
+  bool ld_;
   const float* shifts_;
   uint64_t k_;
   Rng& rng_;
@@ -223,10 +227,8 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   // the plain Monte Carlo formula, which overstates the error of this estimator: the
   // convergence test errs on the safe side.
   const glm::vec2 shift(rng.next(), rng.next());
-  static const RdSequence kPathSequence(kLdDims);
-  float path_shifts[kLdDims];
-  for (float& v : path_shifts) v = rng.next();
-  const RdSequence* path_sequence = c.settings.low_discrepancy ? &kPathSequence : nullptr;
+  float probe_shifts[kDimBounce];
+  for (float& v : probe_shifts) v = rng.next();
   auto relativeError = [&](uint32_t n, double* worst_se, double* largest_e) {
     *worst_se = 0;
     *largest_e = 0;
@@ -264,7 +266,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     }
     const glm::vec3 dir = uniformSphere(u.x, u.y);
     glm::vec3 emitted;
-    const SampleDims dims(path_sequence, path_shifts, k, rng);
+    const SampleDims dims(c.settings.low_discrepancy, probe_shifts, k, rng);
     glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, dims, &emitted);
     if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
     const auto y = shBasis<double>(dir.x, dir.y, dir.z);

@@ -14,6 +14,7 @@
 #include "environment.h"
 #include "positions_file.h"
 #include "report.h"
+#include "visibility.h"
 #include "ray_tracer.h"
 
 namespace probebake {
@@ -151,6 +152,12 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   }
   file->cells = std::move(cells);
   file->sh_half = settings.sh_half;
+  if (settings.visibility_resolution > 0) {
+    reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
+                   "^2 texels per probe");
+    file->visibility = computeDepthMoments(*tracer, positions, settings.visibility_resolution,
+                                           4.0f * scene.scale());
+  }
   if (settings.dering) {
     file->window = ShWindow::kPerProbeGaussian;
     size_t windowed = 0;
@@ -175,6 +182,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                 << "env=" << std::filesystem::path(settings.env_path).filename().string() << "\n"
                 << "env_intensity=" << formatFloat(settings.env_intensity) << "\n"
                 << "env_rotation=" << formatFloat(settings.env_rotation) << "\n"
+                << "visibility_resolution=" << settings.visibility_resolution << "\n"
                 << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"
                 << "max_bounces=" << settings.bake.max_bounces << "\n"

@@ -96,6 +96,11 @@ int main(int argc, char** argv) {
   app.add_option("--env-rotation", s.env_rotation, "rotation of the map about +Y, degrees")
       ->default_val(0.0f)
       ->check(CLI::Range(-36000.0f, 36000.0f));
+  app.add_option("--visibility-resolution", s.visibility_resolution,
+                 "per-probe depth-moment map (R x R texels) that lets the run time ignore "
+                 "probes behind walls; 0 = none")
+      ->default_val(s.visibility_resolution)
+      ->check(CLI::Range(0u, 64u));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");

@@ -16,8 +16,10 @@ namespace probebake {
 int runSampleVerb(int argc, char** argv) {
   CLI::App app{"Interpolate a probe file at a point, as an engine would.", "probebake sample"};
   std::string path, at, normal;
-  bool json = false;
+  bool json = false, no_visibility = false;
   app.add_option("file", path, "probes.bin to read")->required();
+  app.add_flag("--no-visibility", no_visibility,
+               "ignore the file's depth moments (plain barycentric weights)");
   app.add_option("--at", at, "point x,y,z in scene space")->required();
   app.add_option("--normal", normal, "surface normal nx,ny,nz (default: the 6 axes)");
   app.add_flag("--json", json, "machine-readable output");
@@ -44,7 +46,8 @@ int runSampleVerb(int argc, char** argv) {
   DecodeResult r;
   int code = 0;
   if (!loadProbeFile(path, &r, nullptr, &code)) return code;
-  const ProbeInterpolator interp(r.file);
+  ProbeInterpolator interp(r.file);
+  if (no_visibility) interp.setVisibility(false);
   const CellWeights w = interp.locate({p[0], p[1], p[2]});
   if (w.cell < 0) {
     std::fprintf(stderr, "error: %s: the file has no cells to interpolate in\n", path.c_str());
@@ -56,6 +59,7 @@ int runSampleVerb(int argc, char** argv) {
   j["cell"] = w.cell;
   j["dimension"] = r.file.cells.dimension;
   j["inside"] = w.inside;
+  j["visibility"] = interp.visibility();
   auto& jw = j["weights"] = nlohmann::ordered_json::array();
   for (uint32_t k = 0; k < w.count; ++k) jw.push_back({{"probe", w.probes[k]}, {"weight", w.weights[k]}});
   auto& js = j["radiance_sh"] = nlohmann::ordered_json::array();

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "probebake/octahedral.h"
+
 namespace probebake {
 namespace {
 
@@ -21,7 +23,47 @@ constexpr double kInsideTolerance = 1e-9;
 
 }  // namespace
 
-ProbeInterpolator::ProbeInterpolator(const ProbeFile& file) : file_(file) {}
+ProbeInterpolator::ProbeInterpolator(const ProbeFile& file)
+    : file_(file), visibility_(file.visibility.resolution > 0) {}
+
+float ProbeInterpolator::visibilityOf(uint32_t probe, const std::array<float, 3>& pf) const {
+  const uint32_t r = file_.visibility.resolution;
+  if (r == 0) return 1.0f;
+  const auto& q = file_.positions[probe];
+  const double dx = pf[0] - q[0], dy = pf[1] - q[1], dz = pf[2] - q[2];
+  const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (!(dist > 0)) return 1.0f;
+  const auto st = octahedralEncode(float(dx / dist), float(dy / dist), float(dz / dist));
+  // Bilinear over texel centres, clamped at the map's border.
+  const double fx = std::clamp(double(st[0]) * r - 0.5, 0.0, double(r - 1));
+  const double fy = std::clamp(double(st[1]) * r - 0.5, 0.0, double(r - 1));
+  const uint32_t x0 = uint32_t(fx), y0 = uint32_t(fy);
+  const uint32_t x1 = std::min(x0 + 1, r - 1), y1 = std::min(y0 + 1, r - 1);
+  const double ax = fx - x0, ay = fy - y0;
+  const float* m = file_.visibility.moments.data() + size_t(probe) * r * r * 2;
+  auto at = [&](uint32_t x, uint32_t y, int k) { return double(m[(size_t(y) * r + x) * 2 + size_t(k)]); };
+  double mean = 0, mean2 = 0;
+  for (int k = 0; k < 2; ++k) {
+    const double v = (1 - ay) * ((1 - ax) * at(x0, y0, k) + ax * at(x1, y0, k)) +
+                     ay * ((1 - ax) * at(x0, y1, k) + ax * at(x1, y1, k));
+    (k == 0 ? mean : mean2) = v;
+  }
+  if (dist <= mean) return 1.0f;
+  // A variance floor keeps a perfectly flat wall from turning the test into a step.
+  const double var = std::max(mean2 - mean * mean, 1e-4 * mean * mean + 1e-12);
+  const double t = dist - mean;
+  const double cheb = var / (var + t * t);
+  return float(cheb * cheb * cheb);
+}
+
+void ProbeInterpolator::applyVisibility(CellWeights* w, const std::array<double, 3>& p) const {
+  const std::array<float, 3> pf = {float(p[0]), float(p[1]), float(p[2])};
+  double sum = 0;
+  std::array<double, 4> v{};
+  for (uint32_t j = 0; j < w->count; ++j) sum += v[j] = w->weights[j] * visibilityOf(w->probes[j], pf);
+  if (!(sum > 1e-12)) return;  // every probe hidden: keep the geometric weights
+  for (uint32_t j = 0; j < w->count; ++j) w->weights[j] = float(v[j] / sum);
+}
 
 std::array<double, 4> ProbeInterpolator::barycentric(uint32_t c, const V& p) const {
   const auto& cell = file_.cells.vertices[c];
@@ -78,6 +120,13 @@ CellWeights ProbeInterpolator::weightsFor(uint32_t c, const std::array<double, 4
 
 CellWeights ProbeInterpolator::locate(const std::array<float, 3>& pf, int32_t hint,
                                       bool exhaustive) const {
+  CellWeights w = locateGeometric(pf, hint, exhaustive);
+  if (visibility_ && w.cell >= 0) applyVisibility(&w, {pf[0], pf[1], pf[2]});
+  return w;
+}
+
+CellWeights ProbeInterpolator::locateGeometric(const std::array<float, 3>& pf, int32_t hint,
+                                               bool exhaustive) const {
   const auto& cells = file_.cells;
   const size_t m = cells.vertices.size();
   if (m == 0) return {};

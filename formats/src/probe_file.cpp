@@ -34,6 +34,8 @@ constexpr uint32_t kChunkRadianceShHalf = fourcc("SHH0");
 constexpr uint32_t kChunkStats = fourcc("PST0");
 constexpr uint32_t kChunkCells = fourcc("CEL0");
 constexpr uint32_t kChunkMetadata = fourcc("META");
+constexpr uint32_t kChunkVisibility = fourcc("VIS0");
+constexpr uint32_t kMaxVisibilityResolution = 64;
 
 // Convention bytes at header offset 24 (SPEC.md §2). Every v1 file states them; a reader that
 // finds other values refuses the file rather than guess.
@@ -216,6 +218,15 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
     for (char ch : f.metadata) c.data.u8(uint8_t(ch));
     chunks.push_back(std::move(c));
   }
+  if (f.visibility.resolution > 0) {
+    const uint64_t r = f.visibility.resolution;
+    if (r > kMaxVisibilityResolution || f.visibility.moments.size() != n * r * r * 2)
+      return fail("visibility moments do not match the probes and resolution");
+    Payload c{kChunkVisibility, 0, {}};
+    c.data.u32(f.visibility.resolution);
+    for (float v : f.visibility.moments) c.data.f32(v);
+    chunks.push_back(std::move(c));
+  }
   for (const auto& extra : f.extra_chunks) {
     if (extra.type.size() != 4) return fail("extra chunk type '" + extra.type + "' is not 4 characters");
     Payload c{uint32_t(uint8_t(extra.type[0])) | uint32_t(uint8_t(extra.type[1])) << 8 |
@@ -342,7 +353,8 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
       if (data[b] != 0) return fail("offset " + std::to_string(b) + ": non-zero padding");
     cursor = alignUp(end);
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
-                          c.type == kChunkRadianceShHalf || c.type == kChunkStats || c.type == kChunkCells ||
+                          c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
+                          c.type == kChunkVisibility || c.type == kChunkCells ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -443,6 +455,27 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
         f.cells.vertices[i][j] = vi;
         f.cells.neighbours[i][j] = ni;
       }
+    }
+  }
+  if (auto vis = known.find(kChunkVisibility); vis != known.end()) {
+    const ChunkEntry& c = vis->second;
+    const std::string where = "chunk VIS0 at offset " + std::to_string(c.offset);
+    if (c.length < 4) return fail(where + ": shorter than its 4-byte resolution");
+    const uint32_t res = getU32(data + c.offset);
+    if (res == 0 || res > kMaxVisibilityResolution)
+      return fail(where + ": resolution " + std::to_string(res) + " (expected 1.." +
+                  std::to_string(kMaxVisibilityResolution) + ")");
+    const uint64_t count = probe_count * res * res * 2;
+    if (c.length != 4 + count * 4)
+      return fail(where + ": length " + std::to_string(c.length) + ", expected " +
+                  std::to_string(4 + count * 4));
+    f.visibility.resolution = res;
+    f.visibility.moments.resize(size_t(count));
+    for (uint64_t i = 0; i < count; ++i) {
+      const float v = getF32(data + c.offset + 4 + i * 4);
+      if (!std::isfinite(v) || v < 0)
+        return fail(where + ": moment " + std::to_string(i) + " is negative or not finite");
+      f.visibility.moments[size_t(i)] = v;
     }
   }
   if (auto meta = known.find(kChunkMetadata); meta != known.end()) {

@@ -34,6 +34,16 @@ class ProbeInterpolator {
   // only approximately the nearest).
   CellWeights locate(const std::array<float, 3>& p, int32_t hint = -1,
                      bool exhaustive = true) const;
+  // Visibility (on by default when the file carries depth moments): each probe's barycentric
+  // weight is multiplied by its Chebyshev visibility of the point (as DDGI does: 1 while the
+  // point is nearer than the mean depth the probe sees in that direction, then
+  // (var / (var + (d - mean)^2))^3), and the weights renormalised. A probe behind a wall
+  // from the point so drops out, continuously as the point moves.
+  void setVisibility(bool on) { visibility_ = on && file_.visibility.resolution > 0; }
+  bool visibility() const { return visibility_; }
+  // The Chebyshev factor of probe `probe` for point p (1 without depth moments).
+  float visibilityOf(uint32_t probe, const std::array<float, 3>& p) const;
+
   // Several sample points of one object (the source article's fix for large objects): the
   // SH averaged over the points, each located from the previous one's cell.
   ShRgb interpolateMany(const std::vector<std::array<float, 3>>& points) const;
@@ -44,7 +54,11 @@ class ProbeInterpolator {
   std::array<double, 4> barycentric(uint32_t c, const std::array<double, 3>& p) const;
   CellWeights weightsFor(uint32_t c, const std::array<double, 4>& b, bool inside) const;
 
+  void applyVisibility(CellWeights* w, const std::array<double, 3>& p) const;
+  CellWeights locateGeometric(const std::array<float, 3>& p, int32_t hint, bool exhaustive) const;
+
   const ProbeFile& file_;
+  bool visibility_ = false;
 };
 
 }  // namespace probebake

@@ -51,6 +51,15 @@ struct Cells {
   std::vector<std::array<int32_t, 4>> neighbours;
 };
 
+// Per-probe depth moments for visibility-aware interpolation (chunk VIS0, optional): for each
+// probe a resolution x resolution octahedral map (probebake/octahedral.h) of the mean and
+// mean square distance (metres) to the first surface in each texel's directions. Empty when
+// resolution is 0.
+struct Visibility {
+  uint32_t resolution = 0;
+  std::vector<float> moments;  // [probe][texel row][texel column][mean, mean^2]
+};
+
 // A chunk the encoder writes verbatim after the known ones (extensions, tests of forward
 // compatibility). `type` is four ASCII characters.
 struct RawChunk {
@@ -70,6 +79,7 @@ struct ProbeFile {
   bool sh_half = false;
   std::vector<ProbeStats> stats;
   Cells cells;
+  Visibility visibility;
   // Provenance: UTF-8 "key=value\n" lines (tool version, settings, hashes). Never
   // timestamps, host names or absolute paths.
   std::string metadata;
