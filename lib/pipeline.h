@@ -29,7 +29,7 @@ struct PipelineSettings {
   int threads = 0;  // 0: all cores. Never changes the output bytes.
   bool sh_half = false;  // store SH as float16
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
-  uint32_t visibility_resolution = 8;  // depth-moment map per probe (lib/visibility.h); 0: none
+  uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes
   // K + 1 passes of one-segment paths, each reading the previous pass's probes.
   uint32_t feedback_passes = 0;

@@ -7,6 +7,8 @@
   furnace_box.gltf  closed cube [-1,1]^3, inward faces, albedo 0.5, emission 1 cd/m^2,
                     double-sided: every probe inside sees radiance Le/(1-albedo) = 2 cd/m^2.
   open_sky.gltf     20 m ground plane (albedo 0.5) with three boxes, meant for --sky r,g,b.
+  two_rooms.gltf    two closed 2 x 2 x 2 m rooms side by side, split by a 2 cm wall at x = 0;
+                    only the left room (x < 0) has a ceiling light: the light-leak test.
 
 Run from anywhere: python3 scripts/make_scenes.py. Output is deterministic.
 """
@@ -181,8 +183,22 @@ def open_sky():
     b.write("open_sky.gltf")
 
 
+def two_rooms():
+    b = Builder()
+    white = b.material("white", (0.7, 0.7, 0.7))
+    light = b.material("light", (0.7, 0.7, 0.7), emission=(1.0, 1.0, 1.0), strength=10.0)
+    shell = box_quads([-2.0, 0.0, -1.0], [2.0, 2.0, 1.0], inward=True)
+    wall = box_quads([-0.01, 0.0, -1.0], [0.01, 2.0, 1.0], inward=False)
+    b.node("shell", b.mesh("shell", [(white, list(shell.values()))]))
+    b.node("wall", b.mesh("wall", [(white, list(wall.values()))]))
+    quad = box_quads([-1.3, 1.99, -0.3], [-0.7, 1.99, 0.3], inward=False)["-y"]
+    b.node("light", b.mesh("light", [(light, [quad])]))
+    b.write("two_rooms.gltf")
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     cornell()
     furnace()
     open_sky()
+    two_rooms()
