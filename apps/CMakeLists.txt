@@ -7,6 +7,6 @@ target_link_libraries(probebake PRIVATE probebake::lib CLI11::CLI11 nlohmann_jso
 target_compile_options(probebake PRIVATE ${PROBEBAKE_WARNINGS})
 install(TARGETS probebake RUNTIME DESTINATION bin)
 
-add_executable(probebake_bench probebake_bench/main.cpp)
+add_executable(probebake_bench probebake_bench/main.cpp probebake_bench/cells_bench.cpp)
 target_link_libraries(probebake_bench PRIVATE probebake::lib CLI11::CLI11)
 target_compile_options(probebake_bench PRIVATE ${PROBEBAKE_WARNINGS})

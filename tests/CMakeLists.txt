@@ -27,6 +27,11 @@ add_test(NAME installed_package_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:probebake>)
 
+# Degenerate probe sets through the CLI (0-3 probes, collinear, coplanar, duplicates, NaN/Inf,
+# a 1e13 outlier, a 60^3 grid, 200k random points): a defined result or one error line.
+add_test(NAME probe_set_stability
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
 # kill -9 while a large probes.bin is being written leaves the previous file intact.
 add_test(NAME kill_during_write
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})

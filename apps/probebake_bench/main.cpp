@@ -2,6 +2,7 @@
 // the same probes and the same thread count, measured in one run (a ratio, not a time).
 //
 //   probebake_bench scene.gltf [--threads N] [--samples N] [--spacing S] [--repeat R]
+//   probebake_bench --cells [--sizes 10000 100000 1000000]
 //
 // Prints one line per thread count: bake Mrays/s (all rays: paths, shadow rays), raw
 // rtcIntersect1 Mrays/s (uniform random directions from the probes, nothing else), their
@@ -18,6 +19,10 @@
 #include "gltf_import.h"
 #include "placement.h"
 
+namespace probebake {
+int runCellsBench(const std::vector<size_t>& sizes);
+}
+
 int main(int argc, char** argv) {
   using namespace probebake;
   using Clock = std::chrono::steady_clock;
@@ -28,12 +33,22 @@ int main(int argc, char** argv) {
   bake.samples = 512;
   GridSettings grid;
   int repeat = 3;
-  app.add_option("scene", scene_path, "glTF scene")->required();
+  app.add_option("scene", scene_path, "glTF scene");
   app.add_option("--threads", threads, "thread counts to measure")->default_val(threads);
   app.add_option("--samples", bake.samples, "paths per probe")->default_val(bake.samples);
   app.add_option("--spacing", grid.spacing, "grid spacing (default: extent / 8)");
   app.add_option("--repeat", repeat, "repetitions; the best is kept")->default_val(repeat);
+  bool cells_bench = false;
+  std::vector<size_t> sizes = {10000, 100000, 1000000};
+  app.add_flag("--cells", cells_bench,
+               "instead: tetrahedralization time/memory and query cost for --sizes probes");
+  app.add_option("--sizes", sizes, "probe counts for --cells")->default_val(sizes);
   CLI11_PARSE(app, argc, argv);
+  if (cells_bench) return runCellsBench(sizes);
+  if (scene_path.empty()) {
+    std::fprintf(stderr, "error: a scene is required (or --cells)\n");
+    return 64;
+  }
 
   Reporter quiet(Reporter::Mode::kQuiet);
   Scene scene;

@@ -1,0 +1,80 @@
+// probebake_bench --cells: tetrahedralization time and memory for 10k / 100k / 1M probes, and
+// the run-time query cost with a coherent hint and from a cold start.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+
+#include "probebake/interpolation.h"
+#include "tetrahedralize.h"
+
+namespace probebake {
+
+int runCellsBench(const std::vector<size_t>& sizes) {
+  using Clock = std::chrono::steady_clock;
+  std::printf("probes   kind    build_s  child_peak_MiB  tetrahedra  coherent_ns/query  cold_ns/query  "
+              "cold_steps\n");
+  for (size_t n : sizes) {
+    for (int kind = 0; kind < 2; ++kind) {  // 0: uniform random, 1: jittered grid
+      std::mt19937 rng{uint32_t(n)};
+      std::uniform_real_distribution<float> u(0.0f, 1.0f);
+      std::vector<glm::vec3> p;
+      if (kind == 0) {
+        for (size_t i = 0; i < n; ++i) p.push_back({u(rng), u(rng), u(rng)});
+      } else {
+        const int side = int(std::round(std::cbrt(double(n))));
+        for (int k = 0; k < side; ++k)
+          for (int j = 0; j < side; ++j)
+            for (int i = 0; i < side; ++i)
+              p.push_back(glm::vec3(float(i), float(j), float(k)) / float(side));
+      }
+      Cells cells;
+      CellReport report;
+      const auto t0 = Clock::now();
+      const Status s = buildCells(p, &cells, &report);
+      const double build = std::chrono::duration<double>(Clock::now() - t0).count();
+      if (!s.isOk()) {
+        std::printf("%zu: %s\n", n, s.message().c_str());
+        continue;
+      }
+      rusage ru{};
+      getrusage(RUSAGE_CHILDREN, &ru);  // peak of any TetGen child so far (KiB)
+      ProbeFile f;
+      for (const auto& q : p) f.positions.push_back({q.x, q.y, q.z});
+      f.radiance_sh.assign(p.size(), ShRgb{});
+      f.stats.assign(p.size(), ProbeStats{});
+      f.cells = std::move(cells);
+      const ProbeInterpolator interp(f);
+      // Coherent: a point moving in small steps, hint = last cell. Cold: random points, no hint.
+      const int queries = 100000;
+      int32_t hint = -1;
+      double sink = 0;
+      auto t1 = Clock::now();
+      for (int q = 0; q < queries; ++q) {
+        const float t = float(q) / queries;
+        const CellWeights w = interp.locate({0.1f + 0.8f * t, 0.5f + 0.3f * std::sin(20 * t), 0.5f}, hint);
+        hint = w.cell;
+        sink += w.weights[0];
+      }
+      const double coherent = std::chrono::duration<double>(Clock::now() - t1).count() / queries * 1e9;
+      const int cold_queries = 2000;
+      uint64_t steps = 0;
+      t1 = Clock::now();
+      for (int q = 0; q < cold_queries; ++q) {
+        const CellWeights w = interp.locate({0.05f + 0.9f * u(rng), 0.05f + 0.9f * u(rng), 0.05f + 0.9f * u(rng)});
+        steps += w.steps;
+        sink += w.weights[0];
+      }
+      const double cold = std::chrono::duration<double>(Clock::now() - t1).count() / cold_queries * 1e9;
+      std::printf("%7zu  %-6s  %7.2f  %14.0f  %10zu  %17.0f  %13.0f  %10.0f%s\n", p.size(),
+                  kind == 0 ? "random" : "grid", build, double(ru.ru_maxrss) / 1024.0,
+                  f.cells.vertices.size(), coherent, cold, double(steps) / cold_queries,
+                  sink < -1 ? " " : "");
+    }
+  }
+  return 0;
+}
+
+}  // namespace probebake
