@@ -221,6 +221,64 @@ Status buildTriangles(const std::vector<dvec3>& p, const dvec3& origin, const dv
   return linkNeighbours(2, cells);
 }
 
+// Outer cells over the hull facets of a tetrahedral complex (Cupisz 2012), with angle-weighted
+// outward vertex normals.
+Status buildHull(const std::vector<dvec3>& p, Cells* cells) {
+  HullCells& h = cells->hull;
+  h = HullCells{};
+  for (uint32_t c = 0; c < cells->vertices.size(); ++c)
+    for (uint32_t j = 0; j < 4; ++j) {
+      if (cells->neighbours[c][j] >= 0) continue;
+      std::array<uint32_t, 3> f;
+      uint32_t k = 0;
+      for (uint32_t v = 0; v < 4; ++v)
+        if (v != j) f[k++] = cells->vertices[c][v];
+      const dvec3 n = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+      if (glm::dot(n, p[cells->vertices[c][j]] - p[f[0]]) > 0) std::swap(f[1], f[2]);
+      h.vertices.push_back(f);
+      h.inner.push_back(int32_t(c));
+    }
+  std::vector<dvec3> normals(p.size(), dvec3(0.0));
+  for (const auto& f : h.vertices) {
+    const dvec3 n = glm::normalize(glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]));
+    for (int j = 0; j < 3; ++j) {
+      const dvec3 e1 = glm::normalize(p[f[(j + 1) % 3]] - p[f[j]]);
+      const dvec3 e2 = glm::normalize(p[f[(j + 2) % 3]] - p[f[j]]);
+      normals[f[j]] += std::acos(std::clamp(glm::dot(e1, e2), -1.0, 1.0)) * n;
+    }
+  }
+  h.normals.assign(p.size(), {0.0f, 0.0f, 0.0f});
+  for (size_t i = 0; i < p.size(); ++i)
+    if (glm::length(normals[i]) > 0) {
+      const dvec3 n = glm::normalize(normals[i]);
+      h.normals[i] = {float(n.x), float(n.y), float(n.z)};
+    }
+  // Edge adjacency between outer cells: the cell across the edge opposite vertex j.
+  struct Edge {
+    uint32_t a, b, cell, slot;
+  };
+  std::vector<Edge> edges;
+  for (uint32_t o = 0; o < h.vertices.size(); ++o)
+    for (uint32_t j = 0; j < 3; ++j) {
+      uint32_t a = h.vertices[o][(j + 1) % 3], b = h.vertices[o][(j + 2) % 3];
+      if (a > b) std::swap(a, b);
+      edges.push_back({a, b, o, j});
+    }
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+    return x.a != y.a ? x.a < y.a : (x.b != y.b ? x.b < y.b : x.cell < y.cell);
+  });
+  h.neighbours.assign(h.vertices.size(), {-1, -1, -1});
+  for (size_t i = 0; i + 1 < edges.size(); ++i)
+    if (edges[i].a == edges[i + 1].a && edges[i].b == edges[i + 1].b) {
+      if (i + 2 < edges.size() && edges[i + 2].a == edges[i].a && edges[i + 2].b == edges[i].b)
+        return {ErrorCode::kInternal, "hull is not a closed manifold"};
+      h.neighbours[edges[i].cell][edges[i].slot] = int32_t(edges[i + 1].cell);
+      h.neighbours[edges[i + 1].cell][edges[i + 1].slot] = int32_t(edges[i].cell);
+      ++i;
+    }
+  return Status::ok();
+}
+
 }  // namespace
 
 Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellReport* report) {
@@ -321,7 +379,8 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
     cells->vertices.push_back(v);
   }
   for (char u : used) report->unused_probes += u ? 0 : 1;
-  return linkNeighbours(3, cells);
+  PB_RETURN_IF_ERROR(linkNeighbours(3, cells));
+  return buildHull(p, cells);
 }
 
 }  // namespace probebake

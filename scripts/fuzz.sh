@@ -24,12 +24,14 @@ echo '[[0,0,0],[0.5,0.5,0.5]]' >"$OUT/p2.json"
 echo '[[0,0,0],[0.5,0,0],[0,0,0.5]]' >"$OUT/p3.json"
 echo '[[0,0,0],[0.5,0,0],[0,0.5,0],[0,0,0.5],[0.3,0.3,0.3]]' >"$OUT/p5.json"
 for p in 1 2 3 5; do
-  "$PB" -q scenes/furnace_box.gltf -o "$OUT/corpus/seed$p.bin" --positions "$OUT/p$p.json" --samples 4
-  "$PB" -q scenes/furnace_box.gltf -o "$OUT/corpus/seed${p}h.bin" --positions "$OUT/p$p.json" --samples 4 --sh-half
+  "$PB" -q scenes/furnace_box.gltf -o "$OUT/corpus/seed$p.bin" --positions "$OUT/p$p.json" --samples 4 \
+    --visibility-resolution 2
+  "$PB" -q scenes/furnace_box.gltf -o "$OUT/corpus/seed${p}h.bin" --positions "$OUT/p$p.json" --samples 4 \
+    --sh-half --visibility-resolution 0
 done
 for variant in checked unchecked; do
   echo "fuzz ($variant checksums): $RUNS runs"
-  "$OUT/probe_file_fuzz_$variant" -runs="$RUNS" -max_len=4096 -rss_limit_mb=2048 -timeout=10 \
+  "$OUT/probe_file_fuzz_$variant" -runs="$RUNS" -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
     -artifact_prefix="$OUT/findings/" -print_final_stats=1 "$OUT/corpus" 2>"$OUT/$variant.log" ||
     { tail -n 40 "$OUT/$variant.log"; exit 1; }
   grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' "$OUT/$variant.log"

@@ -98,6 +98,60 @@ TEST(Interpolation, OutsideTheHullIsFiniteAndBoundedByTheProbes) {
   }
 }
 
+TEST(Interpolation, OutsideTheHullExtrapolatesContinuouslyFromTheInterior) {
+  const ProbeFile f = linearField(jitteredGrid(4, 0.15f, 6));
+  ASSERT_FALSE(f.cells.hull.vertices.empty());
+  const ProbeInterpolator interp(f);
+  // Lines that leave the hull through faces, edges and near corners; a discontinuity would
+  // show as a jump that does not shrink with the step.
+  const std::array<std::array<float, 3>, 3> starts = {{{1.5f, 1.4f, 1.6f}, {1.2f, 1.8f, 1.1f}, {2.0f, 2.0f, 2.0f}}};
+  const std::array<std::array<float, 3>, 3> dirs = {{{1, 0.1f, 0.05f}, {-0.3f, -1, 0.2f}, {0.6f, 0.5f, 0.62f}}};
+  for (size_t l = 0; l < starts.size(); ++l) {
+    auto worstJump = [&](float step, bool* went_outer) {
+      double worst = 0, prev = 0;
+      int32_t hint = -1;
+      for (int i = 0; i * step <= 5.0f; ++i) {
+        const float t = float(i) * step;
+        const std::array<float, 3> q = {starts[l][0] + t * dirs[l][0], starts[l][1] + t * dirs[l][1],
+                                        starts[l][2] + t * dirs[l][2]};
+        const CellWeights w = interp.locate(q, hint);
+        hint = w.cell;
+        float sum = 0;
+        for (uint32_t j = 0; j < w.count; ++j) {
+          EXPECT_GE(w.weights[j], 0.0f);
+          sum += w.weights[j];
+        }
+        EXPECT_NEAR(sum, 1.0f, 1e-5f);
+        *went_outer |= w.outer >= 0;
+        const double v = interp.interpolate(w)[0];
+        EXPECT_TRUE(std::isfinite(v));
+        if (i > 0) worst = std::max(worst, std::abs(v - prev));
+        prev = v;
+      }
+      return worst;
+    };
+    bool outer = false;
+    const double coarse = worstJump(1e-2f, &outer), fine = worstJump(1e-3f, &outer);
+    EXPECT_TRUE(outer) << "line " << l << " never left the hull";
+    EXPECT_LT(fine, 0.3 * coarse + 1e-6) << "line " << l << ": coarse " << coarse << " fine " << fine;
+  }
+}
+
+TEST(Interpolation, OuterCellsRoundTripThroughTheFile) {
+  const ProbeFile f = linearField(jitteredGrid(3, 0.1f, 7));
+  ProbeFile g = f;
+  std::string error;
+  const auto bytes = encodeProbeFile(g, &error);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.cells.hull.vertices, f.cells.hull.vertices);
+  EXPECT_EQ(r.file.cells.hull.neighbours, f.cells.hull.neighbours);
+  EXPECT_EQ(r.file.cells.hull.inner, f.cells.hull.inner);
+  EXPECT_EQ(r.file.cells.hull.normals, f.cells.hull.normals);
+  for (const auto& nb : r.file.cells.hull.neighbours)
+    for (int32_t n : nb) EXPECT_GE(n, 0) << "the hull of a convex set is closed";
+}
+
 TEST(Interpolation, SeveralSamplePointsAverage) {
   const ProbeFile f = linearField(jitteredGrid(4, 0.1f, 5));
   const ProbeInterpolator interp(f);

@@ -59,6 +59,7 @@ int runSampleVerb(int argc, char** argv) {
   j["cell"] = w.cell;
   j["dimension"] = r.file.cells.dimension;
   j["inside"] = w.inside;
+  j["outer_cell"] = w.outer;
   j["visibility"] = interp.visibility();
   auto& jw = j["weights"] = nlohmann::ordered_json::array();
   for (uint32_t k = 0; k < w.count; ++k) jw.push_back({{"probe", w.probes[k]}, {"weight", w.weights[k]}});
@@ -79,7 +80,10 @@ int runSampleVerb(int argc, char** argv) {
               : r.file.cells.dimension == 2 ? "triangle"
               : r.file.cells.dimension == 1 ? "segment"
                                             : "single probe",
-              w.inside ? "inside" : "outside the hull: clamped to the nearest cell");
+              w.inside         ? "inside"
+              : w.outer >= 0   ? ("outside the hull: extrapolated in outer cell " +
+                                std::to_string(w.outer)).c_str()
+                               : "outside the hull: clamped to the nearest cell");
   for (uint32_t k = 0; k < w.count; ++k)
     std::printf("  probe %u weight %.6f\n", w.probes[k], w.weights[k]);
   for (const auto& [name, d] : normals) {

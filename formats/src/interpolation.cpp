@@ -24,7 +24,106 @@ constexpr double kInsideTolerance = 1e-9;
 }  // namespace
 
 ProbeInterpolator::ProbeInterpolator(const ProbeFile& file)
-    : file_(file), visibility_(file.visibility.resolution > 0) {}
+    : file_(file), visibility_(file.visibility.resolution > 0) {
+  const HullCells& h = file.cells.hull;
+  if (file.cells.dimension != 3 || h.vertices.empty()) return;
+  outer_of_.assign(file.cells.vertices.size() * 4, -1);
+  for (size_t o = 0; o < h.vertices.size(); ++o) {
+    const auto& tet = file.cells.vertices[size_t(h.inner[o])];
+    for (uint32_t j = 0; j < 4; ++j)
+      if (std::find(h.vertices[o].begin(), h.vertices[o].end(), tet[j]) == h.vertices[o].end())
+        outer_of_[size_t(h.inner[o]) * 4 + j] = int32_t(o);
+  }
+}
+
+bool ProbeInterpolator::outerWeights(uint32_t o, const V& p, std::array<double, 3>* b) const {
+  const HullCells& h = file_.cells.hull;
+  V q[3], n[3];
+  for (int j = 0; j < 3; ++j) {
+    const auto& pp = file_.positions[h.vertices[o][size_t(j)]];
+    const auto& nn = h.normals[h.vertices[o][size_t(j)]];
+    q[j] = {pp[0], pp[1], pp[2]};
+    n[j] = {nn[0], nn[1], nn[2]};
+  }
+  auto at = [&](int j, double t) { return V{q[j][0] + t * n[j][0], q[j][1] + t * n[j][1], q[j][2] + t * n[j][2]}; };
+  // f(t): signed volume of the swept triangle and p; its first root t >= 0 is where the
+  // triangle passes through p (a cubic in t).
+  auto f = [&](double t) {
+    const V a = at(0, t);
+    return dot(cross(sub(at(1, t), a), sub(at(2, t), a)), sub(p, a));
+  };
+  const V e = sub(p, q[0]);
+  const double scale = std::sqrt(dot(e, e)) + std::sqrt(dot(sub(q[1], q[0]), sub(q[1], q[0])));
+  double lo = 0, flo = f(0);
+  if (!(flo > 0)) return false;  // not on the outer side of this facet
+  // Bracket the first sign change on a growing grid, then bisect.
+  double hi = -1;
+  for (int k = 1; k <= 60; ++k) {
+    const double t = scale * 1e-3 * std::pow(1.35, k);
+    if (f(t) <= 0) {
+      hi = t;
+      break;
+    }
+    lo = t;
+  }
+  if (hi < 0) return false;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) > 0 ? lo : hi) = mid;
+  }
+  const double t = 0.5 * (lo + hi);
+  const V a = at(0, t), e1 = sub(at(1, t), a), e2 = sub(at(2, t), a), d = sub(p, a);
+  const V nn = cross(e1, e2);
+  const double n2 = dot(nn, nn);
+  if (!(n2 > 0)) return false;
+  const double b1 = dot(cross(d, e2), nn) / n2, b2 = dot(cross(e1, d), nn) / n2;
+  *b = {1 - b1 - b2, b1, b2};
+  return true;
+}
+
+bool ProbeInterpolator::locateOuter(int32_t start, const V& p, CellWeights* w) const {
+  const HullCells& h = file_.cells.hull;
+  auto accept = [&](uint32_t o, const std::array<double, 3>& b) {
+    double sum = 0;
+    std::array<double, 3> c{};
+    for (int j = 0; j < 3; ++j) sum += c[size_t(j)] = std::max(0.0, b[size_t(j)]);
+    w->cell = h.inner[o];
+    w->outer = int32_t(o);
+    w->count = 3;
+    w->inside = false;
+    for (int j = 0; j < 3; ++j) {
+      w->probes[size_t(j)] = h.vertices[o][size_t(j)];
+      w->weights[size_t(j)] = float(c[size_t(j)] / sum);
+    }
+    w->weights[3] = 0;
+    w->probes[3] = 0;
+  };
+  int32_t o = start;
+  std::array<double, 3> b{};
+  for (size_t steps = 0; o >= 0 && steps <= h.vertices.size(); ++steps) {
+    if (!outerWeights(uint32_t(o), p, &b)) break;
+    int worst = 0;
+    for (int j = 1; j < 3; ++j)
+      if (b[size_t(j)] < b[size_t(worst)]) worst = j;
+    if (b[size_t(worst)] >= -kInsideTolerance) {
+      accept(uint32_t(o), b);
+      return true;
+    }
+    o = h.neighbours[size_t(o)][size_t(worst)];
+  }
+  // Exhaustive: the outer cell that holds p best.
+  double best = -std::numeric_limits<double>::infinity();
+  int32_t best_o = -1;
+  std::array<double, 3> best_b{};
+  for (uint32_t i = 0; i < h.vertices.size(); ++i) {
+    if (!outerWeights(i, p, &b)) continue;
+    const double lo = std::min({b[0], b[1], b[2]});
+    if (lo > best) best = lo, best_o = int32_t(i), best_b = b;
+  }
+  if (best_o < 0) return false;
+  accept(uint32_t(best_o), best_b);
+  return true;
+}
 
 float ProbeInterpolator::visibilityOf(uint32_t probe, const std::array<float, 3>& pf) const {
   const uint32_t r = file_.visibility.resolution;
@@ -147,6 +246,14 @@ CellWeights ProbeInterpolator::locateGeometric(const std::array<float, 3>& pf, i
       return w;
     }
     const int32_t next = cells.neighbours[c][worst];
+    if (next < 0 && !outer_of_.empty()) {
+      // Across a hull facet: extrapolate in the outer cells.
+      CellWeights w;
+      if (locateOuter(outer_of_[size_t(c) * 4 + worst], p, &w)) {
+        w.steps = steps + 1;
+        return w;
+      }
+    }
     if (next < 0) {  // at the hull: the point may be outside, or the walk was blocked
       if (!exhaustive) {
         CellWeights w = weightsFor(c, b, false);

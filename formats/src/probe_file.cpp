@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
 #include <map>
 
 #include "probebake/crc32c.h"
@@ -35,6 +36,7 @@ constexpr uint32_t kChunkStats = fourcc("PST0");
 constexpr uint32_t kChunkCells = fourcc("CEL0");
 constexpr uint32_t kChunkMetadata = fourcc("META");
 constexpr uint32_t kChunkVisibility = fourcc("VIS0");
+constexpr uint32_t kChunkHull = fourcc("HUL0");
 constexpr uint32_t kMaxVisibilityResolution = 64;
 
 // Convention bytes at header offset 24 (SPEC.md §2). Every v1 file states them; a reader that
@@ -218,6 +220,19 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
     for (char ch : f.metadata) c.data.u8(uint8_t(ch));
     chunks.push_back(std::move(c));
   }
+  if (!f.cells.hull.vertices.empty()) {
+    const HullCells& h = f.cells.hull;
+    if (h.neighbours.size() != h.vertices.size() || h.inner.size() != h.vertices.size() ||
+        h.normals.size() != n)
+      return fail("hull cell arrays differ in length");
+    Payload c{kChunkHull, 0, {}};
+    c.data.u32(uint32_t(h.vertices.size()));
+    for (const auto& v : h.vertices) for (uint32_t i : v) c.data.u32(i);
+    for (const auto& nb : h.neighbours) for (int32_t i : nb) c.data.i32(i);
+    for (int32_t i : h.inner) c.data.i32(i);
+    for (const auto& nv : h.normals) for (float v : nv) c.data.f32(v);
+    chunks.push_back(std::move(c));
+  }
   if (f.visibility.resolution > 0) {
     const uint64_t r = f.visibility.resolution;
     if (r > kMaxVisibilityResolution || f.visibility.moments.size() != n * r * r * 2)
@@ -354,7 +369,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     cursor = alignUp(end);
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
                           c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
-                          c.type == kChunkVisibility || c.type == kChunkCells ||
+                          c.type == kChunkVisibility || c.type == kChunkHull || c.type == kChunkCells ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -456,6 +471,52 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
         f.cells.neighbours[i][j] = ni;
       }
     }
+  }
+  if (auto hul = known.find(kChunkHull); hul != known.end()) {
+    const ChunkEntry& c = hul->second;
+    const std::string where = "chunk HUL0 at offset " + std::to_string(c.offset);
+    if (c.length < 4) return fail(where + ": shorter than its 4-byte count");
+    const uint64_t count = getU32(data + c.offset);
+    if (c.length != 4 + count * 28 + probe_count * 12)
+      return fail(where + ": length " + std::to_string(c.length) + ", expected " +
+                  std::to_string(4 + count * 28 + probe_count * 12) + " for " +
+                  std::to_string(count) + " outer cells");
+    if (f.cells.dimension != 3 && count > 0)
+      return fail(where + ": outer cells need tetrahedra");
+    HullCells& h = f.cells.hull;
+    h.vertices.resize(size_t(count));
+    h.neighbours.resize(size_t(count));
+    h.inner.resize(size_t(count));
+    h.normals.resize(size_t(probe_count));
+    const uint8_t* v = data + c.offset + 4;
+    const uint8_t* nb = v + count * 12;
+    const uint8_t* in = nb + count * 12;
+    const uint8_t* nm = in + count * 4;
+    const uint64_t tets = f.cells.vertices.size();
+    for (uint64_t i = 0; i < count; ++i) {
+      const int32_t tet = int32_t(getU32(in + i * 4));
+      if (tet < 0 || uint64_t(tet) >= tets)
+        return fail(where + ": outer cell " + std::to_string(i) + " has inner cell " + std::to_string(tet));
+      h.inner[size_t(i)] = tet;
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t vi = getU32(v + (i * 3 + uint64_t(j)) * 4);
+        const int32_t ni = int32_t(getU32(nb + (i * 3 + uint64_t(j)) * 4));
+        const auto& tv = f.cells.vertices[size_t(tet)];
+        if (vi >= probe_count || std::find(tv.begin(), tv.end(), vi) == tv.end())
+          return fail(where + ": outer cell " + std::to_string(i) + " vertex " + std::to_string(j) +
+                      " is " + std::to_string(vi) + ", not a vertex of its inner cell");
+        if (ni < -1 || int64_t(ni) >= int64_t(count))
+          return fail(where + ": outer cell " + std::to_string(i) + " neighbour " + std::to_string(ni));
+        h.vertices[size_t(i)][size_t(j)] = vi;
+        h.neighbours[size_t(i)][size_t(j)] = ni;
+      }
+    }
+    for (uint64_t p = 0; p < probe_count; ++p)
+      for (int k = 0; k < 3; ++k) {
+        h.normals[size_t(p)][size_t(k)] = getF32(nm + (p * 3 + uint64_t(k)) * 4);
+        if (!std::isfinite(h.normals[size_t(p)][size_t(k)]))
+          return fail(where + ": hull normal of probe " + std::to_string(p) + " is not finite");
+      }
   }
   if (auto vis = known.find(kChunkVisibility); vis != known.end()) {
     const ChunkEntry& c = vis->second;

@@ -2,8 +2,9 @@
 // engines): find the cell that holds a point by walking from a hint through the adjacency,
 // weight its probes barycentrically, evaluate the SH.
 //
-// Outside the cells' hull this version clamps to the nearest cell (the weights of its nearest
-// point), which is finite and bounded but not smooth across the hull.
+// Outside the hull of a 3-D set the outer cells extrapolate (HullCells: Cupisz 2012),
+// continuous with the interior; outside a 1-D or 2-D set, or a file without outer cells, the
+// nearest cell's clamped weights are used (finite and bounded, not smooth across the hull).
 #pragma once
 
 #include <array>
@@ -15,7 +16,8 @@
 namespace probebake {
 
 struct CellWeights {
-  int32_t cell = -1;  // -1 only for a file without cells
+  int32_t cell = -1;   // -1 only for a file without cells; the inner cell of an outer one
+  int32_t outer = -1;  // the hull's outer cell used outside the hull (HullCells), or -1
   uint32_t count = 0;  // probes used: dimension + 1
   std::array<uint32_t, 4> probes{};
   std::array<float, 4> weights{};  // >= 0, sum to 1
@@ -56,6 +58,10 @@ class ProbeInterpolator {
 
   void applyVisibility(CellWeights* w, const std::array<double, 3>& p) const;
   CellWeights locateGeometric(const std::array<float, 3>& p, int32_t hint, bool exhaustive) const;
+  // Weights of p in outer cell o, or false when p is not in it (b: barycentrics, t: sweep).
+  bool outerWeights(uint32_t o, const std::array<double, 3>& p, std::array<double, 3>* b) const;
+  bool locateOuter(int32_t start, const std::array<double, 3>& p, CellWeights* w) const;
+  std::vector<int32_t> outer_of_;  // [cell * 4 + slot] -> outer cell on that hull facet
 
   const ProbeFile& file_;
   bool visibility_ = false;

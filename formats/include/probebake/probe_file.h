@@ -45,10 +45,25 @@ struct ProbeStats {
 // Unused vertex slots hold kNoIndex. neighbours[c][j] is the cell across the facet opposite
 // vertex j, or -1 on the hull.
 constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
+
+// Outer cells over the hull of a 3-D cell set (Cupisz, "Light Probe Interpolation Using
+// Tetrahedral Tessellations", GDC 2012): hull facet f with vertices a, b, c and unit hull
+// vertex normals na, nb, nc covers the points a + t na, b + t nb, c + t nc mixed
+// barycentrically, t >= 0. Interpolation outside the hull uses the facet's three probes with
+// the barycentric coordinates of the point in the triangle swept to its t (a cubic in t), so
+// it joins the interior continuously on the hull and the neighbouring outer cells on edges.
+struct HullCells {
+  std::vector<std::array<uint32_t, 3>> vertices;  // counter-clockwise seen from outside
+  std::vector<std::array<int32_t, 3>> neighbours;  // outer cell across the edge opposite j
+  std::vector<int32_t> inner;                      // the tetrahedron the facet belongs to
+  std::vector<std::array<float, 3>> normals;       // per probe; zero for interior probes
+};
+
 struct Cells {
   uint32_t dimension = 3;
   std::vector<std::array<uint32_t, 4>> vertices;
   std::vector<std::array<int32_t, 4>> neighbours;
+  HullCells hull;  // 3-D sets only; empty otherwise
 };
 
 // Per-probe depth moments for visibility-aware interpolation (chunk VIS0, optional): for each
