@@ -58,6 +58,30 @@ TEST(Interpolation, WeightsSumToOneAndReproduceALinearFieldInside3D) {
   }
 }
 
+TEST(Interpolation, EveryInteriorFaceIsContinuous) {
+  // At the centroid of every shared facet, the two cells on either side give the same value.
+  std::vector<glm::vec3> pts = jitteredGrid(4, 0.25f, 8);
+  ProbeFile f = linearField(pts);
+  for (size_t i = 0; i < f.radiance_sh.size(); ++i)  // a non-linear field: continuity only
+    f.radiance_sh[i][0] = std::sin(3.0f * pts[i].x) + pts[i].y * pts[i].z;
+  const ProbeInterpolator interp(f);
+  size_t faces = 0;
+  for (uint32_t c = 0; c < f.cells.vertices.size(); ++c)
+    for (uint32_t j = 0; j < 4; ++j) {
+      const int32_t nb = f.cells.neighbours[c][j];
+      if (nb < int32_t(c)) continue;  // each shared face once; skips the hull (-1)
+      std::array<float, 3> q{0, 0, 0};
+      for (uint32_t v = 0; v < 4; ++v)
+        if (v != j)
+          for (int k = 0; k < 3; ++k) q[size_t(k)] += f.positions[f.cells.vertices[c][v]][size_t(k)] / 3;
+      const float a = interp.interpolate(interp.locate(q, int32_t(c)))[0];
+      const float b = interp.interpolate(interp.locate(q, nb))[0];
+      EXPECT_NEAR(a, b, 1e-5f) << "face between cells " << c << " and " << nb;
+      ++faces;
+    }
+  EXPECT_GT(faces, 100u);
+}
+
 TEST(Interpolation, WalkFromAnyHintFindsTheSameAnswer) {
   const ProbeFile f = linearField(jitteredGrid(4, 0.2f, 3));
   const ProbeInterpolator interp(f);
