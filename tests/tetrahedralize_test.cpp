@@ -185,6 +185,39 @@ TEST(Cells, FarOutlierMakesTheRestCoincideAndIsRefused) {
   EXPECT_EQ(buildCells(p, &cells, &report).code(), ErrorCode::kBadInput);
 }
 
+TEST(Cells, TwoFloorsTenToTheMinusSevenApartAndNearDuplicatesAreRefusedByIndex) {
+  Cells cells;
+  CellReport report;
+  auto floors = grid(4, 1, 4);
+  for (int i = 0; i < 16; ++i) floors.push_back(floors[size_t(i)] + glm::vec3(0, 1e-7f, 0));
+  const Status s = buildCells(floors, &cells, &report);
+  EXPECT_EQ(s.code(), ErrorCode::kBadInput);
+  EXPECT_NE(s.message().find("coincide"), std::string::npos) << s.message();
+  auto near = grid(3, 3, 3);
+  near.push_back(near[5] + glm::vec3(1e-9f, 0, 0));
+  EXPECT_EQ(buildCells(near, &cells, &report).code(), ErrorCode::kBadInput);
+}
+
+TEST(Cells, LargeSetsTetrahedralize) {
+  // A 60^3 regular grid (cospherical everywhere) and 200k random points.
+  Cells cells;
+  CellReport report;
+  const auto g = grid(60, 60, 60, 0.1f);
+  ASSERT_TRUE(buildCells(g, &cells, &report).isOk());
+  EXPECT_EQ(cells.dimension, 3u);
+  EXPECT_EQ(report.unused_probes, 0u);
+  double volume = 0;
+  for (const auto& t : cells.vertices) volume += tetVolume(g, t);
+  EXPECT_NEAR(volume, 5.9 * 5.9 * 5.9, 1e-6 * 5.9 * 5.9 * 5.9);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<glm::vec3> p(200000);
+  for (auto& q : p) q = {u(rng), u(rng), u(rng)};
+  ASSERT_TRUE(buildCells(p, &cells, &report).isOk());
+  EXPECT_EQ(report.unused_probes, 0u);
+  EXPECT_FALSE(cells.hull.vertices.empty());
+}
+
 TEST(Cells, SingleTetrahedronIsPositivelyOriented) {
   // Given in negative orientation.
   const std::vector<glm::vec3> p = {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}};
