@@ -67,7 +67,7 @@ bool ProbeInterpolator::outerWeights(uint32_t o, const V& p, std::array<double, 
     lo = t;
   }
   if (hi < 0) return false;
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < 44; ++it) {  // 1.35^-k bracket / 2^44: below float resolution
     const double mid = 0.5 * (lo + hi);
     (f(mid) > 0 ? lo : hi) = mid;
   }
@@ -81,7 +81,8 @@ bool ProbeInterpolator::outerWeights(uint32_t o, const V& p, std::array<double, 
   return true;
 }
 
-bool ProbeInterpolator::locateOuter(int32_t start, const V& p, CellWeights* w) const {
+bool ProbeInterpolator::locateOuter(int32_t start, const V& p, bool exhaustive,
+                                    CellWeights* w) const {
   const HullCells& h = file_.cells.hull;
   auto accept = [&](uint32_t o, const std::array<double, 3>& b) {
     double sum = 0;
@@ -110,6 +111,13 @@ bool ProbeInterpolator::locateOuter(int32_t start, const V& p, CellWeights* w) c
       return true;
     }
     o = h.neighbours[size_t(o)][size_t(worst)];
+  }
+  if (!exhaustive) {  // the cell the walk reached, clamped
+    if (o >= 0 && outerWeights(uint32_t(o), p, &b)) {
+      accept(uint32_t(o), b);
+      return true;
+    }
+    return false;
   }
   // Exhaustive: the outer cell that holds p best.
   double best = -std::numeric_limits<double>::infinity();
@@ -249,7 +257,7 @@ CellWeights ProbeInterpolator::locateGeometric(const std::array<float, 3>& pf, i
     if (next < 0 && !outer_of_.empty()) {
       // Across a hull facet: extrapolate in the outer cells.
       CellWeights w;
-      if (locateOuter(outer_of_[size_t(c) * 4 + worst], p, &w)) {
+      if (locateOuter(outer_of_[size_t(c) * 4 + worst], p, exhaustive, &w)) {
         w.steps = steps + 1;
         return w;
       }

@@ -60,7 +60,8 @@ class ProbeInterpolator {
   CellWeights locateGeometric(const std::array<float, 3>& p, int32_t hint, bool exhaustive) const;
   // Weights of p in outer cell o, or false when p is not in it (b: barycentrics, t: sweep).
   bool outerWeights(uint32_t o, const std::array<double, 3>& p, std::array<double, 3>* b) const;
-  bool locateOuter(int32_t start, const std::array<double, 3>& p, CellWeights* w) const;
+  bool locateOuter(int32_t start, const std::array<double, 3>& p, bool exhaustive,
+                   CellWeights* w) const;
   std::vector<int32_t> outer_of_;  // [cell * 4 + slot] -> outer cell on that hull facet
 
   const ProbeFile& file_;
