@@ -19,4 +19,14 @@ namespace probebake {
 Image sphereAtlas(const ProbeFile& probes, int cell_pixels,
                   std::vector<std::pair<std::string, std::string>> attributes);
 
+// Axis-aligned slice through the probe volume at `offset` along `axis` (0 x, 1 y, 2 z),
+// interpolated with the run-time code in formats/ (visibility on when the file has it), over
+// the probes' bounding box grown by 10% on each side. Channels: R, G, B = E(+Y) / pi (cd/m^2,
+// half); cell (float: the cell id, so its boundaries show as edges; the inner cell of an outer
+// one); outside (half: 0 inside the hull, 1 in extrapolation cells, 2 clamped). Image x runs
+// along the next axis (y for x, z for y, x for z), image rows along the one after, top row at
+// the far end.
+Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
+                 std::vector<std::pair<std::string, std::string>> attributes);
+
 }  // namespace probebake

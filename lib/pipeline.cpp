@@ -229,17 +229,29 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
       discard();
       return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
     }
-    const std::string atlas = (std::filesystem::path(settings.debug_dir) / "sphere_atlas.exr").string();
-    const std::string atlas_tmp = temporaryPathFor(atlas);
-    Image img = sphereAtlas(file, 32,
-                            {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
-                             {"probebake:settings", file.metadata}});
-    const Status s = writeExrTemporary(img, atlas_tmp, atlas);
-    if (!s.isOk()) {
-      discard();
-      return s;
+    const std::vector<std::pair<std::string, std::string>> header = {
+        {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", file.metadata}};
+    std::vector<std::pair<std::string, Image>> images;
+    images.emplace_back("sphere_atlas.exr", sphereAtlas(file, 32, header));
+    if (!file.positions.empty()) {
+      // Slices through the middle of the probe volume, one per axis.
+      for (int axis = 0; axis < 3; ++axis) {
+        float lo = file.positions[0][size_t(axis)], hi = lo;
+        for (const auto& p : file.positions) lo = std::min(lo, p[size_t(axis)]), hi = std::max(hi, p[size_t(axis)]);
+        images.emplace_back(std::string("slice_") + "xyz"[axis] + ".exr",
+                            probeSlice(file, axis, 0.5f * (lo + hi), 256, header));
+      }
     }
-    staged.emplace_back(atlas_tmp, atlas);
+    for (const auto& [name, img] : images) {
+      const std::string target = (std::filesystem::path(settings.debug_dir) / name).string();
+      const std::string tmp = temporaryPathFor(target);
+      const Status s = writeExrTemporary(img, tmp, target);
+      if (!s.isOk()) {
+        discard();
+        return s;
+      }
+      staged.emplace_back(tmp, target);
+    }
   }
   if (!settings.report_path.empty()) {
     const std::string report_tmp = temporaryPathFor(settings.report_path);

@@ -114,7 +114,9 @@ mkdir -p "$T/elsewhere" && cp "$SRC/scenes/cornell_box.gltf" "$T/elsewhere/"
 (cd "$T/elsewhere" && "$PB" -q cornell_box.gltf -o b.bin --samples 32 --threads 2 --debug-dir db) ||
   fail "bake from another folder"
 cmp -s "$T/a.bin" "$T/elsewhere/b.bin" || fail "probes.bin differs between 1 and 2 threads / folders"
-cmp -s "$T/da/sphere_atlas.exr" "$T/elsewhere/db/sphere_atlas.exr" || fail "atlas EXR differs"
+for img in sphere_atlas slice_x slice_y slice_z; do
+  cmp -s "$T/da/$img.exr" "$T/elsewhere/db/$img.exr" || fail "$img.exr differs"
+done
 
 # --report: counts, warnings and per-probe state; not written when the bake fails.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" || fail "report bake"
