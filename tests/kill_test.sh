@@ -13,7 +13,8 @@ cp "$T/probes.bin" "$T/previous.bin"
 killed_during_write=0
 for attempt in 1 2 3; do
   # ~110k probes: a ~15 MB file.
-  "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/probes.bin" --samples 1 --spacing 0.0115 &
+  "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/probes.bin" --samples 1 --spacing 0.0115 \
+    --visibility-resolution 0 &
   pid=$!
   while kill -0 $pid 2>/dev/null; do
     if compgen -G "$T/.probes.bin.tmp-*" >/dev/null; then
