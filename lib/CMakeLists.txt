@@ -28,6 +28,7 @@ add_library(probebake_lib STATIC
   ray_tracer.cpp
   sampling.cpp
   scene.cpp
+  scene_view.cpp
   tetrahedralize.cpp
   visibility.cpp
 )

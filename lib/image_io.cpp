@@ -2,6 +2,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "atomic_file.h"
@@ -47,6 +49,41 @@ Status writeExrTemporary(const Image& image, const std::string& temporary,
   if (!readable) {
     std::remove(temporary.c_str());
     return {ErrorCode::kIo, target + ": the written EXR does not read back"};
+  }
+  return syncFile(temporary);
+}
+
+Status writePngPreviewTemporary(const Image& image, const std::string& temporary,
+                                const std::string& target) {
+  using namespace OIIO;
+  const size_t nc = image.channels.size(), n = size_t(image.width) * size_t(image.height);
+  std::vector<float> lum;
+  lum.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const float* p = &image.pixels[i * nc];
+    const float l = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+    if (l > 0) lum.push_back(l);
+  }
+  float white = 1.0f;
+  if (!lum.empty()) {
+    const size_t k = std::min(lum.size() - 1, size_t(0.99 * double(lum.size())));
+    std::nth_element(lum.begin(), lum.begin() + ptrdiff_t(k), lum.end());
+    white = lum[k] > 0 ? lum[k] : 1.0f;
+  }
+  std::vector<unsigned char> rgb(n * 3);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < 3; ++c) {
+      const float v = std::clamp(image.pixels[i * nc + c] / white, 0.0f, 1.0f);
+      const float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+      rgb[i * 3 + c] = static_cast<unsigned char>(std::lround(s * 255.0f));
+    }
+  ImageSpec spec(image.width, image.height, 3, TypeDesc::UINT8);
+  auto out = ImageOutput::create("png");
+  if (!out) return {ErrorCode::kInternal, "OpenImageIO has no PNG writer"};
+  if (!out->open(temporary, spec) || !out->write_image(TypeDesc::UINT8, rgb.data()) ||
+      !out->close()) {
+    std::remove(temporary.c_str());
+    return {ErrorCode::kIo, target + ": cannot write: " + out->geterror()};
   }
   return syncFile(temporary);
 }

@@ -24,6 +24,12 @@ struct Image {
 Status writeExrTemporary(const Image& image, const std::string& temporary,
                          const std::string& target);
 
+// A tone-mapped 8-bit sRGB PNG preview of an image's R, G, B channels, for a README or a quick
+// look: exposure scales the 99th-percentile luminance to 1, then clamp and sRGB encoding.
+// Deterministic. Written to `temporary` and synced; errors name `target`.
+Status writePngPreviewTemporary(const Image& image, const std::string& temporary,
+                                const std::string& target);
+
 // Reads the first three channels of an image file (EXR, HDR, anything OIIO reads) as linear
 // float RGB, row 0 at the top.
 Status readRgbImage(const std::string& path, int* width, int* height, std::vector<float>* rgb);

@@ -14,6 +14,7 @@
 #include "environment.h"
 #include "positions_file.h"
 #include "report.h"
+#include "scene_view.h"
 #include "visibility.h"
 #include "ray_tracer.h"
 
@@ -68,7 +69,7 @@ std::string formatFloat(float v) {
 }  // namespace
 
 Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, ProbeFile* file,
-                       PipelineResult* result) {
+                       PipelineResult* result, Image* view) {
   *result = PipelineResult{};
   const auto start = Clock::now();
   std::unique_ptr<tbb::global_control> limit;
@@ -198,6 +199,12 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                    "scene=" + std::filesystem::path(settings.scene_path).filename().string() +
                    "\n" "scene_hash=" + sceneHash(scene) + "\n" + st +
                    "settings_hash=" + settings_hash.hex() + "\n";
+  if (view) {
+    reporter.stage("view: rendering the scene with interpolated probe lighting");
+    *view = sceneView(scene, *tracer, *file, 480, 360,
+                      {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                       {"probebake:settings", file->metadata}});
+  }
   result->probes = positions.size();
   result->counts = scene.counts;
   result->materials = scene.materials.size() - 1;  // without the glTF default material
@@ -209,7 +216,9 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
 
 Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result) {
   ProbeFile file;
-  PB_RETURN_IF_ERROR(bakeToProbeFile(settings, reporter, &file, result));
+  Image view;
+  PB_RETURN_IF_ERROR(bakeToProbeFile(settings, reporter, &file, result,
+                                     settings.debug_dir.empty() ? nullptr : &view));
   std::string error;
   const std::vector<uint8_t> bytes = encodeProbeFile(file, &error);
   if (bytes.empty()) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
@@ -233,6 +242,7 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
         {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", file.metadata}};
     std::vector<std::pair<std::string, Image>> images;
     images.emplace_back("sphere_atlas.exr", sphereAtlas(file, 32, header));
+    images.emplace_back("view.exr", std::move(view));
     if (!file.positions.empty()) {
       // Slices through the middle of the probe volume, one per axis.
       for (int axis = 0; axis < 3; ++axis) {
@@ -251,6 +261,16 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
         return s;
       }
       staged.emplace_back(tmp, target);
+      if (settings.png) {
+        const std::string png = target.substr(0, target.size() - 4) + ".png";
+        const std::string png_tmp = temporaryPathFor(png);
+        const Status ps = writePngPreviewTemporary(img, png_tmp, png);
+        if (!ps.isOk()) {
+          discard();
+          return ps;
+        }
+        staged.emplace_back(png_tmp, png);
+      }
     }
   }
   if (!settings.report_path.empty()) {

@@ -7,6 +7,7 @@
 
 #include "bake.h"
 #include "gltf_import.h"
+#include "image_io.h"
 #include "placement.h"
 #include "progress.h"
 #include "status.h"
@@ -19,6 +20,7 @@ struct PipelineSettings {
   std::string output_path;
   std::string debug_dir;       // empty: no debug images
   std::string report_path;     // empty: no JSON report
+  bool png = false;            // PNG previews beside the debug EXRs
   std::string positions_path;  // empty: place a grid
   std::string env_path;        // equirectangular environment map (replaces the sky colour)
   float env_intensity = 1.0f;
@@ -46,9 +48,10 @@ struct PipelineResult {
   std::vector<std::string> written;  // final paths, in write order
 };
 
-// Builds the probe file in memory for the given settings (no file written).
+// Builds the probe file in memory for the given settings (no file written). With `view`
+// non-null, also renders the scene view debug image (lib/scene_view.h).
 Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, ProbeFile* file,
-                       PipelineResult* result);
+                       PipelineResult* result, Image* view = nullptr);
 
 // Runs everything and writes the outputs atomically: either every output is replaced, or
 // none is touched.

@@ -111,11 +111,12 @@ grep -q "^  probe [0-9]* at .* differs by" "$T/c.txt" || fail "compare does not 
 
 # Determinism: other thread count, other working directory, relative paths: same bytes.
 mkdir -p "$T/elsewhere" && cp "$SRC/scenes/cornell_box.gltf" "$T/elsewhere/"
-(cd "$T/elsewhere" && "$PB" -q cornell_box.gltf -o b.bin --samples 32 --threads 2 --debug-dir db) ||
+(cd "$T/elsewhere" && "$PB" -q cornell_box.gltf -o b.bin --samples 32 --threads 2 --debug-dir db --png) ||
   fail "bake from another folder"
 cmp -s "$T/a.bin" "$T/elsewhere/b.bin" || fail "probes.bin differs between 1 and 2 threads / folders"
-for img in sphere_atlas slice_x slice_y slice_z; do
+for img in sphere_atlas view slice_x slice_y slice_z; do
   cmp -s "$T/da/$img.exr" "$T/elsewhere/db/$img.exr" || fail "$img.exr differs"
+  [ -s "$T/elsewhere/db/$img.png" ] || fail "--png did not write $img.png"
 done
 
 # --report: counts, warnings and per-probe state; not written when the bake fails.

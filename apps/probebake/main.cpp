@@ -70,7 +70,9 @@ int main(int argc, char** argv) {
   app.add_option("--sky", sky, "constant sky radiance r,g,b in cd/m^2")->default_val(sky);
   app.add_option("--scene-index", s.import.scene_index, "glTF scene to bake (default: the "
                                                         "file's default scene)");
-  app.add_option("--debug-dir", s.debug_dir, "write EXR debug images (sphere_atlas.exr) here");
+  app.add_option("--debug-dir", s.debug_dir,
+                 "write EXR debug images here: sphere_atlas, view, slice_x/y/z");
+  app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
   std::string estimator = "mis";
   app.add_option("--estimator", estimator,
                  "plain (random directions, no light sampling), ld (low-discrepancy directions), "

@@ -1,0 +1,25 @@
+// The scene view debug image: what an engine would show. The scene's surfaces seen from an
+// automatic camera, each pixel shaded with the irradiance the run-time interpolation
+// (formats/) gives at the hit (albedo x E(n) / pi + emission), with the probes drawn in place
+// as small spheres lit by their own SH.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "image_io.h"
+#include "probebake/probe_file.h"
+#include "ray_tracer.h"
+#include "scene.h"
+
+namespace probebake {
+
+// Camera: in front of the scene's bounds on +Z, looking along -Z at their centre, slightly
+// from above, 50 degrees vertical field of view (glTF cameras are not read yet). Single-sided
+// faces are invisible from behind, as glTF renders them. Channels R, G, B (half, cd/m^2) and
+// probe_id (float; -1 off the spheres). Spheres are drawn for up to 4096 probes.
+Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& probes, int width,
+                int height, std::vector<std::pair<std::string, std::string>> attributes);
+
+}  // namespace probebake
