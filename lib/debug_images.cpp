@@ -44,6 +44,65 @@ Image sphereAtlas(const ProbeFile& probes, int cell, std::vector<std::pair<std::
   return img;
 }
 
+Image probeIrradianceMap(const ProbeFile& probes, uint32_t probe, int height,
+                         std::vector<std::pair<std::string, std::string>> attributes) {
+  Image img;
+  img.height = height;
+  img.width = 2 * height;
+  img.channels = {"R", "G", "B"};
+  img.half = {true, true, true};
+  img.pixels.assign(size_t(img.width) * size_t(img.height) * 3, 0.0f);
+  img.attributes = std::move(attributes);
+  img.attributes.emplace_back("probebake:probe", std::to_string(probe));
+  img.attributes.emplace_back("probebake:layout",
+                              "RGB = E(n) / pi over normals n, equirectangular: +Y top row, "
+                              "centre towards -Z, u = 0.5 + atan2(x, -z) / 2pi");
+  constexpr double kPi = 3.14159265358979323846;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const double theta = kPi * (y + 0.5) / img.height;
+      const double phi = ((x + 0.5) / img.width - 0.5) * 2 * kPi;
+      const float nx = float(std::sin(theta) * std::sin(phi)), ny = float(std::cos(theta)),
+                  nz = float(-std::sin(theta) * std::cos(phi));
+      const auto e = irradianceFromRadianceSh(probes.radiance_sh[probe], nx, ny, nz);
+      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 3];
+      for (int c = 0; c < 3; ++c) px[c] = e[size_t(c)] / float(kPi);
+    }
+  return img;
+}
+
+Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell,
+                 std::vector<std::pair<std::string, std::string>> attributes) {
+  Image img = sphereAtlas(probes, cell, std::move(attributes));
+  img.attributes.emplace_back("probebake:error",
+                              "RGB = |E - E_ref| / (max over 6 axes of E_ref), per channel");
+  const int columns = std::stoi(std::find_if(img.attributes.begin(), img.attributes.end(),
+                                             [](const auto& a) { return a.first == "probebake:columns"; })
+                                    ->second);
+  const float radius = 0.5f * float(cell) - 1.0f;
+  std::vector<float> scale(probes.positions.size(), 0.0f);
+  const float axes[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (size_t i = 0; i < scale.size(); ++i)
+    for (const auto& n : axes)
+      for (float v : irradianceFromRadianceSh(reference.radiance_sh[i], n[0], n[1], n[2]))
+        scale[i] = std::max(scale[i], v);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 4];
+      if (px[3] < 0) continue;
+      const size_t probe = size_t((y / cell) * columns + x / cell);
+      const float sx = (float(x % cell) + 0.5f - 0.5f * float(cell)) / radius;
+      const float sy = -(float(y % cell) + 0.5f - 0.5f * float(cell)) / radius;
+      const float sz = std::sqrt(std::max(0.0f, 1.0f - sx * sx - sy * sy));
+      const auto e = irradianceFromRadianceSh(probes.radiance_sh[probe], sx, sy, sz);
+      const auto r = irradianceFromRadianceSh(reference.radiance_sh[probe], sx, sy, sz);
+      for (int c = 0; c < 3; ++c)
+        px[c] = scale[probe] > 0 ? std::abs(e[size_t(c)] - r[size_t(c)]) / scale[probe]
+                                 : (e[size_t(c)] != r[size_t(c)] ? 1.0f : 0.0f);
+    }
+  return img;
+}
+
 Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
                  std::vector<std::pair<std::string, std::string>> attributes) {
   const int u_axis = (axis + 1) % 3, v_axis = (axis + 2) % 3;

@@ -19,6 +19,17 @@ namespace probebake {
 Image sphereAtlas(const ProbeFile& probes, int cell_pixels,
                   std::vector<std::pair<std::string, std::string>> attributes);
 
+// Equirectangular map of probe `probe`'s reconstructed irradiance E(n) / pi over all normals
+// n (width = 2 x height; +Y top row, the image centre facing -Z, as --env maps).
+Image probeIrradianceMap(const ProbeFile& probes, uint32_t probe, int height,
+                         std::vector<std::pair<std::string, std::string>> attributes);
+
+// Error atlas against a reference probe file at the same positions: the sphere atlas layout,
+// each pixel |E(n) - E_ref(n)| / max over the probe's 6 axis normals of E_ref (channels R, G,
+// B relative error, half; probe_id float).
+Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell_pixels,
+                 std::vector<std::pair<std::string, std::string>> attributes);
+
 // Axis-aligned slice through the probe volume at `offset` along `axis` (0 x, 1 y, 2 z),
 // interpolated with the run-time code in formats/ (visibility on when the file has it), over
 // the probes' bounding box grown by 10% on each side. Channels: R, G, B = E(+Y) / pi (cd/m^2,

@@ -243,6 +243,31 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
     std::vector<std::pair<std::string, Image>> images;
     images.emplace_back("sphere_atlas.exr", sphereAtlas(file, 32, header));
     images.emplace_back("view.exr", std::move(view));
+    for (uint32_t id : settings.debug_probes) {
+      if (id >= file.positions.size()) {
+        discard();
+        return {ErrorCode::kUsage, "--debug-probe " + std::to_string(id) + ": there are " +
+                                       std::to_string(file.positions.size()) + " probes"};
+      }
+      images.emplace_back("probe_" + std::to_string(id) + ".exr", probeIrradianceMap(file, id, 128, header));
+    }
+    if (!settings.reference_path.empty()) {
+      std::vector<uint8_t> ref_bytes;
+      Status rs = readFile(settings.reference_path, &ref_bytes);
+      DecodeResult ref;
+      if (rs.isOk()) {
+        ref = decodeProbeFile(ref_bytes.data(), ref_bytes.size());
+        if (!ref.ok) rs = {ErrorCode::kBadInput, settings.reference_path + ": " + ref.error};
+        else if (ref.file.positions != file.positions)
+          rs = {ErrorCode::kBadInput, settings.reference_path +
+                                          ": its probes are not at this bake's positions"};
+      }
+      if (!rs.isOk()) {
+        discard();
+        return rs;
+      }
+      images.emplace_back("error_atlas.exr", errorAtlas(file, ref.file, 32, header));
+    }
     if (!file.positions.empty()) {
       // Slices through the middle of the probe volume, one per axis.
       for (int axis = 0; axis < 3; ++axis) {

@@ -21,6 +21,8 @@ struct PipelineSettings {
   std::string debug_dir;       // empty: no debug images
   std::string report_path;     // empty: no JSON report
   bool png = false;            // PNG previews beside the debug EXRs
+  std::vector<uint32_t> debug_probes;  // irradiance maps probe_<id>.exr for these probes
+  std::string reference_path;  // a reference probes.bin at the same positions: error_atlas.exr
   std::string positions_path;  // empty: place a grid
   std::string env_path;        // equirectangular environment map (replaces the sky colour)
   float env_intensity = 1.0f;

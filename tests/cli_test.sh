@@ -119,6 +119,14 @@ for img in sphere_atlas view slice_x slice_y slice_z; do
   [ -s "$T/elsewhere/db/$img.png" ] || fail "--png did not write $img.png"
 done
 
+# --debug-probe and --reference: a probe's irradiance map and an error atlas.
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/e.bin" --samples 16 --debug-dir "$T/de" \
+  --debug-probe 7 --reference "$T/a.bin" || fail "debug-probe/reference bake"
+[ -s "$T/de/probe_7.exr" ] && [ -s "$T/de/error_atlas.exr" ] || fail "probe_7.exr or error_atlas.exr missing"
+expect 64 "--debug-probe 9999" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e2.bin" --samples 4 --debug-dir "$T/de2" --debug-probe 9999
+expect 65 "not at this bake's positions" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e3.bin" --samples 4 --debug-dir "$T/de3" --reference "$T/c.bin"
+[ -e "$T/e2.bin" ] || [ -e "$T/e3.bin" ] && fail "a failed debug run wrote its probe file"
+
 # --report: counts, warnings and per-probe state; not written when the bake fails.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" || fail "report bake"
 python3 - "$T/report.json" <<'PY' || fail "report content"

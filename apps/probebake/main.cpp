@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
   app.add_option("--debug-dir", s.debug_dir,
                  "write EXR debug images here: sphere_atlas, view, slice_x/y/z");
   app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
+  app.add_option("--debug-probe", s.debug_probes,
+                 "with --debug-dir: irradiance map probe_<id>.exr of these probes");
+  app.add_option("--reference", s.reference_path,
+                 "with --debug-dir: error_atlas.exr against this probe file (same positions)");
   std::string estimator = "mis";
   app.add_option("--estimator", estimator,
                  "plain (random directions, no light sampling), ld (low-discrepancy directions), "
