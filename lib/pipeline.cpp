@@ -2,6 +2,8 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
+
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -88,7 +90,12 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                                 scene.counts.triangles_non_finite) +
                  " dropped), " + std::to_string(scene.counts.emissive_triangles) + " emissive");
 
+  std::unique_ptr<RayTracer> tracer;
+  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+
   std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> offsets;
+  std::vector<bool> relocated;
   float spacing = 0;
   std::string placement;
   if (!settings.positions_path.empty()) {
@@ -99,6 +106,23 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     if (!placed.isOk())
       return {placed.code(), settings.scene_path + ": " + placed.message()};
     placement = "grid";
+    result->candidates = positions.size();
+    if (settings.validity) {
+      PlacedProbes placed_probes =
+          validateAndRelocate(scene, *tracer, positions, spacing, ValiditySettings{});
+      positions = std::move(placed_probes.positions);
+      offsets = std::move(placed_probes.offsets);
+      relocated = std::move(placed_probes.relocated);
+      result->dropped = std::move(placed_probes.dropped);
+      result->relocated = size_t(std::count(relocated.begin(), relocated.end(), true));
+      reporter.stage("validity: " + std::to_string(result->candidates) + " candidates, " +
+                     std::to_string(result->relocated) + " relocated out of geometry, " +
+                     std::to_string(result->dropped.size()) + " dropped");
+      if (positions.empty())
+        return {ErrorCode::kBadInput, settings.scene_path +
+                                          ": every grid probe lies inside geometry; give "
+                                          "--positions or a finer --spacing"};
+    }
   }
   reporter.stage("place: " + std::to_string(positions.size()) + " probes (" + placement +
                  (spacing > 0 ? ", spacing " + formatFloat(spacing) : std::string()) + ")");
@@ -112,8 +136,6 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   if (result->cells.slivers)
     reporter.warning(std::to_string(result->cells.slivers) + " sliver tetrahedra");
 
-  std::unique_ptr<RayTracer> tracer;
-  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
   const BakeSettings& b = settings.bake;
   reporter.stage("bake: " + std::to_string(positions.size()) + " probes, " +
                  (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
@@ -150,6 +172,10 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     file->positions.push_back({positions[i].x, positions[i].y, positions[i].z});
     file->radiance_sh.push_back(baked[i].radiance_sh);
     file->stats.push_back(baked[i].stats);
+    if (i < relocated.size() && relocated[i]) {
+      file->stats.back().flags |= kProbeRelocated;
+      file->stats.back().offset = {offsets[i].x, offsets[i].y, offsets[i].z};
+    }
   }
   file->cells = std::move(cells);
   file->sh_half = settings.sh_half;
@@ -183,6 +209,8 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                 << "env=" << std::filesystem::path(settings.env_path).filename().string() << "\n"
                 << "env_intensity=" << formatFloat(settings.env_intensity) << "\n"
                 << "env_rotation=" << formatFloat(settings.env_rotation) << "\n"
+                << "validity=" << (settings.validity && placement == "grid" ? "relocate" : "off")
+                << "\n"
                 << "visibility_resolution=" << settings.visibility_resolution << "\n"
                 << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"

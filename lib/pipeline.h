@@ -12,6 +12,7 @@
 #include "progress.h"
 #include "status.h"
 #include "tetrahedralize.h"
+#include "validity.h"
 
 namespace probebake {
 
@@ -21,6 +22,7 @@ struct PipelineSettings {
   std::string debug_dir;       // empty: no debug images
   std::string report_path;     // empty: no JSON report
   bool png = false;            // PNG previews beside the debug EXRs
+  bool validity = true;        // grid probes inside geometry are relocated or dropped
   std::vector<uint32_t> debug_probes;  // irradiance maps probe_<id>.exr for these probes
   std::string reference_path;  // a reference probes.bin at the same positions: error_atlas.exr
   std::string positions_path;  // empty: place a grid
@@ -47,6 +49,8 @@ struct PipelineResult {
   ImportCounts counts;                // of the scene
   size_t materials = 0, lights = 0;
   std::string placement;
+  size_t candidates = 0, relocated = 0;
+  std::vector<glm::vec3> dropped;
   std::vector<std::string> written;  // final paths, in write order
 };
 

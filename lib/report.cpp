@@ -24,8 +24,14 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                                    {"directional", c.directional_lights}}}};
   j["warnings"] = warnings;
   const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
+  auto dropped = nlohmann::ordered_json::array();
+  for (const auto& d : r.dropped) dropped.push_back({d.x, d.y, d.z});
   j["probes"] = {{"count", r.probes},
                  {"placement", r.placement},
+                 {"candidates", r.candidates},
+                 {"relocated", r.relocated},
+                 {"dropped", r.dropped.size()},
+                 {"dropped_positions", dropped},
                  {"cells", {{"dimension", r.cells.dimension},
                             {"kind", dims[std::min<uint32_t>(r.cells.dimension, 3)]},
                             {"count", file.cells.vertices.size()},
@@ -44,6 +50,8 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
     per.push_back({{"id", i},
                    {"position", file.positions[i]},
                    {"flags", s.flags},
+                   {"relocated", (s.flags & kProbeRelocated) != 0},
+                   {"offset", s.offset},
                    {"samples", s.samples},
                    {"irradiance_error", s.irradiance_error},
                    {"window", s.window}});

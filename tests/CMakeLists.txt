@@ -10,6 +10,7 @@ add_executable(probebake_tests
   probe_file_test.cpp
   sh_test.cpp
   tetrahedralize_test.cpp
+  validity_test.cpp
   visibility_test.cpp
 )
 target_link_libraries(probebake_tests PRIVATE probebake::lib GTest::gtest GTest::gtest_main)

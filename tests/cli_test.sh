@@ -74,19 +74,21 @@ ls -a "$T" | grep -q 'tmp-' && fail "temporary file left behind"
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"
 [ -s "$T/out" ] || [ -s "$T/err" ] && fail "-q printed something"
-"$PB" info "$T/a.bin" | grep -q "probes: 512" || fail "info text"
+# 512 grid candidates; the ones inside the blocks are relocated or dropped (validity).
+N=$("$PB" info "$T/a.bin" | sed -n 's/^  probes: \([0-9]*\).*/\1/p')
+[ -n "$N" ] && [ "$N" -gt 450 ] && [ "$N" -le 512 ] || fail "info text: probes '$N'"
 "$PB" info --json "$T/a.bin" >"$T/a.json" || fail "info --json"
 python3 - "$T/a.json" <<'PY' || fail "info --json content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["probe_count"] == 512 == len(d["probes"]), d["probe_count"]
+assert 450 < d["probe_count"] == len(d["probes"]) <= 512, d["probe_count"]
 p = d["probes"][0]
 assert len(p["position"]) == 3 and len(p["radiance_sh"]) == 9 and len(p["radiance_sh"][0]) == 3
 assert d["conventions"]["sh_ordering"] == "acn"
 PY
 head -c 100 "$T/a.bin" >"$T/trunc.bin"
 expect 65 "trunc.bin" -- "$PB" info "$T/trunc.bin"
-"$PB" info --probes "$T/a.bin" | grep -cE '^  [0-9]+  ' | grep -qx 512 || fail "info --probes rows"
+"$PB" info --probes "$T/a.bin" | grep -cE '^  [0-9]+  ' | grep -qx "$N" || fail "info --probes rows"
 
 # sample: the cell, its weights, irradiance.
 "$PB" sample "$T/a.bin" --at 0,0.3,0.1 >"$T/s.txt" || fail "sample exit $?"
@@ -133,7 +135,9 @@ python3 - "$T/report.json" <<'PY' || fail "report content"
 import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["scene_counts"]["triangles_kept"] == 36 and r["scene_counts"]["emissive_triangles"] == 2
-assert r["probes"]["count"] == 512 == len(r["per_probe"])
+p = r["probes"]
+assert p["candidates"] == 512 and p["count"] == len(r["per_probe"]) == 512 - p["dropped"], p
+assert p["relocated"] > 0 and p["relocated"] == sum(1 for q in r["per_probe"] if q["relocated"])
 assert all(p["samples"] == 16 for p in r["per_probe"])
 PY
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/report2.json"

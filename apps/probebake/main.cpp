@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
                                                         "file's default scene)");
   app.add_option("--debug-dir", s.debug_dir,
                  "write EXR debug images here: sphere_atlas, view, slice_x/y/z");
+  bool no_validity = false;
+  app.add_flag("--no-validity", no_validity,
+               "keep grid probes that lie inside geometry (default: relocate or drop them)");
   app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
   app.add_option("--debug-probe", s.debug_probes,
                  "with --debug-dir: irradiance map probe_<id>.exr of these probes");
@@ -121,6 +124,7 @@ int main(int argc, char** argv) {
     return usageError("", e.what());
   }
   if (samples->count() > 0) s.bake.target_error = 0.0f;
+  s.validity = !no_validity;
   if (env->count() > 0 && sky != "0,0,0")
     return usageError("", "--env and --sky both give the environment; use one");
   s.bake.low_discrepancy = estimator != "plain";
