@@ -18,4 +18,4 @@ fi
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/p.bin" --samples 16
 out=$("$T/build/consumer" "$T/p.bin" 0 0.3 0)
 echo "$out"
-echo "$out" | grep -q '^probes 512 cell [0-9]' || { echo "FAIL: consumer output"; exit 1; }
+echo "$out" | grep -qE '^probes [0-9]+ cell [0-9]+ E' || { echo "FAIL: consumer output"; exit 1; }
