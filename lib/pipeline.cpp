@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <sstream>
 
@@ -242,6 +243,86 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   return Status::ok();
 }
 
+namespace {
+
+using Staged = std::vector<std::pair<std::string, std::string>>;  // temporary, target
+
+// Writes every output of a bake as a temporary file beside its target (flushed, and read back
+// for EXRs); the caller renames them all, or removes them all on the first error.
+Status stageOutputs(const PipelineSettings& settings, const ProbeFile& file,
+                    const std::vector<uint8_t>& bytes, Image view, const PipelineResult& result,
+                    const Reporter& reporter, Staged* staged) {
+  auto stage = [&](const std::string& target,
+                   const std::function<Status(const std::string& temporary)>& write) {
+    const std::string tmp = temporaryPathFor(target);
+    const Status s = write(tmp);
+    if (s.isOk()) staged->emplace_back(tmp, target);
+    return s;
+  };
+  PB_RETURN_IF_ERROR(stage(settings.output_path, [&](const std::string& tmp) {
+    return writeTemporary(tmp, settings.output_path, bytes);
+  }));
+  if (!settings.debug_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(settings.debug_dir, ec);
+    if (ec) return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
+    const std::vector<std::pair<std::string, std::string>> header = {
+        {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", file.metadata}};
+    std::vector<std::pair<std::string, Image>> images;
+    images.emplace_back("sphere_atlas.exr", sphereAtlas(file, 32, header));
+    images.emplace_back("view.exr", std::move(view));
+    for (uint32_t id : settings.debug_probes) {
+      if (id >= file.positions.size())
+        return {ErrorCode::kUsage, "--debug-probe " + std::to_string(id) + ": there are " +
+                                       std::to_string(file.positions.size()) + " probes"};
+      images.emplace_back("probe_" + std::to_string(id) + ".exr",
+                          probeIrradianceMap(file, id, 128, header));
+    }
+    if (!settings.reference_path.empty()) {
+      std::vector<uint8_t> ref_bytes;
+      PB_RETURN_IF_ERROR(readFile(settings.reference_path, &ref_bytes));
+      const DecodeResult ref = decodeProbeFile(ref_bytes.data(), ref_bytes.size());
+      if (!ref.ok) return {ErrorCode::kBadInput, settings.reference_path + ": " + ref.error};
+      if (ref.file.positions != file.positions)
+        return {ErrorCode::kBadInput,
+                settings.reference_path + ": its probes are not at this bake's positions"};
+      images.emplace_back("error_atlas.exr", errorAtlas(file, ref.file, 32, header));
+    }
+    if (!file.positions.empty()) {
+      // Slices through the middle of the probe volume, one per axis.
+      for (int axis = 0; axis < 3; ++axis) {
+        float lo = file.positions[0][size_t(axis)], hi = lo;
+        for (const auto& p : file.positions)
+          lo = std::min(lo, p[size_t(axis)]), hi = std::max(hi, p[size_t(axis)]);
+        images.emplace_back(std::string("slice_") + "xyz"[axis] + ".exr",
+                            probeSlice(file, axis, 0.5f * (lo + hi), 256, header));
+      }
+    }
+    for (const auto& [name, img] : images) {
+      const std::string target = (std::filesystem::path(settings.debug_dir) / name).string();
+      PB_RETURN_IF_ERROR(stage(target, [&](const std::string& tmp) {
+        return writeExrTemporary(img, tmp, target);
+      }));
+      if (settings.png) {
+        const std::string png = target.substr(0, target.size() - 4) + ".png";
+        PB_RETURN_IF_ERROR(stage(png, [&](const std::string& tmp) {
+          return writePngPreviewTemporary(img, tmp, png);
+        }));
+      }
+    }
+  }
+  if (!settings.report_path.empty()) {
+    const std::string text = reportJson(settings, result, file, reporter.warnings());
+    PB_RETURN_IF_ERROR(stage(settings.report_path, [&](const std::string& tmp) {
+      return writeTemporary(tmp, settings.report_path,
+                            std::vector<uint8_t>(text.begin(), text.end()));
+    }));
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
 Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result) {
   ProbeFile file;
   Image view;
@@ -252,90 +333,15 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
   if (bytes.empty()) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
 
   // Stage every output as a temporary, then rename them all: no partial output.
-  std::vector<std::pair<std::string, std::string>> staged;  // temporary, target
+  Staged staged;
   auto discard = [&] {
     for (const auto& s : staged) std::remove(s.first.c_str());
   };
-  const std::string probes_tmp = temporaryPathFor(settings.output_path);
-  PB_RETURN_IF_ERROR(writeTemporary(probes_tmp, settings.output_path, bytes));
-  staged.emplace_back(probes_tmp, settings.output_path);
-  if (!settings.debug_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(settings.debug_dir, ec);
-    if (ec) {
-      discard();
-      return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
-    }
-    const std::vector<std::pair<std::string, std::string>> header = {
-        {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", file.metadata}};
-    std::vector<std::pair<std::string, Image>> images;
-    images.emplace_back("sphere_atlas.exr", sphereAtlas(file, 32, header));
-    images.emplace_back("view.exr", std::move(view));
-    for (uint32_t id : settings.debug_probes) {
-      if (id >= file.positions.size()) {
-        discard();
-        return {ErrorCode::kUsage, "--debug-probe " + std::to_string(id) + ": there are " +
-                                       std::to_string(file.positions.size()) + " probes"};
-      }
-      images.emplace_back("probe_" + std::to_string(id) + ".exr", probeIrradianceMap(file, id, 128, header));
-    }
-    if (!settings.reference_path.empty()) {
-      std::vector<uint8_t> ref_bytes;
-      Status rs = readFile(settings.reference_path, &ref_bytes);
-      DecodeResult ref;
-      if (rs.isOk()) {
-        ref = decodeProbeFile(ref_bytes.data(), ref_bytes.size());
-        if (!ref.ok) rs = {ErrorCode::kBadInput, settings.reference_path + ": " + ref.error};
-        else if (ref.file.positions != file.positions)
-          rs = {ErrorCode::kBadInput, settings.reference_path +
-                                          ": its probes are not at this bake's positions"};
-      }
-      if (!rs.isOk()) {
-        discard();
-        return rs;
-      }
-      images.emplace_back("error_atlas.exr", errorAtlas(file, ref.file, 32, header));
-    }
-    if (!file.positions.empty()) {
-      // Slices through the middle of the probe volume, one per axis.
-      for (int axis = 0; axis < 3; ++axis) {
-        float lo = file.positions[0][size_t(axis)], hi = lo;
-        for (const auto& p : file.positions) lo = std::min(lo, p[size_t(axis)]), hi = std::max(hi, p[size_t(axis)]);
-        images.emplace_back(std::string("slice_") + "xyz"[axis] + ".exr",
-                            probeSlice(file, axis, 0.5f * (lo + hi), 256, header));
-      }
-    }
-    for (const auto& [name, img] : images) {
-      const std::string target = (std::filesystem::path(settings.debug_dir) / name).string();
-      const std::string tmp = temporaryPathFor(target);
-      const Status s = writeExrTemporary(img, tmp, target);
-      if (!s.isOk()) {
-        discard();
-        return s;
-      }
-      staged.emplace_back(tmp, target);
-      if (settings.png) {
-        const std::string png = target.substr(0, target.size() - 4) + ".png";
-        const std::string png_tmp = temporaryPathFor(png);
-        const Status ps = writePngPreviewTemporary(img, png_tmp, png);
-        if (!ps.isOk()) {
-          discard();
-          return ps;
-        }
-        staged.emplace_back(png_tmp, png);
-      }
-    }
-  }
-  if (!settings.report_path.empty()) {
-    const std::string report_tmp = temporaryPathFor(settings.report_path);
-    const std::string text = reportJson(settings, *result, file, reporter.warnings());
-    const Status s = writeTemporary(report_tmp, settings.report_path,
-                                    std::vector<uint8_t>(text.begin(), text.end()));
-    if (!s.isOk()) {
-      discard();
-      return s;
-    }
-    staged.emplace_back(report_tmp, settings.report_path);
+  const Status staging = stageOutputs(settings, file, bytes, std::move(view), *result, reporter,
+                                      &staged);
+  if (!staging.isOk()) {
+    discard();
+    return staging;
   }
   for (const auto& [tmp, target] : staged) {
     const Status s = commitFile(tmp, target);
