@@ -18,14 +18,11 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvPi = 1.0f / kPi;
 constexpr float kSpherePdf = 1.0f / (4.0f * kPi);
 
-// The six axis normals at which the error estimate is taken.
-const glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 
 struct PathContext {
   const Scene& scene;
   const RayTracer& tracer;
   const EmitterTable& emitters;
-  const std::vector<glm::vec3>& normals;  // unit front-face normal per triangle
   float offset_floor;                     // smallest ray offset, scene units
   const BakeSettings& settings;
   bool light_sampling;  // next_event and there are emitters
@@ -100,7 +97,7 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDi
   const float dist = glm::length(d);
   if (!(dist > 0)) return glm::vec3(0.0f);
   *dir = d / dist;
-  const glm::vec3& n = c.normals[s.triangle];
+  const glm::vec3& n = c.scene.normals[s.triangle];
   const Material& m = c.scene.materials[c.scene.triangle_material[s.triangle]];
   if (!emitsTowards(m, n, -*dir)) return glm::vec3(0.0f);
   *pdf = c.emitters.pdfSolidAngle(s.triangle, x, s.point, n);
@@ -132,7 +129,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
       break;
     }
     const Material& m = c.scene.materials[c.scene.triangle_material[hit.triangle]];
-    const glm::vec3& n = c.normals[hit.triangle];
+    const glm::vec3& n = c.scene.normals[hit.triangle];
     const glm::vec3 x = origin + hit.t * dir;
     const bool front = glm::dot(n, dir) < 0.0f;
     if ((front || m.double_sided) && (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0)) {
@@ -205,7 +202,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   constexpr uint32_t kBatch = 64;  // convergence is checked every kBatch samples after min_n
   double axis_basis[6][kShCoefficients];
   for (int a = 0; a < 6; ++a) {
-    const auto y = shBasis<double>(kAxes[a].x, kAxes[a].y, kAxes[a].z);
+    const auto y = shBasis<double>(kAxisNormals[a][0], kAxisNormals[a][1], kAxisNormals[a][2]);
     for (int i = 0; i < kShCoefficients; ++i) axis_basis[a][i] = kShCosineLobe[shBand(i)] * y[i];
   }
   // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean.
@@ -327,12 +324,6 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       return {ErrorCode::kBadInput, "probe " + std::to_string(i) + " has a non-finite position"};
   }
-  std::vector<glm::vec3> normals(scene.triangles.size());
-  for (size_t i = 0; i < scene.triangles.size(); ++i) {
-    const auto& t = scene.triangles[i];
-    const glm::vec3 &a = scene.vertices[t.x], &b = scene.vertices[t.y], &cc = scene.vertices[t.z];
-    normals[i] = glm::normalize(glm::cross(b - a, cc - a));
-  }
   const EmitterTable emitters(scene);
   std::unique_ptr<EnvironmentSampler> env;
   if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
@@ -355,7 +346,6 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
           const PathContext ctx{scene,
                                 tracer,
                                 emitters,
-                                normals,
                                 1e-7f * scene.scale(),
                                 settings,
                                 settings.next_event && !emitters.empty(),

@@ -81,9 +81,8 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell,
                                     ->second);
   const float radius = 0.5f * float(cell) - 1.0f;
   std::vector<float> scale(probes.positions.size(), 0.0f);
-  const float axes[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   for (size_t i = 0; i < scale.size(); ++i)
-    for (const auto& n : axes)
+    for (const auto& n : kAxisNormals)
       for (float v : irradianceFromRadianceSh(reference.radiance_sh[i], n[0], n[1], n[2]))
         scale[i] = std::max(scale[i], v);
   for (int y = 0; y < img.height; ++y)

@@ -35,6 +35,7 @@ void Scene::addTriangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3&
   vertices.push_back(b);
   vertices.push_back(c);
   triangles.emplace_back(base, base + 1, base + 2);
+  normals.push_back(glm::vec3(glm::normalize(glm::cross(e1, e2))));
   triangle_material.push_back(material);
   bounds.extend(a);
   bounds.extend(b);

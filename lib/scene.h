@@ -60,6 +60,7 @@ struct ImportCounts {
 struct Scene {
   std::vector<glm::vec3> vertices;
   std::vector<glm::uvec3> triangles;  // counter-clockwise = front, as in glTF
+  std::vector<glm::vec3> normals;     // unit front-face normal per triangle
   std::vector<uint32_t> triangle_material;
   std::vector<Material> materials;
   std::vector<PunctualLight> lights;

@@ -44,12 +44,7 @@ Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& pr
   const float sphere_r =
       n > 0 ? 0.12f * std::max({extent.x, extent.y, extent.z}) / std::max(2.0f, std::cbrt(float(n)))
             : 0.0f;
-  std::vector<glm::vec3> normals(scene.triangles.size());
-  for (size_t i = 0; i < scene.triangles.size(); ++i) {
-    const auto& t = scene.triangles[i];
-    normals[i] = glm::normalize(glm::cross(scene.vertices[t.y] - scene.vertices[t.x],
-                                           scene.vertices[t.z] - scene.vertices[t.x]));
-  }
+  const std::vector<glm::vec3>& normals = scene.normals;
   const ProbeInterpolator interp(probes);
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     for (int y = rows.begin(); y != rows.end(); ++y) {

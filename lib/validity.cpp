@@ -21,12 +21,6 @@ std::vector<glm::vec3> fibonacciDirections(uint32_t n) {
   return d;
 }
 
-glm::vec3 triangleNormal(const Scene& s, uint32_t t) {
-  const auto& tri = s.triangles[t];
-  return glm::normalize(glm::cross(s.vertices[tri.y] - s.vertices[tri.x],
-                                   s.vertices[tri.z] - s.vertices[tri.x]));
-}
-
 struct Probe {
   float share = 0;
   std::vector<float> backface_t;  // distances to the back faces seen
@@ -41,7 +35,7 @@ Probe probeRays(const Scene& scene, const RayTracer& tracer, const glm::vec3& p,
     Hit hit;
     if (!tracer.intersect(p, d, 0.0f, INFINITY, &hit)) continue;
     const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
-    if (!m.double_sided && glm::dot(triangleNormal(scene, hit.triangle), d) > 0) {
+    if (!m.double_sided && glm::dot(scene.normals[hit.triangle], d) > 0) {
       ++back;
       r.backface_t.push_back(hit.t);
       r.backface_dir.push_back(d);

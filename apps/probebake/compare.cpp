@@ -19,9 +19,8 @@ namespace {
 constexpr int kCompareWarn = 1, kCompareFail = 2, kCompareMismatch = 3, kCompareReadError = 4;
 
 double probeDifference(const ShRgb& a, const ShRgb& b) {
-  static const float axes[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   double worst = 0, scale = 0;
-  for (const auto& n : axes) {
+  for (const auto& n : kAxisNormals) {
     const auto ea = irradianceFromRadianceSh(a, n[0], n[1], n[2]);
     const auto eb = irradianceFromRadianceSh(b, n[0], n[1], n[2]);
     for (int c = 0; c < 3; ++c) {

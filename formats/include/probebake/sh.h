@@ -40,6 +40,10 @@ constexpr int shBand(int i) { return i == 0 ? 0 : (i < 4 ? 1 : 2); }
 constexpr double kShCosineLobe[kShBands] = {3.14159265358979323846, 2.09439510239319549,
                                             0.785398163397448310};
 
+// The six axis normals +X, -X, +Y, -Y, +Z, -Z: where error estimates, comparisons and the
+// Cycles reference sample irradiance.
+constexpr float kAxisNormals[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
 // Irradiance (lux when the SH holds radiance in cd/m^2) arriving at a surface with unit
 // normal n, reconstructed from radiance SH. May be negative: L2 SH rings (DESIGN.md §4).
 std::array<float, 3> irradianceFromRadianceSh(const ShRgb& sh, float nx, float ny, float nz);
