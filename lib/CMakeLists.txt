@@ -30,6 +30,7 @@ add_library(probebake_lib STATIC
   scene.cpp
   scene_view.cpp
   tetrahedralize.cpp
+  texture.cpp
   validity.cpp
   visibility.cpp
 )

@@ -102,7 +102,7 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDi
   if (!emitsTowards(m, n, -*dir)) return glm::vec3(0.0f);
   *pdf = c.emitters.pdfSolidAngle(s.triangle, x, s.point, n);
   if (!(*pdf > 0) || !visible(c, x, *dir, dist)) return glm::vec3(0.0f);
-  return m.emission / *pdf;
+  return c.scene.surface(s.triangle, s.u, s.v).emission / *pdf;
 }
 
 // Radiance arriving at `origin` from direction `dir` (cd/m^2), excluding punctual lights seen
@@ -132,18 +132,19 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     const glm::vec3& n = c.scene.normals[hit.triangle];
     const glm::vec3 x = origin + hit.t * dir;
     const bool front = glm::dot(n, dir) < 0.0f;
-    if ((front || m.double_sided) && (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0)) {
+    const SurfacePoint sp = c.scene.surface(hit.triangle, hit.u, hit.v);
+    if ((front || m.double_sided) && m.emits()) {
       float w = 1.0f;
       if (c.light_sampling)
         w = misWeight(c, dir_pdf, c.emitters.pdfSolidAngle(hit.triangle, origin, x, n), false);
-      radiance += throughput * m.emission * w;
-      if (depth == 0) *first_emission = m.emission * w;
+      radiance += throughput * sp.emission * w;
+      if (depth == 0) *first_emission = sp.emission * w;
     }
     if (depth + 1 >= c.settings.max_bounces && !c.feedback_mode) break;
     // Both faces scatter: continue on the side the ray arrived from.
     const glm::vec3 ns = front ? n : -n;
     const glm::vec3 p = x + offsetAt(c, x) * ns;
-    const glm::vec3 f = m.albedo * kInvPi;  // Lambertian BRDF
+    const glm::vec3 f = sp.albedo * kInvPi;  // Lambertian BRDF
     if (f.x > 0 || f.y > 0 || f.z > 0) {
       // Next-event estimation: punctual lights, then one emitter sample.
       for (const auto& light : c.scene.lights) {
@@ -181,7 +182,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
       }
       break;
     }
-    throughput *= m.albedo;
+    throughput *= sp.albedo;
     if (depth + 1 >= c.settings.roulette_depth) {
       const float q = std::min(0.95f, std::max({throughput.x, throughput.y, throughput.z}));
       if (!(q > 0.0f) || u(dim + 8) >= q) break;

@@ -2,6 +2,7 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -10,7 +11,10 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <iterator>
+#include <map>
 #include <set>
+
+#include "image_io.h"
 
 namespace probebake {
 namespace {
@@ -21,8 +25,9 @@ constexpr int kMaxJsonDepth = 128;  // nlohmann's recursive parser overflows the
 
 // Extensions whose presence in extensionsRequired we honour (or can ignore without changing
 // diffuse lighting).
-const std::set<std::string> kSupportedRequired = {"KHR_materials_emissive_strength",
-                                                  "KHR_lights_punctual"};
+const std::set<std::string> kSupportedRequired = {
+    "KHR_materials_emissive_strength", "KHR_lights_punctual", "KHR_texture_transform",
+    "KHR_mesh_quantization", "EXT_texture_webp"};
 
 // ---- confined file access -------------------------------------------------------------
 // tinygltf resolves buffer and image URIs against the asset folder and follows "../" and
@@ -90,10 +95,18 @@ bool writeWholeFile(std::string* err, const std::string&, const std::vector<unsi
   return false;
 }
 
-// Textures do not reach the bake yet: keep the bytes undecoded so that a texture format we
-// cannot decode (WebP, KTX2) does not fail the whole scene.
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-               const unsigned char*, int, void*) {
+// tinygltf hands every image's encoded bytes to this callback. They are kept undecoded: only
+// the images a material's baseColor or emissive texture uses are decoded (image_io, OIIO),
+// and one that fails becomes a warning, so a format we cannot read (KTX2, ...) does not fail
+// the whole scene.
+using EncodedImages = std::vector<std::vector<unsigned char>>;
+
+bool keepImageBytes(tinygltf::Image*, const int index, std::string*, std::string*, int, int,
+                    const unsigned char* bytes, int size, void* user) {
+  auto* images = static_cast<EncodedImages*>(user);
+  if (index < 0 || size < 0) return true;
+  if (size_t(index) >= images->size()) images->resize(size_t(index) + 1);
+  (*images)[size_t(index)].assign(bytes, bytes + size);
   return true;
 }
 
@@ -118,10 +131,72 @@ int jsonDepth(const char* p, size_t n) {
 }
 
 // ---- bounds-checked accessor reads ------------------------------------------------------
+size_t componentSize(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+int componentCount(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    default: return 0;  // matrices never carry what the bake reads
+  }
+}
+
+// One little-endian component as a double (exact for every glTF component type).
+double loadComponent(const uint8_t* p, int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return double(int8_t(p[0]));
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return double(p[0]);
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return double(int16_t(uint16_t(p[0] | p[1] << 8)));
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return double(uint16_t(p[0] | p[1] << 8));
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+      return double(uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 |
+                    uint32_t(p[3]) << 24);
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return double(f);
+    }
+    default: return 0.0;
+  }
+}
+
+// glTF's normalized-integer decoding (glTF 2.0 §3.11, KHR_mesh_quantization).
+double normalizeComponent(double v, int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return std::max(v / 127.0, -1.0);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return v / 255.0;
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return std::max(v / 32767.0, -1.0);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return v / 65535.0;
+    default: return v;
+  }
+}
+
+// What a vertex attribute may be stored as. Positions and texture coordinates may be any
+// integer type under KHR_mesh_quantization; colours only float or normalized unsigned.
+struct AttributeRule {
+  const char* name;
+  std::vector<int> component_counts;
+  bool allow_integer;     // non-normalized integers (quantized positions / texcoords)
+  bool allow_signed;      // BYTE / SHORT
+};
+
 class Importer {
  public:
-  Importer(const std::string& path, const tinygltf::Model& m, Reporter& rep, Scene* s)
-      : path_(path), model_(m), reporter_(rep), scene_(s) {}
+  Importer(const std::string& path, const tinygltf::Model& m, const ImportOptions& options,
+           const EncodedImages& images, Reporter& rep, Scene* s)
+      : path_(path), model_(m), options_(options), images_(images), reporter_(rep), scene_(s) {}
 
   Status bad(const std::string& pointer, const std::string& what) const {
     return {ErrorCode::kBadInput, path_ + ": " + pointer + ": " + what};
@@ -130,46 +205,47 @@ class Importer {
     reporter_.warning(path_ + ": " + pointer + ": " + what);
   }
 
-  Status run(int scene_index);
+  Status run();
 
  private:
   Status readMaterials();
+  Status readTextureRef(const tinygltf::TextureInfo& info, const std::string& pointer,
+                        const tinygltf::Material& m, TextureRef* out);
+  Status decodeTexture(int gltf_texture, const std::string& pointer, int32_t* scene_texture);
   Status readLights();
   Status addLight(int node, const tinygltf::Node& n, const glm::mat4& world_from_node);
+  Status readAuthoring(int node, const tinygltf::Node& n, const glm::mat4& world_from_node,
+                       bool* is_helper);
   Status visit(int node, const glm::mat4& parent_from_world, std::vector<char>* seen);
   Status addMesh(int mesh, const glm::mat4& world_from_mesh);
-  Status readPositions(int accessor, const std::string& pointer, std::vector<glm::vec3>* out);
+  // Every component of accessor `a` as a double (raw values: integers are not normalized),
+  // with a sparse accessor's substitutions applied.
+  Status readRaw(int a, const std::string& pointer, std::vector<double>* out);
+  // Raw bytes of a bufferView range holding `count` elements of `element_size` at `stride`.
+  Status span(int buffer_view, size_t byte_offset, size_t count, size_t element_size,
+              size_t stride, const std::string& pointer, const uint8_t** data);
+  Status readAttribute(int a, const std::string& pointer, const AttributeRule& rule,
+                       std::vector<glm::vec4>* out, int* components);
   Status readIndices(int accessor, const std::string& pointer, size_t vertex_count,
                      std::vector<uint32_t>* out);
-  // Checks accessor `a` and returns the address of element 0 and the byte stride between
-  // elements, or null data for an accessor without bufferView (all zeros, per the spec).
-  Status view(int a, const std::string& pointer, size_t element_size, const uint8_t** data,
-              size_t* stride);
 
   const std::string& path_;
   const tinygltf::Model& model_;
+  const ImportOptions& options_;
+  const EncodedImages& images_;
   Reporter& reporter_;
   Scene* scene_;
   uint32_t default_material_ = 0;
   std::vector<PunctualLight> light_defs_;  // model lights in local space, by index
+  std::map<int, int32_t> decoded_;         // glTF texture -> Scene texture (-1: failed)
 };
 
-Status Importer::view(int a, const std::string& pointer, size_t element_size,
-                      const uint8_t** data, size_t* stride) {
-  const std::string ap = "/accessors/" + std::to_string(a);
-  if (a < 0 || size_t(a) >= model_.accessors.size())
-    return bad(pointer, "accessor " + std::to_string(a) + " does not exist (" +
-                            std::to_string(model_.accessors.size()) + " accessors)");
-  const auto& acc = model_.accessors[size_t(a)];
-  if (acc.sparse.isSparse)
-    return {ErrorCode::kUnsupported, path_ + ": " + ap + ": sparse accessors are not supported yet"};
-  *data = nullptr;
-  *stride = element_size;
-  if (acc.bufferView < 0) return Status::ok();  // zeros
-  if (size_t(acc.bufferView) >= model_.bufferViews.size())
-    return bad(ap, "bufferView " + std::to_string(acc.bufferView) + " does not exist");
-  const auto& bv = model_.bufferViews[size_t(acc.bufferView)];
-  const std::string bp = "/bufferViews/" + std::to_string(acc.bufferView);
+Status Importer::span(int buffer_view, size_t byte_offset, size_t count, size_t element_size,
+                      size_t stride, const std::string& ap, const uint8_t** data) {
+  if (buffer_view < 0 || size_t(buffer_view) >= model_.bufferViews.size())
+    return bad(ap, "bufferView " + std::to_string(buffer_view) + " does not exist");
+  const auto& bv = model_.bufferViews[size_t(buffer_view)];
+  const std::string bp = "/bufferViews/" + std::to_string(buffer_view);
   if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size())
     return bad(bp, "buffer " + std::to_string(bv.buffer) + " does not exist");
   const auto& buf = model_.buffers[size_t(bv.buffer)];
@@ -178,35 +254,103 @@ Status Importer::view(int a, const std::string& pointer, size_t element_size,
                        std::to_string(bv.byteLength) + " exceeds buffer " +
                        std::to_string(bv.buffer) + " of " + std::to_string(buf.data.size()) +
                        " bytes");
-  if (bv.byteStride != 0) *stride = bv.byteStride;
-  if (*stride < element_size)
-    return bad(bp, "byteStride " + std::to_string(*stride) + " is smaller than the element (" +
-                       std::to_string(element_size) + " bytes)");
-  if (acc.count > 0) {
-    const uint64_t need = uint64_t(acc.byteOffset) + uint64_t(*stride) * (acc.count - 1) +
-                          element_size;
-    if (acc.byteOffset > bv.byteLength || need > bv.byteLength)
-      return bad(ap, "count " + std::to_string(acc.count) + " needs " + std::to_string(need) +
+  if (count > 0) {
+    const uint64_t need = uint64_t(byte_offset) + uint64_t(stride) * (count - 1) + element_size;
+    if (byte_offset > bv.byteLength || need > bv.byteLength)
+      return bad(ap, "count " + std::to_string(count) + " needs " + std::to_string(need) +
                          " bytes but its bufferView holds " + std::to_string(bv.byteLength));
   }
-  *data = buf.data.data() + bv.byteOffset + acc.byteOffset;
+  *data = buf.data.data() + bv.byteOffset + byte_offset;
   return Status::ok();
 }
 
-Status Importer::readPositions(int a, const std::string& pointer, std::vector<glm::vec3>* out) {
+Status Importer::readRaw(int a, const std::string& pointer, std::vector<double>* out) {
   if (a < 0 || size_t(a) >= model_.accessors.size())
-    return bad(pointer, "POSITION accessor " + std::to_string(a) + " does not exist");
+    return bad(pointer, "accessor " + std::to_string(a) + " does not exist (" +
+                            std::to_string(model_.accessors.size()) + " accessors)");
+  const std::string ap = "/accessors/" + std::to_string(a);
   const auto& acc = model_.accessors[size_t(a)];
-  if (acc.type != TINYGLTF_TYPE_VEC3 || acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-    return {ErrorCode::kUnsupported,
-            path_ + ": /accessors/" + std::to_string(a) +
-                ": POSITION must be float VEC3 (quantized positions are not supported yet)"};
-  const uint8_t* data;
-  size_t stride;
-  PB_RETURN_IF_ERROR(view(a, pointer, 12, &data, &stride));
-  out->assign(acc.count, glm::vec3(0.0f));
-  if (data)
-    for (size_t i = 0; i < acc.count; ++i) std::memcpy(&(*out)[i], data + i * stride, 12);
+  const size_t cs = componentSize(acc.componentType);
+  const int nc = componentCount(acc.type);
+  if (cs == 0) return bad(ap + "/componentType", "unknown componentType " + std::to_string(acc.componentType));
+  if (nc == 0) return bad(ap + "/type", "a vertex attribute or index cannot be a matrix");
+  // A million vertices per accessor is common; a billion is a malformed count.
+  if (acc.count > (size_t(1) << 28)) return bad(ap + "/count", "count " + std::to_string(acc.count) + " is too large");
+  const size_t element = cs * size_t(nc);
+  out->assign(acc.count * size_t(nc), 0.0);  // no bufferView: zeros (glTF 2.0 §3.6.2.3)
+  if (acc.bufferView >= 0) {
+    size_t stride = element;
+    if (size_t(acc.bufferView) < model_.bufferViews.size() &&
+        model_.bufferViews[size_t(acc.bufferView)].byteStride != 0)
+      stride = model_.bufferViews[size_t(acc.bufferView)].byteStride;
+    if (stride < element)
+      return bad("/bufferViews/" + std::to_string(acc.bufferView),
+                 "byteStride " + std::to_string(stride) + " is smaller than the element (" +
+                     std::to_string(element) + " bytes)");
+    const uint8_t* data = nullptr;
+    PB_RETURN_IF_ERROR(span(acc.bufferView, acc.byteOffset, acc.count, element, stride, ap, &data));
+    for (size_t i = 0; i < acc.count; ++i)
+      for (int c = 0; c < nc; ++c)
+        (*out)[i * size_t(nc) + size_t(c)] = loadComponent(data + i * stride + size_t(c) * cs, acc.componentType);
+  }
+  if (acc.sparse.isSparse) {
+    const auto& sp = acc.sparse;
+    const std::string sp_ptr = ap + "/sparse";
+    if (sp.count < 1 || size_t(sp.count) > acc.count)
+      return bad(sp_ptr + "/count", "must lie in [1, " + std::to_string(acc.count) + "]");
+    const int it = sp.indices.componentType;
+    if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      return bad(sp_ptr + "/indices/componentType", "must be an unsigned integer type");
+    if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0)
+      return bad(sp_ptr, "byteOffset must be >= 0");
+    const size_t n = size_t(sp.count), is = componentSize(it);
+    const uint8_t *idx = nullptr, *val = nullptr;
+    PB_RETURN_IF_ERROR(span(sp.indices.bufferView, size_t(sp.indices.byteOffset), n, is, is,
+                            sp_ptr + "/indices", &idx));
+    PB_RETURN_IF_ERROR(span(sp.values.bufferView, size_t(sp.values.byteOffset), n, element,
+                            element, sp_ptr + "/values", &val));
+    for (size_t k = 0; k < n; ++k) {
+      const double target = loadComponent(idx + k * is, it);
+      if (!(target < double(acc.count)))
+        return bad(sp_ptr + "/indices", "index " + std::to_string(uint64_t(target)) +
+                                            " is out of range (count " + std::to_string(acc.count) + ")");
+      for (int c = 0; c < nc; ++c)
+        (*out)[size_t(target) * size_t(nc) + size_t(c)] =
+            loadComponent(val + k * element + size_t(c) * cs, acc.componentType);
+    }
+  }
+  return Status::ok();
+}
+
+Status Importer::readAttribute(int a, const std::string& pointer, const AttributeRule& rule,
+                               std::vector<glm::vec4>* out, int* components) {
+  if (a < 0 || size_t(a) >= model_.accessors.size())
+    return bad(pointer, std::string(rule.name) + " accessor " + std::to_string(a) + " does not exist");
+  const std::string ap = "/accessors/" + std::to_string(a);
+  const auto& acc = model_.accessors[size_t(a)];
+  const int nc = componentCount(acc.type);
+  if (std::find(rule.component_counts.begin(), rule.component_counts.end(), nc) ==
+      rule.component_counts.end())
+    return bad(ap + "/type", std::string(rule.name) + " cannot have type " + std::to_string(acc.type));
+  const int ct = acc.componentType;
+  const bool is_float = ct == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  const bool is_signed = ct == TINYGLTF_COMPONENT_TYPE_BYTE || ct == TINYGLTF_COMPONENT_TYPE_SHORT;
+  const bool small_int = ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                         ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT || is_signed;
+  if (!is_float && !(small_int && (acc.normalized || rule.allow_integer) &&
+                     (!is_signed || rule.allow_signed)))
+    return bad(ap + "/componentType", std::string(rule.name) + " cannot be stored as componentType " +
+                                          std::to_string(ct) + (acc.normalized ? " (normalized)" : ""));
+  std::vector<double> raw;
+  PB_RETURN_IF_ERROR(readRaw(a, pointer, &raw));
+  out->assign(acc.count, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+  for (size_t i = 0; i < acc.count; ++i)
+    for (int c = 0; c < nc; ++c) {
+      const double v = raw[i * size_t(nc) + size_t(c)];
+      (*out)[i][c] = float(acc.normalized ? normalizeComponent(v, ct) : v);
+    }
+  *components = nc;
   return Status::ok();
 }
 
@@ -215,34 +359,128 @@ Status Importer::readIndices(int a, const std::string& pointer, size_t vertex_co
   if (a < 0 || size_t(a) >= model_.accessors.size())
     return bad(pointer, "indices accessor " + std::to_string(a) + " does not exist");
   const auto& acc = model_.accessors[size_t(a)];
-  size_t size = 0;
-  switch (acc.componentType) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: size = 1; break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: size = 2; break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: size = 4; break;
-    default:
-      return bad("/accessors/" + std::to_string(a),
-                 "indices must be unsigned byte, short or int (componentType " +
-                     std::to_string(acc.componentType) + ")");
+  const std::string ap = "/accessors/" + std::to_string(a);
+  if (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+      acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+      acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+    return bad(ap, "indices must be unsigned byte, short or int (componentType " +
+                       std::to_string(acc.componentType) + ")");
+  if (acc.type != TINYGLTF_TYPE_SCALAR) return bad(ap, "indices must be SCALAR");
+  std::vector<double> raw;
+  PB_RETURN_IF_ERROR(readRaw(a, pointer, &raw));
+  out->resize(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) {
+    if (!(raw[i] < double(vertex_count)))
+      return bad(ap, "index " + std::to_string(i) + " is " + std::to_string(uint64_t(raw[i])) +
+                         " but there are " + std::to_string(vertex_count) + " vertices");
+    (*out)[i] = uint32_t(raw[i]);
   }
-  if (acc.type != TINYGLTF_TYPE_SCALAR)
-    return bad("/accessors/" + std::to_string(a), "indices must be SCALAR");
-  const uint8_t* data;
-  size_t stride;
-  PB_RETURN_IF_ERROR(view(a, pointer, size, &data, &stride));
-  out->assign(acc.count, 0u);
-  for (size_t i = 0; data && i < acc.count; ++i) {
-    const uint8_t* p = data + i * stride;
-    uint32_t v = 0;
-    if (size == 1) v = p[0];
-    else if (size == 2) v = uint32_t(p[0] | p[1] << 8);
-    else v = uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
-    if (v >= vertex_count)
-      return bad("/accessors/" + std::to_string(a),
-                 "index " + std::to_string(i) + " is " + std::to_string(v) + " but there are " +
-                     std::to_string(vertex_count) + " vertices");
-    (*out)[i] = v;
+  return Status::ok();
+}
+
+Status Importer::decodeTexture(int t, const std::string& pointer, int32_t* scene_texture) {
+  *scene_texture = -1;
+  if (auto it = decoded_.find(t); it != decoded_.end()) {
+    *scene_texture = it->second;
+    return Status::ok();
   }
+  if (t < 0 || size_t(t) >= model_.textures.size())
+    return bad(pointer + "/index", "texture " + std::to_string(t) + " does not exist");
+  const auto& tex = model_.textures[size_t(t)];
+  const std::string tp = "/textures/" + std::to_string(t);
+  std::string failure;
+  Texture out;
+  int source = tex.source;
+  // EXT_texture_webp names its WebP image in the extension (OIIO decodes WebP).
+  if (auto it = tex.extensions.find("EXT_texture_webp");
+      it != tex.extensions.end() && it->second.Has("source") && it->second.Get("source").IsInt())
+    source = it->second.Get("source").GetNumberAsInt();
+  if (source < 0 || size_t(source) >= model_.images.size()) {
+    // KHR_texture_basisu and others put the image in an extension instead.
+    failure = tex.extensions.empty() ? "has no image source"
+                                     : "uses an image extension (" + tex.extensions.begin()->first +
+                                           ") that probebake does not decode";
+  } else {
+    const auto& img = model_.images[size_t(source)];
+    const std::vector<unsigned char>* bytes =
+        size_t(source) < images_.size() ? &images_[size_t(source)] : nullptr;
+    if (!bytes || bytes->empty()) {
+      failure = "image " + std::to_string(source) +
+                (img.uri.empty() ? std::string(" has no data") : " '" + img.uri + "' could not be read");
+    } else {
+      const Status s = decodeTextureImage(*bytes, &out.width, &out.height, &out.rgba);
+      if (!s.isOk()) failure = "image " + std::to_string(source) + ": " + s.message();
+    }
+  }
+  if (!failure.empty()) {
+    if (options_.strict)
+      return bad(tp, failure + " (--strict)");
+    warn(tp, failure + "; the material uses its factor only");
+    ++scene_->counts.textures_failed;
+    decoded_[t] = -1;
+    return Status::ok();
+  }
+  if (tex.sampler >= 0) {
+    if (size_t(tex.sampler) >= model_.samplers.size())
+      return bad(tp + "/sampler", "sampler " + std::to_string(tex.sampler) + " does not exist");
+    const auto& smp = model_.samplers[size_t(tex.sampler)];
+    auto wrap = [](int w) {
+      return w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? Wrap::kClampToEdge
+             : w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? Wrap::kMirroredRepeat
+                                                           : Wrap::kRepeat;
+    };
+    out.wrap_s = wrap(smp.wrapS);
+    out.wrap_t = wrap(smp.wrapT);
+    out.nearest = smp.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+  }
+  *scene_texture = int32_t(scene_->textures.size());
+  scene_->textures.push_back(std::move(out));
+  ++scene_->counts.textures;
+  decoded_[t] = *scene_texture;
+  return Status::ok();
+}
+
+Status Importer::readTextureRef(const tinygltf::TextureInfo& info, const std::string& pointer,
+                                const tinygltf::Material&, TextureRef* out) {
+  *out = TextureRef{};
+  if (info.index < 0) return Status::ok();
+  out->texcoord = info.texCoord;
+  if (auto it = info.extensions.find("KHR_texture_transform"); it != info.extensions.end()) {
+    const std::string xp = pointer + "/extensions/KHR_texture_transform";
+    const auto& x = it->second;
+    auto number = [&](const tinygltf::Value& v, const std::string& p, float* f) -> Status {
+      if (!v.IsNumber()) return bad(p, "must be a number");
+      *f = float(v.GetNumberAsDouble());
+      if (!std::isfinite(*f)) return bad(p, "must be finite");
+      return Status::ok();
+    };
+    auto pair = [&](const char* key, glm::vec2* v) -> Status {
+      if (!x.Has(key)) return Status::ok();
+      const auto& a = x.Get(key);
+      if (!a.IsArray() || a.ArrayLen() != 2) return bad(xp + "/" + key, "expected 2 numbers");
+      for (int k = 0; k < 2; ++k)
+        PB_RETURN_IF_ERROR(number(a.Get(k), xp + "/" + key + "/" + std::to_string(k), &(*v)[k]));
+      return Status::ok();
+    };
+    glm::vec2 offset(0.0f), scale(1.0f);
+    float rotation = 0.0f;
+    PB_RETURN_IF_ERROR(pair("offset", &offset));
+    PB_RETURN_IF_ERROR(pair("scale", &scale));
+    if (x.Has("rotation")) PB_RETURN_IF_ERROR(number(x.Get("rotation"), xp + "/rotation", &rotation));
+    if (x.Has("texCoord")) {
+      if (!x.Get("texCoord").IsInt()) return bad(xp + "/texCoord", "must be an integer");
+      out->texcoord = x.Get("texCoord").GetNumberAsInt();
+    }
+    out->transform = textureTransform(offset, rotation, scale);
+  }
+  if (out->texcoord < 0 || out->texcoord > 1) {
+    warn(pointer + "/texCoord", "TEXCOORD_" + std::to_string(out->texcoord) +
+                                    " is not read (only sets 0 and 1); the texture is ignored");
+    *out = TextureRef{};
+    return Status::ok();
+  }
+  PB_RETURN_IF_ERROR(decodeTexture(info.index, pointer, &out->texture));
+  if (out->texture >= 0) scene_->store_uv[out->texcoord] = true;
   return Status::ok();
 }
 
@@ -252,8 +490,10 @@ Status Importer::readMaterials() {
     const std::string p = "/materials/" + std::to_string(i);
     Material out;
     const auto& bc = m.pbrMetallicRoughness.baseColorFactor;
-    if (bc.size() == 4)
+    if (bc.size() == 4) {
       out.albedo = glm::vec3(float(bc[0]), float(bc[1]), float(bc[2]));
+      out.alpha = float(bc[3]);
+    }
     if (m.emissiveFactor.size() == 3)
       out.emission = glm::vec3(float(m.emissiveFactor[0]), float(m.emissiveFactor[1]),
                                float(m.emissiveFactor[2]));
@@ -276,11 +516,26 @@ Status Importer::readMaterials() {
       if (!std::isfinite(out.emission[c]) || out.emission[c] < 0)
         return bad(p + "/emissiveFactor", "components must be finite and >= 0");
     }
+    if (!(out.alpha >= 0 && out.alpha <= 1))
+      return bad(p + "/pbrMetallicRoughness/baseColorFactor/3", "alpha must lie in [0, 1]");
     out.double_sided = m.doubleSided;
-    if (m.pbrMetallicRoughness.baseColorTexture.index >= 0 || m.emissiveTexture.index >= 0)
-      warn(p, "textures are not sampled yet; the bake uses the material's factors");
+    if (m.alphaMode == "MASK") out.alpha_mode = AlphaMode::kMask;
+    else if (m.alphaMode == "BLEND") out.alpha_mode = AlphaMode::kBlend;
+    else if (m.alphaMode != "OPAQUE") return bad(p + "/alphaMode", "unknown alphaMode '" + m.alphaMode + "'");
+    out.alpha_cutoff = float(m.alphaCutoff);
+    if (!(out.alpha_cutoff >= 0) || !std::isfinite(out.alpha_cutoff))
+      return bad(p + "/alphaCutoff", "must be a finite number >= 0");
+    PB_RETURN_IF_ERROR(readTextureRef(m.pbrMetallicRoughness.baseColorTexture,
+                                      p + "/pbrMetallicRoughness/baseColorTexture", m, &out.base_color));
+    tinygltf::TextureInfo emissive;
+    emissive.index = m.emissiveTexture.index;
+    emissive.texCoord = m.emissiveTexture.texCoord;
+    emissive.extensions = m.emissiveTexture.extensions;
+    if (out.emits())
+      PB_RETURN_IF_ERROR(readTextureRef(emissive, p + "/emissiveTexture", m, &out.emissive));
     scene_->materials.push_back(out);
   }
+  scene_->counts.materials = model_.materials.size();
   default_material_ = uint32_t(scene_->materials.size());
   scene_->materials.push_back(Material{});  // glTF default material
   return Status::ok();
@@ -354,7 +609,10 @@ Status Importer::addMesh(int mesh_index, const glm::mat4& world_from_mesh) {
     return bad(mp, "mesh does not exist");
   const bool flip = glm::determinant(glm::mat3(world_from_mesh)) < 0;
   const auto& mesh = model_.meshes[size_t(mesh_index)];
-  std::vector<glm::vec3> positions;
+  static const AttributeRule kPosition{"POSITION", {3}, true, true};
+  static const AttributeRule kTexcoord{"TEXCOORD", {2}, true, true};
+  static const AttributeRule kColour{"COLOR_0", {3, 4}, false, false};
+  std::vector<glm::vec4> positions, uv[2], colour;
   std::vector<uint32_t> indices;
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
     const auto& prim = mesh.primitives[pi];
@@ -367,13 +625,33 @@ Status Importer::addMesh(int mesh_index, const glm::mat4& world_from_mesh) {
       ++scene_->counts.primitives_skipped;
       continue;
     }
+    if (prim.extensions.count("KHR_draco_mesh_compression"))
+      return {ErrorCode::kUnsupported,
+              path_ + ": " + pp + "/extensions: KHR_draco_mesh_compression is not supported"};
     auto pos = prim.attributes.find("POSITION");
     if (pos == prim.attributes.end()) {
       warn(pp, "primitive has no POSITION; skipped");
       ++scene_->counts.primitives_skipped;
       continue;
     }
-    PB_RETURN_IF_ERROR(readPositions(pos->second, pp + "/attributes/POSITION", &positions));
+    int nc = 0;
+    PB_RETURN_IF_ERROR(readAttribute(pos->second, pp + "/attributes/POSITION", kPosition, &positions, &nc));
+    auto optional = [&](const char* name, const AttributeRule& rule, bool wanted,
+                        std::vector<glm::vec4>* out) -> Status {
+      out->clear();
+      auto it = prim.attributes.find(name);
+      if (!wanted || it == prim.attributes.end()) return Status::ok();
+      int n = 0;
+      PB_RETURN_IF_ERROR(readAttribute(it->second, pp + "/attributes/" + name, rule, out, &n));
+      if (out->size() != positions.size())
+        return bad(pp + "/attributes/" + name, std::string(name) + " has " +
+                                                   std::to_string(out->size()) + " elements but POSITION has " +
+                                                   std::to_string(positions.size()));
+      return Status::ok();
+    };
+    PB_RETURN_IF_ERROR(optional("TEXCOORD_0", kTexcoord, scene_->store_uv[0], &uv[0]));
+    PB_RETURN_IF_ERROR(optional("TEXCOORD_1", kTexcoord, scene_->store_uv[1], &uv[1]));
+    PB_RETURN_IF_ERROR(optional("COLOR_0", kColour, scene_->store_colour, &colour));
     if (prim.indices >= 0) {
       PB_RETURN_IF_ERROR(readIndices(prim.indices, pp + "/indices", positions.size(), &indices));
     } else {
@@ -387,10 +665,24 @@ Status Importer::addMesh(int mesh_index, const glm::mat4& world_from_mesh) {
                                          " does not exist");
       material = uint32_t(prim.material);
     }
-    for (auto& p : positions) p = glm::vec3(world_from_mesh * glm::vec4(p, 1.0f));
+    for (auto& p : positions) p = world_from_mesh * glm::vec4(glm::vec3(p), 1.0f);
+    const bool corners = scene_->store_uv[0] || scene_->store_uv[1] || scene_->store_colour;
     auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
       if (flip) std::swap(b, c);
-      scene_->addTriangle(positions[a], positions[b], positions[c], material);
+      if (!corners) {
+        scene_->addTriangle(glm::vec3(positions[a]), glm::vec3(positions[b]),
+                            glm::vec3(positions[c]), material);
+        return;
+      }
+      Corners k;
+      const uint32_t v[3] = {a, b, c};
+      for (int i = 0; i < 3; ++i) {
+        for (int set = 0; set < 2; ++set)
+          if (!uv[set].empty()) k.uv[set][i] = glm::vec2(uv[set][v[i]]);
+        if (!colour.empty()) k.colour[i] = colour[v[i]];
+      }
+      scene_->addTriangle(glm::vec3(positions[a]), glm::vec3(positions[b]), glm::vec3(positions[c]),
+                          material, &k);
     };
     const size_t n = indices.size();
     if (mode == TINYGLTF_MODE_TRIANGLES) {
@@ -404,6 +696,70 @@ Status Importer::addMesh(int mesh_index, const glm::mat4& world_from_mesh) {
       for (size_t i = 1; i + 1 < n; ++i) emit(indices[0], indices[i], indices[i + 1]);
     }
   }
+  return Status::ok();
+}
+
+// A boolean-like extras value: true, or a non-zero number (Blender exports 0/1 ints).
+bool truthy(const tinygltf::Value& v) {
+  if (v.IsBool()) return v.Get<bool>();
+  if (v.IsNumber()) return v.GetNumberAsDouble() != 0.0;
+  return false;
+}
+
+Status Importer::readAuthoring(int node_index, const tinygltf::Node& node,
+                               const glm::mat4& world_from_node, bool* is_helper) {
+  *is_helper = false;
+  const auto& ex = node.extras;
+  if (!ex.IsObject()) return Status::ok();
+  const std::string np = "/nodes/" + std::to_string(node_index) + "/extras";
+  const tinygltf::Value* probe = nullptr;
+  const tinygltf::Value* volume = nullptr;
+  const tinygltf::Value* spacing = nullptr;
+  std::string base;
+  if (ex.Has("probebake")) {
+    const auto& pb = ex.Get("probebake");
+    if (!pb.IsObject()) return bad(np + "/probebake", "must be an object");
+    base = np + "/probebake/";
+    if (pb.Has("probe")) probe = &pb.Get("probe");
+    if (pb.Has("volume")) volume = &pb.Get("volume");
+    if (pb.Has("spacing")) spacing = &pb.Get("spacing");
+    if (volume && volume->IsObject() && volume->Has("spacing")) spacing = &volume->Get("spacing");
+  } else {
+    base = np + "/probebake_";
+    if (ex.Has("probebake_probe")) probe = &ex.Get("probebake_probe");
+    if (ex.Has("probebake_volume")) volume = &ex.Get("probebake_volume");
+    if (ex.Has("probebake_spacing")) spacing = &ex.Get("probebake_spacing");
+  }
+  for (auto [v, key] : {std::pair{probe, "probe"}, std::pair{volume, "volume"}})
+    if (v && !v->IsBool() && !v->IsNumber() && !(v == volume && v->IsObject()))
+      return bad(base + key, "must be true or false");
+  const bool is_probe = probe && truthy(*probe);
+  const bool is_volume = volume && (volume->IsObject() || truthy(*volume));
+  if (is_probe && is_volume) return bad(np, "a node is either a probe marker or a volume, not both");
+  if (is_probe) {
+    scene_->markers.push_back(glm::vec3(world_from_node[3]));
+    scene_->marker_nodes.push_back(uint32_t(node_index));
+    ++scene_->counts.markers;
+  }
+  if (is_volume) {
+    ProbeVolume v;
+    v.world_from_cube = world_from_node;
+    v.node = uint32_t(node_index);
+    if (spacing) {
+      if (!spacing->IsNumber() || !(spacing->GetNumberAsDouble() > 0) ||
+          !std::isfinite(spacing->GetNumberAsDouble()))
+        return bad(base + "spacing", "must be a number > 0 (scene units)");
+      v.spacing = float(spacing->GetNumberAsDouble());
+    }
+    if (!(std::abs(glm::determinant(glm::mat3(world_from_node))) > 0))
+      warn("/nodes/" + std::to_string(node_index), "probe volume is flat (a zero scale)");
+    scene_->volumes.push_back(v);
+    ++scene_->counts.volumes;
+  }
+  *is_helper = is_probe || is_volume;
+  if (*is_helper && node.mesh >= 0)
+    warn("/nodes/" + std::to_string(node_index),
+         "the mesh of a probe marker or volume node is a helper and is not baked");
   return Status::ok();
 }
 
@@ -450,7 +806,9 @@ Status Importer::visit(int root, const glm::mat4& world_from_parent, std::vector
     for (int i = 0; i < 16; ++i)
       if (!std::isfinite(glm::value_ptr(world_from_node)[i]))
         return bad(np, "transform is not finite");
-    if (node.mesh >= 0) PB_RETURN_IF_ERROR(addMesh(node.mesh, world_from_node));
+    bool helper = false;
+    PB_RETURN_IF_ERROR(readAuthoring(item.node, node, world_from_node, &helper));
+    if (node.mesh >= 0 && !helper) PB_RETURN_IF_ERROR(addMesh(node.mesh, world_from_node));
     PB_RETURN_IF_ERROR(addLight(item.node, node, world_from_node));
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
       stack.push_back({*it, world_from_node});
@@ -458,16 +816,25 @@ Status Importer::visit(int root, const glm::mat4& world_from_parent, std::vector
   return Status::ok();
 }
 
-Status Importer::run(int scene_index) {
+Status Importer::run() {
+  const int scene_index = options_.scene_index;
   const std::string& v = model_.asset.version;
   if (v.size() < 2 || v[0] != '2' || v[1] != '.')
     return {ErrorCode::kUnsupported,
             path_ + ": /asset/version: glTF version '" + v + "' is not supported (glTF 2.x only)"};
-  for (const auto& e : model_.extensionsRequired)
-    if (!kSupportedRequired.count(e))
+  for (size_t i = 0; i < model_.extensionsRequired.size(); ++i) {
+    const std::string& e = model_.extensionsRequired[i];
+    if (kSupportedRequired.count(e)) continue;
+    if (!options_.allow_unsupported_required)
       return {ErrorCode::kUnsupported,
-              path_ + ": /extensionsRequired: requires extension " + e +
-                  ", which probebake does not support"};
+              path_ + ": /extensionsRequired/" + std::to_string(i) + ": requires extension " + e +
+                  ", which probebake does not support (--allow-unsupported-required ignores it)"};
+    warn("/extensionsRequired/" + std::to_string(i),
+         "requires extension " + e + ", which probebake ignores (--allow-unsupported-required)");
+  }
+  for (const auto& mesh : model_.meshes)
+    for (const auto& prim : mesh.primitives)
+      if (prim.attributes.count("COLOR_0")) scene_->store_colour = true;
   PB_RETURN_IF_ERROR(readMaterials());
   PB_RETURN_IF_ERROR(readLights());
   std::vector<char> seen(model_.nodes.size(), 0);
@@ -534,7 +901,8 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
   if (cec) return {ErrorCode::kIo, path + ": cannot resolve the asset's folder"};
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks({&fileExists, &expandPath, &readWholeFile, &writeWholeFile, &confinement});
-  loader.SetImageLoader(&skipImage, nullptr);
+  EncodedImages images;
+  loader.SetImageLoader(&keepImageBytes, &images);
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
@@ -559,8 +927,8 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
     return {ErrorCode::kBadInput, path + ": " + (err.empty() ? "not a valid glTF file" : err)};
   }
   try {
-    Importer importer(path, model, reporter, scene);
-    PB_RETURN_IF_ERROR(importer.run(options.scene_index));
+    Importer importer(path, model, options, images, reporter, scene);
+    PB_RETURN_IF_ERROR(importer.run());
   } catch (const std::exception& e) {
     return {ErrorCode::kBadInput, path + ": " + e.what()};
   }

@@ -1,10 +1,12 @@
 #include "image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "atomic_file.h"
 
@@ -112,6 +114,61 @@ Status readRgbImage(const std::string& path, int* width, int* height, std::vecto
   for (size_t i = 0; i < size_t(spec.width) * size_t(spec.height); ++i)
     for (int c = 0; c < 3; ++c)
       (*rgb)[i * 3 + size_t(c)] = all[i * size_t(spec.nchannels) + size_t(std::min(c, spec.nchannels - 1))];
+  return Status::ok();
+}
+
+Status decodeTextureImage(const std::vector<unsigned char>& bytes, int* width, int* height,
+                          std::vector<uint8_t>* rgba) {
+  using namespace OIIO;
+  // OIIO picks its reader from the name; the bytes decide which name to give.
+  const char* name = nullptr;
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) name = "texture.png";
+  else if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) name = "texture.jpg";
+  else if (bytes.size() >= 12 && std::memcmp(bytes.data(), "RIFF", 4) == 0 &&
+           std::memcmp(bytes.data() + 8, "WEBP", 4) == 0)
+    name = "texture.webp";
+  if (!name) {
+    const bool ktx2 = bytes.size() >= 12 && std::memcmp(bytes.data(), "\xABKTX 20", 7) == 0;
+    return {ErrorCode::kUnsupported,
+            ktx2 ? "KTX2 images are not decoded" : "not a PNG, JPEG or WebP image"};
+  }
+  Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+  ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // glTF alpha is straight, not premultiplied
+  config.attribute("oiio:reorient", 0);
+  auto in = ImageInput::open(name, &config, &reader);
+  if (!in) {
+    std::string err = geterror();
+    for (auto& c : err)
+      if (c == '\n') c = ' ';
+    return {ErrorCode::kBadInput, "cannot decode: " + err};
+  }
+  const ImageSpec& spec = in->spec();
+  const int nc = spec.nchannels;
+  if (spec.width <= 0 || spec.height <= 0 || spec.width > 16384 || spec.height > 16384 ||
+      nc < 1 || nc > 4)
+    return {ErrorCode::kBadInput, "image of " + std::to_string(spec.width) + "x" +
+                                      std::to_string(spec.height) + "x" + std::to_string(nc) +
+                                      " is not usable"};
+  const size_t texels = size_t(spec.width) * size_t(spec.height);
+  std::vector<uint8_t> raw(texels * size_t(nc));
+  if (!in->read_image(0, 0, 0, nc, TypeDesc::UINT8, raw.data())) {
+    std::string err = in->geterror();
+    for (auto& c : err)
+      if (c == '\n') c = ' ';
+    return {ErrorCode::kBadInput, "cannot decode: " + err};
+  }
+  in->close();
+  rgba->resize(texels * 4);
+  for (size_t i = 0; i < texels; ++i) {
+    const uint8_t* p = &raw[i * size_t(nc)];
+    uint8_t* q = &(*rgba)[i * 4];
+    if (nc <= 2) q[0] = q[1] = q[2] = p[0];
+    else q[0] = p[0], q[1] = p[1], q[2] = p[2];
+    q[3] = nc == 2 ? p[1] : nc == 4 ? p[3] : 255;
+  }
+  *width = spec.width;
+  *height = spec.height;
   return Status::ok();
 }
 

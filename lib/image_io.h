@@ -1,6 +1,7 @@
 // EXR output through OpenImageIO: the only file that includes OIIO headers.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,5 +34,11 @@ Status writePngPreviewTemporary(const Image& image, const std::string& temporary
 // Reads the first three channels of an image file (EXR, HDR, anything OIIO reads) as linear
 // float RGB, row 0 at the top.
 Status readRgbImage(const std::string& path, int* width, int* height, std::vector<float>* rgb);
+
+// Decodes an encoded material texture (PNG, JPEG or WebP, recognised by its signature) into 8-bit
+// RGBA as stored: colour stays sRGB-encoded, alpha unassociated; grey and grey+alpha images
+// are expanded. Textures larger than 16384 x 16384 are refused.
+Status decodeTextureImage(const std::vector<unsigned char>& bytes, int* width, int* height,
+                          std::vector<uint8_t>* rgba);
 
 }  // namespace probebake

@@ -10,6 +10,9 @@ EmitterTable::EmitterTable(const Scene& scene) : scene_(scene) {
   std::vector<double> power;
   std::vector<double> area;
   for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
+    // The factor bounds a textured emitter's radiance: its texels only scale it down, so the
+    // table samples every point that can emit (unbiased; texture-weighted power would only
+    // lower variance).
     const Material& m = scene.materials[scene.triangle_material[i]];
     const double peak = std::max({m.emission.x, m.emission.y, m.emission.z});
     if (!(peak > 0)) continue;
@@ -45,7 +48,7 @@ EmitterTable::Sample EmitterTable::sample(float u0, float u1, float u2) const {
   const float b0 = 1.0f - su, b1 = u2 * su;
   const glm::vec3 p = b0 * scene_.vertices[t.x] + b1 * scene_.vertices[t.y] +
                       (1.0f - b0 - b1) * scene_.vertices[t.z];
-  return {tri, p, pdf_area_[tri]};
+  return {tri, p, pdf_area_[tri], b1, 1.0f - b0 - b1};
 }
 
 float EmitterTable::pdfSolidAngle(uint32_t triangle, const glm::vec3& from,

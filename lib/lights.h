@@ -20,6 +20,7 @@ class EmitterTable {
     uint32_t triangle;
     glm::vec3 point;
     float pdf_area;  // selection probability / area, per m^2 (scene units^2)
+    float u, v;      // barycentrics of `point` (Hit's convention)
   };
   // Picks an emitter with u0 and a uniform point on it with (u1, u2), all in [0, 1).
   Sample sample(float u0, float u1, float u2) const;

@@ -5,6 +5,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -55,6 +56,38 @@ RTCRay makeRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far
   return r;
 }
 
+// Embree filter for alpha-tested triangles (MASK and BLEND materials): rejects a hit whose
+// coverage fails. BLEND coverage is compared against a hash of the ray and the triangle, so
+// the same ray always makes the same choice (deterministic for any thread count).
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    const Material& m = scene->materials[scene->triangle_material[prim]];
+    if (!m.cutout()) continue;
+    const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+    const float a = scene->coverage(prim, u, v);
+    bool keep;
+    if (m.alpha_mode == AlphaMode::kMask) {
+      keep = a >= m.alpha_cutoff;
+    } else {
+      const float f[6] = {RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
+                          RTCRayN_org_z(args->ray, args->N, i), RTCRayN_dir_x(args->ray, args->N, i),
+                          RTCRayN_dir_y(args->ray, args->N, i), RTCRayN_dir_z(args->ray, args->N, i)};
+      uint64_t h = 0x9E3779B97F4A7C15ull ^ prim;
+      for (float x : f) {
+        uint32_t bits;
+        std::memcpy(&bits, &x, 4);
+        h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
+        h ^= h >> 31;
+      }
+      keep = float(h >> 40) * (1.0f / 16777216.0f) < a;
+    }
+    if (!keep) args->valid[i] = 0;
+  }
+}
+
 }  // namespace
 
 RayTracer::RayTracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -94,6 +127,11 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
       idx[3 * i + 1] = scene.triangles[i].y;
       idx[3 * i + 2] = scene.triangles[i].z;
     }
+    if (scene.hasCutouts()) {
+      rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
+      rtcSetGeometryIntersectFilterFunction(geom, &alphaFilter);
+      rtcSetGeometryOccludedFilterFunction(geom, &alphaFilter);
+    }
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(impl->scene, geom, 0);
     rtcReleaseGeometry(geom);
@@ -117,6 +155,8 @@ bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, 
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit->triangle = rh.hit.primID;
   hit->t = rh.ray.tfar;
+  hit->u = rh.hit.u;
+  hit->v = rh.hit.v;
   return true;
 }
 

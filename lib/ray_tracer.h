@@ -13,11 +13,14 @@ namespace probebake {
 struct Hit {
   uint32_t triangle = 0;
   float t = 0;
+  float u = 0, v = 0;  // barycentrics: p = (1 - u - v) a + u b + v c
 };
 
 class RayTracer {
  public:
-  // Builds the BVH over scene.triangles. The scene must outlive the tracer.
+  // Builds the BVH over scene.triangles. The scene must outlive the tracer. Triangles with an
+  // alpha MASK or BLEND material are tested in an Embree filter: a hit whose coverage fails
+  // is skipped by every query, so rays pass through cut-out texels.
   static Status build(const Scene& scene, std::unique_ptr<RayTracer>* out);
   ~RayTracer();
   RayTracer(const RayTracer&) = delete;

@@ -95,7 +95,7 @@ Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& pr
           for (int k = 0; k < 3; ++k) px[k] = scene.sky[k];
           continue;
         }
-        const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
+        const SurfacePoint m = scene.surface(hit.triangle, hit.u, hit.v);
         glm::vec3 nrm = normals[hit.triangle];
         if (glm::dot(nrm, d) > 0) nrm = -nrm;
         const glm::vec3 p = eye + t_hit * d + 1e-4f * radius * nrm;

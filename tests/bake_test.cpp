@@ -94,7 +94,7 @@ TEST(Bake, GroundPlaneUnderUniformSkyGivesRhoPiLFromBelow) {
   // just above it sees the sky above (E_up = pi L) and the plane's radiance rho L below
   // (E_down = rho pi L), up to the sliver of sky beyond the plane's edge.
   Scene s;
-  s.materials.push_back(Material{glm::vec3(0.5f), glm::vec3(0.0f), false});
+  s.materials.push_back(Material::lambert(glm::vec3(0.5f), glm::vec3(0.0f)));
   const float h = 1e4f;
   s.addTriangle({-h, 0, -h}, {-h, 0, h}, {h, 0, h}, 0);
   s.addTriangle({-h, 0, -h}, {h, 0, h}, {h, 0, -h}, 0);
@@ -191,7 +191,7 @@ TEST(Bake, EmissiveQuadMatchesSolidAngleAndFormFactorWithAndWithoutLightSampling
   const double a = 0.6, bw = 0.4, h = 0.5, le = 3.0;
   auto make = [&] {
     Scene s;
-    s.materials.push_back(Material{glm::vec3(0.0f), glm::vec3(float(le)), false});
+    s.materials.push_back(Material::lambert(glm::vec3(0.0f), glm::vec3(float(le))));
     const float x = float(a / 2), z = float(bw / 2), y = float(h);
     s.addTriangle({-x, y, -z}, {x, y, -z}, {x, y, z}, 0);  // normal -y: faces the probe
     s.addTriangle({-x, y, -z}, {x, y, z}, {-x, y, z}, 0);
