@@ -136,9 +136,11 @@ Status decodeTextureImage(const std::vector<unsigned char>& bytes, int* width, i
   ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // glTF alpha is straight, not premultiplied
   config.attribute("oiio:reorient", 0);
-  auto in = ImageInput::open(name, &config, &reader);
-  if (!in) {
-    std::string err = geterror();
+  // open(name, config, proxy) ignores the proxy when a config is given: attach it first.
+  auto in = ImageInput::create(name, false, nullptr, &reader);
+  ImageSpec spec_read;
+  if (!in || !in->set_ioproxy(&reader) || !in->open(name, spec_read, config)) {
+    std::string err = in ? in->geterror() : geterror();
     for (auto& c : err)
       if (c == '\n') c = ' ';
     return {ErrorCode::kBadInput, "cannot decode: " + err};

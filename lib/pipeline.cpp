@@ -54,10 +54,25 @@ std::string sceneHash(const Scene& s) {
   h.addVector(s.triangle_material);
   for (const auto& m : s.materials) {
     h.add(&m.albedo, sizeof m.albedo);
+    h.add(&m.alpha, sizeof m.alpha);
     h.add(&m.emission, sizeof m.emission);
-    const char ds = m.double_sided ? 1 : 0;
-    h.add(&ds, 1);
+    for (const TextureRef* t : {&m.base_color, &m.emissive}) {
+      h.add(&t->texture, sizeof t->texture);
+      h.add(&t->texcoord, sizeof t->texcoord);
+      h.add(&t->transform, sizeof t->transform);
+    }
+    const char flags[3] = {char(m.double_sided), char(m.alpha_mode), 0};
+    h.add(flags, 3);
+    h.add(&m.alpha_cutoff, sizeof m.alpha_cutoff);
   }
+  for (const auto& t : s.textures) {
+    h.addVector(t.rgba);
+    const int32_t dims[5] = {t.width, t.height, int32_t(t.wrap_s), int32_t(t.wrap_t), t.nearest};
+    h.add(dims, sizeof dims);
+  }
+  h.addVector(s.corner_uv[0]);
+  h.addVector(s.corner_uv[1]);
+  h.addVector(s.corner_colour);
   h.add(&s.sky, sizeof s.sky);
   return h.hex();
 }
@@ -94,37 +109,42 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
 
-  std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> offsets;
-  std::vector<bool> relocated;
-  float spacing = 0;
-  std::string placement;
+  PlacementSettings placement_settings = settings.placement;
   if (!settings.positions_path.empty()) {
-    PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &positions));
-    placement = "positions";
-  } else {
-    const Status placed = placeGrid(scene.bounds, settings.grid, &positions, &spacing);
-    if (!placed.isOk())
-      return {placed.code(), settings.scene_path + ": " + placed.message()};
-    placement = "grid";
-    result->candidates = positions.size();
-    if (settings.validity) {
-      PlacedProbes placed_probes =
-          validateAndRelocate(scene, *tracer, positions, spacing, ValiditySettings{});
-      positions = std::move(placed_probes.positions);
-      offsets = std::move(placed_probes.offsets);
-      relocated = std::move(placed_probes.relocated);
-      result->dropped = std::move(placed_probes.dropped);
-      result->relocated = size_t(std::count(relocated.begin(), relocated.end(), true));
-      reporter.stage("validity: " + std::to_string(result->candidates) + " candidates, " +
-                     std::to_string(result->relocated) + " relocated out of geometry, " +
-                     std::to_string(result->dropped.size()) + " dropped");
-      if (positions.empty())
-        return {ErrorCode::kBadInput, settings.scene_path +
-                                          ": every grid probe lies inside geometry; give "
-                                          "--positions or a finer --spacing"};
-    }
+    PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &placement_settings.positions));
+    if (placement_settings.mode != PlacementMode::kAuto &&
+        placement_settings.mode != PlacementMode::kPositions)
+      return {ErrorCode::kUsage, std::string("--positions conflicts with --placement ") +
+                                     placementModeName(placement_settings.mode)};
   }
+  Placement& placed = result->placed;
+  {
+    const Status s = placeProbes(scene, *tracer, placement_settings, &placed);
+    if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
+  }
+  const std::string placement = placementModeName(placed.mode);
+  const float spacing = placed.spacing;
+  std::vector<glm::vec3> positions, offsets;
+  std::vector<bool> relocated;
+  for (const auto& p : placed.probes)
+    if (p.kept()) {
+      positions.push_back(p.position);
+      offsets.push_back(p.position - p.candidate);
+      relocated.push_back(p.status == ProbeStatus::kRelocated);
+    }
+  result->candidates = placed.probes.size();
+  result->relocated = placed.count(ProbeStatus::kRelocated);
+  for (const auto& p : placed.probes)
+    if (!p.kept()) result->dropped.push_back(p.candidate);
+  if (placed.mode != PlacementMode::kPositions)
+    reporter.stage("validity: " + std::to_string(result->candidates) + " candidates, " +
+                   std::to_string(result->relocated) + " relocated out of geometry, " +
+                   std::to_string(placed.count(ProbeStatus::kInside)) + " dropped inside, " +
+                   std::to_string(placed.count(ProbeStatus::kMerged)) + " merged");
+  if (positions.empty())
+    return {ErrorCode::kBadInput, settings.scene_path +
+                                      ": every candidate probe lies inside geometry; give "
+                                      "--positions or a finer --spacing"};
   reporter.stage("place: " + std::to_string(positions.size()) + " probes (" + placement +
                  (spacing > 0 ? ", spacing " + formatFloat(spacing) : std::string()) + ")");
 
@@ -210,8 +230,12 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                 << "env=" << std::filesystem::path(settings.env_path).filename().string() << "\n"
                 << "env_intensity=" << formatFloat(settings.env_intensity) << "\n"
                 << "env_rotation=" << formatFloat(settings.env_rotation) << "\n"
-                << "validity=" << (settings.validity && placement == "grid" ? "relocate" : "off")
+                << "validity="
+                << (settings.placement.validity && placed.mode != PlacementMode::kPositions
+                        ? "relocate"
+                        : "off")
                 << "\n"
+                << "adaptive_levels=" << settings.placement.adaptive_levels << "\n"
                 << "visibility_resolution=" << settings.visibility_resolution << "\n"
                 << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"

@@ -22,15 +22,14 @@ struct PipelineSettings {
   std::string debug_dir;       // empty: no debug images
   std::string report_path;     // empty: no JSON report
   bool png = false;            // PNG previews beside the debug EXRs
-  bool validity = true;        // grid probes inside geometry are relocated or dropped
   std::vector<uint32_t> debug_probes;  // irradiance maps probe_<id>.exr for these probes
   std::string reference_path;  // a reference probes.bin at the same positions: error_atlas.exr
-  std::string positions_path;  // empty: place a grid
+  std::string positions_path;  // JSON positions file (placement "positions"; auto picks it)
   std::string env_path;        // equirectangular environment map (replaces the sky colour)
   float env_intensity = 1.0f;
   float env_rotation = 0.0f;   // degrees about +Y
   ImportOptions import;
-  GridSettings grid;
+  PlacementSettings placement;
   BakeSettings bake;
   int threads = 0;  // 0: all cores. Never changes the output bytes.
   bool sh_half = false;  // store SH as float16
@@ -51,6 +50,7 @@ struct PipelineResult {
   std::string placement;
   size_t candidates = 0, relocated = 0;
   std::vector<glm::vec3> dropped;
+  Placement placed;                   // every candidate and what became of it
   std::vector<std::string> written;  // final paths, in write order
 };
 

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace probebake {
 
@@ -43,6 +46,310 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
         out->push_back(p);
       }
   if (spacing_used) *spacing_used = spacing;
+  return Status::ok();
+}
+
+const char* placementModeName(PlacementMode m) {
+  switch (m) {
+    case PlacementMode::kAuto: return "auto";
+    case PlacementMode::kGrid: return "grid";
+    case PlacementMode::kMarkers: return "markers";
+    case PlacementMode::kVolumes: return "volumes";
+    case PlacementMode::kPositions: return "positions";
+  }
+  return "?";
+}
+
+const char* probeSourceName(ProbeSource s) {
+  switch (s) {
+    case ProbeSource::kGrid: return "grid";
+    case ProbeSource::kVolume: return "volume";
+    case ProbeSource::kMarker: return "marker";
+    case ProbeSource::kPositions: return "positions";
+    case ProbeSource::kRefined: return "refined";
+  }
+  return "?";
+}
+
+const char* probeStatusName(ProbeStatus s) {
+  switch (s) {
+    case ProbeStatus::kValid: return "valid";
+    case ProbeStatus::kRelocated: return "relocated";
+    case ProbeStatus::kInside: return "dropped_inside_geometry";
+    case ProbeStatus::kMerged: return "dropped_merged";
+    case ProbeStatus::kPruned: return "dropped_pruned";
+  }
+  return "?";
+}
+
+std::vector<glm::vec3> Placement::keptPositions() const {
+  std::vector<glm::vec3> p;
+  for (const auto& r : probes)
+    if (r.kept()) p.push_back(r.position);
+  return p;
+}
+
+size_t Placement::count(ProbeStatus s) const {
+  return size_t(std::count_if(probes.begin(), probes.end(),
+                              [s](const PlacedProbe& p) { return p.status == s; }));
+}
+
+namespace {
+
+float defaultSpacing(const Bounds& b, float requested) {
+  if (requested > 0) return requested;
+  const glm::vec3 e = b.extent();
+  const float longest = std::max({e.x, e.y, e.z});
+  return longest > 0 ? longest / 8.0f : 1.0f;
+}
+
+// Cell centres of a grid over a volume's cube [-1, 1]^3: at least 2 per axis of non-zero
+// length, so a volume alone still spans 3-D.
+Status placeVolume(const ProbeVolume& v, float spacing, uint64_t max_probes, uint32_t index,
+                   std::vector<PlacedProbe>* out) {
+  uint64_t n[3], total = 1;
+  for (int a = 0; a < 3; ++a) {
+    const float len = 2.0f * glm::length(glm::vec3(v.world_from_cube[a]));
+    n[a] = len > 0 ? uint64_t(std::max(2.0, std::min(1e7, std::ceil(double(len) / spacing)))) : 1;
+    total *= n[a];
+    if (total > max_probes)
+      return {ErrorCode::kUsage, "/nodes/" + std::to_string(v.node) + ": the probe volume at spacing " +
+                                     std::to_string(spacing) + " would exceed " +
+                                     std::to_string(max_probes) + " probes"};
+  }
+  for (uint64_t k = 0; k < n[2]; ++k)
+    for (uint64_t j = 0; j < n[1]; ++j)
+      for (uint64_t i = 0; i < n[0]; ++i) {
+        const glm::vec3 local(float(-1.0 + (2.0 * double(i) + 1.0) / double(n[0])),
+                              float(-1.0 + (2.0 * double(j) + 1.0) / double(n[1])),
+                              float(-1.0 + (2.0 * double(k) + 1.0) / double(n[2])));
+        PlacedProbe p;
+        p.candidate = p.position = glm::vec3(v.world_from_cube * glm::vec4(local, 1.0f));
+        p.spacing = spacing;
+        p.source = ProbeSource::kVolume;
+        p.origin = index;
+        out->push_back(p);
+      }
+  return Status::ok();
+}
+
+using Key = std::tuple<int64_t, int64_t, int64_t>;
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    uint64_t h = uint64_t(std::get<0>(k)) * 0x9E3779B97F4A7C15ull;
+    h ^= uint64_t(std::get<1>(k)) * 0xC2B2AE3D27D4EB4Full + (h >> 29);
+    h ^= uint64_t(std::get<2>(k)) * 0x165667B19E3779F9ull + (h >> 31);
+    return size_t(h);
+  }
+};
+
+// Geometry-adaptive octree over the bounds: a cell is split while geometry passes within it
+// (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
+// each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
+// coarsest, and the probe count follows the surface area rather than the volume.
+Status placeAdaptive(const Scene& scene, float spacing, uint32_t levels, uint64_t max_probes,
+                     std::vector<PlacedProbe>* out) {
+  Bounds b = scene.bounds;
+  for (int a = 0; a < 3; ++a)
+    if (b.max[a] - b.min[a] <= 0) b.min[a] -= 0.5f * spacing, b.max[a] += 0.5f * spacing;
+  const glm::dvec3 lo(b.min), extent = glm::dvec3(b.max) - lo;
+  const double coarse = double(spacing) * double(1u << levels);
+  int64_t roots[3];
+  glm::dvec3 fine;  // finest cell size per axis
+  for (int a = 0; a < 3; ++a) {
+    roots[a] = int64_t(std::max(2.0, std::ceil(extent[a] / coarse)));
+    fine[a] = extent[a] / double(roots[a] << levels);
+  }
+  const int64_t res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
+  if (double(res[0]) * double(res[1]) * double(res[2]) > 1e12)
+    return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
+                                   " is too fine for the scene; raise --spacing"};
+  // Occupied finest cells, then every coarser level by halving the indices.
+  std::vector<std::unordered_set<Key, KeyHash>> occupied(levels + 1);
+  uint64_t marks = 0;
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const auto& tri = scene.triangles[t];
+    const glm::dvec3 a(scene.vertices[tri.x]), bb(scene.vertices[tri.y]), c(scene.vertices[tri.z]);
+    const glm::dvec3 mn = glm::min(a, glm::min(bb, c)), mx = glm::max(a, glm::max(bb, c));
+    int64_t i0[3], i1[3];
+    for (int k = 0; k < 3; ++k) {
+      i0[k] = std::clamp<int64_t>(int64_t(std::floor((mn[k] - lo[k]) / fine[k])) - 1, 0, res[k] - 1);
+      i1[k] = std::clamp<int64_t>(int64_t(std::floor((mx[k] - lo[k]) / fine[k])) + 1, 0, res[k] - 1);
+    }
+    marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
+    if (marks > 200000000ull)
+      return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
+                                     " touches too many cells; raise --spacing or lower the levels"};
+    for (int64_t z = i0[2]; z <= i1[2]; ++z)
+      for (int64_t y = i0[1]; y <= i1[1]; ++y)
+        for (int64_t x = i0[0]; x <= i1[0]; ++x) occupied[levels].insert({x, y, z});
+  }
+  for (uint32_t l = levels; l > 0; --l)
+    for (const auto& [x, y, z] : occupied[l]) occupied[l - 1].insert({x >> 1, y >> 1, z >> 1});
+  struct Cell {
+    int64_t x, y, z;
+    uint32_t level;
+  };
+  for (int64_t rz = 0; rz < roots[2]; ++rz)
+    for (int64_t ry = 0; ry < roots[1]; ++ry)
+      for (int64_t rx = 0; rx < roots[0]; ++rx) {
+        std::vector<Cell> stack{{rx, ry, rz, 0}};
+        while (!stack.empty()) {
+          const Cell c = stack.back();
+          stack.pop_back();
+          if (c.level < levels && occupied[c.level].count({c.x, c.y, c.z})) {
+            for (int child = 7; child >= 0; --child)  // pushed in reverse: visited 0..7
+              stack.push_back({2 * c.x + (child & 1), 2 * c.y + (child >> 1 & 1),
+                               2 * c.z + (child >> 2 & 1), c.level + 1});
+            continue;
+          }
+          const double size = double(1u << (levels - c.level));
+          PlacedProbe p;
+          for (int a = 0; a < 3; ++a) {
+            const int64_t idx = a == 0 ? c.x : a == 1 ? c.y : c.z;
+            p.candidate[a] = float(lo[a] + (double(idx) + 0.5) * size * fine[a]);
+          }
+          p.position = p.candidate;
+          p.spacing = float(size * std::max({fine.x, fine.y, fine.z}));
+          p.source = ProbeSource::kGrid;
+          p.origin = c.level;
+          out->push_back(p);
+          if (out->size() > max_probes)
+            return {ErrorCode::kUsage, "adaptive placement would exceed " + std::to_string(max_probes) +
+                                           " probes; raise --spacing"};
+        }
+      }
+  return Status::ok();
+}
+
+// Marks probes within a tenth of their local spacing of an earlier kept probe as merged.
+// Priority: markers, then probes that did not move, then relocated ones; ties by order.
+void mergeNearDuplicates(float marker_tolerance, std::vector<PlacedProbe>* probes) {
+  auto tolerance = [&](const PlacedProbe& p) {
+    return p.spacing > 0 ? 0.1f * p.spacing : marker_tolerance;
+  };
+  float cell = marker_tolerance;
+  for (const auto& p : *probes) cell = std::max(cell, tolerance(p));
+  std::unordered_map<Key, std::vector<glm::vec3>, KeyHash> grid;
+  auto key = [&](const glm::vec3& p, int dx, int dy, int dz) {
+    return Key{int64_t(std::floor(p.x / cell)) + dx, int64_t(std::floor(p.y / cell)) + dy,
+               int64_t(std::floor(p.z / cell)) + dz};
+  };
+  auto rank = [](const PlacedProbe& p) {
+    return p.source == ProbeSource::kMarker ? 0 : p.status == ProbeStatus::kValid ? 1 : 2;
+  };
+  for (int pass = 0; pass < 3; ++pass)
+    for (auto& p : *probes) {
+      if (!p.kept() || rank(p) != pass) continue;
+      const float r = tolerance(p);
+      bool near = false;
+      for (int dz = -1; dz <= 1 && !near; ++dz)
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dx = -1; dx <= 1 && !near; ++dx) {
+            auto it = grid.find(key(p.position, dx, dy, dz));
+            if (it == grid.end()) continue;
+            for (const auto& q : it->second)
+              if (glm::length(q - p.position) < r) near = true;
+          }
+      if (near) p.status = ProbeStatus::kMerged;
+      else grid[key(p.position, 0, 0, 0)].push_back(p.position);
+    }
+}
+
+}  // namespace
+
+Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
+                   Placement* out) {
+  *out = Placement{};
+  PlacementMode mode = settings.mode;
+  if (mode == PlacementMode::kAuto)
+    mode = !settings.positions.empty() ? PlacementMode::kPositions
+           : !scene.markers.empty() || !scene.volumes.empty() ? PlacementMode::kVolumes
+                                                              : PlacementMode::kGrid;
+  out->mode = mode;
+  auto& probes = out->probes;
+  const float spacing = defaultSpacing(scene.bounds, settings.grid.spacing);
+  out->spacing = spacing;
+  switch (mode) {
+    case PlacementMode::kPositions:
+      if (settings.positions.empty())
+        return {ErrorCode::kUsage, "--placement positions needs --positions FILE"};
+      for (size_t i = 0; i < settings.positions.size(); ++i) {
+        PlacedProbe p;
+        p.candidate = p.position = settings.positions[i];
+        p.source = ProbeSource::kPositions;
+        p.origin = uint32_t(i);
+        probes.push_back(p);
+      }
+      out->spacing = 0;
+      return Status::ok();  // exactly as given: no validity, no merging
+    case PlacementMode::kGrid:
+      if (settings.adaptive_levels > 0) {
+        if (scene.bounds.empty)
+          return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
+                                        "probe positions with --positions"};
+        PB_RETURN_IF_ERROR(placeAdaptive(scene, spacing, settings.adaptive_levels,
+                                         settings.grid.max_probes, &probes));
+      } else {
+        std::vector<glm::vec3> grid;
+        float used = 0;
+        PB_RETURN_IF_ERROR(placeGrid(scene.bounds, settings.grid, &grid, &used));
+        out->spacing = used;
+        for (const auto& g : grid) {
+          PlacedProbe p;
+          p.candidate = p.position = g;
+          p.spacing = used;
+          probes.push_back(p);
+        }
+      }
+      break;
+    case PlacementMode::kMarkers:
+    case PlacementMode::kVolumes:
+      // "volumes" places the authored volumes' grids and the markers (what an artist who
+      // authored either expects); "markers" the markers alone.
+      if (mode == PlacementMode::kMarkers && scene.markers.empty())
+        return {ErrorCode::kUsage, "--placement markers: the scene has no probe markers "
+                                   "(node extras probebake.probe)"};
+      if (mode == PlacementMode::kVolumes && scene.volumes.empty() && scene.markers.empty())
+        return {ErrorCode::kUsage, "--placement volumes: the scene has no probe volumes or "
+                                   "markers (node extras probebake.volume / probebake.probe)"};
+      for (size_t i = 0; i < scene.markers.size(); ++i) {
+        PlacedProbe p;
+        p.candidate = p.position = scene.markers[i];
+        p.source = ProbeSource::kMarker;
+        p.origin = scene.marker_nodes[i];
+        probes.push_back(p);
+      }
+      if (mode == PlacementMode::kVolumes)
+        for (size_t v = 0; v < scene.volumes.size(); ++v)
+          PB_RETURN_IF_ERROR(placeVolume(scene.volumes[v],
+                                         scene.volumes[v].spacing > 0 ? scene.volumes[v].spacing : spacing,
+                                         settings.grid.max_probes, uint32_t(v), &probes));
+      if (probes.size() > settings.grid.max_probes)
+        return {ErrorCode::kUsage, "the authored volumes hold more than " +
+                                       std::to_string(settings.grid.max_probes) + " probes"};
+      break;
+    case PlacementMode::kAuto: break;
+  }
+  if (settings.validity) {
+    std::vector<glm::vec3> candidates;
+    std::vector<float> spacings;
+    std::vector<size_t> index;
+    for (size_t i = 0; i < probes.size(); ++i)
+      if (probes[i].source != ProbeSource::kMarker) {
+        candidates.push_back(probes[i].candidate);
+        spacings.push_back(probes[i].spacing);
+        index.push_back(i);
+      }
+    const auto v = validateCandidates(scene, tracer, candidates, spacings, settings.validity_settings);
+    for (size_t k = 0; k < v.size(); ++k) {
+      PlacedProbe& p = probes[index[k]];
+      p.status = v[k].status;
+      p.position = v[k].position;
+      p.backface_share = v[k].backface_share;
+    }
+  }
+  mergeNearDuplicates(1e-4f * scene.scale(), &probes);
   return Status::ok();
 }
 

@@ -1,10 +1,16 @@
-// Candidate probe positions. First version: a regular light grid over the scene bounds.
+// Where probes go (DESIGN.md §2, "place"): a light grid over the scene bounds or over each
+// authored volume, authored markers, optional geometry-adaptive refinement, then validity
+// (relocate or drop probes inside geometry) and merging of near-duplicates. Every candidate
+// keeps a record of what happened to it, for the report and the debug output.
 #pragma once
 
+#include <string>
 #include <vector>
 
+#include "ray_tracer.h"
 #include "scene.h"
 #include "status.h"
+#include "validity.h"
 
 namespace probebake {
 
@@ -18,5 +24,51 @@ struct GridSettings {
 // x-fastest, then y, then z order; probe ids follow that order.
 Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector<glm::vec3>* out,
                  float* spacing_used);
+
+enum class PlacementMode { kAuto, kGrid, kMarkers, kVolumes, kPositions };
+enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined };
+
+const char* placementModeName(PlacementMode m);
+const char* probeSourceName(ProbeSource s);
+const char* probeStatusName(ProbeStatus s);
+
+struct PlacementSettings {
+  PlacementMode mode = PlacementMode::kAuto;
+  GridSettings grid;
+  // Geometry-adaptive density: 0 = a uniform grid at grid.spacing. L > 0 starts from cells
+  // 2^L x spacing and halves the cells that geometry passes near, L times, so the finest
+  // spacing (near surfaces) is grid.spacing and empty space is 2^L times coarser.
+  uint32_t adaptive_levels = 0;
+  bool validity = true;  // relocate or drop grid and volume probes inside geometry
+  ValiditySettings validity_settings;
+  std::vector<glm::vec3> positions;  // kPositions (and kAuto when not empty): exactly these
+};
+
+// One candidate and what became of it.
+struct PlacedProbe {
+  glm::vec3 candidate{0.0f};
+  glm::vec3 position{0.0f};  // after relocation
+  float spacing = 0;         // local spacing (0 for markers and given positions)
+  ProbeSource source = ProbeSource::kGrid;
+  ProbeStatus status = ProbeStatus::kValid;
+  float backface_share = 0;
+  uint32_t origin = 0;  // volume index, marker node, or position index
+  bool kept() const { return status == ProbeStatus::kValid || status == ProbeStatus::kRelocated; }
+};
+
+struct Placement {
+  PlacementMode mode = PlacementMode::kGrid;  // what kAuto resolved to
+  float spacing = 0;                          // the grid spacing (finest level)
+  std::vector<PlacedProbe> probes;            // every candidate, in a deterministic order
+  std::vector<glm::vec3> keptPositions() const;
+  size_t count(ProbeStatus s) const;
+};
+
+// auto: --positions if given; else the scene's markers and volumes if it has any; else a grid.
+// Markers and given positions are kept exactly where they are (no validity move). Probes
+// closer than a tenth of the local spacing to an earlier one (markers first, then unmoved,
+// then relocated probes) are merged.
+Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
+                   Placement* out);
 
 }  // namespace probebake

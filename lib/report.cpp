@@ -18,11 +18,29 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                        {"triangles_dropped_non_finite", c.triangles_non_finite},
                        {"primitives_skipped", c.primitives_skipped},
                        {"materials", r.materials},
+                       {"textures", c.textures},
+                       {"textures_failed", c.textures_failed},
                        {"emissive_triangles", c.emissive_triangles},
+                       {"markers", c.markers},
+                       {"volumes", c.volumes},
                        {"lights", {{"point", c.point_lights},
                                    {"spot", c.spot_lights},
                                    {"directional", c.directional_lights}}}};
-  j["warnings"] = warnings;
+  // "FILE: /json/pointer: message" -> {file, pointer, message}.
+  auto& list = j["warnings"] = nlohmann::ordered_json::array();
+  for (const auto& w : warnings) {
+    nlohmann::ordered_json item;
+    const size_t p = w.find(": /");
+    const size_t q = p == std::string::npos ? p : w.find(": ", p + 2);
+    if (p != std::string::npos && q != std::string::npos) {
+      item["file"] = w.substr(0, p);
+      item["pointer"] = w.substr(p + 2, q - p - 2);
+      item["message"] = w.substr(q + 2);
+    } else {
+      item["message"] = w;
+    }
+    list.push_back(item);
+  }
   const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
   auto dropped = nlohmann::ordered_json::array();
   for (const auto& d : r.dropped) dropped.push_back({d.x, d.y, d.z});
@@ -31,6 +49,9 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                  {"candidates", r.candidates},
                  {"relocated", r.relocated},
                  {"dropped", r.dropped.size()},
+                 {"dropped_inside_geometry", r.placed.count(ProbeStatus::kInside)},
+                 {"merged", r.placed.count(ProbeStatus::kMerged)},
+                 {"pruned", r.placed.count(ProbeStatus::kPruned)},
                  {"dropped_positions", dropped},
                  {"cells", {{"dimension", r.cells.dimension},
                             {"kind", dims[std::min<uint32_t>(r.cells.dimension, 3)]},

@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <tuple>
 
 namespace probebake {
 namespace {
@@ -52,23 +50,20 @@ float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3
   return probeRays(scene, tracer, p, fibonacciDirections(rays)).share;
 }
 
-PlacedProbes validateAndRelocate(const Scene& scene, const RayTracer& tracer,
-                                 const std::vector<glm::vec3>& candidates, float spacing,
-                                 const ValiditySettings& settings) {
+std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
+                                          const std::vector<glm::vec3>& candidates,
+                                          const std::vector<float>& spacing,
+                                          const ValiditySettings& settings) {
   const auto dirs = fibonacciDirections(settings.rays);
-  const float step_past = 0.05f * spacing;  // how far beyond the back face the probe lands
-  struct Outcome {
-    bool keep = false, moved = false;
-    glm::vec3 position{0.0f};
-  };
-  std::vector<Outcome> out(candidates.size());
+  std::vector<Validated> out(candidates.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 16),
                     [&](const tbb::blocked_range<size_t>& range) {
                       for (size_t i = range.begin(); i != range.end(); ++i) {
                         const glm::vec3 p = candidates[i];
                         const Probe here = probeRays(scene, tracer, p, dirs);
+                        out[i] = {ProbeStatus::kInside, p, here.share};
                         if (here.share < settings.backface_threshold) {
-                          out[i] = {true, false, p};
+                          out[i].status = ProbeStatus::kValid;
                           continue;
                         }
                         // Candidates just past each back face, nearest first.
@@ -79,52 +74,20 @@ PlacedProbes validateAndRelocate(const Scene& scene, const RayTracer& tracer,
                                      ? here.backface_t[a] < here.backface_t[b]
                                      : a < b;
                         });
+                        const float step_past = 0.05f * spacing[i];  // beyond the back face
                         for (size_t k : order) {
                           const float move = here.backface_t[k] + step_past;
-                          if (move > settings.max_move * spacing) break;
+                          if (move > settings.max_move * spacing[i]) break;
                           const glm::vec3 q = p + here.backface_dir[k] * move;
                           if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold) {
-                            out[i] = {true, true, q};
+                            out[i].status = ProbeStatus::kRelocated;
+                            out[i].position = q;
                             break;
                           }
                         }
                       }
                     });
-  // Merge relocated probes that land on another probe (in candidate order: deterministic).
-  PlacedProbes r;
-  const float merge = 0.1f * spacing;
-  std::map<std::tuple<int64_t, int64_t, int64_t>, std::vector<glm::vec3>> cells;
-  auto key = [&](const glm::vec3& p) {
-    return std::make_tuple(int64_t(std::floor(p.x / merge)), int64_t(std::floor(p.y / merge)),
-                           int64_t(std::floor(p.z / merge)));
-  };
-  auto near = [&](const glm::vec3& p) {
-    const auto [kx, ky, kz] = key(p);
-    for (int64_t dx = -1; dx <= 1; ++dx)
-      for (int64_t dy = -1; dy <= 1; ++dy)
-        for (int64_t dz = -1; dz <= 1; ++dz) {
-          auto it = cells.find({kx + dx, ky + dy, kz + dz});
-          if (it == cells.end()) continue;
-          for (const auto& q : it->second)
-            if (glm::length(q - p) < merge) return true;
-        }
-    return false;
-  };
-  // Unmoved probes have priority; the output keeps candidate (grid) order.
-  for (const auto& o : out)
-    if (o.keep && !o.moved) cells[key(o.position)].push_back(o.position);
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    const Outcome& o = out[i];
-    if (!o.keep || (o.moved && near(o.position))) {
-      r.dropped.push_back(candidates[i]);
-      continue;
-    }
-    if (o.moved) cells[key(o.position)].push_back(o.position);
-    r.positions.push_back(o.position);
-    r.offsets.push_back(o.position - candidates[i]);
-    r.relocated.push_back(o.moved);
-  }
-  return r;
+  return out;
 }
 
 }  // namespace probebake

@@ -1,9 +1,8 @@
-// Probe validity and relocation (the source article's "probes inside the wall"): each grid
+// Probe validity and relocation (the source article's "probes inside the wall"): each
 // candidate shoots a fixed set of rays; if at least `backface_threshold` of them hit the back
 // of a single-sided surface the probe is inside geometry. It is then moved out by the smallest
 // distance that makes it valid -- just past one of the back faces it saw, at most
-// `max_move` x spacing -- or dropped. Relocated probes that land on another probe are merged
-// (dropped).
+// `max_move` x its local spacing -- or reported as inside (the caller drops it).
 #pragma once
 
 #include <vector>
@@ -22,19 +21,29 @@ struct ValiditySettings {
   float max_move = 0.45f;            // fraction of the spacing (DDGI: 45% of a cell)
 };
 
-struct PlacedProbes {
-  std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> offsets;  // position - candidate (0 if not moved)
-  std::vector<bool> relocated;
-  std::vector<glm::vec3> dropped;  // candidates that could not be made valid (or merged)
+enum class ProbeStatus : uint8_t {
+  kValid,      // kept where it was placed
+  kRelocated,  // moved out of geometry
+  kInside,     // inside geometry and could not be moved out: dropped
+  kMerged,     // within the merge tolerance of another probe: dropped
+  kPruned,     // predicted by its neighbours within --prune-error: dropped
+};
+
+struct Validated {
+  ProbeStatus status = ProbeStatus::kValid;  // kValid, kRelocated or kInside
+  glm::vec3 position{0.0f};                  // where it ends up (the candidate if not moved)
+  float backface_share = 0;                  // at the candidate
 };
 
 // Share of the fixed ray set from p that hits back faces of single-sided surfaces.
 float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3& p,
                     uint32_t rays);
 
-PlacedProbes validateAndRelocate(const Scene& scene, const RayTracer& tracer,
-                                 const std::vector<glm::vec3>& candidates, float spacing,
-                                 const ValiditySettings& settings);
+// Classifies and relocates every candidate; spacing[i] bounds how far candidate i may move.
+// Deterministic and parallel over candidates.
+std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
+                                          const std::vector<glm::vec3>& candidates,
+                                          const std::vector<float>& spacing,
+                                          const ValiditySettings& settings);
 
 }  // namespace probebake

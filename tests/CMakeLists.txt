@@ -4,6 +4,7 @@ add_executable(probebake_tests
   bake_test.cpp
   dering_test.cpp
   environment_test.cpp
+  gltf_features_test.cpp
   gltf_import_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp
@@ -13,7 +14,9 @@ add_executable(probebake_tests
   validity_test.cpp
   visibility_test.cpp
 )
-target_link_libraries(probebake_tests PRIVATE probebake::lib GTest::gtest GTest::gtest_main)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(probebake_tests PRIVATE probebake::lib GTest::gtest GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(probebake_tests PRIVATE
   PROBEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(GoogleTest)

@@ -17,7 +17,7 @@ PipelineSettings cornell(const std::string& out) {
   PipelineSettings s;
   s.scene_path = testing::sourcePath("scenes/cornell_box.gltf");
   s.output_path = out;
-  s.grid.spacing = 0.15f;
+  s.placement.grid.spacing = 0.15f;
   s.bake.samples = 64;
   s.bake.target_error = 0;
   return s;

@@ -49,23 +49,31 @@ TEST(Validity, NoGridProbeEndsInsideASolidBox) {
   const size_t last = s.triangles.size();
   std::unique_ptr<RayTracer> tracer;
   ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
-  std::vector<glm::vec3> grid;
-  float spacing = 0;
-  ASSERT_TRUE(placeGrid(s.bounds, {0.4f, 100000}, &grid, &spacing).isOk());
-  size_t inside_before = 0;
-  for (const auto& p : grid) inside_before += insideByParity(s, *tracer, p, first, last);
-  ASSERT_GT(inside_before, 10u);
-  const PlacedProbes placed = validateAndRelocate(s, *tracer, grid, spacing, {});
-  for (const auto& p : placed.positions)
-    EXPECT_FALSE(insideByParity(s, *tracer, p, first, last)) << p.x << " " << p.y << " " << p.z;
-  EXPECT_EQ(placed.positions.size() + placed.dropped.size(), grid.size());
-  size_t moved = 0;
-  for (size_t i = 0; i < placed.positions.size(); ++i) {
-    moved += placed.relocated[i];
-    EXPECT_LE(glm::length(placed.offsets[i]), 0.45f * spacing + 1e-5f);
+  for (uint32_t levels : {0u, 2u}) {  // uniform grid and geometry-adaptive octree
+    PlacementSettings ps;
+    ps.mode = PlacementMode::kGrid;
+    ps.grid.spacing = 0.4f;
+    ps.adaptive_levels = levels;
+    ps.validity = false;
+    Placement raw;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, &raw).isOk());
+    size_t inside_before = 0;
+    for (const auto& p : raw.probes) inside_before += insideByParity(s, *tracer, p.candidate, first, last);
+    ASSERT_GT(inside_before, 2u) << levels;
+    ps.validity = true;
+    Placement placed;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+    ASSERT_EQ(placed.probes.size(), raw.probes.size());
+    for (const auto& p : placed.probes) {
+      if (!p.kept()) continue;
+      EXPECT_FALSE(insideByParity(s, *tracer, p.position, first, last))
+          << p.position.x << " " << p.position.y << " " << p.position.z;
+      EXPECT_LE(glm::length(p.position - p.candidate), 0.45f * p.spacing + 1e-5f);
+    }
+    EXPECT_GT(placed.count(ProbeStatus::kRelocated), 0u) << levels;
+    // The block's core is deeper than 0.45 spacing.
+    EXPECT_GT(placed.count(ProbeStatus::kInside), 0u) << levels;
   }
-  EXPECT_GT(moved, 0u);
-  EXPECT_GT(placed.dropped.size(), 0u);  // the block's core is deeper than 0.45 spacing
 }
 
 TEST(Validity, ProbeInsideAThinWallMovesToItsNearSideNeverThrough) {
@@ -75,15 +83,15 @@ TEST(Validity, ProbeInsideAThinWallMovesToItsNearSideNeverThrough) {
   std::unique_ptr<RayTracer> tracer;
   ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
   // The wall spans x in [-0.01, 0.01].
-  const PlacedProbes placed =
-      validateAndRelocate(s, *tracer, {{0.004f, 1.0f, 0.1f}, {-0.006f, 0.7f, -0.2f}}, 0.5f, {});
-  ASSERT_EQ(placed.positions.size(), 2u);
-  EXPECT_TRUE(placed.relocated[0] && placed.relocated[1]);
-  EXPECT_GT(placed.positions[0].x, 0.01f);  // nearer the +x face: the dark room's side
-  EXPECT_LT(placed.positions[0].x, 0.01f + 0.45f * 0.5f);
-  EXPECT_LT(placed.positions[1].x, -0.01f);
-  EXPECT_GT(placed.positions[1].x, -0.01f - 0.45f * 0.5f);
-  EXPECT_LT(backfaceShare(s, *tracer, placed.positions[0], 64), 0.25f);
+  const auto placed = validateCandidates(
+      s, *tracer, {{0.004f, 1.0f, 0.1f}, {-0.006f, 0.7f, -0.2f}}, {0.5f, 0.5f}, {});
+  ASSERT_EQ(placed.size(), 2u);
+  EXPECT_TRUE(placed[0].status == ProbeStatus::kRelocated && placed[1].status == ProbeStatus::kRelocated);
+  EXPECT_GT(placed[0].position.x, 0.01f);  // nearer the +x face: the dark room's side
+  EXPECT_LT(placed[0].position.x, 0.01f + 0.45f * 0.5f);
+  EXPECT_LT(placed[1].position.x, -0.01f);
+  EXPECT_GT(placed[1].position.x, -0.01f - 0.45f * 0.5f);
+  EXPECT_LT(backfaceShare(s, *tracer, placed[0].position, 64), 0.25f);
 }
 
 TEST(Validity, OneFloorHighSceneGivesASetTheInterpolationAccepts) {
@@ -93,14 +101,17 @@ TEST(Validity, OneFloorHighSceneGivesASetTheInterpolationAccepts) {
   s.addTriangle({-5, 0, -5}, {5, 0, 5}, {5, 0, -5}, 0);
   std::unique_ptr<RayTracer> tracer;
   ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
-  std::vector<glm::vec3> grid;
-  float spacing = 0;
-  ASSERT_TRUE(placeGrid(s.bounds, {1.0f, 100000}, &grid, &spacing).isOk());
-  const PlacedProbes placed = validateAndRelocate(s, *tracer, grid, spacing, {});
-  Cells cells;
-  CellReport report;
-  ASSERT_TRUE(buildCells(placed.positions, &cells, &report).isOk());
-  EXPECT_GE(cells.dimension, 2u);
+  for (uint32_t levels : {0u, 2u}) {
+    PlacementSettings ps;
+    ps.grid.spacing = 1.0f;
+    ps.adaptive_levels = levels;
+    Placement placed;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+    Cells cells;
+    CellReport report;
+    ASSERT_TRUE(buildCells(placed.keptPositions(), &cells, &report).isOk()) << levels;
+    EXPECT_GE(cells.dimension, 2u);
+  }
 }
 
 }  // namespace

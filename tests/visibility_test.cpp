@@ -28,7 +28,7 @@ class TwoRooms : public ::testing::Test {
   static void SetUpTestSuite() {
     PipelineSettings s;
     s.scene_path = testing::sourcePath("scenes/two_rooms.gltf");
-    s.grid.spacing = 0.5f;  // probe planes at x = +-0.25: cells straddle the wall
+    s.placement.grid.spacing = 0.5f;  // probe planes at x = +-0.25: cells straddle the wall
     s.bake.samples = 512;
     s.bake.target_error = 0;
     Reporter quiet(Reporter::Mode::kQuiet);

@@ -41,9 +41,22 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
   app.add_option("-o,--output", s.output_path, "probe file to write")->required();
-  app.add_option("--spacing", s.grid.spacing,
-                 "light-grid spacing in scene units (default: longest extent / 8)")
+  app.add_option("--spacing", s.placement.grid.spacing,
+                 "light-grid spacing in scene units (default: longest extent / 8); the finest "
+                 "spacing with --adaptive-levels; volumes without their own spacing use it")
       ->check(CLI::PositiveNumber);
+  std::string placement = "auto";
+  app.add_option("--placement", placement,
+                 "where probes go: grid (over the scene bounds), markers (authored probe nodes), "
+                 "volumes (authored volume grids + markers), positions (--positions); auto = "
+                 "positions if given, else the scene's volumes and markers if it has any, else grid")
+      ->default_val(placement)
+      ->check(CLI::IsMember({"auto", "grid", "markers", "volumes", "positions"}));
+  app.add_option("--adaptive-levels", s.placement.adaptive_levels,
+                 "grid placement: L octree levels, probes at --spacing near surfaces and up to "
+                 "2^L x coarser in empty space (0 = uniform grid)")
+      ->default_val(0)
+      ->check(CLI::Range(0u, 8u));
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
   auto* samples = app.add_option("--samples", s.bake.samples,
@@ -68,13 +81,20 @@ int main(int argc, char** argv) {
       ->default_val(0)
       ->check(CLI::Range(0, 4096));
   app.add_option("--sky", sky, "constant sky radiance r,g,b in cd/m^2")->default_val(sky);
-  app.add_option("--scene-index", s.import.scene_index, "glTF scene to bake (default: the "
-                                                        "file's default scene)");
+  app.add_option("--scene,--scene-index", s.import.scene_index,
+                 "glTF scene N to bake (default: the file's default scene)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--strict", s.import.strict,
+               "a texture that cannot be decoded is an error (default: a warning, and the "
+               "material's factor alone)");
+  app.add_flag("--allow-unsupported-required", s.import.allow_unsupported_required,
+               "bake scenes whose extensionsRequired names an extension probebake cannot read "
+               "(it is ignored, with a warning)");
   app.add_option("--debug-dir", s.debug_dir,
                  "write EXR debug images here: sphere_atlas, view, slice_x/y/z");
   bool no_validity = false;
   app.add_flag("--no-validity", no_validity,
-               "keep grid probes that lie inside geometry (default: relocate or drop them)");
+               "keep grid and volume probes that lie inside geometry (default: relocate or drop them)");
   app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
   app.add_option("--debug-probe", s.debug_probes,
                  "with --debug-dir: irradiance map probe_<id>.exr of these probes");
@@ -124,7 +144,13 @@ int main(int argc, char** argv) {
     return usageError("", e.what());
   }
   if (samples->count() > 0) s.bake.target_error = 0.0f;
-  s.validity = !no_validity;
+  s.placement.validity = !no_validity;
+  const std::pair<const char*, PlacementMode> modes[] = {
+      {"auto", PlacementMode::kAuto},       {"grid", PlacementMode::kGrid},
+      {"markers", PlacementMode::kMarkers}, {"volumes", PlacementMode::kVolumes},
+      {"positions", PlacementMode::kPositions}};
+  for (const auto& [name, mode] : modes)
+    if (placement == name) s.placement.mode = mode;
   if (env->count() > 0 && sky != "0,0,0")
     return usageError("", "--env and --sky both give the environment; use one");
   s.bake.low_discrepancy = estimator != "plain";
