@@ -53,3 +53,8 @@ if(CLANGXX)
     PROBEBAKE=$<TARGET_FILE:probebake> FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz
     bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 300000)
 endif()
+
+# The project's own malformed corpus (tests/malformed, scripts/make_malformed.py): documented
+# exit code, one error line naming the file and the JSON pointer, no output.
+add_test(NAME malformed_corpus
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/malformed_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})

@@ -24,3 +24,26 @@ while IFS= read -r -d '' f; do
   printf '%3d %s %s\n' "$rc" "${f#$SHARED/scenes/}" "$(head -c 160 "$T/err")"
 done < <(find "$SHARED/scenes" \( -name '*.gltf' -o -name '*.glb' \) -print0 | sort -z)
 [ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
+
+# The real scenes' counts against shared/scenes/README.md (read with tinygltf 2.7): triangles
+# reached from the default scene (kept + dropped), punctual lights by type, emissive or not.
+# file | triangles | point spot directional | emissive triangles > 0
+check() {
+  "$PB" -q "$SHARED/scenes/$1" -o "$T/c.bin" --samples 4 --report "$T/c.json" 2>"$T/err" || {
+    echo "FAIL: $1 did not bake: $(head -c 300 "$T/err")"; fails=$((fails + 1)); return; }
+  got=$(python3 -c "import json,sys; c=json.load(open('$T/c.json'))['scene_counts']; l=c['lights']
+print(c['triangles_kept']+c['triangles_dropped_degenerate']+c['triangles_dropped_non_finite'],
+      l['point'], l['spot'], l['directional'], int(c['emissive_triangles'] > 0))")
+  if [ "$got" != "$2" ]; then echo "FAIL: $1 counts '$got', README says '$2'"; fails=$((fails + 1))
+  else echo "counts ok: $1: $got"; fi
+}
+check cornell-box-bevy/CornellBox.glb "36 0 0 0 1"
+check pccm-room-pointlight-bevy/PCCMExample.glb "12 1 0 0 0"
+check spotlights-animated-bevy/animated_camera_and_light.glb "448 0 3 0 0"
+check depth-of-field-emissive-bevy/DepthOfFieldExample.glb "10610 0 0 1 1"
+check flight-helmet-bevy/FlightHelmet.gltf "94722 0 0 0 0"
+check zdm2-multiroom-godot/zdm2.glb "58772 0 0 0 0"
+check living-room-godot/living_room.glb "5088 0 0 0 0"
+check truck-town-webp-godot/town_model.gltf "30477 0 0 0 0"
+[ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
+
