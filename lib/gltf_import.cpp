@@ -810,6 +810,18 @@ Status Importer::visit(int root, const glm::mat4& world_from_parent, std::vector
     PB_RETURN_IF_ERROR(readAuthoring(item.node, node, world_from_node, &helper));
     if (node.mesh >= 0 && !helper) PB_RETURN_IF_ERROR(addMesh(node.mesh, world_from_node));
     PB_RETURN_IF_ERROR(addLight(item.node, node, world_from_node));
+    if (node.camera >= 0 && !scene_->has_camera) {
+      if (size_t(node.camera) >= model_.cameras.size())
+        return bad(np + "/camera", "camera " + std::to_string(node.camera) + " does not exist");
+      const auto& cam = model_.cameras[size_t(node.camera)];
+      const glm::vec3 f = -glm::vec3(world_from_node[2]), u = glm::vec3(world_from_node[1]);
+      if (cam.type == "perspective" && glm::length(f) > 0 && glm::length(glm::cross(f, u)) > 0 &&
+          cam.perspective.yfov > 0 && cam.perspective.yfov < 3.1) {
+        scene_->has_camera = true;
+        scene_->camera = {glm::vec3(world_from_node[3]), glm::normalize(f), glm::normalize(u),
+                          float(cam.perspective.yfov), uint32_t(item.node)};
+      }
+    }
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
       stack.push_back({*it, world_from_node});
   }

@@ -256,7 +256,8 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     reporter.stage("view: rendering the scene with interpolated probe lighting");
     *view = sceneView(scene, *tracer, *file, 480, 360,
                       {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
-                       {"probebake:settings", file->metadata}});
+                       {"probebake:settings", file->metadata}},
+                      settings.view_scene_camera);
   }
   result->probes = positions.size();
   result->counts = scene.counts;

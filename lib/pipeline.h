@@ -22,6 +22,7 @@ struct PipelineSettings {
   std::string debug_dir;       // empty: no debug images
   std::string report_path;     // empty: no JSON report
   bool png = false;            // PNG previews beside the debug EXRs
+  bool view_scene_camera = true;  // view.exr from the glTF camera when there is one
   std::vector<uint32_t> debug_probes;  // irradiance maps probe_<id>.exr for these probes
   std::string reference_path;  // a reference probes.bin at the same positions: error_atlas.exr
   std::string positions_path;  // JSON positions file (placement "positions"; auto picks it)

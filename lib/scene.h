@@ -101,6 +101,14 @@ struct ProbeVolume {
   uint32_t node = 0;     // glTF node index, for messages
 };
 
+// The first perspective camera met walking the default scene (glTF: it looks along its local
+// -Z with +Y up), for the scene view.
+struct Camera {
+  glm::vec3 position{0.0f}, forward{0.0f, 0.0f, -1.0f}, up{0.0f, 1.0f, 0.0f};
+  float yfov = 0.8f;  // radians
+  uint32_t node = 0;
+};
+
 struct Scene {
   std::vector<glm::vec3> vertices;
   std::vector<glm::uvec3> triangles;  // counter-clockwise = front, as in glTF
@@ -118,6 +126,8 @@ struct Scene {
   std::vector<glm::vec3> markers;      // authored probe positions, world space
   std::vector<uint32_t> marker_nodes;  // their glTF node indices
   std::vector<ProbeVolume> volumes;
+  bool has_camera = false;
+  Camera camera;
   glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2 (when there is no map)
   Environment environment;  // replaces `sky` when not empty
   Bounds bounds;        // of the triangles

@@ -15,7 +15,8 @@ constexpr float kInvPi = 0.318309886183790672f;
 }
 
 Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& probes, int width,
-                int height, std::vector<std::pair<std::string, std::string>> attributes) {
+                int height, std::vector<std::pair<std::string, std::string>> attributes,
+                bool use_scene_camera) {
   Image img;
   img.width = width;
   img.height = height;
@@ -25,17 +26,21 @@ Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& pr
   img.attributes = std::move(attributes);
   img.attributes.emplace_back("probebake:layout",
                               "RGB = albedo x interpolated E(n) / pi + emission (cd/m^2); "
-                              "probe_id = probe sphere or -1; camera on +Z looking along -Z");
+                              "probe_id = probe sphere or -1");
   Bounds b = scene.bounds;
   for (const auto& p : probes.positions) b.extend({p[0], p[1], p[2]});
   const glm::vec3 centre = 0.5f * (b.min + b.max), extent = b.extent();
   const float radius = 0.5f * glm::length(extent) + 1e-6f;
-  const float fov = 50.0f * 3.14159265f / 180.0f;
+  const bool own = use_scene_camera && scene.has_camera;
+  const float fov = own ? scene.camera.yfov : 50.0f * 3.14159265f / 180.0f;
   const glm::vec3 dir_to_cam = glm::normalize(glm::vec3(0.0f, 0.25f, 1.0f));
-  const glm::vec3 eye = centre + dir_to_cam * (radius / std::sin(0.5f * fov));
-  const glm::vec3 forward = glm::normalize(centre - eye);
-  const glm::vec3 right = glm::normalize(glm::cross(forward, glm::vec3(0, 1, 0)));
+  const glm::vec3 eye = own ? scene.camera.position : centre + dir_to_cam * (radius / std::sin(0.5f * fov));
+  const glm::vec3 forward = own ? scene.camera.forward : glm::normalize(centre - eye);
+  const glm::vec3 right = glm::normalize(glm::cross(forward, own ? scene.camera.up : glm::vec3(0, 1, 0)));
   const glm::vec3 up = glm::cross(right, forward);
+  img.attributes.emplace_back("probebake:camera",
+                              own ? "glTF camera of node " + std::to_string(scene.camera.node)
+                                  : std::string("automatic: +Z of the bounds looking along -Z"));
   const float tan_half = std::tan(0.5f * fov), aspect = float(width) / float(height);
 
   // Probe spheres: a fraction of the typical spacing.

@@ -15,11 +15,13 @@
 
 namespace probebake {
 
-// Camera: in front of the scene's bounds on +Z, looking along -Z at their centre, slightly
-// from above, 50 degrees vertical field of view (glTF cameras are not read yet). Single-sided
+// Camera: the scene's glTF camera when it has one and `use_scene_camera`; otherwise automatic:
+// in front of the bounds on +Z, looking along -Z at their centre, slightly from above, 50
+// degrees vertical field of view. Single-sided
 // faces are invisible from behind, as glTF renders them. Channels R, G, B (half, cd/m^2) and
 // probe_id (float; -1 off the spheres). Spheres are drawn for up to 4096 probes.
 Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& probes, int width,
-                int height, std::vector<std::pair<std::string, std::string>> attributes);
+                int height, std::vector<std::pair<std::string, std::string>> attributes,
+                bool use_scene_camera = true);
 
 }  // namespace probebake

@@ -196,9 +196,44 @@ def two_rooms():
     b.write("two_rooms.gltf")
 
 
+def point_light_room():
+    """A 4 x 3 x 4 m room lit by one 150 cd point light, with a camera, an authored probe
+    volume over the room (spacing 0.8 m) and two authored markers beside the block."""
+    b = Builder()
+    white = b.material("white", (0.75, 0.75, 0.75))
+    blue = b.material("blue", (0.1, 0.2, 0.7))
+    room = box_quads([-2.0, 0.0, -2.0], [2.0, 3.0, 2.0], inward=True)
+    b.node("room", b.mesh("room", [(white, [room[k] for k in ("-y", "+y", "-z", "+z", "+x")]),
+                                   (blue, [room["-x"]])]))
+    cube = box_quads([-0.5, 0.0, -0.5], [0.5, 1.0, 0.5], inward=False)
+    b.node("block", b.mesh("block", [(white, list(cube.values()))]),
+           translation=[0.6, 0.0, -0.4], rotation=quat_y(30), scale=[0.8, 1.2, 0.8])
+    g = b.gltf
+    g.setdefault("extensionsUsed", []).append("KHR_lights_punctual")
+    g["extensions"] = {"KHR_lights_punctual": {"lights": [
+        {"type": "point", "color": [1.0, 0.9, 0.8], "intensity": 150.0, "name": "bulb"}]}}
+    n = b.node("bulb")
+    g["nodes"][n]["translation"] = [-0.5, 2.6, 0.5]
+    g["nodes"][n]["extensions"] = {"KHR_lights_punctual": {"light": 0}}
+    g["cameras"] = [{"type": "perspective", "perspective": {
+        "yfov": 1.1, "aspectRatio": 4 / 3, "znear": 0.05}}]
+    c = b.node("camera")
+    g["nodes"][c]["camera"] = 0
+    g["nodes"][c]["translation"] = [0.0, 1.6, 1.95]
+    g["nodes"][c]["rotation"] = [-0.1305262, 0.0, 0.0, 0.9914449]  # 15 degrees down
+    v = b.node("probe_volume")
+    g["nodes"][v].update({"translation": [0.0, 1.5, 0.0], "scale": [1.9, 1.4, 1.9],
+                          "extras": {"probebake": {"volume": True, "spacing": 0.8}}})
+    for name, at in (("probe_left", [-0.4, 0.6, -0.4]), ("probe_front", [0.6, 0.6, 0.5])):
+        m = b.node(name)
+        g["nodes"][m].update({"translation": at, "extras": {"probebake": {"probe": True}}})
+    b.write("point_light_room.gltf")
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     cornell()
     furnace()
     open_sky()
     two_rooms()
+    point_light_room()

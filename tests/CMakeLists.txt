@@ -58,3 +58,11 @@ endif()
 # exit code, one error line naming the file and the JSON pointer, no output.
 add_test(NAME malformed_corpus
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/malformed_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
+# Golden regression (tests/golden/<case>: cmd, thresholds, reference probes.bin + EXRs), and
+# its sensitivity: a changed colour, light or sample count must fail with a readable report.
+add_test(NAME golden_regression
+  COMMAND ${CMAKE_COMMAND} -E env PROBEBAKE=$<TARGET_FILE:probebake>
+          bash ${PROJECT_SOURCE_DIR}/scripts/golden.sh)
+add_test(NAME golden_sensitivity
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden_sensitivity_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})

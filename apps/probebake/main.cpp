@@ -95,6 +95,12 @@ int main(int argc, char** argv) {
   bool no_validity = false;
   app.add_flag("--no-validity", no_validity,
                "keep grid and volume probes that lie inside geometry (default: relocate or drop them)");
+  std::string view = "camera";
+  app.add_option("--view", view,
+                 "with --debug-dir: view.exr from the scene's first glTF camera (camera, the "
+                 "default; automatic when it has none) or always from the automatic one (auto)")
+      ->default_val(view)
+      ->check(CLI::IsMember({"camera", "auto"}));
   app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
   app.add_option("--debug-probe", s.debug_probes,
                  "with --debug-dir: irradiance map probe_<id>.exr of these probes");
@@ -145,6 +151,7 @@ int main(int argc, char** argv) {
   }
   if (samples->count() > 0) s.bake.target_error = 0.0f;
   s.placement.validity = !no_validity;
+  s.view_scene_camera = view == "camera";
   const std::pair<const char*, PlacementMode> modes[] = {
       {"auto", PlacementMode::kAuto},       {"grid", PlacementMode::kGrid},
       {"markers", PlacementMode::kMarkers}, {"volumes", PlacementMode::kVolumes},
