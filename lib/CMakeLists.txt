@@ -22,6 +22,7 @@ add_library(probebake_lib STATIC
   lights.cpp
   pipeline.cpp
   placement.cpp
+  priority.cpp
   positions_file.cpp
   progress.cpp
   report.cpp

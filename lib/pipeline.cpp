@@ -16,6 +16,7 @@
 #include "dering.h"
 #include "environment.h"
 #include "positions_file.h"
+#include "priority.h"
 #include "report.h"
 #include "scene_view.h"
 #include "visibility.h"
@@ -126,12 +127,15 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   const float spacing = placed.spacing;
   std::vector<glm::vec3> positions, offsets;
   std::vector<bool> relocated;
-  for (const auto& p : placed.probes)
-    if (p.kept()) {
-      positions.push_back(p.position);
-      offsets.push_back(p.position - p.candidate);
-      relocated.push_back(p.status == ProbeStatus::kRelocated);
-    }
+  std::vector<int64_t> records;  // placement record of each probe
+  for (size_t i = 0; i < placed.probes.size(); ++i) {
+    const auto& p = placed.probes[i];
+    if (!p.kept()) continue;
+    positions.push_back(p.position);
+    offsets.push_back(p.position - p.candidate);
+    relocated.push_back(p.status == ProbeStatus::kRelocated);
+    records.push_back(int64_t(i));
+  }
   result->candidates = placed.probes.size();
   result->relocated = placed.count(ProbeStatus::kRelocated);
   for (const auto& p : placed.probes)
@@ -186,6 +190,67 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
       for (const auto& pb : baked) previous.radiance_sh.push_back(pb.reflected_sh);
     }
   }
+  const PrioritySettings& pr = settings.priority;
+  const bool prioritized = pr.prune_error > 0 || pr.refine_error > 0;
+  std::vector<glm::vec3> eval_at;
+  std::vector<ShRgb> eval_want;
+  double eval_floor = 0;
+  auto evaluate = [&](ErrorSummary* out) -> Status {
+    std::vector<ShRgb> sh;
+    for (const auto& pb : baked) sh.push_back(pb.radiance_sh);
+    std::vector<double> e;
+    PB_RETURN_IF_ERROR(interpolationErrors(positions, sh, eval_at, eval_want, eval_floor, &e));
+    *out = summarize(e);
+    return Status::ok();
+  };
+  if (settings.evaluate_points > 0) {
+    // Held-out checkpoints: never added as probes; the same points for any placement.
+    eval_at = checkpointPositions(scene, *tracer, settings.evaluate_points, settings.bake.seed + 2);
+    BakeSettings eb = settings.bake;
+    eb.seed ^= 0xE7A1u;
+    std::vector<ProbeBake> ref;
+    uint64_t rays = 0;
+    Reporter quiet(Reporter::Mode::kQuiet);
+    PB_RETURN_IF_ERROR(bakeProbes(scene, *tracer, eval_at, eb, quiet, &ref, &rays));
+    for (const auto& r : ref) eval_want.push_back(r.radiance_sh);
+    eval_floor = errorFloor(eval_want);
+    PB_RETURN_IF_ERROR(evaluate(&result->evaluation_before));
+    result->evaluation_after = result->evaluation_before;
+  }
+  if (prioritized) {
+    if (settings.feedback_passes > 0)
+      return {ErrorCode::kUsage, "--prune-error / --refine-error do not combine with --feedback-passes"};
+    std::vector<PriorityProbe> probes;
+    for (size_t i = 0; i < positions.size(); ++i) probes.push_back({positions[i], baked[i], records[i]});
+    PriorityResult pres;
+    PB_RETURN_IF_ERROR(prioritize(scene, *tracer, settings.bake, pr, reporter, &probes, &pres));
+    result->rays += pres.rays;
+    for (int64_t r : pres.pruned) placed.probes[size_t(r)].status = ProbeStatus::kPruned;
+    positions.clear(), offsets.clear(), relocated.clear(), records.clear(), baked.clear();
+    for (const auto& q : probes) {
+      int64_t r = q.record;
+      if (r < 0) {
+        PlacedProbe added;
+        added.candidate = added.position = q.position;
+        added.source = ProbeSource::kRefined;
+        placed.probes.push_back(added);
+        r = int64_t(placed.probes.size() - 1);
+      }
+      const auto& rec = placed.probes[size_t(r)];
+      positions.push_back(q.position);
+      offsets.push_back(rec.position - rec.candidate);
+      relocated.push_back(rec.status == ProbeStatus::kRelocated);
+      records.push_back(r);
+      baked.push_back(q.bake);
+    }
+    result->pruned = pres.pruned.size();
+    result->added = pres.added;
+    PB_RETURN_IF_ERROR(buildCells(positions, &cells, &result->cells));
+    if (!eval_at.empty()) PB_RETURN_IF_ERROR(evaluate(&result->evaluation_after));
+    reporter.stage("priority: " + std::to_string(pres.pruned.size()) + " pruned, " +
+                   std::to_string(pres.added) + " added: " + std::to_string(positions.size()) +
+                   " probes");
+  }
   result->bake_seconds = std::chrono::duration<double>(Clock::now() - bake_start).count();
 
   *file = ProbeFile{};
@@ -236,6 +301,8 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                         : "off")
                 << "\n"
                 << "adaptive_levels=" << settings.placement.adaptive_levels << "\n"
+                << "prune_error=" << formatFloat(pr.prune_error) << "\n"
+                << "refine_error=" << formatFloat(pr.refine_error) << "\n"
                 << "visibility_resolution=" << settings.visibility_resolution << "\n"
                 << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
                 << "seed=" << settings.bake.seed << "\n"
@@ -335,6 +402,12 @@ Status stageOutputs(const PipelineSettings& settings, const ProbeFile& file,
         }));
       }
     }
+    // Where every candidate went and why, for the artist (and the slices' marks).
+    const std::string placement = (std::filesystem::path(settings.debug_dir) / "placement.json").string();
+    const std::string text = placementJson(result.placed);
+    PB_RETURN_IF_ERROR(stage(placement, [&](const std::string& tmp) {
+      return writeTemporary(tmp, placement, std::vector<uint8_t>(text.begin(), text.end()));
+    }));
   }
   if (!settings.report_path.empty()) {
     const std::string text = reportJson(settings, result, file, reporter.warnings());

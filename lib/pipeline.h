@@ -9,6 +9,7 @@
 #include "gltf_import.h"
 #include "image_io.h"
 #include "placement.h"
+#include "priority.h"
 #include "progress.h"
 #include "status.h"
 #include "tetrahedralize.h"
@@ -31,6 +32,8 @@ struct PipelineSettings {
   float env_rotation = 0.0f;   // degrees about +Y
   ImportOptions import;
   PlacementSettings placement;
+  PrioritySettings priority;   // prune / refine after the coarse bake (lib/priority.h)
+  size_t evaluate_points = 0;  // held-out checkpoints for the report's interpolation error
   BakeSettings bake;
   int threads = 0;  // 0: all cores. Never changes the output bytes.
   bool sh_half = false;  // store SH as float16
@@ -52,6 +55,8 @@ struct PipelineResult {
   size_t candidates = 0, relocated = 0;
   std::vector<glm::vec3> dropped;
   Placement placed;                   // every candidate and what became of it
+  size_t pruned = 0, added = 0;       // by probe priority
+  ErrorSummary evaluation_before, evaluation_after;  // held-out error, before/after priority
   std::vector<std::string> written;  // final paths, in write order
 };
 

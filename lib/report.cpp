@@ -85,7 +85,40 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                {"rays", r.rays},
                {"seconds", r.bake_seconds},
                {"total_seconds", r.total_seconds}};
+  auto summary = [](const ErrorSummary& e) {
+    return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms},
+                                  {"p95", e.p95}, {"max", e.max}};
+  };
+  j["priority"] = {{"prune_error", settings.priority.prune_error},
+                   {"refine_error", settings.priority.refine_error},
+                   {"pruned", r.pruned},
+                   {"added", r.added}};
+  if (settings.evaluate_points > 0)
+    j["evaluation"] = {{"what", "relative irradiance error of the interpolated probes at held-out "
+                                "checkpoints baked directly"},
+                       {"before_priority", summary(r.evaluation_before)},
+                       {"final", summary(r.evaluation_after)}};
   j["metadata"] = file.metadata;
+  return j.dump(1) + "\n";
+}
+
+std::string placementJson(const Placement& placed) {
+  nlohmann::ordered_json j;
+  j["mode"] = placementModeName(placed.mode);
+  j["spacing"] = placed.spacing;
+  auto& list = j["candidates"] = nlohmann::ordered_json::array();
+  int64_t id = 0;
+  for (const auto& p : placed.probes) {
+    nlohmann::ordered_json c = {{"source", probeSourceName(p.source)},
+                                {"status", probeStatusName(p.status)},
+                                {"candidate", {p.candidate.x, p.candidate.y, p.candidate.z}},
+                                {"position", {p.position.x, p.position.y, p.position.z}},
+                                {"spacing", p.spacing},
+                                {"backface_share", p.backface_share}};
+    // Kept probes appear in probes.bin in record order (refined ones were appended last).
+    if (p.kept()) c["probe_id"] = id++;
+    list.push_back(c);
+  }
   return j.dump(1) + "\n";
 }
 

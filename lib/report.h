@@ -12,4 +12,10 @@ namespace probebake {
 std::string reportJson(const PipelineSettings& settings, const PipelineResult& result,
                        const ProbeFile& file, const std::vector<std::string>& warnings);
 
+// debug-dir/placement.json: every candidate probe with its source (grid, volume, marker,
+// positions, refined), status (valid, relocated, dropped_inside_geometry, dropped_merged,
+// dropped_pruned), candidate and final position, local spacing and back-face share; kept
+// probes carry their id in probes.bin.
+std::string placementJson(const Placement& placed);
+
 }  // namespace probebake

@@ -8,6 +8,7 @@ add_executable(probebake_tests
   gltf_import_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp
+  priority_test.cpp
   probe_file_test.cpp
   sh_test.cpp
   tetrahedralize_test.cpp

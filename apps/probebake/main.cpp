@@ -90,8 +90,26 @@ int main(int argc, char** argv) {
   app.add_flag("--allow-unsupported-required", s.import.allow_unsupported_required,
                "bake scenes whose extensionsRequired names an extension probebake cannot read "
                "(it is ignored, with a warning)");
+  app.add_option("--prune-error", s.priority.prune_error,
+                 "probe priority: after the bake, drop probes whose neighbours predict them within "
+                 "this relative irradiance error (leave-one-out); 0 = off")
+      ->default_val(0)
+      ->check(CLI::Range(0.0f, 1.0f));
+  app.add_option("--refine-error", s.priority.refine_error,
+                 "probe priority: add probes where directly baked checkpoints differ from the "
+                 "interpolation by more than this; 0 = off")
+      ->default_val(0)
+      ->check(CLI::Range(0.0f, 10.0f));
+  size_t max_probes = s.placement.grid.max_probes;
+  app.add_option("--max-probes", max_probes, "at most this many probes (placement and refinement)")
+      ->default_val(max_probes)
+      ->check(CLI::Range(size_t(1), size_t(50000000)));
+  app.add_option("--evaluate", s.evaluate_points,
+                 "bake N held-out checkpoints and report the interpolation error there")
+      ->default_val(0)
+      ->check(CLI::Range(size_t(0), size_t(100000)));
   app.add_option("--debug-dir", s.debug_dir,
-                 "write EXR debug images here: sphere_atlas, view, slice_x/y/z");
+                 "write EXR debug images here: sphere_atlas, view, slice_x/y/z, and placement.json");
   bool no_validity = false;
   app.add_flag("--no-validity", no_validity,
                "keep grid and volume probes that lie inside geometry (default: relocate or drop them)");
@@ -152,6 +170,8 @@ int main(int argc, char** argv) {
   if (samples->count() > 0) s.bake.target_error = 0.0f;
   s.placement.validity = !no_validity;
   s.view_scene_camera = view == "camera";
+  s.placement.grid.max_probes = max_probes;
+  s.priority.max_probes = max_probes;
   const std::pair<const char*, PlacementMode> modes[] = {
       {"auto", PlacementMode::kAuto},       {"grid", PlacementMode::kGrid},
       {"markers", PlacementMode::kMarkers}, {"volumes", PlacementMode::kVolumes},

@@ -1,0 +1,71 @@
+// Probe priority (the source article's "Light Grid" chapter): a probe earns its place by
+// changing the answer. After a coarse bake, each probe's leave-one-out error -- how well the
+// tetrahedral interpolation of its neighbours predicts it -- decides whether it is pruned, and
+// checkpoints baked directly decide where probes are added. Error everywhere here is the
+// relative irradiance difference of probebake compare: the worst of 6 axis normals x 3
+// channels, over the reference's peak (floored, so black corners do not dominate).
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake.h"
+#include "probebake/sh.h"
+#include "progress.h"
+#include "ray_tracer.h"
+#include "scene.h"
+#include "status.h"
+
+namespace probebake {
+
+// n deterministic points uniformly inside the scene bounds and outside geometry (validity's
+// back-face test), from `seed`. Fewer when the bounds are mostly solid.
+std::vector<glm::vec3> checkpointPositions(const Scene& scene, const RayTracer& tracer, size_t n,
+                                           uint64_t seed);
+
+// Relative irradiance difference of `got` against `want`; `floor` bounds the scale from below.
+double irradianceError(const ShRgb& got, const ShRgb& want, double floor);
+
+struct ErrorSummary {
+  size_t count = 0;
+  double mean = 0, rms = 0, p95 = 0, max = 0;
+};
+ErrorSummary summarize(std::vector<double> errors);
+
+// The error of the interpolated probe set (tetrahedral, no visibility) at each checkpoint.
+Status interpolationErrors(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
+                           const std::vector<glm::vec3>& at, const std::vector<ShRgb>& want,
+                           double floor, std::vector<double>* errors);
+
+// A scale floor for irradianceError: 5% of the median peak irradiance of a set of SH.
+double errorFloor(const std::vector<ShRgb>& sh);
+
+struct PrioritySettings {
+  float prune_error = 0;     // drop probes their neighbours predict within this (0: off)
+  float refine_error = 0;    // add probes where checkpoints miss by more than this (0: off)
+  size_t max_probes = 200000;
+  size_t training_points = 0;  // refinement checkpoints; 0: 2 x the initial probe count
+  uint32_t max_rounds = 8;
+};
+
+struct PriorityProbe {
+  glm::vec3 position{0.0f};
+  ProbeBake bake;
+  int64_t record = -1;  // the placement record it came from; -1: added by refinement
+};
+
+struct PriorityResult {
+  std::vector<int64_t> pruned;       // placement records removed
+  size_t added = 0;
+  uint32_t prune_rounds = 0, refine_rounds = 0;
+  uint64_t rays = 0;
+};
+
+// Prunes, then refines, `probes` in place. Only added probes are baked (their checkpoint bake
+// is their probe bake).
+Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
+                  const PrioritySettings& settings, Reporter& reporter,
+                  std::vector<PriorityProbe>* probes, PriorityResult* result);
+
+}  // namespace probebake

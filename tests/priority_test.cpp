@@ -1,0 +1,102 @@
+// Probe priority (lib/priority.h): pruning keeps what its neighbours cannot predict, and
+// refinement lowers the interpolation error at held-out checkpoints.
+#include <gtest/gtest.h>
+
+#include "gltf_import.h"
+#include "priority.h"
+#include "test_util.h"
+
+namespace probebake {
+namespace {
+
+struct Room {
+  Scene scene;
+  std::unique_ptr<RayTracer> tracer;
+  Room() {
+    Reporter quiet(Reporter::Mode::kQuiet);
+    EXPECT_TRUE(importGltf(testing::sourcePath("scenes/point_light_room.gltf"), {}, quiet, &scene).isOk());
+    EXPECT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  }
+};
+
+BakeSettings quick() {
+  BakeSettings b;
+  b.target_error = 0;
+  b.samples = 128;
+  return b;
+}
+
+std::vector<PriorityProbe> bakeGrid(const Room& r, int n, float lo, float hi, float ylo, float yhi) {
+  std::vector<glm::vec3> p;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const float f = 1.0f / float(n - 1);
+        p.push_back({lo + (hi - lo) * f * float(i), ylo + (yhi - ylo) * f * float(j), lo + (hi - lo) * f * float(k)});
+      }
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> baked;
+  uint64_t rays = 0;
+  EXPECT_TRUE(bakeProbes(r.scene, *r.tracer, p, quick(), quiet, &baked, &rays).isOk());
+  std::vector<PriorityProbe> out;
+  for (size_t i = 0; i < p.size(); ++i) out.push_back({p[i], baked[i], int64_t(i)});
+  return out;
+}
+
+double heldOutError(const Room& r, const std::vector<PriorityProbe>& probes) {
+  const auto at = checkpointPositions(r.scene, *r.tracer, 150, 99);
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> ref;
+  uint64_t rays = 0;
+  BakeSettings b = quick();
+  b.seed = 12345;
+  EXPECT_TRUE(bakeProbes(r.scene, *r.tracer, at, b, quiet, &ref, &rays).isOk());
+  std::vector<ShRgb> want, sh;
+  std::vector<glm::vec3> pos;
+  for (const auto& x : ref) want.push_back(x.radiance_sh);
+  for (const auto& q : probes) pos.push_back(q.position), sh.push_back(q.bake.radiance_sh);
+  std::vector<double> e;
+  EXPECT_TRUE(interpolationErrors(pos, sh, at, want, errorFloor(want), &e).isOk());
+  return summarize(e).mean;
+}
+
+TEST(Priority, RefinementAddsProbesWhereCheckpointsMissAndLowersHeldOutError) {
+  Room r;
+  auto probes = bakeGrid(r, 2, -1.9f, 1.9f, 0.1f, 2.9f);  // 8 probes near the room's corners
+  const double before = heldOutError(r, probes);
+  PrioritySettings s;
+  s.refine_error = 0.15f;
+  s.training_points = 120;
+  s.max_rounds = 3;
+  PriorityResult res;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, quiet, &probes, &res).isOk());
+  EXPECT_GT(res.added, 0u);
+  EXPECT_EQ(probes.size(), 8u + res.added);
+  const double after = heldOutError(r, probes);
+  EXPECT_LT(after, 0.8 * before) << before << " -> " << after;
+}
+
+TEST(Priority, PruningDropsOnlyProbesTheirNeighboursPredictAndKeepsTheHull) {
+  Room r;
+  auto probes = bakeGrid(r, 4, -1.8f, 1.8f, 0.2f, 2.8f);  // 64 probes
+  const double before = heldOutError(r, probes);
+  PrioritySettings s;
+  s.prune_error = 0.15f;  // above the 128-path noise
+  PriorityResult res;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, quiet, &probes, &res).isOk());
+  EXPECT_GT(res.pruned.size(), 0u);
+  EXPECT_EQ(probes.size() + res.pruned.size(), 64u);
+  // The 8 corners bound the set: never predicted from inside their neighbours' hull.
+  size_t corners = 0;
+  for (const auto& q : probes)
+    corners += (std::abs(q.position.x) > 1.7f && std::abs(q.position.z) > 1.7f &&
+                (q.position.y < 0.3f || q.position.y > 2.7f));
+  EXPECT_EQ(corners, 8u);
+  // Pruning at 15% may not cost more than that at held-out points.
+  EXPECT_LT(heldOutError(r, probes), before + 0.15);
+}
+
+}  // namespace
+}  // namespace probebake
