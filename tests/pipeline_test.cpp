@@ -31,7 +31,7 @@ std::vector<uint8_t> bytesOf(const std::string& path) {
 
 TEST(Pipeline, ProbeFileAndDebugImagesAreByteIdenticalForOneAndTwoThreads) {
   TempDir dir;
-  std::vector<uint8_t> probes[2], atlas[2], slice[2], view[2];
+  std::vector<uint8_t> probes[2], atlas[2], slice[2], view[2], placement[2];
   for (int threads : {1, 2}) {
     PipelineSettings s = cornell(dir.file("p" + std::to_string(threads) + ".bin"));
     s.threads = threads;
@@ -40,17 +40,20 @@ TEST(Pipeline, ProbeFileAndDebugImagesAreByteIdenticalForOneAndTwoThreads) {
     PipelineResult r;
     const Status st = runPipeline(s, quiet, &r);
     ASSERT_TRUE(st.isOk()) << st.message();
-    EXPECT_EQ(r.written.size(), 6u);  // probes.bin, atlas, view, 3 slices
+    EXPECT_EQ(r.written.size(), 7u);  // probes.bin, atlas, view, 3 slices, placement.json
     probes[threads - 1] = bytesOf(s.output_path);
     atlas[threads - 1] = bytesOf(s.debug_dir + "/sphere_atlas.exr");
     slice[threads - 1] = bytesOf(s.debug_dir + "/slice_y.exr");
     view[threads - 1] = bytesOf(s.debug_dir + "/view.exr");
+    placement[threads - 1] = bytesOf(s.debug_dir + "/placement.json");
   }
   EXPECT_FALSE(probes[0].empty());
   EXPECT_EQ(probes[0], probes[1]);
   EXPECT_EQ(atlas[0], atlas[1]);
   EXPECT_EQ(slice[0], slice[1]);
   EXPECT_EQ(view[0], view[1]);
+  EXPECT_FALSE(placement[0].empty());
+  EXPECT_EQ(placement[0], placement[1]);
 }
 
 TEST(Pipeline, WrittenFileDecodesWithTheGridAndCells) {
