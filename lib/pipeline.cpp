@@ -199,7 +199,12 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     std::vector<ShRgb> sh;
     for (const auto& pb : baked) sh.push_back(pb.radiance_sh);
     std::vector<double> e;
-    PB_RETURN_IF_ERROR(interpolationErrors(positions, sh, eval_at, eval_want, eval_floor, &e));
+    const Visibility moments =
+        settings.visibility_resolution > 0
+            ? computeDepthMoments(*tracer, positions, settings.visibility_resolution, 4.0f * scene.scale())
+            : Visibility{};
+    PB_RETURN_IF_ERROR(interpolationErrors(positions, sh, eval_at, eval_want, eval_floor, &e,
+                                           settings.visibility_resolution > 0 ? &moments : nullptr));
     *out = summarize(e);
     return Status::ok();
   };
@@ -223,7 +228,10 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     std::vector<PriorityProbe> probes;
     for (size_t i = 0; i < positions.size(); ++i) probes.push_back({positions[i], baked[i], records[i]});
     PriorityResult pres;
-    PB_RETURN_IF_ERROR(prioritize(scene, *tracer, settings.bake, pr, reporter, &probes, &pres));
+    PrioritySettings prs = pr;
+    prs.visibility_resolution = settings.visibility_resolution;
+    prs.visibility_distance = 4.0f * scene.scale();
+    PB_RETURN_IF_ERROR(prioritize(scene, *tracer, settings.bake, prs, reporter, &probes, &pres));
     result->rays += pres.rays;
     for (int64_t r : pres.pruned) placed.probes[size_t(r)].status = ProbeStatus::kPruned;
     positions.clear(), offsets.clear(), relocated.clear(), records.clear(), baked.clear();

@@ -9,6 +9,7 @@
 #include "sampling.h"
 #include "tetrahedralize.h"
 #include "validity.h"
+#include "visibility.h"
 
 namespace probebake {
 namespace {
@@ -25,25 +26,79 @@ double peak(const ShRgb& sh) {
 }
 
 Status makeFile(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
-                ProbeFile* file) {
+                ProbeFile* file, const Visibility* visibility = nullptr) {
   *file = ProbeFile{};
   for (const auto& p : positions) file->positions.push_back({p.x, p.y, p.z});
   file->radiance_sh = sh;
+  if (visibility) file->visibility = *visibility;
   CellReport report;
   return buildCells(positions, &file->cells, &report);
 }
 
 Status bakeAt(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
-              const std::vector<glm::vec3>& at, uint64_t salt, Reporter& reporter,
-              std::vector<ProbeBake>* out, uint64_t* rays) {
+              const std::vector<glm::vec3>& at, uint64_t salt, std::vector<ProbeBake>* out,
+              uint64_t* rays) {
   BakeSettings s = bake;
   s.seed = bake.seed ^ (kCheckpointSeed + salt);
   Reporter quiet(Reporter::Mode::kQuiet);
-  (void)reporter;
   uint64_t r = 0;
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, at, s, quiet, out, &r));
   *rays += r;
   return Status::ok();
+}
+
+// Leave-one-out prediction of probe i from its star (the probes it shares a cell with).
+// Removing a vertex from a Delaunay tetrahedralization re-fills its cavity with the Delaunay
+// tetrahedralization of its link, so the cell that holds p_i once i is gone is the
+// tetrahedron of star points that contains p_i and has no star point inside its
+// circumsphere. Stars are small (~15-30 probes): found by enumeration, in double, with no
+// TetGen call. Weights are barycentric x visibility, as the run time weighs them. False when
+// no star tetrahedron contains p_i (i is on the set's hull).
+bool predictFromStar(const std::vector<glm::vec3>& pos, const std::vector<uint32_t>& star, uint32_t i,
+                     const ProbeInterpolator& full, const std::vector<ShRgb>& sh, ShRgb* out) {
+  using glm::dvec3;
+  const dvec3 p(pos[i]);
+  const size_t n = star.size();
+  std::vector<dvec3> q(n);
+  double extent = 0;
+  for (size_t k = 0; k < n; ++k) q[k] = dvec3(pos[star[k]]), extent = std::max(extent, glm::length(q[k] - p));
+  const double min_volume = 1e-9 * extent * extent * extent;
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = a + 1; b < n; ++b)
+      for (size_t c = b + 1; c < n; ++c)
+        for (size_t d = c + 1; d < n; ++d) {
+          const dvec3 e1 = q[b] - q[a], e2 = q[c] - q[a], e3 = q[d] - q[a];
+          const double vol = glm::dot(e1, glm::cross(e2, e3));
+          if (std::abs(vol) < min_volume) continue;
+          const dvec3 r = p - q[a];
+          const double w1 = glm::dot(r, glm::cross(e2, e3)) / vol;
+          const double w2 = glm::dot(e1, glm::cross(r, e3)) / vol;
+          const double w3 = glm::dot(e1, glm::cross(e2, r)) / vol;
+          const double w0 = 1 - w1 - w2 - w3;
+          const double tol = -1e-9;
+          if (w0 < tol || w1 < tol || w2 < tol || w3 < tol) continue;
+          // Circumcentre: |x - a|^2 = |x - b|^2 = ... as a 3 x 3 linear system.
+          const dvec3 rhs(0.5 * glm::dot(e1, e1), 0.5 * glm::dot(e2, e2), 0.5 * glm::dot(e3, e3));
+          const dvec3 centre = q[a] + (rhs.x * glm::cross(e2, e3) + rhs.y * glm::cross(e3, e1) +
+                                       rhs.z * glm::cross(e1, e2)) / vol;
+          const double r2 = glm::dot(centre - q[a], centre - q[a]) * (1 - 1e-7);
+          bool empty = true;
+          for (size_t k = 0; k < n && empty; ++k)
+            if (k != a && k != b && k != c && k != d && glm::dot(q[k] - centre, q[k] - centre) < r2)
+              empty = false;
+          if (!empty) continue;
+          const uint32_t ids[4] = {star[a], star[b], star[c], star[d]};
+          double w[4] = {w0, w1, w2, w3}, sum = 0;
+          double v[4];
+          for (int k = 0; k < 4; ++k) sum += v[k] = w[k] * full.visibilityOf(ids[k], {pos[i].x, pos[i].y, pos[i].z});
+          if (sum > 1e-12)
+            for (int k = 0; k < 4; ++k) w[k] = v[k] / sum;
+          out->fill(0.0f);
+          for (int k = 0; k < 4; ++k)
+            for (size_t f = 0; f < out->size(); ++f) (*out)[f] += float(w[k]) * sh[ids[k]][f];
+          return true;
+        }
+  return false;
 }
 
 }  // namespace
@@ -97,17 +152,46 @@ ErrorSummary summarize(std::vector<double> e) {
 
 Status interpolationErrors(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
                            const std::vector<glm::vec3>& at, const std::vector<ShRgb>& want,
-                           double floor, std::vector<double>* errors) {
+                           double floor, std::vector<double>* errors,
+                           const Visibility* visibility) {
   ProbeFile file;
-  PB_RETURN_IF_ERROR(makeFile(positions, sh, &file));
+  PB_RETURN_IF_ERROR(makeFile(positions, sh, &file, visibility));
   ProbeInterpolator interp(file);
-  interp.setVisibility(false);
+  interp.setVisibility(visibility != nullptr && visibility->resolution > 0);
   errors->assign(at.size(), 0.0);
   int32_t hint = -1;
   for (size_t i = 0; i < at.size(); ++i) {
     const CellWeights w = interp.locate({at[i].x, at[i].y, at[i].z}, hint);
     hint = w.cell;
     (*errors)[i] = irradianceError(interp.interpolate(w), want[i], floor);
+  }
+  return Status::ok();
+}
+
+Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
+                   const Cells& cells, const Visibility* visibility,
+                   std::vector<ShRgb>* predicted, std::vector<char>* has) {
+  const size_t n = positions.size();
+  predicted->assign(n, ShRgb{});
+  has->assign(n, 0);
+  if (cells.dimension < 3) return Status::ok();
+  std::vector<std::vector<uint32_t>> star(n);
+  for (const auto& c : cells.vertices)
+    for (uint32_t a : c)
+      for (uint32_t b : c)
+        if (a != b) star[a].push_back(b);
+  ProbeFile full_file;
+  for (const auto& p : positions) full_file.positions.push_back({p.x, p.y, p.z});
+  full_file.radiance_sh = sh;
+  full_file.cells = cells;
+  if (visibility) full_file.visibility = *visibility;
+  ProbeInterpolator full(full_file);
+  full.setVisibility(visibility != nullptr);
+  for (uint32_t i = 0; i < n; ++i) {
+    auto& st = star[i];
+    std::sort(st.begin(), st.end());
+    st.erase(std::unique(st.begin(), st.end()), st.end());
+    if (st.size() >= 4) (*has)[i] = predictFromStar(positions, st, i, full, sh, &(*predicted)[i]);
   }
   return Status::ok();
 }
@@ -127,6 +211,12 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     return s;
   };
   const double floor = errorFloor(shOf());
+  const bool vis = settings.visibility_resolution > 0;
+  auto momentsOf = [&] {
+    return vis ? computeDepthMoments(tracer, positionsOf(), settings.visibility_resolution,
+                                     settings.visibility_distance)
+               : Visibility{};
+  };
 
   // Prune: leave-one-out through the tetrahedral interpolation of each probe's star (the
   // probes it shares a cell with). Probes pruned in one round share no cell, so each decision
@@ -135,31 +225,28 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     ProbeFile file;
     PB_RETURN_IF_ERROR(makeFile(positionsOf(), shOf(), &file));
     if (file.cells.dimension < 3 || probes->size() <= 8) break;
+    const Visibility moments = momentsOf();
     const size_t n = probes->size();
     std::vector<std::vector<uint32_t>> star(n);
     for (const auto& c : file.cells.vertices)
       for (uint32_t a : c)
         for (uint32_t b : c)
           if (a != b) star[a].push_back(b);
+    for (auto& st : star) {
+      std::sort(st.begin(), st.end());
+      st.erase(std::unique(st.begin(), st.end()), st.end());
+    }
     std::vector<std::pair<double, uint32_t>> loo;
+    const std::vector<ShRgb> sh = shOf();
+    std::vector<ShRgb> predicted;
+    std::vector<char> has;
+    PB_RETURN_IF_ERROR(leaveOneOut(positionsOf(), sh, file.cells, vis ? &moments : nullptr,
+                                   &predicted, &has));
     for (uint32_t i = 0; i < n; ++i) {
-      auto& s = star[i];
-      std::sort(s.begin(), s.end());
-      s.erase(std::unique(s.begin(), s.end()), s.end());
-      if (s.size() < 4) continue;
-      std::vector<glm::vec3> p;
-      std::vector<ShRgb> sh;
-      for (uint32_t j : s) p.push_back((*probes)[j].position), sh.push_back((*probes)[j].bake.radiance_sh);
-      ProbeFile local;
-      if (!makeFile(p, sh, &local).isOk()) continue;
-      ProbeInterpolator li(local);
-      li.setVisibility(false);
-      const auto& q = (*probes)[i].position;
-      const CellWeights w = li.locate({q.x, q.y, q.z});
-      // Outside its neighbours' hull (a corner of the set) the prediction is an extrapolation:
-      // such probes bound the volume and are never pruned.
-      if (!w.inside) continue;
-      const double e = irradianceError(li.interpolate(w), (*probes)[i].bake.radiance_sh, floor);
+      // Outside its neighbours' hull (a corner of the set) there is no prediction: such
+      // probes bound the volume and are never pruned.
+      if (!has[i]) continue;
+      const double e = irradianceError(predicted[i], sh[i], floor);
       if (e < settings.prune_error) loo.push_back({e, i});
     }
     std::sort(loo.begin(), loo.end());
@@ -189,13 +276,15 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     const size_t want_points = settings.training_points ? settings.training_points : 2 * probes->size();
     const auto at = checkpointPositions(scene, tracer, want_points, bake.seed + 1);
     std::vector<ProbeBake> ref;
-    PB_RETURN_IF_ERROR(bakeAt(scene, tracer, bake, at, 1, reporter, &ref, &result->rays));
+    PB_RETURN_IF_ERROR(bakeAt(scene, tracer, bake, at, 1, &ref, &result->rays));
     std::vector<ShRgb> want;
     for (const auto& r : ref) want.push_back(r.radiance_sh);
     std::vector<char> used(at.size(), 0);
     for (uint32_t round = 0; round < settings.max_rounds; ++round) {
       std::vector<double> e;
-      PB_RETURN_IF_ERROR(interpolationErrors(positionsOf(), shOf(), at, want, floor, &e));
+      const Visibility moments = momentsOf();
+      PB_RETURN_IF_ERROR(
+          interpolationErrors(positionsOf(), shOf(), at, want, floor, &e, vis ? &moments : nullptr));
       ProbeFile file;
       PB_RETURN_IF_ERROR(makeFile(positionsOf(), shOf(), &file));
       const ProbeInterpolator interp(file);

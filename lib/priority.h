@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "bake.h"
+#include "probebake/probe_file.h"
 #include "probebake/sh.h"
 #include "progress.h"
 #include "ray_tracer.h"
@@ -33,13 +34,23 @@ struct ErrorSummary {
 };
 ErrorSummary summarize(std::vector<double> errors);
 
-// The error of the interpolated probe set (tetrahedral, no visibility) at each checkpoint.
+// The error of the interpolated probe set at each checkpoint: tetrahedral weights, times the
+// probes' Chebyshev visibility when `visibility` is given (what the run time does with VIS0).
 Status interpolationErrors(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
                            const std::vector<glm::vec3>& at, const std::vector<ShRgb>& want,
-                           double floor, std::vector<double>* errors);
+                           double floor, std::vector<double>* errors,
+                           const Visibility* visibility = nullptr);
 
 // A scale floor for irradianceError: 5% of the median peak irradiance of a set of SH.
 double errorFloor(const std::vector<ShRgb>& sh);
+
+// Leave-one-out: for each probe, what the interpolation of the others gives at its position
+// (barycentric x visibility). Exact without rebuilding the set: removing a Delaunay vertex
+// re-fills its cavity with the Delaunay tetrahedralization of its star, so the enclosing cell
+// is found among the star's tetrahedra. has[i] = 0 for probes on the hull (no prediction).
+Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
+                   const Cells& cells, const Visibility* visibility,
+                   std::vector<ShRgb>* predicted, std::vector<char>* has);
 
 struct PrioritySettings {
   float prune_error = 0;     // drop probes their neighbours predict within this (0: off)
@@ -47,6 +58,10 @@ struct PrioritySettings {
   size_t max_probes = 200000;
   size_t training_points = 0;  // refinement checkpoints; 0: 2 x the initial probe count
   uint32_t max_rounds = 8;
+  // Errors are measured as the run time will interpolate: with depth-moment visibility at
+  // this resolution (0: barycentric weights only).
+  uint32_t visibility_resolution = 0;
+  float visibility_distance = 0;  // rays that escape count as this far
 };
 
 struct PriorityProbe {

@@ -94,7 +94,8 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                    {"pruned", r.pruned},
                    {"added", r.added}};
   if (settings.evaluate_points > 0)
-    j["evaluation"] = {{"what", "relative irradiance error of the interpolated probes at held-out "
+    j["evaluation"] = {{"what", "relative irradiance error of the interpolated probes (visibility-weighted when "
+                                "--visibility-resolution > 0) at held-out "
                                 "checkpoints baked directly"},
                        {"before_priority", summary(r.evaluation_before)},
                        {"final", summary(r.evaluation_after)}};

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "gltf_import.h"
+#include "probebake/interpolation.h"
+#include "sampling.h"
+#include "tetrahedralize.h"
 #include "priority.h"
 #include "test_util.h"
 
@@ -58,6 +61,45 @@ double heldOutError(const Room& r, const std::vector<PriorityProbe>& probes) {
   std::vector<double> e;
   EXPECT_TRUE(interpolationErrors(pos, sh, at, want, errorFloor(want), &e).isOk());
   return summarize(e).mean;
+}
+
+TEST(Priority, LeaveOneOutFromTheStarEqualsRebuildingTheSetWithoutTheProbe) {
+  // Random points and random SH: for every interior probe, the star-based prediction must be
+  // what a full TetGen rebuild of the set minus that probe interpolates at its position.
+  Rng rng = probeStream(7, 0);
+  std::vector<glm::vec3> p;
+  std::vector<ShRgb> sh;
+  for (int i = 0; i < 60; ++i) {
+    p.push_back({rng.next(), rng.next(), rng.next()});
+    ShRgb s{};
+    for (auto& v : s) v = rng.next() - 0.5f;
+    sh.push_back(s);
+  }
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells(p, &cells, &report).isOk());
+  std::vector<ShRgb> predicted;
+  std::vector<char> has;
+  ASSERT_TRUE(leaveOneOut(p, sh, cells, nullptr, &predicted, &has).isOk());
+  size_t interior = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    std::vector<glm::vec3> q = p;
+    std::vector<ShRgb> qs = sh;
+    q.erase(q.begin() + long(i));
+    qs.erase(qs.begin() + long(i));
+    ProbeFile f;
+    for (const auto& x : q) f.positions.push_back({x.x, x.y, x.z});
+    f.radiance_sh = qs;
+    ASSERT_TRUE(buildCells(q, &f.cells, &report).isOk());
+    const ProbeInterpolator interp(f);
+    const CellWeights w = interp.locate({p[i].x, p[i].y, p[i].z});
+    EXPECT_EQ(bool(has[i]), w.inside) << i;
+    if (!has[i] || !w.inside) continue;
+    ++interior;
+    const ShRgb want = interp.interpolate(w);
+    for (size_t k = 0; k < want.size(); ++k) EXPECT_NEAR(predicted[i][k], want[k], 1e-4f) << i << " " << k;
+  }
+  EXPECT_GT(interior, 10u);
 }
 
 TEST(Priority, RefinementAddsProbesWhereCheckpointsMissAndLowersHeldOutError) {
