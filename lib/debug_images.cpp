@@ -103,7 +103,8 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell,
 }
 
 Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
-                 std::vector<std::pair<std::string, std::string>> attributes) {
+                 std::vector<std::pair<std::string, std::string>> attributes,
+                 const std::vector<SliceMark>& marks) {
   const int u_axis = (axis + 1) % 3, v_axis = (axis + 2) % 3;
   std::array<float, 3> lo = probes.positions[0], hi = probes.positions[0];
   for (const auto& p : probes.positions)
@@ -119,9 +120,10 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
   Image img;
   img.width = std::max(1, int(std::round(float(long_side) * extent[u_axis] / longest)));
   img.height = std::max(1, int(std::round(float(long_side) * extent[v_axis] / longest)));
-  img.channels = {"R", "G", "B", "cell", "outside"};
-  img.half = {true, true, true, false, true};
-  img.pixels.assign(size_t(img.width) * size_t(img.height) * 5, 0.0f);
+  img.channels = {"R", "G", "B", "cell", "outside", "placement"};
+  img.half = {true, true, true, false, true, true};
+  constexpr size_t kChannels = 6;
+  img.pixels.assign(size_t(img.width) * size_t(img.height) * kChannels, 0.0f);
   img.attributes = std::move(attributes);
   const char* names = "xyz";
   img.attributes.emplace_back("probebake:slice",
@@ -130,7 +132,9 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
                                   names[v_axis] + " (top = far end)");
   img.attributes.emplace_back("probebake:layout",
                               "RGB = E(+Y) / pi (cd/m^2); cell = cell id; outside = 0 inside the "
-                              "hull, 1 extrapolated, 2 clamped");
+                              "hull, 1 extrapolated, 2 clamped; placement = probes near the plane: "
+                              "1 valid, 2 relocated, 3 dropped inside geometry, 4 merged, "
+                              "5 pruned, 6 added by refinement, 7 marker");
   const ProbeInterpolator interp(probes);
   constexpr float kInvPi = 0.318309886183790672f;
   int32_t hint = -1;
@@ -143,11 +147,24 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
       const CellWeights w = interp.locate(q, hint);
       hint = w.cell;
       const auto e = irradianceFromRadianceSh(interp.interpolate(w), 0, 1, 0);
-      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 5];
+      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * kChannels];
       for (int c = 0; c < 3; ++c) px[c] = e[size_t(c)] * kInvPi;
       px[3] = float(w.cell);
       px[4] = w.inside ? 0.0f : (w.outer >= 0 ? 1.0f : 2.0f);
     }
+  // Placement marks: discs of a fixed pixel radius; later records draw over earlier ones.
+  const int radius = std::max(2, long_side / 96);
+  for (const auto& m : marks) {
+    if (!(std::abs(m.position[size_t(axis)] - offset) <= m.reach)) continue;
+    const float fx = (m.position[size_t(u_axis)] - lo[size_t(u_axis)]) / extent[u_axis] * float(img.width);
+    const float fy = (hi[size_t(v_axis)] - m.position[size_t(v_axis)]) / extent[v_axis] * float(img.height);
+    if (!std::isfinite(fx) || !std::isfinite(fy)) continue;
+    const int cx = int(std::floor(fx)), cy = int(std::floor(fy));
+    for (int y = std::max(0, cy - radius); y <= std::min(img.height - 1, cy + radius); ++y)
+      for (int x = std::max(0, cx - radius); x <= std::min(img.width - 1, cx + radius); ++x)
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= radius * radius)
+          img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * kChannels + 5] = m.kind;
+  }
   return img;
 }
 

@@ -1,6 +1,7 @@
 // Debug images built from a probe file, for artists and golden tests.
 #pragma once
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,7 +38,17 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell_p
 // one); outside (half: 0 inside the hull, 1 in extrapolation cells, 2 clamped). Image x runs
 // along the next axis (y for x, z for y, x for z), image rows along the one after, top row at
 // the far end.
+// A placement record drawn into a slice's `placement` channel as a small disc, when it lies
+// within `reach` of the slice plane. Kinds: 1 valid probe, 2 relocated probe (where it went),
+// 3 candidate dropped inside geometry, 4 merged, 5 pruned, 6 added by refinement, 7 marker.
+struct SliceMark {
+  std::array<float, 3> position{};
+  float reach = 0;
+  float kind = 0;
+};
+
 Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
-                 std::vector<std::pair<std::string, std::string>> attributes);
+                 std::vector<std::pair<std::string, std::string>> attributes,
+                 const std::vector<SliceMark>& marks = {});
 
 }  // namespace probebake

@@ -122,6 +122,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   {
     const Status s = placeProbes(scene, *tracer, placement_settings, &placed);
     if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
+    for (const auto& w : placed.warnings) reporter.warning(settings.scene_path + ": " + w);
   }
   const std::string placement = placementModeName(placed.mode);
   const float spacing = placed.spacing;
@@ -389,13 +390,32 @@ Status stageOutputs(const PipelineSettings& settings, const ProbeFile& file,
       images.emplace_back("error_atlas.exr", errorAtlas(file, ref.file, 32, header));
     }
     if (!file.positions.empty()) {
-      // Slices through the middle of the probe volume, one per axis.
+      // Slices through the middle of the probe volume, one per axis, with the placement
+      // records within half a local spacing of each plane.
+      std::vector<SliceMark> marks;
+      float fallback = 0;
+      for (int k = 0; k < 3; ++k) {
+        float lo = file.positions[0][size_t(k)], hi = lo;
+        for (const auto& p : file.positions) lo = std::min(lo, p[size_t(k)]), hi = std::max(hi, p[size_t(k)]);
+        fallback = std::max(fallback, (hi - lo) / 16.0f);
+      }
+      for (const auto& r : result.placed.probes) {
+        const float kind = r.source == ProbeSource::kMarker     ? 7.0f
+                           : r.source == ProbeSource::kRefined  ? 6.0f
+                           : r.status == ProbeStatus::kValid    ? 1.0f
+                           : r.status == ProbeStatus::kRelocated ? 2.0f
+                           : r.status == ProbeStatus::kInside   ? 3.0f
+                           : r.status == ProbeStatus::kMerged   ? 4.0f
+                                                                : 5.0f;
+        const glm::vec3& at = r.kept() ? r.position : r.candidate;
+        marks.push_back({{at.x, at.y, at.z}, r.spacing > 0 ? 0.5f * r.spacing : fallback, kind});
+      }
       for (int axis = 0; axis < 3; ++axis) {
         float lo = file.positions[0][size_t(axis)], hi = lo;
         for (const auto& p : file.positions)
           lo = std::min(lo, p[size_t(axis)]), hi = std::max(hi, p[size_t(axis)]);
         images.emplace_back(std::string("slice_") + "xyz"[axis] + ".exr",
-                            probeSlice(file, axis, 0.5f * (lo + hi), 256, header));
+                            probeSlice(file, axis, 0.5f * (lo + hi), 256, header, marks));
       }
     }
     for (const auto& [name, img] : images) {

@@ -349,6 +349,16 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
       p.backface_share = v[k].backface_share;
     }
   }
+  // Markers stay where the artist put them, but one inside geometry will come out dark.
+  for (auto& p : probes)
+    if (p.source == ProbeSource::kMarker) {
+      p.backface_share = backfaceShare(scene, tracer, p.position, settings.validity_settings.rays);
+      if (p.backface_share >= settings.validity_settings.backface_threshold)
+        out->warnings.push_back("/nodes/" + std::to_string(p.origin) +
+                                ": probe marker lies inside geometry (" +
+                                std::to_string(int(std::lround(100 * p.backface_share))) +
+                                "% of its rays hit back faces); kept where authored");
+    }
   mergeNearDuplicates(1e-4f * scene.scale(), &probes);
   return Status::ok();
 }

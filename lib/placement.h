@@ -60,6 +60,7 @@ struct Placement {
   PlacementMode mode = PlacementMode::kGrid;  // what kAuto resolved to
   float spacing = 0;                          // the grid spacing (finest level)
   std::vector<PlacedProbe> probes;            // every candidate, in a deterministic order
+  std::vector<std::string> warnings;          // "/json/pointer: message" (markers inside geometry)
   std::vector<glm::vec3> keptPositions() const;
   size_t count(ProbeStatus s) const;
 };

@@ -145,6 +145,7 @@ ErrorSummary summarize(std::vector<double> e) {
   for (double v : e) s.mean += v, s.rms += v * v;
   s.mean /= double(e.size());
   s.rms = std::sqrt(s.rms / double(e.size()));
+  s.median = e[e.size() / 2];
   s.p95 = e[std::min(e.size() - 1, size_t(0.95 * double(e.size())))];
   s.max = e.back();
   return s;

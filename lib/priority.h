@@ -30,7 +30,7 @@ double irradianceError(const ShRgb& got, const ShRgb& want, double floor);
 
 struct ErrorSummary {
   size_t count = 0;
-  double mean = 0, rms = 0, p95 = 0, max = 0;
+  double mean = 0, rms = 0, median = 0, p95 = 0, max = 0;
 };
 ErrorSummary summarize(std::vector<double> errors);
 

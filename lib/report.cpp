@@ -86,7 +86,7 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                {"seconds", r.bake_seconds},
                {"total_seconds", r.total_seconds}};
   auto summary = [](const ErrorSummary& e) {
-    return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms},
+    return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms}, {"median", e.median},
                                   {"p95", e.p95}, {"max", e.max}};
   };
   j["priority"] = {{"prune_error", settings.priority.prune_error},

@@ -76,6 +76,25 @@ TEST(Validity, NoGridProbeEndsInsideASolidBox) {
   }
 }
 
+TEST(Validity, MarkersStayWhereAuthoredButOneInsideGeometryIsReported) {
+  Scene s;
+  s.materials.push_back({});
+  addBox(&s, {-2, 0, -2}, {2, 3, 2}, 0, true);
+  addBox(&s, {-0.5f, 0.0f, -0.5f}, {0.5f, 1.0f, 0.5f}, 0, false);
+  s.markers = {{0.0f, 0.5f, 0.0f}, {1.5f, 1.5f, 1.5f}};  // inside the block; in free air
+  s.marker_nodes = {4, 5};
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  PlacementSettings ps;
+  ps.mode = PlacementMode::kMarkers;
+  Placement placed;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+  ASSERT_EQ(placed.keptPositions().size(), 2u);
+  EXPECT_EQ(placed.keptPositions()[0], glm::vec3(0.0f, 0.5f, 0.0f));  // not moved
+  ASSERT_EQ(placed.warnings.size(), 1u);
+  EXPECT_NE(placed.warnings[0].find("/nodes/4"), std::string::npos) << placed.warnings[0];
+}
+
 TEST(Validity, ProbeInsideAThinWallMovesToItsNearSideNeverThrough) {
   Scene s;
   Reporter quiet(Reporter::Mode::kQuiet);
