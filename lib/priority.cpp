@@ -274,7 +274,8 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
   // Refine: add probes at training checkpoints the interpolation misses by more than
   // refine_error, worst first, at most one per cell of the current set per round.
   if (settings.refine_error > 0) {
-    const size_t want_points = settings.training_points ? settings.training_points : 2 * probes->size();
+    const size_t want_points =
+        settings.training_points ? settings.training_points : std::max<size_t>(1000, 4 * probes->size());
     const auto at = checkpointPositions(scene, tracer, want_points, bake.seed + 1);
     std::vector<ProbeBake> ref;
     PB_RETURN_IF_ERROR(bakeAt(scene, tracer, bake, at, 1, &ref, &result->rays));

@@ -56,7 +56,7 @@ struct PrioritySettings {
   float prune_error = 0;     // drop probes their neighbours predict within this (0: off)
   float refine_error = 0;    // add probes where checkpoints miss by more than this (0: off)
   size_t max_probes = 200000;
-  size_t training_points = 0;  // refinement checkpoints; 0: 2 x the initial probe count
+  size_t training_points = 0;  // refinement checkpoints; 0: max(1000, 4 x the probe count)
   uint32_t max_rounds = 8;
   // Errors are measured as the run time will interpolate: with depth-moment visibility at
   // this resolution (0: barycentric weights only).

@@ -37,7 +37,7 @@ for f in (1.6, 1.25, 1.0, 0.8, 0.65):
 for f in (1.25, 1.0, 0.8):
     rows.append(("adaptive", f, *run(["--placement", "grid", "--adaptive-levels", "2",
                                       "--spacing", str(base * f)])))
-for refine in (0.2, 0.1, 0.05):
+for refine in (0.1, 0.05, 0.03):
     rows.append(("error-driven", refine, *run(["--placement", "grid", "--spacing", str(base * 1.6),
                                                "--refine-error", str(refine), "--prune-error", "0.02"])))
 os.makedirs(os.path.join(ROOT, "docs"), exist_ok=True)
