@@ -150,8 +150,15 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     return {ErrorCode::kBadInput, settings.scene_path +
                                       ": every candidate probe lies inside geometry; give "
                                       "--positions or a finer --spacing"};
+  std::string spacing_text;
+  if (placed.mode == PlacementMode::kGrid)
+    spacing_text = (settings.placement.adaptive_levels > 0 ? ", finest spacing " : ", spacing ") +
+                   formatFloat(spacing);
+  else if (placed.mode == PlacementMode::kVolumes)
+    spacing_text = ": " + std::to_string(scene.volumes.size()) + " authored volume(s), " +
+                   std::to_string(scene.markers.size()) + " marker(s)";
   reporter.stage("place: " + std::to_string(positions.size()) + " probes (" + placement +
-                 (spacing > 0 ? ", spacing " + formatFloat(spacing) : std::string()) + ")");
+                 spacing_text + ")");
 
   // Cells first: a probe set the interpolation cannot use fails before the expensive bake.
   Cells cells;

@@ -7,4 +7,4 @@ bash scripts/build.sh >/dev/null
 mkdir -p out
 ./build/apps/probebake scenes/cornell_box.gltf -o out/cornell_probes.bin --debug-dir out/debug
 echo "probes:      $(pwd)/out/cornell_probes.bin   (inspect: ./build/apps/probebake info out/cornell_probes.bin)"
-echo "debug EXRs:  $(pwd)/out/debug/ (sphere_atlas.exr, slice_x.exr, slice_y.exr, slice_z.exr)"
+echo "debug EXRs:  $(pwd)/out/debug/ (sphere_atlas.exr, view.exr, slice_x/y/z.exr; placement.json)"
