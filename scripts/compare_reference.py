@@ -56,7 +56,11 @@ def cases(reference):
         bg = "0"
         if "--background" in rest:
             bg = rest[rest.index("--background") + 1]
-        if "--cull-single-sided" in rest or not result.endswith(".json"):
+        if not result.endswith(".json"):  # a placeholder in the command: the file is named by case
+            result = "validation/%s.json" % c["case"]
+            if not os.path.exists(os.path.join(reference, result)):
+                continue
+        if "--cull-single-sided" in rest:
             continue
         out[result] = (scene, probes, result, bg, c["case"])
     res = json.load(open(os.path.join(reference, "results", "cornell_cycles_reference.json")))
