@@ -134,7 +134,7 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
                               "RGB = E(+Y) / pi (cd/m^2); cell = cell id; outside = 0 inside the "
                               "hull, 1 extrapolated, 2 clamped; placement = probes near the plane: "
                               "1 valid, 2 relocated, 3 dropped inside geometry, 4 merged, "
-                              "5 pruned, 6 added by refinement, 7 marker");
+                              "5 pruned, 6 added by refinement, 7 marker, 8 dropped below a ground");
   const ProbeInterpolator interp(probes);
   constexpr float kInvPi = 0.318309886183790672f;
   int32_t hint = -1;

@@ -40,7 +40,8 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell_p
 // the far end.
 // A placement record drawn into a slice's `placement` channel as a small disc, when it lies
 // within `reach` of the slice plane. Kinds: 1 valid probe, 2 relocated probe (where it went),
-// 3 candidate dropped inside geometry, 4 merged, 5 pruned, 6 added by refinement, 7 marker.
+// 3 candidate dropped inside geometry, 4 merged, 5 pruned, 6 added by refinement, 7 marker,
+// 8 candidate dropped below a ground.
 struct SliceMark {
   std::array<float, 3> position{};
   float reach = 0;

@@ -145,6 +145,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     reporter.stage("validity: " + std::to_string(result->candidates) + " candidates, " +
                    std::to_string(result->relocated) + " relocated out of geometry, " +
                    std::to_string(placed.count(ProbeStatus::kInside)) + " dropped inside, " +
+                   std::to_string(placed.count(ProbeStatus::kBelowGround)) + " below ground, " +
                    std::to_string(placed.count(ProbeStatus::kMerged)) + " merged");
   if (positions.empty())
     return {ErrorCode::kBadInput, settings.scene_path +
@@ -412,6 +413,7 @@ Status stageOutputs(const PipelineSettings& settings, const ProbeFile& file,
                            : r.status == ProbeStatus::kValid    ? 1.0f
                            : r.status == ProbeStatus::kRelocated ? 2.0f
                            : r.status == ProbeStatus::kInside   ? 3.0f
+                           : r.status == ProbeStatus::kBelowGround ? 8.0f
                            : r.status == ProbeStatus::kMerged   ? 4.0f
                                                                 : 5.0f;
         const glm::vec3& at = r.kept() ? r.position : r.candidate;

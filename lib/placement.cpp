@@ -76,6 +76,7 @@ const char* probeStatusName(ProbeStatus s) {
     case ProbeStatus::kValid: return "valid";
     case ProbeStatus::kRelocated: return "relocated";
     case ProbeStatus::kInside: return "dropped_inside_geometry";
+    case ProbeStatus::kBelowGround: return "dropped_below_ground";
     case ProbeStatus::kMerged: return "dropped_merged";
     case ProbeStatus::kPruned: return "dropped_pruned";
   }

@@ -50,6 +50,7 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                  {"relocated", r.relocated},
                  {"dropped", r.dropped.size()},
                  {"dropped_inside_geometry", r.placed.count(ProbeStatus::kInside)},
+                 {"dropped_below_ground", r.placed.count(ProbeStatus::kBelowGround)},
                  {"merged", r.placed.count(ProbeStatus::kMerged)},
                  {"pruned", r.placed.count(ProbeStatus::kPruned)},
                  {"dropped_positions", dropped},

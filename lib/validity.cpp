@@ -50,6 +50,15 @@ float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3
   return probeRays(scene, tracer, p, fibonacciDirections(rays)).share;
 }
 
+bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p) {
+  Hit up;
+  if (!tracer.intersect(p, {0.0f, 1.0f, 0.0f}, 0.0f, INFINITY, &up)) return false;
+  const Material& m = scene.materials[scene.triangle_material[up.triangle]];
+  if (m.double_sided || scene.normals[up.triangle].y <= 0.0f) return false;  // not its back
+  Hit down;
+  return !tracer.intersect(p, {0.0f, -1.0f, 0.0f}, 0.0f, INFINITY, &down);
+}
+
 std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
                                           const std::vector<glm::vec3>& candidates,
                                           const std::vector<float>& spacing,
@@ -60,11 +69,21 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                     [&](const tbb::blocked_range<size_t>& range) {
                       for (size_t i = range.begin(); i != range.end(); ++i) {
                         const glm::vec3 p = candidates[i];
-                        const Probe here = probeRays(scene, tracer, p, dirs);
+                        Probe here = probeRays(scene, tracer, p, dirs);
                         out[i] = {ProbeStatus::kInside, p, here.share};
-                        if (here.share < settings.backface_threshold) {
+                        const bool below = belowGround(scene, tracer, p);
+                        if (here.share < settings.backface_threshold && !below) {
                           out[i].status = ProbeStatus::kValid;
                           continue;
+                        }
+                        if (below) {
+                          out[i].status = ProbeStatus::kBelowGround;
+                          // The way out is up, through the ground's back face.
+                          Hit up;
+                          if (tracer.intersect(p, {0.0f, 1.0f, 0.0f}, 0.0f, INFINITY, &up)) {
+                            here.backface_t.push_back(up.t);
+                            here.backface_dir.push_back({0.0f, 1.0f, 0.0f});
+                          }
                         }
                         // Candidates just past each back face, nearest first.
                         std::vector<size_t> order(here.backface_t.size());
@@ -79,7 +98,8 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                           const float move = here.backface_t[k] + step_past;
                           if (move > settings.max_move * spacing[i]) break;
                           const glm::vec3 q = p + here.backface_dir[k] * move;
-                          if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold) {
+                          if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold &&
+                              !belowGround(scene, tracer, q)) {
                             out[i].status = ProbeStatus::kRelocated;
                             out[i].position = q;
                             break;

@@ -1,6 +1,8 @@
 // Probe validity: candidates inside geometry are moved out (to the near side) or dropped.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "gltf_import.h"
 #include "placement.h"
 #include "tetrahedralize.h"
@@ -74,6 +76,68 @@ TEST(Validity, NoGridProbeEndsInsideASolidBox) {
     // The block's core is deeper than 0.45 spacing.
     EXPECT_GT(placed.count(ProbeStatus::kInside), 0u) << levels;
   }
+}
+
+TEST(Placement, AdaptiveOctreeIsFineNearSurfacesAndCoarseInEmptySpace) {
+  // A 16 m open box (floor only) with a 1 m block in the middle: at the same finest spacing
+  // the octree needs far fewer probes than the uniform grid, its fine probes sit near the
+  // surfaces and the probes far from both are coarse.
+  Scene s;
+  s.materials.push_back({});
+  s.addTriangle({-8, 0, -8}, {-8, 0, 8}, {8, 0, 8}, 0);
+  s.addTriangle({-8, 0, -8}, {8, 0, 8}, {8, 0, -8}, 0);
+  addBox(&s, {-0.5f, 0.0f, -0.5f}, {0.5f, 1.0f, 0.5f}, 0, false);
+  s.addTriangle({-8, 16, -8}, {8, 16, 8}, {-8, 16, 8}, 0);  // a ceiling far above
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  PlacementSettings ps;
+  ps.mode = PlacementMode::kGrid;
+  ps.grid.spacing = 0.5f;
+  ps.validity = false;
+  Placement uniform, adaptive;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, &uniform).isOk());
+  ps.adaptive_levels = 3;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, &adaptive).isOk());
+  EXPECT_LT(adaptive.probes.size() * 4, uniform.probes.size())
+      << adaptive.probes.size() << " vs " << uniform.probes.size();
+  float finest = 1e9f, coarsest = 0;
+  for (const auto& p : adaptive.probes) {
+    finest = std::min(finest, p.spacing);
+    coarsest = std::max(coarsest, p.spacing);
+    const float to_floor = p.position.y, to_ceiling = 16 - p.position.y;
+    const float to_block = glm::length(glm::max(glm::abs(p.position - glm::vec3(0, 0.5f, 0)) -
+                                                    glm::vec3(0.5f), glm::vec3(0.0f)));
+    const float nearest = std::min({to_floor, to_ceiling, to_block});
+    // Fine cells exist only near geometry: marked cells reach up to 2 cells past a triangle's
+    // box, their unmarked siblings one more, and a centre is half a cell in: 3.5 cells.
+    if (p.spacing <= finest + 1e-4f) EXPECT_LE(nearest, 3.5f * p.spacing + 1e-4f) << p.position.y;
+  }
+  EXPECT_LE(finest, 0.5f);
+  EXPECT_GE(coarsest, 4 * finest);
+}
+
+TEST(Placement, NoProbeStaysBelowAGround) {
+  // A single-sided ground at y = 0 and a pillar reaching 2 m below it: the bounds extend
+  // under the ground, but probes there see its back and are moved above it or dropped.
+  Scene s;
+  s.materials.push_back({});
+  s.addTriangle({-3, 0, -3}, {-3, 0, 3}, {3, 0, 3}, 0);
+  s.addTriangle({-3, 0, -3}, {3, 0, 3}, {3, 0, -3}, 0);
+  addBox(&s, {-0.2f, -2.0f, -0.2f}, {0.2f, 2.0f, 0.2f}, 0, false);
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  PlacementSettings ps;
+  ps.mode = PlacementMode::kGrid;
+  ps.grid.spacing = 0.5f;
+  Placement placed;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+  size_t below_candidates = 0;
+  for (const auto& p : placed.probes) {
+    below_candidates += p.candidate.y < 0;
+    if (p.kept()) EXPECT_GT(p.position.y, 0.0f) << p.candidate.y;
+  }
+  EXPECT_GT(below_candidates, 10u);
+  EXPECT_GT(placed.keptPositions().size(), 10u);
 }
 
 TEST(Validity, MarkersStayWhereAuthoredButOneInsideGeometryIsReported) {
