@@ -148,18 +148,19 @@ struct KeyHash {
 // (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
 // each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
 // coarsest, and the probe count follows the surface area rather than the volume.
-Status placeAdaptive(const Scene& scene, float spacing, uint32_t levels, uint64_t max_probes,
+Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float spacing,
+                     uint32_t levels, uint64_t max_probes, ProbeSource source, uint32_t origin,
                      std::vector<PlacedProbe>* out) {
-  Bounds b = scene.bounds;
-  for (int a = 0; a < 3; ++a)
-    if (b.max[a] - b.min[a] <= 0) b.min[a] -= 0.5f * spacing, b.max[a] += 0.5f * spacing;
-  const glm::dvec3 lo(b.min), extent = glm::dvec3(b.max) - lo;
+  // The lattice lives in the box's coordinates [0, 1]^3; `length` is each axis in the world.
+  const glm::dmat4 box_from_world = glm::inverse(world_from_box);
+  glm::dvec3 length;
+  for (int a = 0; a < 3; ++a) length[a] = glm::length(glm::dvec3(world_from_box[a]));
   const double coarse = double(spacing) * double(1u << levels);
   int64_t roots[3];
-  glm::dvec3 fine;  // finest cell size per axis
+  glm::dvec3 fine;  // finest cell size per axis, box units
   for (int a = 0; a < 3; ++a) {
-    roots[a] = int64_t(std::max(2.0, std::ceil(extent[a] / coarse)));
-    fine[a] = extent[a] / double(roots[a] << levels);
+    roots[a] = int64_t(std::max(2.0, std::ceil(length[a] / coarse)));
+    fine[a] = 1.0 / double(roots[a] << levels);
   }
   const int64_t res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
   if (double(res[0]) * double(res[1]) * double(res[2]) > 1e12)
@@ -170,12 +171,19 @@ Status placeAdaptive(const Scene& scene, float spacing, uint32_t levels, uint64_
   uint64_t marks = 0;
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
     const auto& tri = scene.triangles[t];
-    const glm::dvec3 a(scene.vertices[tri.x]), bb(scene.vertices[tri.y]), c(scene.vertices[tri.z]);
-    const glm::dvec3 mn = glm::min(a, glm::min(bb, c)), mx = glm::max(a, glm::max(bb, c));
+    glm::dvec3 mn(INFINITY), mx(-INFINITY);
+    for (uint32_t v : {tri.x, tri.y, tri.z}) {
+      const glm::dvec3 q = glm::dvec3(box_from_world * glm::dvec4(glm::dvec3(scene.vertices[v]), 1.0));
+      mn = glm::min(mn, q);
+      mx = glm::max(mx, q);
+    }
+    bool outside = false;
+    for (int k = 0; k < 3; ++k) outside |= mx[k] < -2 * fine[k] || mn[k] > 1 + 2 * fine[k];
+    if (outside) continue;  // a volume sees only the geometry inside it
     int64_t i0[3], i1[3];
     for (int k = 0; k < 3; ++k) {
-      i0[k] = std::clamp<int64_t>(int64_t(std::floor((mn[k] - lo[k]) / fine[k])) - 1, 0, res[k] - 1);
-      i1[k] = std::clamp<int64_t>(int64_t(std::floor((mx[k] - lo[k]) / fine[k])) + 1, 0, res[k] - 1);
+      i0[k] = std::clamp<int64_t>(int64_t(std::floor(mn[k] / fine[k])) - 1, 0, res[k] - 1);
+      i1[k] = std::clamp<int64_t>(int64_t(std::floor(mx[k] / fine[k])) + 1, 0, res[k] - 1);
     }
     marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
     if (marks > 200000000ull)
@@ -191,6 +199,8 @@ Status placeAdaptive(const Scene& scene, float spacing, uint32_t levels, uint64_
     int64_t x, y, z;
     uint32_t level;
   };
+  double fine_world = 0;
+  for (int a = 0; a < 3; ++a) fine_world = std::max(fine_world, fine[a] * length[a]);
   for (int64_t rz = 0; rz < roots[2]; ++rz)
     for (int64_t ry = 0; ry < roots[1]; ++ry)
       for (int64_t rx = 0; rx < roots[0]; ++rx) {
@@ -205,15 +215,16 @@ Status placeAdaptive(const Scene& scene, float spacing, uint32_t levels, uint64_
             continue;
           }
           const double size = double(1u << (levels - c.level));
-          PlacedProbe p;
+          glm::dvec3 local;
           for (int a = 0; a < 3; ++a) {
             const int64_t idx = a == 0 ? c.x : a == 1 ? c.y : c.z;
-            p.candidate[a] = float(lo[a] + (double(idx) + 0.5) * size * fine[a]);
+            local[a] = (double(idx) + 0.5) * size * fine[a];
           }
-          p.position = p.candidate;
-          p.spacing = float(size * std::max({fine.x, fine.y, fine.z}));
-          p.source = ProbeSource::kGrid;
-          p.origin = c.level;
+          PlacedProbe p;
+          p.candidate = p.position = glm::vec3(world_from_box * glm::dvec4(local, 1.0));
+          p.spacing = float(size * fine_world);
+          p.source = source;
+          p.origin = origin;
           out->push_back(p);
           if (out->size() > max_probes)
             return {ErrorCode::kUsage, "adaptive placement would exceed " + std::to_string(max_probes) +
@@ -221,6 +232,26 @@ Status placeAdaptive(const Scene& scene, float spacing, uint32_t levels, uint64_
         }
       }
   return Status::ok();
+}
+
+// The scene bounds as a box (flat axes padded to one spacing).
+glm::dmat4 boundsBox(const Bounds& bounds, float spacing) {
+  Bounds b = bounds;
+  for (int a = 0; a < 3; ++a)
+    if (b.max[a] - b.min[a] <= 0) b.min[a] -= 0.5f * spacing, b.max[a] += 0.5f * spacing;
+  glm::dmat4 m(1.0);
+  for (int a = 0; a < 3; ++a) {
+    m[a][a] = double(b.max[a]) - double(b.min[a]);
+    m[3][a] = double(b.min[a]);
+  }
+  return m;
+}
+
+// A volume's cube [-1, 1]^3 as a box [0, 1]^3.
+glm::dmat4 volumeBox(const ProbeVolume& v) {
+  glm::dmat4 shift(1.0);
+  for (int a = 0; a < 3; ++a) shift[a][a] = 2.0, shift[3][a] = -1.0;
+  return glm::dmat4(v.world_from_cube) * shift;
 }
 
 // Marks probes within a tenth of their local spacing of an earlier kept probe as merged.
@@ -289,8 +320,9 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
         if (scene.bounds.empty)
           return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
                                         "probe positions with --positions"};
-        PB_RETURN_IF_ERROR(placeAdaptive(scene, spacing, settings.adaptive_levels,
-                                         settings.grid.max_probes, &probes));
+        PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.bounds, spacing), spacing,
+                                         settings.adaptive_levels, settings.grid.max_probes,
+                                         ProbeSource::kGrid, 0, &probes));
       } else {
         std::vector<glm::vec3> grid;
         float used = 0;
@@ -322,10 +354,18 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
         probes.push_back(p);
       }
       if (mode == PlacementMode::kVolumes)
-        for (size_t v = 0; v < scene.volumes.size(); ++v)
-          PB_RETURN_IF_ERROR(placeVolume(scene.volumes[v],
-                                         scene.volumes[v].spacing > 0 ? scene.volumes[v].spacing : spacing,
-                                         settings.grid.max_probes, uint32_t(v), &probes));
+        for (size_t v = 0; v < scene.volumes.size(); ++v) {
+          const ProbeVolume& vol = scene.volumes[v];
+          const float s = vol.spacing > 0 ? vol.spacing : spacing;
+          // Adaptive inside a volume too, unless it is flat (a zero scale cannot be inverted).
+          if (settings.adaptive_levels > 0 &&
+              std::abs(glm::determinant(glm::mat3(vol.world_from_cube))) > 0)
+            PB_RETURN_IF_ERROR(placeAdaptive(scene, volumeBox(vol), s, settings.adaptive_levels,
+                                             settings.grid.max_probes, ProbeSource::kVolume,
+                                             uint32_t(v), &probes));
+          else
+            PB_RETURN_IF_ERROR(placeVolume(vol, s, settings.grid.max_probes, uint32_t(v), &probes));
+        }
       if (probes.size() > settings.grid.max_probes)
         return {ErrorCode::kUsage, "the authored volumes hold more than " +
                                        std::to_string(settings.grid.max_probes) + " probes"};

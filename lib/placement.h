@@ -35,9 +35,10 @@ const char* probeStatusName(ProbeStatus s);
 struct PlacementSettings {
   PlacementMode mode = PlacementMode::kAuto;
   GridSettings grid;
-  // Geometry-adaptive density: 0 = a uniform grid at grid.spacing. L > 0 starts from cells
-  // 2^L x spacing and halves the cells that geometry passes near, L times, so the finest
-  // spacing (near surfaces) is grid.spacing and empty space is 2^L times coarser.
+  // Geometry-adaptive density, for the scene grid and inside each authored volume: 0 = a
+  // uniform grid. L > 0 starts from cells 2^L x spacing and halves the cells that geometry
+  // passes near, L times, so the finest spacing (near surfaces) is at most the spacing and
+  // empty space is 2^L times coarser.
   uint32_t adaptive_levels = 0;
   bool validity = true;  // relocate or drop grid and volume probes inside geometry
   ValiditySettings validity_settings;

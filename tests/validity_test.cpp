@@ -116,6 +116,41 @@ TEST(Placement, AdaptiveOctreeIsFineNearSurfacesAndCoarseInEmptySpace) {
   EXPECT_GE(coarsest, 4 * finest);
 }
 
+TEST(Placement, AdaptiveVolumeStaysInsideItsRotatedCubeAndRefinesOnlyNearGeometry) {
+  Scene s;
+  s.materials.push_back({});
+  addBox(&s, {-0.3f, 0.0f, -0.3f}, {0.3f, 0.6f, 0.3f}, 0, false);  // inside the volume
+  addBox(&s, {20.0f, 0.0f, 0.0f}, {21.0f, 1.0f, 1.0f}, 0, false);  // far outside it
+  ProbeVolume v;  // a 4 x 2 x 4 m box rotated 45 degrees about +Y, centred at y = 1
+  const float c = 0.70710678f;
+  v.world_from_cube = glm::mat4(glm::vec4(2 * c, 0, -2 * c, 0), glm::vec4(0, 1, 0, 0),
+                                glm::vec4(2 * c, 0, 2 * c, 0), glm::vec4(0, 1, 0, 1));
+  v.spacing = 0.25f;
+  s.volumes.push_back(v);
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  PlacementSettings ps;
+  ps.mode = PlacementMode::kVolumes;
+  ps.validity = false;
+  Placement uniform, adaptive;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, &uniform).isOk());
+  ps.adaptive_levels = 2;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, &adaptive).isOk());
+  EXPECT_LT(adaptive.probes.size() * 2, uniform.probes.size());
+  const glm::mat4 inv = glm::inverse(v.world_from_cube);
+  size_t fine = 0;
+  for (const auto& p : adaptive.probes) {
+    const glm::vec3 local = glm::vec3(inv * glm::vec4(p.position, 1.0f));
+    for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(local[k]), 1.0f + 1e-5f);
+    EXPECT_EQ(p.source, ProbeSource::kVolume);
+    if (p.spacing <= 0.25f + 1e-5f) {
+      ++fine;
+      EXPECT_LT(glm::length(p.position - glm::vec3(0, 0.3f, 0)), 1.6f);  // near the block
+    }
+  }
+  EXPECT_GT(fine, 8u);
+}
+
 TEST(Placement, NoProbeStaysBelowAGround) {
   // A single-sided ground at y = 0 and a pillar reaching 2 m below it: the bounds extend
   // under the ground, but probes there see its back and are moved above it or dropped.
