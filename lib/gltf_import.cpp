@@ -238,6 +238,7 @@ class Importer {
   uint32_t default_material_ = 0;
   std::vector<PunctualLight> light_defs_;  // model lights in local space, by index
   std::map<int, int32_t> decoded_;         // glTF texture -> Scene texture (-1: failed)
+  size_t decoded_bytes_ = 0;
 };
 
 Status Importer::span(int buffer_view, size_t byte_offset, size_t count, size_t element_size,
@@ -410,6 +411,12 @@ Status Importer::decodeTexture(int t, const std::string& pointer, int32_t* scene
     } else {
       const Status s = decodeTextureImage(*bytes, &out.width, &out.height, &out.rgba);
       if (!s.isOk()) failure = "image " + std::to_string(source) + ": " + s.message();
+      // A budget for all decoded texels, so a file of many huge images cannot exhaust memory.
+      constexpr size_t kTextureBudget = size_t(2) << 30;
+      if (s.isOk() && (decoded_bytes_ += out.rgba.size()) > kTextureBudget) {
+        failure = "image " + std::to_string(source) + ": the decoded textures exceed 2 GiB";
+        out = Texture{};
+      }
     }
   }
   if (!failure.empty()) {

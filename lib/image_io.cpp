@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <cstring>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include "atomic_file.h"
 
 namespace probebake {
@@ -132,6 +135,21 @@ Status decodeTextureImage(const std::vector<unsigned char>& bytes, int* width, i
     return {ErrorCode::kUnsupported,
             ktx2 ? "KTX2 images are not decoded" : "not a PNG, JPEG or WebP image"};
   }
+  // libpng (through OIIO) prints its own "libpng error: ..." lines to stderr; the failure
+  // comes back as a Status, so stderr is muted while decoding (the import is single-threaded).
+  struct MuteStderr {
+    int saved = -1;
+    MuteStderr() {
+      std::fflush(stderr);
+      saved = dup(STDERR_FILENO);
+      const int null = open("/dev/null", O_WRONLY);
+      if (null >= 0) dup2(null, STDERR_FILENO), close(null);
+    }
+    ~MuteStderr() {
+      std::fflush(stderr);
+      if (saved >= 0) dup2(saved, STDERR_FILENO), close(saved);
+    }
+  } mute;
   Filesystem::IOMemReader reader(bytes.data(), bytes.size());
   ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // glTF alpha is straight, not premultiplied
@@ -147,7 +165,7 @@ Status decodeTextureImage(const std::vector<unsigned char>& bytes, int* width, i
   }
   const ImageSpec& spec = in->spec();
   const int nc = spec.nchannels;
-  if (spec.width <= 0 || spec.height <= 0 || spec.width > 16384 || spec.height > 16384 ||
+  if (spec.width <= 0 || spec.height <= 0 || spec.width > 8192 || spec.height > 8192 ||
       nc < 1 || nc > 4)
     return {ErrorCode::kBadInput, "image of " + std::to_string(spec.width) + "x" +
                                       std::to_string(spec.height) + "x" + std::to_string(nc) +

@@ -37,7 +37,7 @@ Status readRgbImage(const std::string& path, int* width, int* height, std::vecto
 
 // Decodes an encoded material texture (PNG, JPEG or WebP, recognised by its signature) into 8-bit
 // RGBA as stored: colour stays sRGB-encoded, alpha unassociated; grey and grey+alpha images
-// are expanded. Textures larger than 16384 x 16384 are refused.
+// are expanded. Textures larger than 8192 x 8192 (256 MiB decoded) are refused.
 Status decodeTextureImage(const std::vector<unsigned char>& bytes, int* width, int* height,
                           std::vector<uint8_t>* rgba);
 

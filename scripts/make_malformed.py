@@ -124,6 +124,20 @@ add("texture_undecodable_strict.gltf",
              setp(["images"], [{"uri": "data:image/png;base64," +
                                 base64.b64encode(b"not an image at all").decode()}]))), 65,
     "/textures/0", "--strict")
+def png_header(w, h):
+    import zlib
+    def chunk(t, d):
+        return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)) + \
+        chunk(b"IEND", b"")
+
+
+add("texture_huge_strict.gltf",  # a 100000 x 100000 PNG header: refused before any allocation
+    case(seq(with_material({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}),
+             setp(["textures"], [{"source": 0}]),
+             setp(["images"], [{"uri": "data:image/png;base64," +
+                                base64.b64encode(png_header(100000, 100000)).decode()}]))), 65,
+    "/textures/0", "--strict")
 add("light_unknown_type.gltf", case(with_light({"type": "area", "intensity": 1})), 65,
     "/extensions/KHR_lights_punctual/lights/0/type")
 add("light_bad_spot_angles.gltf", case(with_light({"type": "spot", "intensity": 1, "spot": {
