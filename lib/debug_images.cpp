@@ -15,20 +15,23 @@ Image sphereAtlas(const ProbeFile& probes, int cell, std::vector<std::pair<std::
   Image img;
   img.width = columns * cell;
   img.height = rows * cell;
-  img.channels = {"R", "G", "B", "probe_id"};
-  img.half = {true, true, true, false};
-  img.pixels.assign(size_t(img.width) * size_t(img.height) * 4, 0.0f);
+  img.channels = {"R", "G", "B", "probe_id", "validity"};
+  img.half = {true, true, true, false, true};
+  constexpr size_t kChannels = 5;
+  img.pixels.assign(size_t(img.width) * size_t(img.height) * kChannels, 0.0f);
   img.attributes = std::move(attributes);
   img.attributes.emplace_back("probebake:layout",
                               "probe i at cell (i % columns, i / columns); sphere viewed from +Z, "
-                              "+Y up; RGB = irradiance / pi (cd/m^2); probe_id = index or -1");
+                              "+Y up; RGB = irradiance / pi (cd/m^2); probe_id = index or -1; "
+                              "validity = 1 where it was placed, 2 relocated out of geometry, 0 "
+                              "off the spheres");
   img.attributes.emplace_back("probebake:probe_count", std::to_string(n));
   img.attributes.emplace_back("probebake:columns", std::to_string(columns));
   constexpr float kInvPi = 0.318309886183790672f;
   const float radius = 0.5f * float(cell) - 1.0f;  // one pixel of background between spheres
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
-      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 4];
+      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * kChannels];
       px[3] = -1.0f;
       const int probe = (y / cell) * columns + x / cell;
       if (probe >= n) continue;
@@ -40,6 +43,9 @@ Image sphereAtlas(const ProbeFile& probes, int cell, std::vector<std::pair<std::
       const auto e = irradianceFromRadianceSh(probes.radiance_sh[size_t(probe)], sx, sy, sz);
       for (int c = 0; c < 3; ++c) px[c] = e[size_t(c)] * kInvPi;
       px[3] = float(probe);
+      const bool moved = size_t(probe) < probes.stats.size() &&
+                         (probes.stats[size_t(probe)].flags & kProbeRelocated) != 0;
+      px[4] = moved ? 2.0f : 1.0f;
     }
   return img;
 }
@@ -87,7 +93,7 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell,
         scale[i] = std::max(scale[i], v);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
-      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 4];
+      float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * img.channels.size()];
       if (px[3] < 0) continue;
       const size_t probe = size_t((y / cell) * columns + x / cell);
       const float sx = (float(x % cell) + 0.5f - 0.5f * float(cell)) / radius;

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "atomic_file.h"
+#include "debug_images.h"
 #include "pipeline.h"
 #include "test_util.h"
 
@@ -107,6 +108,37 @@ TEST(Pipeline, PositionsFileIsBakedExactlyThere) {
   EXPECT_EQ(f.positions[1][0], 0.1f);
   EXPECT_EQ(f.positions[1][1], 0.2f);
   EXPECT_EQ(f.positions[1][2], 0.05f);
+}
+
+}  // namespace
+}  // namespace probebake
+
+namespace probebake {
+namespace {
+
+TEST(DebugImages, AtlasPixelsLeadToTheirProbeAndItsValidity) {
+  ProbeFile f;
+  f.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  f.radiance_sh.assign(3, ShRgb{});
+  for (auto& sh : f.radiance_sh) sh[0] = sh[1] = sh[2] = 1.0f;
+  f.stats.resize(3);
+  f.stats[1].flags = kProbeValid | kProbeRelocated;
+  const Image atlas = sphereAtlas(f, 16, {});
+  ASSERT_EQ(atlas.channels.size(), 5u);
+  EXPECT_EQ(atlas.channels[3], "probe_id");
+  EXPECT_EQ(atlas.channels[4], "validity");
+  auto at = [&](int x, int y, int c) {
+    return atlas.pixels[(size_t(y) * size_t(atlas.width) + size_t(x)) * 5 + size_t(c)];
+  };
+  // 3 probes: 2 columns; cell centres at (8, 8), (24, 8), (8, 24); (24, 24) is empty.
+  EXPECT_EQ(at(8, 8, 3), 0.0f);
+  EXPECT_EQ(at(8, 8, 4), 1.0f);
+  EXPECT_EQ(at(24, 8, 3), 1.0f);
+  EXPECT_EQ(at(24, 8, 4), 2.0f);  // relocated
+  EXPECT_EQ(at(8, 24, 3), 2.0f);
+  EXPECT_EQ(at(24, 24, 3), -1.0f);
+  EXPECT_EQ(at(0, 0, 3), -1.0f);  // between spheres
+  EXPECT_GT(at(8, 8, 0), 0.0f);
 }
 
 }  // namespace
