@@ -153,6 +153,19 @@ rc=$?
 [ $rc -eq 130 ] || fail "SIGINT -> exit $rc, expected 130"
 [ -e "$T/int.bin" ] && fail "interrupted bake wrote output"
 
+# Probe priority (prune + refine) and adaptive placement are deterministic across threads too.
+for t in 1 2; do
+  "$PB" -q "$SRC/scenes/cornell_box.gltf" --spacing 0.1 --samples 32 --prune-error 0.2 \
+    --refine-error 0.2 --threads $t -o "$T/pr$t.bin" --debug-dir "$T/pr$t" || fail "priority bake ($t threads)"
+  "$PB" -q "$SRC/scenes/point_light_room.gltf" --adaptive-levels 2 --samples 16 --threads $t \
+    -o "$T/ad$t.bin" || fail "adaptive bake ($t threads)"
+done
+cmp -s "$T/pr1.bin" "$T/pr2.bin" || fail "priority: probes.bin differs between 1 and 2 threads"
+cmp -s "$T/pr1/placement.json" "$T/pr2/placement.json" || fail "priority: placement.json differs"
+cmp -s "$T/ad1.bin" "$T/ad2.bin" || fail "adaptive: probes.bin differs between 1 and 2 threads"
+grep -q '"dropped_pruned"' "$T/pr1/placement.json" || fail "placement.json lists no pruned probe"
+grep -q '"refined"' "$T/pr1/placement.json" || fail "placement.json lists no refined probe"
+
 if [ $fails -gt 0 ]; then
   echo "$fails failure(s)"
   exit 1
