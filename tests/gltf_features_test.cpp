@@ -359,6 +359,10 @@ TEST(GltfFeatures, OneCandelaAtOneMetreAndOneLuxSunGiveOneLuxFromAbove) {
   json ranged = spot;
   ranged["range"] = 1.5;
   EXPECT_EQ(bakeLightOnly(ranged, down).radiance_sh[0], 0.0f);
+  // Inside its range, the extension's smooth window clamp(1 - (d / range)^4, 0, 1): at 2 m of
+  // a 4 m range, 1 - 1/16.
+  ranged["range"] = 4.0;
+  EXPECT_NEAR(bakeLightOnly(ranged, down).radiance_sh[0] / y00, 0.9375, 1e-6);
 }
 
 TEST(GltfFeatures, MarkersAndVolumesComeFromNodeExtrasInBothForms) {
