@@ -17,6 +17,10 @@ struct RayTracer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::string first_error;
+  // Geometry 0 holds the opaque triangles, geometry 1 the alpha-tested ones (only it runs
+  // the filter); triangle[g][primID] is the Scene's triangle index.
+  std::vector<uint32_t> triangle[2];
+  const Scene* source = nullptr;
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -60,12 +64,12 @@ RTCRay makeRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far
 // coverage fails. BLEND coverage is compared against a hash of the ray and the triangle, so
 // the same ray always makes the same choice (deterministic for any thread count).
 void alphaFilter(const RTCFilterFunctionNArguments* args) {
-  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const auto* impl = static_cast<const RayTracer::Impl*>(args->geometryUserPtr);
+  const Scene* scene = impl->source;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    const unsigned prim = impl->triangle[1][RTCHitN_primID(args->hit, args->N, i)];
     const Material& m = scene->materials[scene->triangle_material[prim]];
-    if (!m.cutout()) continue;
     const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
     const float a = scene->coverage(prim, u, v);
     bool keep;
@@ -103,14 +107,19 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
   rtcSetDeviceErrorFunction(impl->device, &onEmbreeError, impl.get());
   impl->scene = rtcNewScene(impl->device);
   rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
-  if (!scene.triangles.empty()) {
+  impl->source = &scene;
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t)
+    impl->triangle[scene.materials[scene.triangle_material[t]].cutout() ? 1 : 0].push_back(t);
+  for (unsigned g = 0; g < 2; ++g) {
+    const std::vector<uint32_t>& tris = impl->triangle[g];
+    if (tris.empty()) continue;
     RTCGeometry geom = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree-owned buffers (it pads them for its 16-byte vertex loads); the Scene is copied.
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
                                                           RTC_FORMAT_FLOAT3, 12,
                                                           scene.vertices.size()));
     auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, scene.triangles.size()));
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, tris.size()));
     if (!v || !idx) {
       rtcReleaseGeometry(geom);
       return {ErrorCode::kInternal, "Embree: cannot allocate geometry buffers: " +
@@ -122,18 +131,18 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
       v[3 * i + 2] = scene.vertices[i].z;
     }
     // Embree does not check index buffers: Scene guarantees indices are in range.
-    for (size_t i = 0; i < scene.triangles.size(); ++i) {
-      idx[3 * i + 0] = scene.triangles[i].x;
-      idx[3 * i + 1] = scene.triangles[i].y;
-      idx[3 * i + 2] = scene.triangles[i].z;
+    for (size_t i = 0; i < tris.size(); ++i) {
+      idx[3 * i + 0] = scene.triangles[tris[i]].x;
+      idx[3 * i + 1] = scene.triangles[tris[i]].y;
+      idx[3 * i + 2] = scene.triangles[tris[i]].z;
     }
-    if (scene.hasCutouts()) {
-      rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
+    if (g == 1) {
+      rtcSetGeometryUserData(geom, impl.get());
       rtcSetGeometryIntersectFilterFunction(geom, &alphaFilter);
       rtcSetGeometryOccludedFilterFunction(geom, &alphaFilter);
     }
     rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(impl->scene, geom, 0);
+    rtcAttachGeometryByID(impl->scene, geom, g);
     rtcReleaseGeometry(geom);
   }
   rtcCommitScene(impl->scene);
@@ -153,7 +162,7 @@ bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, 
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  hit->triangle = rh.hit.primID;
+  hit->triangle = impl_->triangle[rh.hit.geomID][rh.hit.primID];
   hit->t = rh.ray.tfar;
   hit->u = rh.hit.u;
   hit->v = rh.hit.v;
