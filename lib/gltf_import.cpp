@@ -210,7 +210,7 @@ class Importer {
  private:
   Status readMaterials();
   Status readTextureRef(const tinygltf::TextureInfo& info, const std::string& pointer,
-                        const tinygltf::Material& m, TextureRef* out);
+                        TextureRef* out);
   Status decodeTexture(int gltf_texture, const std::string& pointer, int32_t* scene_texture);
   Status readLights();
   Status addLight(int node, const tinygltf::Node& n, const glm::mat4& world_from_node);
@@ -448,7 +448,7 @@ Status Importer::decodeTexture(int t, const std::string& pointer, int32_t* scene
 }
 
 Status Importer::readTextureRef(const tinygltf::TextureInfo& info, const std::string& pointer,
-                                const tinygltf::Material&, TextureRef* out) {
+                                TextureRef* out) {
   *out = TextureRef{};
   if (info.index < 0) return Status::ok();
   out->texcoord = info.texCoord;
@@ -533,13 +533,9 @@ Status Importer::readMaterials() {
     if (!(out.alpha_cutoff >= 0) || !std::isfinite(out.alpha_cutoff))
       return bad(p + "/alphaCutoff", "must be a finite number >= 0");
     PB_RETURN_IF_ERROR(readTextureRef(m.pbrMetallicRoughness.baseColorTexture,
-                                      p + "/pbrMetallicRoughness/baseColorTexture", m, &out.base_color));
-    tinygltf::TextureInfo emissive;
-    emissive.index = m.emissiveTexture.index;
-    emissive.texCoord = m.emissiveTexture.texCoord;
-    emissive.extensions = m.emissiveTexture.extensions;
+                                      p + "/pbrMetallicRoughness/baseColorTexture", &out.base_color));
     if (out.emits())
-      PB_RETURN_IF_ERROR(readTextureRef(emissive, p + "/emissiveTexture", m, &out.emissive));
+      PB_RETURN_IF_ERROR(readTextureRef(m.emissiveTexture, p + "/emissiveTexture", &out.emissive));
     scene_->materials.push_back(out);
   }
   scene_->counts.materials = model_.materials.size();

@@ -204,16 +204,18 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
   std::vector<glm::vec3> eval_at;
   std::vector<ShRgb> eval_want;
   double eval_floor = 0;
-  auto evaluate = [&](ErrorSummary* out) -> Status {
+  // The held-out error of the current probe set; `moments` are its depth moments (computed
+  // here when not given).
+  auto evaluate = [&](ErrorSummary* out, const Visibility* moments) -> Status {
     std::vector<ShRgb> sh;
     for (const auto& pb : baked) sh.push_back(pb.radiance_sh);
+    Visibility own;
+    if (!moments && settings.visibility_resolution > 0) {
+      own = computeDepthMoments(*tracer, positions, settings.visibility_resolution, 4.0f * scene.scale());
+      moments = &own;
+    }
     std::vector<double> e;
-    const Visibility moments =
-        settings.visibility_resolution > 0
-            ? computeDepthMoments(*tracer, positions, settings.visibility_resolution, 4.0f * scene.scale())
-            : Visibility{};
-    PB_RETURN_IF_ERROR(interpolationErrors(positions, sh, eval_at, eval_want, eval_floor, &e,
-                                           settings.visibility_resolution > 0 ? &moments : nullptr));
+    PB_RETURN_IF_ERROR(interpolationErrors(positions, sh, eval_at, eval_want, eval_floor, &e, moments));
     *out = summarize(e);
     return Status::ok();
   };
@@ -228,8 +230,8 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     PB_RETURN_IF_ERROR(bakeProbes(scene, *tracer, eval_at, eb, quiet, &ref, &rays));
     for (const auto& r : ref) eval_want.push_back(r.radiance_sh);
     eval_floor = errorFloor(eval_want);
-    PB_RETURN_IF_ERROR(evaluate(&result->evaluation_before));
-    result->evaluation_after = result->evaluation_before;
+    // Before priority changes the set (the final set is evaluated with the file's moments).
+    if (prioritized) PB_RETURN_IF_ERROR(evaluate(&result->evaluation_before, nullptr));
   }
   if (prioritized) {
     if (settings.feedback_passes > 0)
@@ -263,7 +265,6 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
     result->pruned = pres.pruned.size();
     result->added = pres.added;
     PB_RETURN_IF_ERROR(buildCells(positions, &cells, &result->cells));
-    if (!eval_at.empty()) PB_RETURN_IF_ERROR(evaluate(&result->evaluation_after));
     reporter.stage("priority: " + std::to_string(pres.pruned.size()) + " pruned, " +
                    std::to_string(pres.added) + " added: " + std::to_string(positions.size()) +
                    " probes");
@@ -287,6 +288,11 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                    "^2 texels per probe");
     file->visibility = computeDepthMoments(*tracer, positions, settings.visibility_resolution,
                                            4.0f * scene.scale());
+  }
+  if (!eval_at.empty()) {
+    PB_RETURN_IF_ERROR(evaluate(&result->evaluation_after,
+                                settings.visibility_resolution > 0 ? &file->visibility : nullptr));
+    if (!prioritized) result->evaluation_before = result->evaluation_after;
   }
   if (settings.dering) {
     file->window = ShWindow::kPerProbeGaussian;

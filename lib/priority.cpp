@@ -35,6 +35,36 @@ Status makeFile(const std::vector<glm::vec3>& positions, const std::vector<ShRgb
   return buildCells(positions, &file->cells, &report);
 }
 
+// Each probe's star: the probes it shares a cell with, sorted, without repeats.
+std::vector<std::vector<uint32_t>> stars(const Cells& cells, size_t n) {
+  std::vector<std::vector<uint32_t>> star(n);
+  for (const auto& c : cells.vertices)
+    for (uint32_t a : c)
+      for (uint32_t b : c)
+        if (a != b) star[a].push_back(b);
+  for (auto& st : star) {
+    std::sort(st.begin(), st.end());
+    st.erase(std::unique(st.begin(), st.end()), st.end());
+  }
+  return star;
+}
+
+// The error at each checkpoint of the interpolation through `file` (visibility on when the
+// file has depth moments).
+std::vector<double> errorsIn(const ProbeFile& file, const std::vector<glm::vec3>& at,
+                             const std::vector<ShRgb>& want, double floor) {
+  ProbeInterpolator interp(file);
+  interp.setVisibility(file.visibility.resolution > 0);
+  std::vector<double> errors(at.size(), 0.0);
+  int32_t hint = -1;
+  for (size_t i = 0; i < at.size(); ++i) {
+    const CellWeights w = interp.locate({at[i].x, at[i].y, at[i].z}, hint);
+    hint = w.cell;
+    errors[i] = irradianceError(interp.interpolate(w), want[i], floor);
+  }
+  return errors;
+}
+
 Status bakeAt(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
               const std::vector<glm::vec3>& at, uint64_t salt, std::vector<ProbeBake>* out,
               uint64_t* rays) {
@@ -157,15 +187,7 @@ Status interpolationErrors(const std::vector<glm::vec3>& positions, const std::v
                            const Visibility* visibility) {
   ProbeFile file;
   PB_RETURN_IF_ERROR(makeFile(positions, sh, &file, visibility));
-  ProbeInterpolator interp(file);
-  interp.setVisibility(visibility != nullptr && visibility->resolution > 0);
-  errors->assign(at.size(), 0.0);
-  int32_t hint = -1;
-  for (size_t i = 0; i < at.size(); ++i) {
-    const CellWeights w = interp.locate({at[i].x, at[i].y, at[i].z}, hint);
-    hint = w.cell;
-    (*errors)[i] = irradianceError(interp.interpolate(w), want[i], floor);
-  }
+  *errors = errorsIn(file, at, want, floor);
   return Status::ok();
 }
 
@@ -176,11 +198,7 @@ Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<Sh
   predicted->assign(n, ShRgb{});
   has->assign(n, 0);
   if (cells.dimension < 3) return Status::ok();
-  std::vector<std::vector<uint32_t>> star(n);
-  for (const auto& c : cells.vertices)
-    for (uint32_t a : c)
-      for (uint32_t b : c)
-        if (a != b) star[a].push_back(b);
+  const auto star = stars(cells, n);
   ProbeFile full_file;
   for (const auto& p : positions) full_file.positions.push_back({p.x, p.y, p.z});
   full_file.radiance_sh = sh;
@@ -188,12 +206,8 @@ Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<Sh
   if (visibility) full_file.visibility = *visibility;
   ProbeInterpolator full(full_file);
   full.setVisibility(visibility != nullptr);
-  for (uint32_t i = 0; i < n; ++i) {
-    auto& st = star[i];
-    std::sort(st.begin(), st.end());
-    st.erase(std::unique(st.begin(), st.end()), st.end());
-    if (st.size() >= 4) (*has)[i] = predictFromStar(positions, st, i, full, sh, &(*predicted)[i]);
-  }
+  for (uint32_t i = 0; i < n; ++i)
+    if (star[i].size() >= 4) (*has)[i] = predictFromStar(positions, star[i], i, full, sh, &(*predicted)[i]);
   return Status::ok();
 }
 
@@ -228,15 +242,7 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     if (file.cells.dimension < 3 || probes->size() <= 8) break;
     const Visibility moments = momentsOf();
     const size_t n = probes->size();
-    std::vector<std::vector<uint32_t>> star(n);
-    for (const auto& c : file.cells.vertices)
-      for (uint32_t a : c)
-        for (uint32_t b : c)
-          if (a != b) star[a].push_back(b);
-    for (auto& st : star) {
-      std::sort(st.begin(), st.end());
-      st.erase(std::unique(st.begin(), st.end()), st.end());
-    }
+    const auto star = stars(file.cells, n);
     std::vector<std::pair<double, uint32_t>> loo;
     const std::vector<ShRgb> sh = shOf();
     std::vector<ShRgb> predicted;
@@ -283,12 +289,10 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     for (const auto& r : ref) want.push_back(r.radiance_sh);
     std::vector<char> used(at.size(), 0);
     for (uint32_t round = 0; round < settings.max_rounds; ++round) {
-      std::vector<double> e;
       const Visibility moments = momentsOf();
-      PB_RETURN_IF_ERROR(
-          interpolationErrors(positionsOf(), shOf(), at, want, floor, &e, vis ? &moments : nullptr));
       ProbeFile file;
-      PB_RETURN_IF_ERROR(makeFile(positionsOf(), shOf(), &file));
+      PB_RETURN_IF_ERROR(makeFile(positionsOf(), shOf(), &file, vis ? &moments : nullptr));
+      const std::vector<double> e = errorsIn(file, at, want, floor);
       const ProbeInterpolator interp(file);
       std::vector<std::pair<double, size_t>> miss;
       for (size_t i = 0; i < at.size(); ++i)

@@ -50,13 +50,25 @@ float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3
   return probeRays(scene, tracer, p, fibonacciDirections(rays)).share;
 }
 
-bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p) {
+namespace {
+
+// belowGround, also giving the distance up to the ground's back face.
+bool belowGroundAt(const Scene& scene, const RayTracer& tracer, const glm::vec3& p, float* up_t) {
   Hit up;
   if (!tracer.intersect(p, {0.0f, 1.0f, 0.0f}, 0.0f, INFINITY, &up)) return false;
   const Material& m = scene.materials[scene.triangle_material[up.triangle]];
   if (m.double_sided || scene.normals[up.triangle].y <= 0.0f) return false;  // not its back
   Hit down;
-  return !tracer.intersect(p, {0.0f, -1.0f, 0.0f}, 0.0f, INFINITY, &down);
+  if (tracer.intersect(p, {0.0f, -1.0f, 0.0f}, 0.0f, INFINITY, &down)) return false;
+  *up_t = up.t;
+  return true;
+}
+
+}  // namespace
+
+bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p) {
+  float up_t;
+  return belowGroundAt(scene, tracer, p, &up_t);
 }
 
 std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
@@ -71,7 +83,8 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                         const glm::vec3 p = candidates[i];
                         Probe here = probeRays(scene, tracer, p, dirs);
                         out[i] = {ProbeStatus::kInside, p, here.share};
-                        const bool below = belowGround(scene, tracer, p);
+                        float up_t = 0;
+                        const bool below = belowGroundAt(scene, tracer, p, &up_t);
                         if (here.share < settings.backface_threshold && !below) {
                           out[i].status = ProbeStatus::kValid;
                           continue;
@@ -79,11 +92,8 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                         if (below) {
                           out[i].status = ProbeStatus::kBelowGround;
                           // The way out is up, through the ground's back face.
-                          Hit up;
-                          if (tracer.intersect(p, {0.0f, 1.0f, 0.0f}, 0.0f, INFINITY, &up)) {
-                            here.backface_t.push_back(up.t);
-                            here.backface_dir.push_back({0.0f, 1.0f, 0.0f});
-                          }
+                          here.backface_t.push_back(up_t);
+                          here.backface_dir.push_back({0.0f, 1.0f, 0.0f});
                         }
                         // Candidates just past each back face, nearest first.
                         std::vector<size_t> order(here.backface_t.size());
