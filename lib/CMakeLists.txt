@@ -20,6 +20,7 @@ add_library(probebake_lib STATIC
   gltf_import.cpp
   image_io.cpp
   lights.cpp
+  parallel.cpp
   pipeline.cpp
   placement.cpp
   priority.cpp

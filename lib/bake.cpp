@@ -1,7 +1,5 @@
 #include "bake.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +8,7 @@
 #include "lights.h"
 #include "probebake/sh.h"
 #include "sampling.h"
+#include "parallel.h"
 
 namespace probebake {
 namespace {
@@ -333,9 +332,8 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
   out->assign(positions.size(), ProbeBake{});
   std::atomic<uint64_t> done{0}, rays{0};
   std::atomic<bool> cancelled{false};
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, positions.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
+  parallelFor(positions.size(), 1, [&](size_t begin, size_t end) {
+        for (size_t i = begin; i != end; ++i) {
           if (cancelled.load(std::memory_order_relaxed)) return;
           if (settings.cancel && settings.cancel->load()) {
             cancelled = true;

@@ -65,7 +65,7 @@ struct ProbeBake {
 // independent of threads. stats.irradiance_error is the standard error of E(n) (luminance)
 // over the 6 axis normals, relative to the largest of the 6 irradiances.
 //
-// Runs over probes in parallel with TBB (limit threads with tbb::global_control).
+// Runs over probes in parallel (limit threads with a ThreadLimit, lib/parallel.h).
 Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                   const std::vector<glm::vec3>& positions, const BakeSettings& settings,
                   Reporter& reporter, std::vector<ProbeBake>* out, uint64_t* rays_traced);

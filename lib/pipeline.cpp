@@ -1,6 +1,5 @@
 #include "pipeline.h"
 
-#include <tbb/global_control.h>
 
 #include <algorithm>
 
@@ -21,6 +20,7 @@
 #include "scene_view.h"
 #include "visibility.h"
 #include "ray_tracer.h"
+#include "parallel.h"
 
 namespace probebake {
 namespace {
@@ -91,10 +91,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Pro
                        PipelineResult* result, Image* view) {
   *result = PipelineResult{};
   const auto start = Clock::now();
-  std::unique_ptr<tbb::global_control> limit;
-  if (settings.threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                  size_t(settings.threads));
+  const ThreadLimit limit(settings.threads);
 
   reporter.stage("import " + settings.scene_path);
   Scene scene;

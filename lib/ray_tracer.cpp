@@ -1,8 +1,6 @@
 #include "ray_tracer.h"
 
 #include <embree3/rtcore.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_reduce.h>
 
 #include <cmath>
 #include <cstring>
@@ -10,6 +8,7 @@
 #include <string>
 
 #include "sampling.h"
+#include "parallel.h"
 
 namespace probebake {
 
@@ -186,12 +185,11 @@ namespace probebake {
 uint64_t RayTracer::rawIntersect(const std::vector<glm::vec3>& origins, uint32_t rays_per_origin,
                                  uint64_t seed) const {
   RTCScene scene = impl_->scene;
-  return tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, origins.size(), 1), uint64_t(0),
-      [&](const tbb::blocked_range<size_t>& r, uint64_t hits) {
+  return parallelSum(origins.size(), 1, [&](size_t begin, size_t end) {
+        uint64_t hits = 0;
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        for (size_t i = r.begin(); i != r.end(); ++i) {
+        for (size_t i = begin; i != end; ++i) {
           Rng rng = probeStream(seed, i);
           for (uint32_t k = 0; k < rays_per_origin; ++k) {
             const glm::vec3 d = uniformSphere(rng.next(), rng.next());
@@ -203,8 +201,7 @@ uint64_t RayTracer::rawIntersect(const std::vector<glm::vec3>& origins, uint32_t
           }
         }
         return hits;
-      },
-      [](uint64_t a, uint64_t b) { return a + b; });
+      });
 }
 
 }  // namespace probebake

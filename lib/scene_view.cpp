@@ -1,13 +1,12 @@
 #include "scene_view.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "probebake/interpolation.h"
 #include "probebake/sh.h"
+#include "parallel.h"
 
 namespace probebake {
 namespace {
@@ -51,8 +50,8 @@ Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& pr
             : 0.0f;
   const std::vector<glm::vec3>& normals = scene.normals;
   const ProbeInterpolator interp(probes);
-  tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
-    for (int y = rows.begin(); y != rows.end(); ++y) {
+  parallelFor(size_t(height), 1, [&](size_t row_begin, size_t row_end) {
+    for (int y = int(row_begin); y != int(row_end); ++y) {
       int32_t hint = -1;
       for (int x = 0; x < width; ++x) {
         const float sx = (2.0f * (float(x) + 0.5f) / float(width) - 1.0f) * tan_half * aspect;

@@ -1,10 +1,10 @@
 #include "validity.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "parallel.h"
 
 namespace probebake {
 namespace {
@@ -77,9 +77,8 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                                           const ValiditySettings& settings) {
   const auto dirs = fibonacciDirections(settings.rays);
   std::vector<Validated> out(candidates.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 16),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      for (size_t i = range.begin(); i != range.end(); ++i) {
+  parallelFor(candidates.size(), 16, [&](size_t begin, size_t end) {
+                      for (size_t i = begin; i != end; ++i) {
                         const glm::vec3 p = candidates[i];
                         Probe here = probeRays(scene, tracer, p, dirs);
                         out[i] = {ProbeStatus::kInside, p, here.share};

@@ -1,9 +1,8 @@
 #include "visibility.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include "probebake/octahedral.h"
+#include "parallel.h"
 
 namespace probebake {
 
@@ -13,9 +12,8 @@ Visibility computeDepthMoments(const RayTracer& tracer, const std::vector<glm::v
   vis.resolution = r;
   vis.moments.assign(positions.size() * r * r * 2, 0.0f);
   constexpr int kSub = 2;  // 2 x 2 rays per texel
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, positions.size(), 1),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      for (size_t p = range.begin(); p != range.end(); ++p) {
+  parallelFor(positions.size(), 1, [&](size_t begin, size_t end) {
+                      for (size_t p = begin; p != end; ++p) {
                         float* out = vis.moments.data() + p * r * r * 2;
                         for (uint32_t y = 0; y < r; ++y)
                           for (uint32_t x = 0; x < r; ++x) {

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <tbb/global_control.h>
 
+#include "parallel.h"
 #include "bake.h"
 #include "gltf_import.h"
 #include "test_util.h"
@@ -245,7 +245,7 @@ TEST(Bake, AdaptiveSamplingStopsEachProbeAtTheTargetError) {
   }
   EXPECT_LT(fewest, most) << "every probe took the same count: nothing adapted";
   // Deterministic for any thread count, like the fixed-count bake.
-  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const ThreadLimit one(1);
   std::vector<ProbeBake> again;
   ASSERT_TRUE(bakeProbes(scene, *tracer, positions, s, quiet, &again, nullptr).isOk());
   for (size_t i = 0; i < out.size(); ++i) {
@@ -260,7 +260,7 @@ TEST(Bake, ResultIsIdenticalForOneAndTwoThreads) {
   for (int i = 0; i < 12; ++i) positions.push_back({-0.2f + 0.035f * float(i), 0.3f, 0.05f});
   std::vector<ProbeBake> results[2];
   for (int threads : {1, 2}) {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    const ThreadLimit limit(threads);
     const Baked b = bake(scene, positions, 256);
     results[threads - 1] = b.probes;
   }

@@ -9,7 +9,7 @@
 // ratio, and for threads > 1 the speedup of the bake over one thread.
 #include <CLI/CLI.hpp>
 
-#include <tbb/global_control.h>
+#include "parallel.h"
 
 #include <algorithm>
 #include <chrono>
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   std::printf("threads  bake_Mrays/s  raw_embree_Mrays/s  bake/raw  bake_speedup_vs_1\n");
   double one_thread_rate = 0;
   for (int t : threads) {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(t));
+    const ThreadLimit limit(t);
     double best_bake = 0, best_raw = 0;
     for (int r = 0; r < repeat; ++r) {
       std::vector<ProbeBake> out;
