@@ -3,6 +3,7 @@ add_library(probebake_formats
   src/sh.cpp
   src/probe_file.cpp
   src/interpolation.cpp
+  src/irradiance_difference.cpp
 )
 add_library(probebake::formats ALIAS probebake_formats)
 target_include_directories(probebake_formats PUBLIC

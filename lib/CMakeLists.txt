@@ -17,15 +17,20 @@ add_library(probebake_lib STATIC
   debug_images.cpp
   dering.cpp
   environment.cpp
+  evaluation.cpp
   gltf_import.cpp
   image_io.cpp
   lights.cpp
+  outputs.cpp
   parallel.cpp
   pipeline.cpp
+  pipeline_settings.cpp
   placement.cpp
   priority.cpp
   positions_file.cpp
+  probe_set.cpp
   progress.cpp
+  provenance.cpp
   report.cpp
   ray_tracer.cpp
   sampling.cpp

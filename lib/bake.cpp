@@ -65,7 +65,7 @@ class SampleDims {
 // MIS weight of a strategy with density `pdf` against one of density `other`: the power
 // heuristic, or (mis off) all weight to light sampling.
 float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
-  if (!c.settings.mis) return is_light_sample ? 1.0f : 0.0f;
+  if (!c.settings.mis()) return is_light_sample ? 1.0f : 0.0f;
   return powerHeuristic(pdf, other);
 }
 
@@ -118,7 +118,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     ++*c.rays;
     if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
       if (c.env) {
-        const float w = c.settings.next_event ? misWeight(c, dir_pdf, c.env->pdf(dir), false) : 1.0f;
+        const float w = c.settings.nextEvent() ? misWeight(c, dir_pdf, c.env->pdf(dir), false) : 1.0f;
         const glm::vec3 l = c.env->radiance(dir) * w;
         radiance += throughput * l;
         if (depth == 0) *first_emission = l;  // surfaces get it by their own env sampling
@@ -162,7 +162,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
         if (pdf > 0 && cos_x > 0)
           radiance += throughput * f * le * cos_x * misWeight(c, pdf, cos_x * kInvPi, true);
       }
-      if (c.env && c.settings.next_event) {
+      if (c.env && c.settings.nextEvent()) {
         float pdf;
         const glm::vec3 wl = c.env->sample(u(dim + 3), u(dim + 4), u(dim + 5), &pdf);
         const float cos_x = glm::dot(ns, wl);
@@ -255,7 +255,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
     };
     glm::vec2 u;
-    if (c.settings.low_discrepancy) {
+    if (c.settings.lowDiscrepancy()) {
       u = shiftedR2(k, shift);
     } else {
       u.x = rng.next();
@@ -263,7 +263,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     }
     const glm::vec3 dir = uniformSphere(u.x, u.y);
     glm::vec3 emitted;
-    const SampleDims dims(c.settings.low_discrepancy, probe_shifts, k, rng);
+    const SampleDims dims(c.settings.lowDiscrepancy(), probe_shifts, k, rng);
     glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, dims, &emitted);
     if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
     const auto y = shBasis<double>(dir.x, dir.y, dir.z);
@@ -280,7 +280,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       const glm::vec3 le = sampleEmitter(c, position, dims, kDimProbeEmitter, &wl, &pdf);
       if (pdf > 0) add(le * misWeight(c, pdf, kSpherePdf, true), wl);
     }
-    if (c.env && c.settings.next_event) {
+    if (c.env && c.settings.nextEvent()) {
       float pdf;
       const glm::vec3 wl = c.env->sample(dims(kDimProbeEnv), dims(kDimProbeEnv + 1),
                                          dims(kDimProbeEnv + 2), &pdf);
@@ -347,7 +347,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                                 emitters,
                                 1e-7f * scene.scale(),
                                 settings,
-                                settings.next_event && !emitters.empty(),
+                                settings.nextEvent() && !emitters.empty(),
                                 &local_rays,
                                 env.get(),
                                 feedback.get(),
@@ -361,6 +361,28 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
   reporter.finishProgress();
   if (rays_traced) *rays_traced = rays.load();
   if (cancelled) return {ErrorCode::kInterrupted, "interrupted during the bake"};
+  return Status::ok();
+}
+
+Status bakeProbesWithFeedback(const Scene& scene, const RayTracer& tracer,
+                              const std::vector<glm::vec3>& positions, const Cells& cells,
+                              const BakeSettings& settings, uint32_t passes, Reporter& reporter,
+                              std::vector<ProbeBake>* out, uint64_t* rays_traced) {
+  ProbeFile previous;
+  for (const auto& p : positions) previous.positions.push_back({p.x, p.y, p.z});
+  previous.cells = cells;
+  uint64_t total = 0;
+  for (uint32_t pass = 0; pass <= passes; ++pass) {
+    BakeSettings pass_settings = settings;
+    pass_settings.probe_feedback = true;
+    pass_settings.feedback = pass == 0 ? nullptr : &previous;
+    uint64_t rays = 0;
+    PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, positions, pass_settings, reporter, out, &rays));
+    total += rays;
+    previous.radiance_sh.clear();
+    for (const auto& pb : *out) previous.radiance_sh.push_back(pb.reflected_sh);
+  }
+  if (rays_traced) *rays_traced = total;
   return Status::ok();
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "enum_names.h"
 #include "probebake/interpolation.h"
 #include "probebake/probe_file.h"
 #include "progress.h"
@@ -13,6 +14,19 @@
 #include "status.h"
 
 namespace probebake {
+
+// How each probe's integral is estimated, each adding to the one before:
+//  - plain: uniformly random probe directions; emitters are found only by hitting them;
+//  - ld: probe directions from a randomly shifted R2 sequence (stratified, each uniform);
+//  - nee: + next-event estimation of emissive triangles (and the environment) at every vertex;
+//    BSDF hits on emitters then count 0;
+//  - mis: + BSDF (at the probe, sphere) and light samples combined by the power heuristic.
+// Punctual lights are always sampled exactly: nothing can hit them.
+enum class Estimator { kPlain, kLowDiscrepancy, kNee, kMis };
+inline constexpr EnumName<Estimator> kEstimators[] = {{Estimator::kPlain, "plain"},
+                                                      {Estimator::kLowDiscrepancy, "ld"},
+                                                      {Estimator::kNee, "nee"},
+                                                      {Estimator::kMis, "mis"}};
 
 struct BakeSettings {
   // Convergence: with target_error > 0 each probe traces batches of paths from min_samples
@@ -26,13 +40,10 @@ struct BakeSettings {
   uint64_t seed = 0;
   uint32_t max_bounces = 64;  // hard cap; Russian roulette ends most paths far earlier
   uint32_t roulette_depth = 3;
-  // Next-event estimation of emissive triangles, combined with BSDF (and, at the probe,
-  // sphere) sampling by multiple importance sampling. Off: emitters are found only by hitting
-  // them (plain path tracing). Punctual lights are always sampled: nothing can hit them.
-  bool next_event = true;
-  bool mis = true;              // with next_event: power-heuristic weights; off: emitters
-                                // only by light sampling (BSDF hits on them count 0)
-  bool low_discrepancy = true;  // probe directions from a shifted R2 sequence; off: random
+  Estimator estimator = Estimator::kMis;
+  bool lowDiscrepancy() const { return estimator != Estimator::kPlain; }
+  bool nextEvent() const { return estimator == Estimator::kNee || estimator == Estimator::kMis; }
+  bool mis() const { return estimator == Estimator::kMis; }
   // Firefly clamp: the radiance carried back along each probe direction is clamped to this,
   // per channel (cd/m^2). 0: off (unbiased). Recorded in the file's metadata.
   float clamp = 0.0f;
@@ -69,5 +80,13 @@ struct ProbeBake {
 Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                   const std::vector<glm::vec3>& positions, const BakeSettings& settings,
                   Reporter& reporter, std::vector<ProbeBake>* out, uint64_t* rays_traced);
+
+// Probe feedback (DDGI-style) in `passes` + 1 passes of one-segment paths: pass 0 is one
+// bounce; pass k adds the irradiance interpolated (through `cells`) from pass k - 1's
+// reflected light at each hit. `settings.probe_feedback` and `feedback` are set here.
+Status bakeProbesWithFeedback(const Scene& scene, const RayTracer& tracer,
+                              const std::vector<glm::vec3>& positions, const Cells& cells,
+                              const BakeSettings& settings, uint32_t passes, Reporter& reporter,
+                              std::vector<ProbeBake>* out, uint64_t* rays_traced);
 
 }  // namespace probebake

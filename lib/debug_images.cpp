@@ -174,4 +174,37 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
   return img;
 }
 
+std::vector<std::string> debugImageNames(const std::vector<uint32_t>& probe_ids, bool reference) {
+  std::vector<std::string> names = {"sphere_atlas.exr", "view.exr"};
+  for (uint32_t id : probe_ids) names.push_back("probe_" + std::to_string(id) + ".exr");
+  if (reference) names.push_back("error_atlas.exr");
+  for (const char* slice : {"slice_x.exr", "slice_y.exr", "slice_z.exr"}) names.push_back(slice);
+  return names;
+}
+
+std::vector<NamedImage> debugImages(const ProbeFile& probes, Image view,
+                                    const std::vector<uint32_t>& probe_ids,
+                                    const ProbeFile* reference, std::vector<SliceMark> marks,
+                                    const std::vector<std::pair<std::string, std::string>>& header) {
+  std::vector<NamedImage> images;
+  images.push_back({"sphere_atlas.exr", sphereAtlas(probes, 32, header)});
+  images.push_back({"view.exr", std::move(view)});
+  for (uint32_t id : probe_ids)
+    images.push_back({"probe_" + std::to_string(id) + ".exr", probeIrradianceMap(probes, id, 128, header)});
+  if (reference) images.push_back({"error_atlas.exr", errorAtlas(probes, *reference, 32, header)});
+  if (probes.positions.empty()) return images;
+  std::array<float, 3> lo = probes.positions[0], hi = lo;
+  for (const auto& p : probes.positions)
+    for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  float fallback = 0;
+  for (size_t k = 0; k < 3; ++k) fallback = std::max(fallback, (hi[k] - lo[k]) / 16.0f);
+  for (auto& m : marks)
+    if (m.reach <= 0) m.reach = fallback;
+  for (int axis = 0; axis < 3; ++axis)
+    images.push_back({std::string("slice_") + "xyz"[axis] + ".exr",
+                      probeSlice(probes, axis, 0.5f * (lo[size_t(axis)] + hi[size_t(axis)]), 256,
+                                 header, marks)});
+  return images;
+}
+
 }  // namespace probebake

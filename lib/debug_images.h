@@ -52,4 +52,20 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
                  std::vector<std::pair<std::string, std::string>> attributes,
                  const std::vector<SliceMark>& marks = {});
 
+// The debug folder's images, by file name, in write order: sphere_atlas.exr, view.exr,
+// probe_<id>.exr for each of `probe_ids`, error_atlas.exr (with a reference), and
+// slice_x/y/z.exr through the middle of the probes' bounds. Marks with reach 0 get a
+// sixteenth of the probes' largest extent.
+struct NamedImage {
+  std::string name;
+  Image image;
+};
+std::vector<NamedImage> debugImages(const ProbeFile& probes, Image view,
+                                    const std::vector<uint32_t>& probe_ids,
+                                    const ProbeFile* reference, std::vector<SliceMark> marks,
+                                    const std::vector<std::pair<std::string, std::string>>& header);
+
+// The names debugImages gives, known before the bake.
+std::vector<std::string> debugImageNames(const std::vector<uint32_t>& probe_ids, bool reference);
+
 }  // namespace probebake

@@ -202,7 +202,7 @@ class Importer {
     return {ErrorCode::kBadInput, path_ + ": " + pointer + ": " + what};
   }
   void warn(const std::string& pointer, const std::string& what) const {
-    reporter_.warning(path_ + ": " + pointer + ": " + what);
+    reporter_.warning({path_, pointer, what});
   }
 
   Status run();
@@ -421,7 +421,7 @@ Status Importer::decodeTexture(int t, const std::string& pointer, int32_t* scene
   }
   if (!failure.empty()) {
     if (options_.strict)
-      return bad(tp, failure + " (--strict)");
+      return bad(tp, failure + " (strict import)");
     warn(tp, failure + "; the material uses its factor only");
     ++scene_->counts.textures_failed;
     decoded_[t] = -1;
@@ -843,9 +843,9 @@ Status Importer::run() {
     if (!options_.allow_unsupported_required)
       return {ErrorCode::kUnsupported,
               path_ + ": /extensionsRequired/" + std::to_string(i) + ": requires extension " + e +
-                  ", which probebake does not support (--allow-unsupported-required ignores it)"};
+                  ", which probebake does not support (allowing unsupported required extensions ignores it)"};
     warn("/extensionsRequired/" + std::to_string(i),
-         "requires extension " + e + ", which probebake ignores (--allow-unsupported-required)");
+         "requires extension " + e + ", which probebake ignores (unsupported required extensions allowed)");
   }
   for (const auto& mesh : model_.meshes)
     for (const auto& prim : mesh.primitives)
@@ -856,7 +856,7 @@ Status Importer::run() {
   std::vector<int> roots;
   if (scene_index >= 0) {
     if (size_t(scene_index) >= model_.scenes.size())
-      return {ErrorCode::kUsage, path_ + ": --scene " + std::to_string(scene_index) +
+      return {ErrorCode::kUsage, path_ + ": scene " + std::to_string(scene_index) +
                                      ": the file has " + std::to_string(model_.scenes.size()) +
                                      " scenes"};
     roots = model_.scenes[size_t(scene_index)].nodes;
@@ -948,7 +948,7 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
     return {ErrorCode::kBadInput, path + ": " + e.what()};
   }
   if (scene->triangles.empty())
-    reporter.warning(path + ": the scene has no triangles; probes see only the sky and lights");
+    reporter.warning({path, "", "the scene has no triangles; probes see only the sky and lights"});
   return Status::ok();
 }
 

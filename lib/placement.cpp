@@ -14,8 +14,7 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
   out->clear();
   if (bounds.empty)
     return {ErrorCode::kBadInput,
-            "the scene has no geometry to place a grid over; give probe positions with "
-            "--positions"};
+            "the scene has no geometry to place a grid over; give explicit probe positions"};
   const glm::vec3 extent = bounds.extent();
   const float longest = std::max({extent.x, extent.y, extent.z});
   float spacing = settings.spacing > 0 ? settings.spacing : longest / 8.0f;
@@ -28,7 +27,7 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
     if (total > settings.max_probes)
       return {ErrorCode::kUsage, "a grid at spacing " + std::to_string(spacing) +
                                      " would exceed " + std::to_string(settings.max_probes) +
-                                     " probes; raise --spacing"};
+                                     " probes; raise the spacing or the probe limit"};
   }
   out->reserve(size_t(total));
   const float flat_step = longest > 0 ? std::min(spacing, longest) : spacing;
@@ -47,40 +46,6 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
       }
   if (spacing_used) *spacing_used = spacing;
   return Status::ok();
-}
-
-const char* placementModeName(PlacementMode m) {
-  switch (m) {
-    case PlacementMode::kAuto: return "auto";
-    case PlacementMode::kGrid: return "grid";
-    case PlacementMode::kMarkers: return "markers";
-    case PlacementMode::kVolumes: return "volumes";
-    case PlacementMode::kPositions: return "positions";
-  }
-  return "?";
-}
-
-const char* probeSourceName(ProbeSource s) {
-  switch (s) {
-    case ProbeSource::kGrid: return "grid";
-    case ProbeSource::kVolume: return "volume";
-    case ProbeSource::kMarker: return "marker";
-    case ProbeSource::kPositions: return "positions";
-    case ProbeSource::kRefined: return "refined";
-  }
-  return "?";
-}
-
-const char* probeStatusName(ProbeStatus s) {
-  switch (s) {
-    case ProbeStatus::kValid: return "valid";
-    case ProbeStatus::kRelocated: return "relocated";
-    case ProbeStatus::kInside: return "dropped_inside_geometry";
-    case ProbeStatus::kBelowGround: return "dropped_below_ground";
-    case ProbeStatus::kMerged: return "dropped_merged";
-    case ProbeStatus::kPruned: return "dropped_pruned";
-  }
-  return "?";
 }
 
 std::vector<glm::vec3> Placement::keptPositions() const {
@@ -165,7 +130,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   const int64_t res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
   if (double(res[0]) * double(res[1]) * double(res[2]) > 1e12)
     return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
-                                   " is too fine for the scene; raise --spacing"};
+                                   " is too fine for the scene; raise the spacing"};
   // Occupied finest cells, then every coarser level by halving the indices.
   std::vector<std::unordered_set<Key, KeyHash>> occupied(levels + 1);
   uint64_t marks = 0;
@@ -188,7 +153,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
     marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
     if (marks > 200000000ull)
       return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
-                                     " touches too many cells; raise --spacing or lower the levels"};
+                                     " touches too many cells; raise the spacing or lower the levels"};
     for (int64_t z = i0[2]; z <= i1[2]; ++z)
       for (int64_t y = i0[1]; y <= i1[1]; ++y)
         for (int64_t x = i0[0]; x <= i1[0]; ++x) occupied[levels].insert({x, y, z});
@@ -228,7 +193,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
           out->push_back(p);
           if (out->size() > max_probes)
             return {ErrorCode::kUsage, "adaptive placement would exceed " + std::to_string(max_probes) +
-                                           " probes; raise --spacing"};
+                                           " probes; raise the spacing or the probe limit"};
         }
       }
   return Status::ok();
@@ -305,7 +270,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
   switch (mode) {
     case PlacementMode::kPositions:
       if (settings.positions.empty())
-        return {ErrorCode::kUsage, "--placement positions needs --positions FILE"};
+        return {ErrorCode::kUsage, "placement 'positions' needs a positions file"};
       for (size_t i = 0; i < settings.positions.size(); ++i) {
         PlacedProbe p;
         p.candidate = p.position = settings.positions[i];
@@ -319,7 +284,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
       if (settings.adaptive_levels > 0) {
         if (scene.bounds.empty)
           return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
-                                        "probe positions with --positions"};
+                                        "explicit probe positions"};
         PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.bounds, spacing), spacing,
                                          settings.adaptive_levels, settings.grid.max_probes,
                                          ProbeSource::kGrid, 0, &probes));
@@ -341,10 +306,10 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
       // "volumes" places the authored volumes' grids and the markers (what an artist who
       // authored either expects); "markers" the markers alone.
       if (mode == PlacementMode::kMarkers && scene.markers.empty())
-        return {ErrorCode::kUsage, "--placement markers: the scene has no probe markers "
+        return {ErrorCode::kUsage, "placement 'markers': the scene has no probe markers "
                                    "(node extras probebake.probe)"};
       if (mode == PlacementMode::kVolumes && scene.volumes.empty() && scene.markers.empty())
-        return {ErrorCode::kUsage, "--placement volumes: the scene has no probe volumes or "
+        return {ErrorCode::kUsage, "placement 'volumes': the scene has no probe volumes or "
                                    "markers (node extras probebake.volume / probebake.probe)"};
       for (size_t i = 0; i < scene.markers.size(); ++i) {
         PlacedProbe p;
@@ -395,10 +360,10 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
     if (p.source == ProbeSource::kMarker) {
       p.backface_share = backfaceShare(scene, tracer, p.position, settings.validity_settings.rays);
       if (p.backface_share >= settings.validity_settings.backface_threshold)
-        out->warnings.push_back("/nodes/" + std::to_string(p.origin) +
-                                ": probe marker lies inside geometry (" +
-                                std::to_string(int(std::lround(100 * p.backface_share))) +
-                                "% of its rays hit back faces); kept where authored");
+        out->warnings.push_back({"", "/nodes/" + std::to_string(p.origin),
+                                 "probe marker lies inside geometry (" +
+                                     std::to_string(int(std::lround(100 * p.backface_share))) +
+                                     "% of its rays hit back faces); kept where authored"});
     }
   mergeNearDuplicates(1e-4f * scene.scale(), &probes);
   return Status::ok();

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "enum_names.h"
+#include "progress.h"
 #include "ray_tracer.h"
 #include "scene.h"
 #include "status.h"
@@ -28,9 +30,25 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
 enum class PlacementMode { kAuto, kGrid, kMarkers, kVolumes, kPositions };
 enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined };
 
-const char* placementModeName(PlacementMode m);
-const char* probeSourceName(ProbeSource s);
-const char* probeStatusName(ProbeStatus s);
+inline constexpr EnumName<PlacementMode> kPlacementModes[] = {
+    {PlacementMode::kAuto, "auto"},       {PlacementMode::kGrid, "grid"},
+    {PlacementMode::kMarkers, "markers"}, {PlacementMode::kVolumes, "volumes"},
+    {PlacementMode::kPositions, "positions"}};
+inline constexpr EnumName<ProbeSource> kProbeSources[] = {
+    {ProbeSource::kGrid, "grid"},           {ProbeSource::kVolume, "volume"},
+    {ProbeSource::kMarker, "marker"},       {ProbeSource::kPositions, "positions"},
+    {ProbeSource::kRefined, "refined"}};
+inline constexpr EnumName<ProbeStatus> kProbeStatuses[] = {
+    {ProbeStatus::kValid, "valid"},
+    {ProbeStatus::kRelocated, "relocated"},
+    {ProbeStatus::kInside, "dropped_inside_geometry"},
+    {ProbeStatus::kBelowGround, "dropped_below_ground"},
+    {ProbeStatus::kMerged, "dropped_merged"},
+    {ProbeStatus::kPruned, "dropped_pruned"}};
+
+inline const char* placementModeName(PlacementMode m) { return nameOf(kPlacementModes, m); }
+inline const char* probeSourceName(ProbeSource s) { return nameOf(kProbeSources, s); }
+inline const char* probeStatusName(ProbeStatus s) { return nameOf(kProbeStatuses, s); }
 
 struct PlacementSettings {
   PlacementMode mode = PlacementMode::kAuto;
@@ -61,7 +79,7 @@ struct Placement {
   PlacementMode mode = PlacementMode::kGrid;  // what kAuto resolved to
   float spacing = 0;                          // the grid spacing (finest level)
   std::vector<PlacedProbe> probes;            // every candidate, in a deterministic order
-  std::vector<std::string> warnings;          // "/json/pointer: message" (markers inside geometry)
+  std::vector<Warning> warnings;  // in the scene, file not set (markers inside geometry)
   std::vector<glm::vec3> keptPositions() const;
   size_t count(ProbeStatus s) const;
 };

@@ -5,7 +5,9 @@
 #include <numeric>
 #include <string>
 
+#include "evaluation.h"
 #include "probebake/interpolation.h"
+#include "probebake/irradiance_difference.h"
 #include "sampling.h"
 #include "tetrahedralize.h"
 #include "validity.h"
@@ -14,26 +16,8 @@
 namespace probebake {
 namespace {
 
-constexpr uint64_t kCheckpointSeed = 0xC0FFEE5EEDull;  // apart from the probes' streams
-
-double peak(const ShRgb& sh) {
-  double p = 0;
-  for (const auto& n : kAxisNormals) {
-    const auto e = irradianceFromRadianceSh(sh, n[0], n[1], n[2]);
-    for (float v : e) p = std::max(p, double(v));
-  }
-  return p;
-}
-
-Status makeFile(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
-                ProbeFile* file, const Visibility* visibility = nullptr) {
-  *file = ProbeFile{};
-  for (const auto& p : positions) file->positions.push_back({p.x, p.y, p.z});
-  file->radiance_sh = sh;
-  if (visibility) file->visibility = *visibility;
-  CellReport report;
-  return buildCells(positions, &file->cells, &report);
-}
+// The training checkpoints' bake: a stream apart from the probes' and the held-out ones.
+constexpr uint64_t kTrainingBakeSeed = 0xC0FFEE5EEEull;
 
 // Each probe's star: the probes it shares a cell with, sorted, without repeats.
 std::vector<std::vector<uint32_t>> stars(const Cells& cells, size_t n) {
@@ -49,27 +33,10 @@ std::vector<std::vector<uint32_t>> stars(const Cells& cells, size_t n) {
   return star;
 }
 
-// The error at each checkpoint of the interpolation through `file` (visibility on when the
-// file has depth moments).
-std::vector<double> errorsIn(const ProbeFile& file, const std::vector<glm::vec3>& at,
-                             const std::vector<ShRgb>& want, double floor) {
-  ProbeInterpolator interp(file);
-  interp.setVisibility(file.visibility.resolution > 0);
-  std::vector<double> errors(at.size(), 0.0);
-  int32_t hint = -1;
-  for (size_t i = 0; i < at.size(); ++i) {
-    const CellWeights w = interp.locate({at[i].x, at[i].y, at[i].z}, hint);
-    hint = w.cell;
-    errors[i] = irradianceError(interp.interpolate(w), want[i], floor);
-  }
-  return errors;
-}
-
 Status bakeAt(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
-              const std::vector<glm::vec3>& at, uint64_t salt, std::vector<ProbeBake>* out,
-              uint64_t* rays) {
+              const std::vector<glm::vec3>& at, std::vector<ProbeBake>* out, uint64_t* rays) {
   BakeSettings s = bake;
-  s.seed = bake.seed ^ (kCheckpointSeed + salt);
+  s.seed = bake.seed ^ kTrainingBakeSeed;
   Reporter quiet(Reporter::Mode::kQuiet);
   uint64_t r = 0;
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, at, s, quiet, out, &r));
@@ -133,64 +100,6 @@ bool predictFromStar(const std::vector<glm::vec3>& pos, const std::vector<uint32
 
 }  // namespace
 
-std::vector<glm::vec3> checkpointPositions(const Scene& scene, const RayTracer& tracer, size_t n,
-                                           uint64_t seed) {
-  std::vector<glm::vec3> out;
-  if (scene.bounds.empty) return out;
-  Rng rng = probeStream(seed ^ kCheckpointSeed, 0);
-  const glm::vec3 lo = scene.bounds.min, ext = scene.bounds.extent();
-  for (size_t tries = 0; out.size() < n && tries < 20 * n; ++tries) {
-    const glm::vec3 p = lo + ext * glm::vec3(rng.next(), rng.next(), rng.next());
-    if (backfaceShare(scene, tracer, p, 64) < 0.25f) out.push_back(p);
-  }
-  return out;
-}
-
-double irradianceError(const ShRgb& got, const ShRgb& want, double floor) {
-  double worst = 0, scale = floor;
-  for (const auto& n : kAxisNormals) {
-    const auto a = irradianceFromRadianceSh(got, n[0], n[1], n[2]);
-    const auto b = irradianceFromRadianceSh(want, n[0], n[1], n[2]);
-    for (int c = 0; c < 3; ++c) {
-      worst = std::max(worst, std::abs(double(a[size_t(c)]) - double(b[size_t(c)])));
-      scale = std::max(scale, double(b[size_t(c)]));
-    }
-  }
-  return scale > 0 ? worst / scale : 0.0;
-}
-
-double errorFloor(const std::vector<ShRgb>& sh) {
-  std::vector<double> peaks;
-  for (const auto& s : sh) peaks.push_back(peak(s));
-  if (peaks.empty()) return 0;
-  std::nth_element(peaks.begin(), peaks.begin() + long(peaks.size() / 2), peaks.end());
-  return 0.05 * peaks[peaks.size() / 2];
-}
-
-ErrorSummary summarize(std::vector<double> e) {
-  ErrorSummary s;
-  s.count = e.size();
-  if (e.empty()) return s;
-  std::sort(e.begin(), e.end());
-  for (double v : e) s.mean += v, s.rms += v * v;
-  s.mean /= double(e.size());
-  s.rms = std::sqrt(s.rms / double(e.size()));
-  s.median = e[e.size() / 2];
-  s.p95 = e[std::min(e.size() - 1, size_t(0.95 * double(e.size())))];
-  s.max = e.back();
-  return s;
-}
-
-Status interpolationErrors(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
-                           const std::vector<glm::vec3>& at, const std::vector<ShRgb>& want,
-                           double floor, std::vector<double>* errors,
-                           const Visibility* visibility) {
-  ProbeFile file;
-  PB_RETURN_IF_ERROR(makeFile(positions, sh, &file, visibility));
-  *errors = errorsIn(file, at, want, floor);
-  return Status::ok();
-}
-
 Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
                    const Cells& cells, const Visibility* visibility,
                    std::vector<ShRgb>* predicted, std::vector<char>* has) {
@@ -213,22 +122,12 @@ Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<Sh
 
 Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                   const PrioritySettings& settings, Reporter& reporter,
-                  std::vector<PriorityProbe>* probes, PriorityResult* result) {
+                  ProbeSet* probes, PriorityResult* result) {
   *result = PriorityResult{};
-  auto positionsOf = [&] {
-    std::vector<glm::vec3> p;
-    for (const auto& q : *probes) p.push_back(q.position);
-    return p;
-  };
-  auto shOf = [&] {
-    std::vector<ShRgb> s;
-    for (const auto& q : *probes) s.push_back(q.bake.radiance_sh);
-    return s;
-  };
-  const double floor = errorFloor(shOf());
+  const double floor = irradianceDifferenceFloor(probes->radianceSh());
   const bool vis = settings.visibility_resolution > 0;
   auto momentsOf = [&] {
-    return vis ? computeDepthMoments(tracer, positionsOf(), settings.visibility_resolution,
+    return vis ? computeDepthMoments(tracer, probes->positions, settings.visibility_resolution,
                                      settings.visibility_distance)
                : Visibility{};
   };
@@ -238,22 +137,22 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
   // holds for the set that results; rounds repeat until none is pruned.
   for (uint32_t round = 0; settings.prune_error > 0 && round < settings.max_rounds; ++round) {
     ProbeFile file;
-    PB_RETURN_IF_ERROR(makeFile(positionsOf(), shOf(), &file));
+    PB_RETURN_IF_ERROR(interpolatableFile(probes->positions, probes->radianceSh(), nullptr, &file));
     if (file.cells.dimension < 3 || probes->size() <= 8) break;
     const Visibility moments = momentsOf();
     const size_t n = probes->size();
     const auto star = stars(file.cells, n);
     std::vector<std::pair<double, uint32_t>> loo;
-    const std::vector<ShRgb> sh = shOf();
+    const std::vector<ShRgb> sh = probes->radianceSh();
     std::vector<ShRgb> predicted;
     std::vector<char> has;
-    PB_RETURN_IF_ERROR(leaveOneOut(positionsOf(), sh, file.cells, vis ? &moments : nullptr,
+    PB_RETURN_IF_ERROR(leaveOneOut(probes->positions, sh, file.cells, vis ? &moments : nullptr,
                                    &predicted, &has));
     for (uint32_t i = 0; i < n; ++i) {
       // Outside its neighbours' hull (a corner of the set) there is no prediction: such
       // probes bound the volume and are never pruned.
       if (!has[i]) continue;
-      const double e = irradianceError(predicted[i], sh[i], floor);
+      const double e = irradianceDifference(predicted[i], sh[i], floor);
       if (e < settings.prune_error) loo.push_back({e, i});
     }
     std::sort(loo.begin(), loo.end());
@@ -266,11 +165,10 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
       for (uint32_t j : star[i]) blocked[j] = 1;
     }
     if (dropped == 0) break;
-    std::vector<PriorityProbe> kept;
+    std::vector<char> keep(n, 1);
     for (size_t i = 0; i < n; ++i)
-      if (drop[i]) result->pruned.push_back((*probes)[i].record);
-      else kept.push_back(std::move((*probes)[i]));
-    *probes = std::move(kept);
+      if (drop[i]) result->pruned.push_back(probes->records[i]), keep[i] = 0;
+    probes->keepOnly(keep);
     result->prune_rounds = round + 1;
     reporter.stage("priority: prune round " + std::to_string(round + 1) + ": " +
                    std::to_string(dropped) + " probes predicted by their neighbours, " +
@@ -284,15 +182,16 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
         settings.training_points ? settings.training_points : std::max<size_t>(1000, 4 * probes->size());
     const auto at = checkpointPositions(scene, tracer, want_points, bake.seed + 1);
     std::vector<ProbeBake> ref;
-    PB_RETURN_IF_ERROR(bakeAt(scene, tracer, bake, at, 1, &ref, &result->rays));
+    PB_RETURN_IF_ERROR(bakeAt(scene, tracer, bake, at, &ref, &result->rays));
     std::vector<ShRgb> want;
     for (const auto& r : ref) want.push_back(r.radiance_sh);
     std::vector<char> used(at.size(), 0);
     for (uint32_t round = 0; round < settings.max_rounds; ++round) {
       const Visibility moments = momentsOf();
       ProbeFile file;
-      PB_RETURN_IF_ERROR(makeFile(positionsOf(), shOf(), &file, vis ? &moments : nullptr));
-      const std::vector<double> e = errorsIn(file, at, want, floor);
+      PB_RETURN_IF_ERROR(
+          interpolatableFile(probes->positions, probes->radianceSh(), vis ? &moments : nullptr, &file));
+      const std::vector<double> e = interpolationErrors(file, at, want, floor);
       const ProbeInterpolator interp(file);
       std::vector<std::pair<double, size_t>> miss;
       for (size_t i = 0; i < at.size(); ++i)
@@ -307,7 +206,7 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
         if (slot < cell_taken.size() && cell_taken[slot]) continue;
         if (slot < cell_taken.size()) cell_taken[slot] = 1;
         used[i] = 1;
-        probes->push_back({at[i], ref[i], -1});
+        probes->append(at[i], ref[i], -1);
         ++added;
       }
       if (added == 0) break;

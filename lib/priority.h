@@ -1,9 +1,8 @@
 // Probe priority (the source article's "Light Grid" chapter): a probe earns its place by
 // changing the answer. After a coarse bake, each probe's leave-one-out error -- how well the
 // tetrahedral interpolation of its neighbours predicts it -- decides whether it is pruned, and
-// checkpoints baked directly decide where probes are added. Error everywhere here is the
-// relative irradiance difference of probebake compare: the worst of 6 axis normals x 3
-// channels, over the reference's peak (floored, so black corners do not dominate).
+// checkpoints baked directly decide where probes are added. Error everywhere here is
+// irradianceDifference (probebake/irradiance_difference.h), as in probebake compare.
 #pragma once
 
 #include <vector>
@@ -13,36 +12,13 @@
 #include "bake.h"
 #include "probebake/probe_file.h"
 #include "probebake/sh.h"
+#include "probe_set.h"
 #include "progress.h"
 #include "ray_tracer.h"
 #include "scene.h"
 #include "status.h"
 
 namespace probebake {
-
-// n deterministic points uniformly inside the scene bounds and outside geometry (validity's
-// back-face test), from `seed`. Fewer when the bounds are mostly solid.
-std::vector<glm::vec3> checkpointPositions(const Scene& scene, const RayTracer& tracer, size_t n,
-                                           uint64_t seed);
-
-// Relative irradiance difference of `got` against `want`; `floor` bounds the scale from below.
-double irradianceError(const ShRgb& got, const ShRgb& want, double floor);
-
-struct ErrorSummary {
-  size_t count = 0;
-  double mean = 0, rms = 0, median = 0, p95 = 0, max = 0;
-};
-ErrorSummary summarize(std::vector<double> errors);
-
-// The error of the interpolated probe set at each checkpoint: tetrahedral weights, times the
-// probes' Chebyshev visibility when `visibility` is given (what the run time does with VIS0).
-Status interpolationErrors(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
-                           const std::vector<glm::vec3>& at, const std::vector<ShRgb>& want,
-                           double floor, std::vector<double>* errors,
-                           const Visibility* visibility = nullptr);
-
-// A scale floor for irradianceError: 5% of the median peak irradiance of a set of SH.
-double errorFloor(const std::vector<ShRgb>& sh);
 
 // Leave-one-out: for each probe, what the interpolation of the others gives at its position
 // (barycentric x visibility). Exact without rebuilding the set: removing a Delaunay vertex
@@ -64,12 +40,6 @@ struct PrioritySettings {
   float visibility_distance = 0;  // rays that escape count as this far
 };
 
-struct PriorityProbe {
-  glm::vec3 position{0.0f};
-  ProbeBake bake;
-  int64_t record = -1;  // the placement record it came from; -1: added by refinement
-};
-
 struct PriorityResult {
   std::vector<int64_t> pruned;       // placement records removed
   size_t added = 0;
@@ -77,10 +47,10 @@ struct PriorityResult {
   uint64_t rays = 0;
 };
 
-// Prunes, then refines, `probes` in place. Only added probes are baked (their checkpoint bake
-// is their probe bake).
+// Prunes, then refines, a baked probe set in place. Only added probes are baked (their
+// checkpoint bake is their probe bake); they get record -1 (see recordPriority).
 Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
-                  const PrioritySettings& settings, Reporter& reporter,
-                  std::vector<PriorityProbe>* probes, PriorityResult* result);
+                  const PrioritySettings& settings, Reporter& reporter, ProbeSet* probes,
+                  PriorityResult* result);
 
 }  // namespace probebake

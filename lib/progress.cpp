@@ -21,10 +21,18 @@ void Reporter::stage(const std::string& text) {
   std::fprintf(stderr, "probebake: %s\n", text.c_str());
 }
 
-void Reporter::warning(const std::string& text) {
+std::string Warning::text() const {
+  std::string t;
+  if (!file.empty()) t += file + ": ";
+  if (!pointer.empty()) t += pointer + ": ";
+  return t + message;
+}
+
+void Reporter::warning(Warning w) {
+  const std::string text = w.text();
   std::lock_guard<std::mutex> lock(mutex_);
   if (warning_counts_[text]++ > 0) return;
-  warnings_.push_back(text);
+  warnings_.push_back(std::move(w));
   if (mode_ == Mode::kQuiet) return;
   if (bar_drawn_) std::fputs("\n", stderr);
   bar_drawn_ = false;

@@ -11,6 +11,13 @@
 
 namespace probebake {
 
+// A warning as it was found: which file, where in it (a JSON pointer; empty when not in a
+// document), what. text() is the one line a user sees: "file: /pointer: message".
+struct Warning {
+  std::string file, pointer, message;
+  std::string text() const;
+};
+
 class Reporter {
  public:
   enum class Mode { kQuiet, kLines, kBar };
@@ -20,15 +27,16 @@ class Reporter {
 
   void stage(const std::string& text);
   // Warnings are deduplicated by text and counted; in quiet mode they are still collected.
-  void warning(const std::string& text);
+  void warning(Warning w);
+  void warning(const std::string& message) { warning(Warning{{}, {}, message}); }
   void progress(uint64_t done, uint64_t total, uint64_t rays);
   void finishProgress();
-  const std::vector<std::string>& warnings() const { return warnings_; }
+  const std::vector<Warning>& warnings() const { return warnings_; }
 
  private:
   Mode mode_;
   std::mutex mutex_;
-  std::vector<std::string> warnings_;
+  std::vector<Warning> warnings_;
   std::map<std::string, int> warning_counts_;
   std::string stage_;
   std::chrono::steady_clock::time_point stage_start_{}, last_draw_{};

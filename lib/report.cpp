@@ -7,7 +7,7 @@
 namespace probebake {
 
 std::string reportJson(const PipelineSettings& settings, const PipelineResult& r,
-                       const ProbeFile& file, const std::vector<std::string>& warnings) {
+                       const ProbeFile& file, const std::vector<Warning>& warnings) {
   nlohmann::ordered_json j;
   j["tool"] = "probebake " PROBEBAKE_VERSION;
   j["scene"] = std::filesystem::path(settings.scene_path).filename().string();
@@ -26,19 +26,12 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                        {"lights", {{"point", c.point_lights},
                                    {"spot", c.spot_lights},
                                    {"directional", c.directional_lights}}}};
-  // "FILE: /json/pointer: message" -> {file, pointer, message}.
   auto& list = j["warnings"] = nlohmann::ordered_json::array();
   for (const auto& w : warnings) {
     nlohmann::ordered_json item;
-    const size_t p = w.find(": /");
-    const size_t q = p == std::string::npos ? p : w.find(": ", p + 2);
-    if (p != std::string::npos && q != std::string::npos) {
-      item["file"] = w.substr(0, p);
-      item["pointer"] = w.substr(p + 2, q - p - 2);
-      item["message"] = w.substr(q + 2);
-    } else {
-      item["message"] = w;
-    }
+    if (!w.file.empty()) item["file"] = w.file;
+    if (!w.pointer.empty()) item["pointer"] = w.pointer;
+    item["message"] = w.message;
     list.push_back(item);
   }
   const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
@@ -95,9 +88,9 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                    {"pruned", r.pruned},
                    {"added", r.added}};
   if (settings.evaluate_points > 0)
-    j["evaluation"] = {{"what", "relative irradiance error of the interpolated probes (visibility-weighted when "
-                                "--visibility-resolution > 0) at held-out "
-                                "checkpoints baked directly"},
+    j["evaluation"] = {{"what", "relative irradiance difference of the interpolated probes (visibility-weighted "
+                                "when the file has depth moments) at held-out checkpoints baked "
+                                "directly"},
                        {"before_priority", summary(r.evaluation_before)},
                        {"final", summary(r.evaluation_after)}};
   j["metadata"] = file.metadata;

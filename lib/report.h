@@ -5,12 +5,15 @@
 #include <string>
 #include <vector>
 
-#include "pipeline.h"
+#include "pipeline_result.h"
+#include "pipeline_settings.h"
+#include "probebake/probe_file.h"
+#include "progress.h"
 
 namespace probebake {
 
 std::string reportJson(const PipelineSettings& settings, const PipelineResult& result,
-                       const ProbeFile& file, const std::vector<std::string>& warnings);
+                       const ProbeFile& file, const std::vector<Warning>& warnings);
 
 // debug-dir/placement.json: every candidate probe with its source (grid, volume, marker,
 // positions, refined), status (valid, relocated, dropped_inside_geometry, dropped_merged,

@@ -8,8 +8,13 @@
 
 #include "probebake/probe_file.h"
 #include "ray_tracer.h"
+#include "scene.h"
 
 namespace probebake {
+
+// The distance a visibility ray that escapes the scene records: 4 x the scene's scale (far
+// beyond any wall, so an open direction never looks occluded).
+inline float visibilityDistance(const Scene& scene) { return 4.0f * scene.scale(); }
 
 // `resolution` x `resolution` texels per probe, 2 x 2 stratified rays per texel; rays that
 // escape count as `max_distance`. Deterministic (fixed directions), parallel over probes.

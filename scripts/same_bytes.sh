@@ -13,7 +13,7 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 variants=(
   "--samples 64"
-  "--samples 64 --adaptive-levels 1 --prune-error 0.05 --refine-error 0.2 --evaluate 64 --max-probes 400"
+  "--samples 64 --adaptive-levels 1 --prune-error 0.05 --refine-error 0.2 --evaluate 64 --max-probes 3000"
   "--samples 32 --feedback-passes 2 --dering --sh-half --visibility-resolution 4"
   "--min-samples 32 --max-samples 256 --estimator nee --clamp 50 --debug-probe 0 --debug-probe 1 --png --view auto"
   "--samples 16 --no-validity --estimator plain --spacing 0.4"

@@ -32,7 +32,7 @@ Baked bake(Scene scene, const std::vector<glm::vec3>& positions, uint32_t sample
   s.samples = samples;
   s.target_error = 0;  // fixed count: these tests derive tolerances from it
   s.seed = seed;
-  s.next_event = next_event;
+  s.estimator = next_event ? Estimator::kMis : Estimator::kLowDiscrepancy;
   const Status st = bakeProbes(b.scene, *b.tracer, positions, s, quiet, &b.probes, nullptr);
   EXPECT_TRUE(st.isOk()) << st.message();
   return b;

@@ -40,7 +40,7 @@ std::vector<ProbeBake> bakeEnv(const Environment& env, uint32_t samples, bool ne
   BakeSettings b;
   b.samples = samples;
   b.target_error = 0;
-  b.next_event = nee;
+  b.estimator = nee ? Estimator::kMis : Estimator::kLowDiscrepancy;
   std::vector<ProbeBake> out;
   EXPECT_TRUE(bakeProbes(s, *tracer, {{0, 0, 0}}, b, quiet, &out, nullptr).isOk());
   return out;

@@ -34,7 +34,7 @@ Imported load(GltfBuilder& b, ImportOptions options = {}) {
   Imported r;
   Reporter quiet(Reporter::Mode::kQuiet);
   r.status = importGltf(dir.write("t.gltf", b.str()), options, quiet, &r.scene);
-  r.warnings = quiet.warnings();
+  for (const auto& w : quiet.warnings()) r.warnings.push_back(w.text());
   return r;
 }
 

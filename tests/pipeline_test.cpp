@@ -102,8 +102,9 @@ TEST(Pipeline, PositionsFileIsBakedExactlyThere) {
   s.positions_path = dir.write("pos.json", "[[0,0.3,0],[0.1,0.2,0.05],[-0.1,0.4,-0.1],[0.05,0.1,0.2],[0,0.45,0.1]]");
   Reporter quiet(Reporter::Mode::kQuiet);
   PipelineResult r;
-  ProbeFile f;
-  ASSERT_TRUE(bakeToProbeFile(s, quiet, &f, &r).isOk());
+  BakeOutputs out;
+  ASSERT_TRUE(bakeToProbeFile(s, quiet, &out, &r).isOk());
+  const ProbeFile& f = out.file;
   ASSERT_EQ(f.positions.size(), 5u);
   EXPECT_EQ(f.positions[1][0], 0.1f);
   EXPECT_EQ(f.positions[1][1], 0.2f);

@@ -2,7 +2,9 @@
 // refinement lowers the interpolation error at held-out checkpoints.
 #include <gtest/gtest.h>
 
+#include "evaluation.h"
 #include "gltf_import.h"
+#include "probebake/irradiance_difference.h"
 #include "probebake/interpolation.h"
 #include "sampling.h"
 #include "tetrahedralize.h"
@@ -29,7 +31,7 @@ BakeSettings quick() {
   return b;
 }
 
-std::vector<PriorityProbe> bakeGrid(const Room& r, int n, float lo, float hi, float ylo, float yhi) {
+ProbeSet bakeGrid(const Room& r, int n, float lo, float hi, float ylo, float yhi) {
   std::vector<glm::vec3> p;
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
@@ -41,12 +43,12 @@ std::vector<PriorityProbe> bakeGrid(const Room& r, int n, float lo, float hi, fl
   std::vector<ProbeBake> baked;
   uint64_t rays = 0;
   EXPECT_TRUE(bakeProbes(r.scene, *r.tracer, p, quick(), quiet, &baked, &rays).isOk());
-  std::vector<PriorityProbe> out;
-  for (size_t i = 0; i < p.size(); ++i) out.push_back({p[i], baked[i], int64_t(i)});
+  ProbeSet out;
+  for (size_t i = 0; i < p.size(); ++i) out.append(p[i], baked[i], int64_t(i));
   return out;
 }
 
-double heldOutError(const Room& r, const std::vector<PriorityProbe>& probes) {
+double heldOutError(const Room& r, const ProbeSet& probes) {
   const auto at = checkpointPositions(r.scene, *r.tracer, 150, 99);
   Reporter quiet(Reporter::Mode::kQuiet);
   std::vector<ProbeBake> ref;
@@ -54,12 +56,12 @@ double heldOutError(const Room& r, const std::vector<PriorityProbe>& probes) {
   BakeSettings b = quick();
   b.seed = 12345;
   EXPECT_TRUE(bakeProbes(r.scene, *r.tracer, at, b, quiet, &ref, &rays).isOk());
-  std::vector<ShRgb> want, sh;
-  std::vector<glm::vec3> pos;
+  std::vector<ShRgb> want;
   for (const auto& x : ref) want.push_back(x.radiance_sh);
-  for (const auto& q : probes) pos.push_back(q.position), sh.push_back(q.bake.radiance_sh);
   std::vector<double> e;
-  EXPECT_TRUE(interpolationErrors(pos, sh, at, want, errorFloor(want), &e).isOk());
+  EXPECT_TRUE(interpolationErrors(probes.positions, probes.radianceSh(), at, want,
+                                  irradianceDifferenceFloor(want), &e)
+                  .isOk());
   return summarize(e).mean;
 }
 
@@ -132,9 +134,8 @@ TEST(Priority, PruningDropsOnlyProbesTheirNeighboursPredictAndKeepsTheHull) {
   EXPECT_EQ(probes.size() + res.pruned.size(), 64u);
   // The 8 corners bound the set: never predicted from inside their neighbours' hull.
   size_t corners = 0;
-  for (const auto& q : probes)
-    corners += (std::abs(q.position.x) > 1.7f && std::abs(q.position.z) > 1.7f &&
-                (q.position.y < 0.3f || q.position.y > 2.7f));
+  for (const auto& q : probes.positions)
+    corners += (std::abs(q.x) > 1.7f && std::abs(q.z) > 1.7f && (q.y < 0.3f || q.y > 2.7f));
   EXPECT_EQ(corners, 8u);
   // Pruning at 15% may not cost more than that at held-out points.
   EXPECT_LT(heldOutError(r, probes), before + 0.15);

@@ -191,7 +191,7 @@ TEST(Validity, MarkersStayWhereAuthoredButOneInsideGeometryIsReported) {
   ASSERT_EQ(placed.keptPositions().size(), 2u);
   EXPECT_EQ(placed.keptPositions()[0], glm::vec3(0.0f, 0.5f, 0.0f));  // not moved
   ASSERT_EQ(placed.warnings.size(), 1u);
-  EXPECT_NE(placed.warnings[0].find("/nodes/4"), std::string::npos) << placed.warnings[0];
+  EXPECT_EQ(placed.warnings[0].pointer, "/nodes/4") << placed.warnings[0].text();
 }
 
 TEST(Validity, ProbeInsideAThinWallMovesToItsNearSideNeverThrough) {

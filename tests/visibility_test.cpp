@@ -33,8 +33,9 @@ class TwoRooms : public ::testing::Test {
     s.bake.target_error = 0;
     Reporter quiet(Reporter::Mode::kQuiet);
     PipelineResult r;
-    file_ = new ProbeFile;
-    ASSERT_TRUE(bakeToProbeFile(s, quiet, file_, &r).isOk());
+    BakeOutputs out;
+    ASSERT_TRUE(bakeToProbeFile(s, quiet, &out, &r).isOk());
+    file_ = new ProbeFile(std::move(out.file));
   }
   static void TearDownTestSuite() { delete file_; }
   static ProbeFile* file_;

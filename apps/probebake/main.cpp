@@ -1,17 +1,20 @@
-// probebake: glTF scene in, probes.bin (+ EXR debug images) out. This file only parses the
-// command line, calls lib/, and maps the result to an exit code.
+// probebake: glTF scene in, probes.bin (+ EXR debug images) out. This file only dispatches
+// the verbs, parses the command line (bake_options.h), calls lib/, and maps the result to an
+// exit code.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
 
-#include "exit_codes.h"
+#include "bake_options.h"
 #include "cli_util.h"
-#include "verbs.h"
+#include "exit_codes.h"
 #include "pipeline.h"
+#include "verbs.h"
 
 namespace {
 
@@ -19,186 +22,41 @@ std::atomic<bool> g_interrupted{false};  // set by SIGINT / SIGTERM, polled by t
 
 extern "C" void onSignal(int) { g_interrupted = true; }
 
+constexpr const char* kAbout =
+    "probebake: offline light-probe baker. Bakes L2 spherical-harmonic irradiance probes\n"
+    "for a glTF 2.0 scene and writes a probe file for run-time interpolation.\n\n"
+    "  probebake scene.gltf -o probes.bin [options]\n"
+    "  probebake info probes.bin [--json] [--probes]\n"
+    "  probebake sample probes.bin --at x,y,z [--normal nx,ny,nz] [--json]\n"
+    "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n";
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace probebake;
-  if (argc >= 2 && std::strcmp(argv[1], "info") == 0) return runInfoVerb(argc - 1, argv + 1);
-  if (argc >= 2 && std::strcmp(argv[1], "sample") == 0) return runSampleVerb(argc - 1, argv + 1);
-  if (argc >= 2 && std::strcmp(argv[1], "compare") == 0) return runCompareVerb(argc - 1, argv + 1);
+  const std::string verb = argc >= 2 ? argv[1] : "";
+  if (verb == "info") return runInfoVerb(argc - 1, argv + 1);
+  if (verb == "sample") return runSampleVerb(argc - 1, argv + 1);
+  if (verb == "compare") return runCompareVerb(argc - 1, argv + 1);
 
-  CLI::App app{
-      "probebake: offline light-probe baker. Bakes L2 spherical-harmonic irradiance probes\n"
-      "for a glTF 2.0 scene and writes a probe file for run-time interpolation.\n\n"
-      "  probebake scene.gltf -o probes.bin [options]\n"
-      "  probebake info probes.bin [--json] [--probes]\n"
-      "  probebake sample probes.bin --at x,y,z [--normal nx,ny,nz] [--json]\n"
-      "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n",
-      "probebake"};
+  CLI::App app{kAbout, "probebake"};
   app.set_version_flag("--version", "probebake " PROBEBAKE_VERSION);
-  PipelineSettings s;
-  std::string sky = "0,0,0";
-  bool quiet = false;
-  app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
-  app.add_option("-o,--output", s.output_path, "probe file to write")->required();
-  app.add_option("--spacing", s.placement.grid.spacing,
-                 "light-grid spacing in scene units (default: longest extent / 8); the finest "
-                 "spacing with --adaptive-levels; volumes without their own spacing use it")
-      ->check(CLI::PositiveNumber);
-  std::string placement = "auto";
-  app.add_option("--placement", placement,
-                 "where probes go: grid (over the scene bounds), markers (authored probe nodes), "
-                 "volumes (authored volume grids + markers), positions (--positions); auto = "
-                 "positions if given, else the scene's volumes and markers if it has any, else grid")
-      ->default_val(placement)
-      ->check(CLI::IsMember({"auto", "grid", "markers", "volumes", "positions"}));
-  app.add_option("--adaptive-levels", s.placement.adaptive_levels,
-                 "grid placement: L octree levels, probes at --spacing near surfaces and up to "
-                 "2^L x coarser in empty space (0 = uniform grid)")
-      ->default_val(0)
-      ->check(CLI::Range(0u, 8u));
-  app.add_option("--positions", s.positions_path,
-                 "JSON array of [x, y, z] (scene space): bake probes exactly there");
-  auto* samples = app.add_option("--samples", s.bake.samples,
-                                 "fixed paths per probe (turns off --target-error)")
-                      ->check(CLI::Range(1u, 1u << 24));
-  app.add_option("--target-error", s.bake.target_error,
-                 "stop each probe when its relative irradiance standard error is this low")
-      ->default_val(s.bake.target_error)
-      ->check(CLI::Range(0.0f, 1.0f));
-  app.add_option("--min-samples", s.bake.min_samples, "paths per probe before the first check")
-      ->default_val(s.bake.min_samples)
-      ->check(CLI::Range(2u, 1u << 24));
-  app.add_option("--max-samples", s.bake.max_samples, "paths per probe at most")
-      ->default_val(s.bake.max_samples)
-      ->check(CLI::Range(2u, 1u << 24));
-  app.add_option("--seed", s.bake.seed, "random seed")->default_val(s.bake.seed);
-  app.add_option("--max-bounces", s.bake.max_bounces, "path length cap (Russian roulette ends "
-                                                      "most paths earlier)")
-      ->default_val(s.bake.max_bounces)
-      ->check(CLI::Range(1u, 1024u));
-  app.add_option("--threads", s.threads, "worker threads (0: all cores); never changes output")
-      ->default_val(0)
-      ->check(CLI::Range(0, 4096));
-  app.add_option("--sky", sky, "constant sky radiance r,g,b in cd/m^2")->default_val(sky);
-  app.add_option("--scene,--scene-index", s.import.scene_index,
-                 "glTF scene N to bake (default: the file's default scene)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--strict", s.import.strict,
-               "a texture that cannot be decoded is an error (default: a warning, and the "
-               "material's factor alone)");
-  app.add_flag("--allow-unsupported-required", s.import.allow_unsupported_required,
-               "bake scenes whose extensionsRequired names an extension probebake cannot read "
-               "(it is ignored, with a warning)");
-  app.add_option("--prune-error", s.priority.prune_error,
-                 "probe priority: after the bake, drop probes whose neighbours predict them within "
-                 "this relative irradiance error (leave-one-out); 0 = off")
-      ->default_val(0)
-      ->check(CLI::Range(0.0f, 1.0f));
-  app.add_option("--refine-error", s.priority.refine_error,
-                 "probe priority: add probes where directly baked checkpoints differ from the "
-                 "interpolation by more than this; 0 = off")
-      ->default_val(0)
-      ->check(CLI::Range(0.0f, 10.0f));
-  size_t max_probes = s.placement.grid.max_probes;
-  app.add_option("--max-probes", max_probes, "at most this many probes (placement and refinement)")
-      ->default_val(max_probes)
-      ->check(CLI::Range(size_t(1), size_t(50000000)));
-  app.add_option("--evaluate", s.evaluate_points,
-                 "bake N held-out checkpoints and report the interpolation error there")
-      ->default_val(0)
-      ->check(CLI::Range(size_t(0), size_t(100000)));
-  app.add_option("--debug-dir", s.debug_dir,
-                 "write EXR debug images here: sphere_atlas, view, slice_x/y/z, and placement.json");
-  bool no_validity = false;
-  app.add_flag("--no-validity", no_validity,
-               "keep grid and volume probes that lie inside geometry (default: relocate or drop them)");
-  std::string view = "camera";
-  app.add_option("--view", view,
-                 "with --debug-dir: view.exr from the scene's first glTF camera (camera, the "
-                 "default; automatic when it has none) or always from the automatic one (auto)")
-      ->default_val(view)
-      ->check(CLI::IsMember({"camera", "auto"}));
-  app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
-  app.add_option("--debug-probe", s.debug_probes,
-                 "with --debug-dir: irradiance map probe_<id>.exr of these probes");
-  app.add_option("--reference", s.reference_path,
-                 "with --debug-dir: error_atlas.exr against this probe file (same positions)");
-  std::string estimator = "mis";
-  app.add_option("--estimator", estimator,
-                 "plain (random directions, no light sampling), ld (low-discrepancy directions), "
-                 "nee (+ light sampling), mis (+ multiple importance sampling)")
-      ->default_val(estimator)
-      ->check(CLI::IsMember({"plain", "ld", "nee", "mis"}));
-  app.add_option("--feedback-passes", s.feedback_passes,
-                 "indirect light from the previous pass's probes (DDGI-style), K passes; 0 = "
-                 "full path tracing")
-      ->default_val(0)
-      ->check(CLI::Range(0u, 64u));
-  app.add_option("--clamp", s.bake.clamp,
-                 "firefly clamp on the radiance of each probe direction, cd/m^2 (biased; "
-                 "recorded in the file); 0 = off")
-      ->default_val(0)
-      ->check(CLI::Range(0.0f, 1e30f));
-  auto* env = app.add_option("--env", s.env_path,
-                             "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, "
-                             "image centre towards -Z), importance-sampled");
-  app.add_option("--env-intensity", s.env_intensity, "scale of the environment map")
-      ->default_val(1.0f)
-      ->check(CLI::Range(0.0f, 1e30f));
-  app.add_option("--env-rotation", s.env_rotation, "rotation of the map about +Y, degrees")
-      ->default_val(0.0f)
-      ->check(CLI::Range(-36000.0f, 36000.0f));
-  app.add_option("--visibility-resolution", s.visibility_resolution,
-                 "per-probe depth-moment map (R x R texels) that lets the run time ignore "
-                 "probes behind walls; 0 = none")
-      ->default_val(s.visibility_resolution)
-      ->check(CLI::Range(0u, 64u));
-  app.add_flag("--dering", s.dering,
-               "window each probe's SH just enough that its irradiance is nowhere negative "
-               "(recorded per probe)");
-  app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
-  app.add_option("--report", s.report_path,
-                 "write a JSON report: scene counts, warnings, per-probe samples and error");
-  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  BakeCommandLine cl;
+  addBakeOptions(app, &cl);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     return usageError("", e.what());
   }
-  if (samples->count() > 0) s.bake.target_error = 0.0f;
-  s.placement.validity = !no_validity;
-  s.view_scene_camera = view == "camera";
-  s.placement.grid.max_probes = max_probes;
-  s.priority.max_probes = max_probes;
-  const std::pair<const char*, PlacementMode> modes[] = {
-      {"auto", PlacementMode::kAuto},       {"grid", PlacementMode::kGrid},
-      {"markers", PlacementMode::kMarkers}, {"volumes", PlacementMode::kVolumes},
-      {"positions", PlacementMode::kPositions}};
-  for (const auto& [name, mode] : modes)
-    if (placement == name) s.placement.mode = mode;
-  if (env->count() > 0 && sky != "0,0,0")
-    return usageError("", "--env and --sky both give the environment; use one");
-  s.bake.low_discrepancy = estimator != "plain";
-  s.bake.next_event = estimator == "nee" || estimator == "mis";
-  s.bake.mis = estimator == "mis";
-  if (s.bake.min_samples > s.bake.max_samples)
-    return usageError("", "--min-samples exceeds --max-samples");
-  float sky_rgb[3];
-  const bool sky_ok = parseTriple(sky, sky_rgb);
-  s.import.sky = glm::vec3(sky_rgb[0], sky_rgb[1], sky_rgb[2]);
-  if (!sky_ok || !(s.import.sky.x >= 0 && s.import.sky.y >= 0 &&
-                                          s.import.sky.z >= 0) ||
-      !std::isfinite(s.import.sky.x + s.import.sky.y + s.import.sky.z))
-    return usageError("", "--sky '" + sky + "': expected three finite numbers >= 0, as r,g,b");
-
+  std::string error;
+  if (!finishBakeOptions(&cl, &error)) return usageError("", error);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  s.bake.cancel = &g_interrupted;
-  Reporter reporter(Reporter::modeForStderr(quiet));
+  cl.settings.bake.cancel = &g_interrupted;
+  Reporter reporter(Reporter::modeForStderr(cl.quiet));
   PipelineResult result;
-  const Status status = runPipeline(s, reporter, &result);
+  const Status status = runPipeline(cl.settings, reporter, &result);  // validates first
   if (!status.isOk()) {
     std::fprintf(stderr, "error: %s\n", status.message().c_str());
     return exitCodeFor(status.code());

@@ -1,0 +1,158 @@
+#include "bake_options.h"
+
+#include <cmath>
+
+#include "cli_util.h"
+
+namespace probebake {
+
+void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
+  PipelineSettings& s = cl->settings;
+  std::string& placement = cl->placement;
+  std::string& view = cl->view;
+  std::string& estimator = cl->estimator;
+  std::string& sky = cl->sky;
+  size_t& max_probes = cl->max_probes;
+  bool& no_validity = cl->no_validity;
+  bool& quiet = cl->quiet;
+  app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
+  app.add_option("-o,--output", s.output_path, "probe file to write")->required();
+  app.add_option("--spacing", s.placement.grid.spacing,
+                 "light-grid spacing in scene units (default: longest extent / 8); the finest "
+                 "spacing with --adaptive-levels; volumes without their own spacing use it")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--placement", placement,
+                 "where probes go: grid (over the scene bounds), markers (authored probe nodes), "
+                 "volumes (authored volume grids + markers), positions (--positions); auto = "
+                 "positions if given, else the scene's volumes and markers if it has any, else grid")
+      ->default_val(placement)
+      ->check(CLI::IsMember(namesOf(kPlacementModes)));
+  app.add_option("--adaptive-levels", s.placement.adaptive_levels,
+                 "grid placement: L octree levels, probes at --spacing near surfaces and up to "
+                 "2^L x coarser in empty space (0 = uniform grid)")
+      ->default_val(0)
+      ->check(CLI::Range(0u, 8u));
+  app.add_option("--positions", s.positions_path,
+                 "JSON array of [x, y, z] (scene space): bake probes exactly there");
+  cl->samples = app.add_option("--samples", s.bake.samples,
+                                 "fixed paths per probe (turns off --target-error)")
+                      ->check(CLI::Range(1u, 1u << 24));
+  app.add_option("--target-error", s.bake.target_error,
+                 "stop each probe when its relative irradiance standard error is this low")
+      ->default_val(s.bake.target_error)
+      ->check(CLI::Range(0.0f, 1.0f));
+  app.add_option("--min-samples", s.bake.min_samples, "paths per probe before the first check")
+      ->default_val(s.bake.min_samples)
+      ->check(CLI::Range(2u, 1u << 24));
+  app.add_option("--max-samples", s.bake.max_samples, "paths per probe at most")
+      ->default_val(s.bake.max_samples)
+      ->check(CLI::Range(2u, 1u << 24));
+  app.add_option("--seed", s.bake.seed, "random seed")->default_val(s.bake.seed);
+  app.add_option("--max-bounces", s.bake.max_bounces, "path length cap (Russian roulette ends "
+                                                      "most paths earlier)")
+      ->default_val(s.bake.max_bounces)
+      ->check(CLI::Range(1u, 1024u));
+  app.add_option("--threads", s.threads, "worker threads (0: all cores); never changes output")
+      ->default_val(0)
+      ->check(CLI::Range(0, 4096));
+  app.add_option("--sky", sky, "constant sky radiance r,g,b in cd/m^2")->default_val(sky);
+  app.add_option("--scene,--scene-index", s.import.scene_index,
+                 "glTF scene N to bake (default: the file's default scene)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--strict", s.import.strict,
+               "a texture that cannot be decoded is an error (default: a warning, and the "
+               "material's factor alone)");
+  app.add_flag("--allow-unsupported-required", s.import.allow_unsupported_required,
+               "bake scenes whose extensionsRequired names an extension probebake cannot read "
+               "(it is ignored, with a warning)");
+  app.add_option("--prune-error", s.priority.prune_error,
+                 "probe priority: after the bake, drop probes whose neighbours predict them within "
+                 "this relative irradiance error (leave-one-out); 0 = off")
+      ->default_val(0)
+      ->check(CLI::Range(0.0f, 1.0f));
+  app.add_option("--refine-error", s.priority.refine_error,
+                 "probe priority: add probes where directly baked checkpoints differ from the "
+                 "interpolation by more than this; 0 = off")
+      ->default_val(0)
+      ->check(CLI::Range(0.0f, 10.0f));
+  app.add_option("--max-probes", max_probes, "at most this many probes (placement and refinement)")
+      ->default_val(max_probes)
+      ->check(CLI::Range(size_t(1), size_t(50000000)));
+  app.add_option("--evaluate", s.evaluate_points,
+                 "bake N held-out checkpoints and report the interpolation error there")
+      ->default_val(0)
+      ->check(CLI::Range(size_t(0), size_t(100000)));
+  app.add_option("--debug-dir", s.debug_dir,
+                 "write EXR debug images here: sphere_atlas, view, slice_x/y/z, and placement.json");
+  app.add_flag("--no-validity", no_validity,
+               "keep grid and volume probes that lie inside geometry (default: relocate or drop them)");
+  app.add_option("--view", view,
+                 "with --debug-dir: view.exr from the scene's first glTF camera (camera, the "
+                 "default; automatic when it has none) or always from the automatic one (auto)")
+      ->default_val(view)
+      ->check(CLI::IsMember(namesOf(kViewFroms)));
+  app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
+  app.add_option("--debug-probe", s.debug_probes,
+                 "with --debug-dir: irradiance map probe_<id>.exr of these probes");
+  app.add_option("--reference", s.reference_path,
+                 "with --debug-dir: error_atlas.exr against this probe file (same positions)");
+  app.add_option("--estimator", estimator,
+                 "plain (random directions, no light sampling), ld (low-discrepancy directions), "
+                 "nee (+ light sampling), mis (+ multiple importance sampling)")
+      ->default_val(estimator)
+      ->check(CLI::IsMember(namesOf(kEstimators)));
+  app.add_option("--feedback-passes", s.feedback_passes,
+                 "indirect light from the previous pass's probes (DDGI-style), K passes; 0 = "
+                 "full path tracing")
+      ->default_val(0)
+      ->check(CLI::Range(0u, 64u));
+  app.add_option("--clamp", s.bake.clamp,
+                 "firefly clamp on the radiance of each probe direction, cd/m^2 (biased; "
+                 "recorded in the file); 0 = off")
+      ->default_val(0)
+      ->check(CLI::Range(0.0f, 1e30f));
+  app.add_option("--env", s.env_path,
+                             "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, "
+                             "image centre towards -Z), importance-sampled");
+  app.add_option("--env-intensity", s.env_intensity, "scale of the environment map")
+      ->default_val(1.0f)
+      ->check(CLI::Range(0.0f, 1e30f));
+  app.add_option("--env-rotation", s.env_rotation, "rotation of the map about +Y, degrees")
+      ->default_val(0.0f)
+      ->check(CLI::Range(-36000.0f, 36000.0f));
+  app.add_option("--visibility-resolution", s.visibility_resolution,
+                 "per-probe depth-moment map (R x R texels) that lets the run time ignore "
+                 "probes behind walls; 0 = none")
+      ->default_val(s.visibility_resolution)
+      ->check(CLI::Range(0u, 64u));
+  app.add_flag("--dering", s.dering,
+               "window each probe's SH just enough that its irradiance is nowhere negative "
+               "(recorded per probe)");
+  app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
+  app.add_option("--report", s.report_path,
+                 "write a JSON report: scene counts, warnings, per-probe samples and error");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+}
+
+bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
+  PipelineSettings& s = cl->settings;
+  if (cl->samples->count() > 0) s.bake.target_error = 0.0f;
+  s.placement.validity = !cl->no_validity;
+  s.placement.grid.max_probes = cl->max_probes;
+  s.priority.max_probes = cl->max_probes;
+  // The parser checked each name against the same tables.
+  parseName(kPlacementModes, cl->placement, &s.placement.mode);
+  parseName(kViewFroms, cl->view, &s.view);
+  parseName(kEstimators, cl->estimator, &s.bake.estimator);
+  float rgb[3];
+  const bool ok = parseTriple(cl->sky, rgb);
+  s.import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
+  if (!ok || !(rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0) ||
+      !std::isfinite(rgb[0] + rgb[1] + rgb[2])) {
+    *error = "--sky '" + cl->sky + "': expected three finite numbers >= 0, as r,g,b";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace probebake

@@ -1,0 +1,28 @@
+// The bake's command line: every option, its help text and its range, onto PipelineSettings.
+// Checks that need more than one option live in lib/ (validateSettings), where they also
+// hold for callers other than this app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "pipeline_settings.h"
+
+namespace probebake {
+
+struct BakeCommandLine {
+  PipelineSettings settings;
+  std::string placement = "auto", view = "camera", estimator = "mis", sky = "0,0,0";
+  size_t max_probes = PlacementSettings{}.grid.max_probes;
+  bool no_validity = false, quiet = false;
+  CLI::Option* samples = nullptr;
+};
+
+void addBakeOptions(CLI::App& app, BakeCommandLine* cl);
+
+// After parsing: names to enums, the sky colour, options that set several settings. Returns
+// false with a message naming the option on a value the parser could not check.
+bool finishBakeOptions(BakeCommandLine* cl, std::string* error);
+
+}  // namespace probebake
