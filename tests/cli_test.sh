@@ -2,14 +2,7 @@
 # The command-line contract (README "Exit codes"): exit codes, one-line errors on stderr that
 # name the file, no partial output, earlier output intact, identical bytes for any threads.
 # Usage: cli_test.sh path/to/probebake path/to/source
-set -uo pipefail
-PB=$(realpath "$1")
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$(dirname "$0")/lib.sh" "$@"
 
 # expect CODE NEEDLE -- command...: exit code CODE, exactly one 'error: ' line on stderr that
 # contains NEEDLE, nothing on stdout; other stderr lines only stage lines or warnings. With
@@ -125,7 +118,7 @@ done
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/e.bin" --samples 16 --debug-dir "$T/de" \
   --debug-probe 7 --reference "$T/a.bin" || fail "debug-probe/reference bake"
 [ -s "$T/de/probe_7.exr" ] && [ -s "$T/de/error_atlas.exr" ] || fail "probe_7.exr or error_atlas.exr missing"
-expect 64 "--debug-probe 9999" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e2.bin" --samples 4 --debug-dir "$T/de2" --debug-probe 9999
+expect 64 "debug probe 9999" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e2.bin" --samples 4 --debug-dir "$T/de2" --debug-probe 9999
 expect 65 "not at this bake's positions" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e3.bin" --samples 4 --debug-dir "$T/de3" --reference "$T/c.bin"
 [ -e "$T/e2.bin" ] || [ -e "$T/e3.bin" ] && fail "a failed debug run wrote its probe file"
 
@@ -166,8 +159,4 @@ cmp -s "$T/ad1.bin" "$T/ad2.bin" || fail "adaptive: probes.bin differs between 1
 grep -q '"dropped_pruned"' "$T/pr1/placement.json" || fail "placement.json lists no pruned probe"
 grep -q '"refined"' "$T/pr1/placement.json" || fail "placement.json lists no refined probe"
 
-if [ $fails -gt 0 ]; then
-  echo "$fails failure(s)"
-  exit 1
-fi
-echo "cli contract: all checks passed"
+finish "cli contract"

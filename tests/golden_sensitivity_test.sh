@@ -2,12 +2,8 @@
 # The golden comparison must fail, with a readable report, when the input changes: a material
 # colour, a light's intensity, the sample count. An unchanged rerun must pass byte-identical.
 # Usage: golden_sensitivity_test.sh path/to/probebake path/to/source
-set -uo pipefail
-export PROBEBAKE=$1
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
+. "$(dirname "$0")/lib.sh" "$@"
+export PROBEBAKE=$PB
 expect() {  # expect pass|fail description
   local want=$1 what=$2
   bash "$SRC/scripts/golden.sh" cornell >"$T/out" 2>&1
@@ -42,4 +38,4 @@ PY
 GOLDEN_ARGS_SED="s|scenes/cornell_box.gltf|$T/wall.gltf|" expect fail "changed material colour"
 GOLDEN_ARGS_SED="s|scenes/cornell_box.gltf|$T/light.gltf|" expect fail "light intensity +5%"
 GOLDEN_ARGS_SED="s|--samples 256|--samples 320|" expect fail "sample count 256 -> 320"
-[ $fails -eq 0 ]
+finish "golden sensitivity"

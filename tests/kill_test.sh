@@ -3,11 +3,7 @@
 # The bake writes a hidden temporary beside the target and renames it at the end; this test
 # waits until the temporary exists (the write has begun) and kills the process there.
 # Usage: kill_test.sh path/to/probebake path/to/source
-set -uo pipefail
-PB=$(realpath "$1")
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$(dirname "$0")/lib.sh" "$@"
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/probes.bin" --samples 8 || { echo "FAIL: first bake"; exit 1; }
 cp "$T/probes.bin" "$T/previous.bin"
 killed_during_write=0

@@ -3,14 +3,9 @@
 # documented exit code and one error line -- never a signal or a hang. Skips (77) when the
 # folder is absent, as in any clone outside the team's workspace.
 # Usage: shared_scenes_test.sh path/to/probebake path/to/source
-set -uo pipefail
-PB=$1
-SRC=$2
+. "$(dirname "$0")/lib.sh" "$@"
 SHARED=${PROBEBAKE_SHARED_DIR:-$SRC/../shared}
 [ -d "$SHARED/scenes" ] || { echo "no shared scenes at $SHARED: skipped"; exit 77; }
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
 while IFS= read -r -d '' f; do
   timeout 300 "$PB" -q "$f" -o "$T/p.bin" --samples 4 2>"$T/err"
   rc=$?
@@ -45,5 +40,5 @@ check flight-helmet-bevy/FlightHelmet.gltf "94722 0 0 0 0"
 check zdm2-multiroom-godot/zdm2.glb "58772 0 0 0 0"
 check living-room-godot/living_room.glb "5088 0 0 0 0"
 check truck-town-webp-godot/town_model.gltf "30477 0 0 0 0"
-[ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
+finish "shared scenes"
 

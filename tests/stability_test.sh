@@ -3,12 +3,7 @@
 # each gives a defined result (exit 0 and the expected cell kind) or a clear error (exit 65,
 # one line) -- never a signal.
 # Usage: stability_test.sh path/to/probebake path/to/source
-set -uo pipefail
-PB=$(realpath "$1")
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
+. "$(dirname "$0")/lib.sh" "$@"
 SCENE="$SRC/scenes/furnace_box.gltf"
 
 # case NAME EXPECT(kind|error) JSON-or-@python
@@ -66,5 +61,4 @@ run_case inf error
 run_case outlier_1e13 error
 run_case grid_60 tetrahedra
 run_case random_200k tetrahedra
-[ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "stability: all cases defined"
+finish "stability"

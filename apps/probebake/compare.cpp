@@ -1,36 +1,24 @@
 // `probebake compare a.bin b.bin`: regression of probe files with idiff's thresholds and exit
 // codes (OpenImageIO idiff: 0 match, 1 warning, 2 failure, 3 not comparable, 4 read error).
 //
-// The difference of probe p is max over the 6 axis normals and 3 channels of
-// |E_a(n) - E_b(n)| / max(E_max_a, E_max_b), with E_max the probe's largest axis irradiance:
-// a relative irradiance difference, so thresholds mean the same in any scene's units.
+// The difference of probe p is irradianceDifference (probebake/irradiance_difference.h) of b
+// against the reference a: max over the 6 axis normals and 3 channels of |E_b - E_a|, over
+// a's peak axis irradiance, floored at 5% of the median peak of a's probes -- the measure
+// probe priority and the held-out evaluation use, so thresholds mean the same in any scene's
+// units and near-black probes do not dominate.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cmath>
 
 #include "cli_util.h"
-#include "probebake/sh.h"
+#include "probebake/irradiance_difference.h"
 #include "verbs.h"
 
 namespace probebake {
 namespace {
 
 constexpr int kCompareWarn = 1, kCompareFail = 2, kCompareMismatch = 3, kCompareReadError = 4;
-
-double probeDifference(const ShRgb& a, const ShRgb& b) {
-  double worst = 0, scale = 0;
-  for (const auto& n : kAxisNormals) {
-    const auto ea = irradianceFromRadianceSh(a, n[0], n[1], n[2]);
-    const auto eb = irradianceFromRadianceSh(b, n[0], n[1], n[2]);
-    for (int c = 0; c < 3; ++c) {
-      worst = std::max(worst, std::abs(double(ea[size_t(c)]) - double(eb[size_t(c)])));
-      scale = std::max({scale, double(ea[size_t(c)]), double(eb[size_t(c)])});
-    }
-  }
-  if (worst == 0) return 0;
-  return scale > 0 ? worst / scale : INFINITY;
-}
 
 }  // namespace
 
@@ -77,8 +65,9 @@ int runCompareVerb(int argc, char** argv) {
     }
   std::vector<std::pair<double, size_t>> diffs;
   size_t over_fail = 0, over_warn = 0, over_hard = 0;
+  const double floor = irradianceDifferenceFloor(fa.radiance_sh);
   for (size_t i = 0; i < fa.positions.size(); ++i) {
-    const double d = probeDifference(fa.radiance_sh[i], fb.radiance_sh[i]);
+    const double d = irradianceDifference(fb.radiance_sh[i], fa.radiance_sh[i], floor);
     over_fail += d > fail;
     over_warn += d > warn;
     over_hard += d > hard_fail;
