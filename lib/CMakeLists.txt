@@ -12,34 +12,41 @@ find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 
 add_library(probebake_lib STATIC
-  atomic_file.cpp
-  bake.cpp
-  debug_images.cpp
-  dering.cpp
-  environment.cpp
-  evaluation.cpp
-  gltf_import.cpp
-  image_io.cpp
-  lights.cpp
-  outputs.cpp
-  parallel.cpp
-  pipeline.cpp
-  pipeline_settings.cpp
-  placement.cpp
-  priority.cpp
-  positions_file.cpp
-  probe_set.cpp
-  progress.cpp
-  provenance.cpp
-  report.cpp
-  ray_tracer.cpp
-  sampling.cpp
-  scene.cpp
-  scene_view.cpp
-  tetrahedralize.cpp
-  texture.cpp
-  validity.cpp
-  visibility.cpp
+  # core/: shared by every stage: status, reporter, thread pool, atomic files, random streams, images
+  core/atomic_file.cpp
+  core/image_io.cpp
+  core/parallel.cpp
+  core/progress.cpp
+  core/sampling.cpp
+  # import/: glTF, textures, environment maps, positions files -> Scene
+  import/environment.cpp
+  import/gltf_import.cpp
+  import/positions_file.cpp
+  import/scene.cpp
+  import/texture.cpp
+  # bake/: ray tracer, light sampling, path tracing into SH, depth moments, deringing
+  bake/bake.cpp
+  bake/dering.cpp
+  bake/lights.cpp
+  bake/ray_tracer.cpp
+  bake/visibility.cpp
+  # placement/: where probes go, validity, the probe set, priority and its evaluation
+  placement/evaluation.cpp
+  placement/placement.cpp
+  placement/priority.cpp
+  placement/probe_set.cpp
+  placement/validity.cpp
+  # cells/: tetrahedralization (TetGen in a forked child)
+  cells/tetrahedralize.cpp
+  # output/: debug images, scene view, provenance, JSON report, atomic staging of every output
+  output/debug_images.cpp
+  output/outputs.cpp
+  output/provenance.cpp
+  output/report.cpp
+  output/scene_view.cpp
+  # pipeline/: settings, their validation, and the stages in order
+  pipeline/pipeline.cpp
+  pipeline/pipeline_settings.cpp
 )
 add_library(probebake::lib ALIAS probebake_lib)
 target_include_directories(probebake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -47,6 +54,6 @@ target_include_directories(probebake_lib PRIVATE ${TETGEN_INCLUDE_DIR} ${OIIO_IN
 target_compile_options(probebake_lib PRIVATE ${PROBEBAKE_WARNINGS})
 target_compile_definitions(probebake_lib PUBLIC PROBEBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(probebake_lib
-  PUBLIC probebake::formats glm::glm TBB::tbb
-  PRIVATE embree TinyGLTF::TinyGLTF ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY} nlohmann_json::nlohmann_json
+  PUBLIC probebake::formats glm::glm
+  PRIVATE TBB::tbb embree TinyGLTF::TinyGLTF ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY} nlohmann_json::nlohmann_json
           ${TETGEN_LIBRARY})

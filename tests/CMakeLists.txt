@@ -1,4 +1,19 @@
 find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# formats/ alone: the reader, SH, the irradiance difference. Links nothing of lib/, so these
+# tests prove the engine-side library stands on the C++ standard library.
+add_executable(probebake_formats_tests
+  irradiance_difference_test.cpp
+  probe_file_test.cpp
+  sh_test.cpp
+)
+target_link_libraries(probebake_formats_tests PRIVATE probebake::formats GTest::gtest GTest::gtest_main)
+target_compile_definitions(probebake_formats_tests PRIVATE
+  PROBEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(probebake_formats_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME formats_links_only_the_standard_library
+  COMMAND bash -c "! ldd $<TARGET_FILE:probebake_formats_tests> | grep -iE 'embree|tet|OpenImageIO|tbb|gltf'")
 
 add_executable(probebake_tests
   bake_test.cpp
@@ -8,9 +23,8 @@ add_executable(probebake_tests
   gltf_import_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp
+  placement_test.cpp
   priority_test.cpp
-  probe_file_test.cpp
-  sh_test.cpp
   tetrahedralize_test.cpp
   validity_test.cpp
   visibility_test.cpp
@@ -20,7 +34,6 @@ target_link_libraries(probebake_tests PRIVATE probebake::lib GTest::gtest GTest:
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(probebake_tests PRIVATE
   PROBEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-include(GoogleTest)
 gtest_discover_tests(probebake_tests DISCOVERY_TIMEOUT 60)
 
 # The command-line contract: exit codes, one-line errors, atomic outputs, determinism.

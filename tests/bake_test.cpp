@@ -5,15 +5,15 @@
 
 #include <cmath>
 
-#include "parallel.h"
-#include "bake.h"
-#include "gltf_import.h"
+#include "probebake/constants.h"
+#include "core/parallel.h"
+#include "bake/bake.h"
+#include "import/gltf_import.h"
 #include "test_util.h"
 
 namespace probebake {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kSigmas = 4.5;
 
 struct Baked {

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "dering.h"
+#include "bake/dering.h"
 
 namespace probebake {
 namespace {

@@ -3,15 +3,15 @@
 
 #include <cmath>
 
-#include "bake.h"
-#include "environment.h"
-#include "image_io.h"
+#include "probebake/constants.h"
+#include "bake/bake.h"
+#include "import/environment.h"
+#include "core/image_io.h"
 #include "test_util.h"
 
 namespace probebake {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Writes a W x H equirectangular EXR whose texel (x, y) has radiance f(x, y).
 template <typename F>

@@ -6,11 +6,12 @@
 
 #include <cmath>
 
-#include "bake.h"
+#include "probebake/constants.h"
+#include "bake/bake.h"
 #include "gltf_builder.h"
-#include "gltf_import.h"
-#include "placement.h"
-#include "ray_tracer.h"
+#include "import/gltf_import.h"
+#include "placement/placement.h"
+#include "bake/ray_tracer.h"
 #include "probebake/sh.h"
 #include "test_util.h"
 
@@ -21,7 +22,6 @@ using nlohmann::json;
 using testing::GltfBuilder;
 using testing::TempDir;
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Imported {
   Status status;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "gltf_import.h"
+#include "import/gltf_import.h"
 #include "test_util.h"
 
 namespace probebake {

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "atomic_file.h"
-#include "debug_images.h"
-#include "pipeline.h"
+#include "core/atomic_file.h"
+#include "output/debug_images.h"
+#include "pipeline/pipeline.h"
 #include "test_util.h"
 
 namespace probebake {

@@ -2,13 +2,13 @@
 // refinement lowers the interpolation error at held-out checkpoints.
 #include <gtest/gtest.h>
 
-#include "evaluation.h"
-#include "gltf_import.h"
+#include "placement/evaluation.h"
+#include "import/gltf_import.h"
 #include "probebake/irradiance_difference.h"
 #include "probebake/interpolation.h"
-#include "sampling.h"
-#include "tetrahedralize.h"
-#include "priority.h"
+#include "core/sampling.h"
+#include "cells/tetrahedralize.h"
+#include "placement/priority.h"
 #include "test_util.h"
 
 namespace probebake {

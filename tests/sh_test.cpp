@@ -5,12 +5,12 @@
 #include <cmath>
 #include <functional>
 
+#include "probebake/constants.h"
 #include "probebake/sh.h"
 
 namespace probebake {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Gauss-Legendre nodes/weights on [-1, 1] by Newton iteration on P_n.
 void gaussLegendre(int n, std::vector<double>* x, std::vector<double>* w) {

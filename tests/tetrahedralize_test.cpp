@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "tetrahedralize.h"
+#include "cells/tetrahedralize.h"
 
 namespace probebake {
 namespace {

@@ -4,7 +4,8 @@
 
 #include <algorithm>
 
-#include "pipeline.h"
+#include "probebake/constants.h"
+#include "pipeline/pipeline.h"
 #include "probebake/interpolation.h"
 #include "test_util.h"
 
@@ -18,7 +19,7 @@ double meanIrradiance(const ProbeInterpolator& interp, const std::array<float, 3
   double sum = 0;
   for (const auto& n : axes) {
     const auto e = irradianceFromRadianceSh(sh, n[0], n[1], n[2]);
-    sum += std::max(0.0, 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2]);
+    sum += std::max(0.0, luminance<double>(e[0], e[1], e[2]));
   }
   return sum / 6;
 }

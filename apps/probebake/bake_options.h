@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "pipeline_settings.h"
+#include "pipeline/pipeline_settings.h"
 
 namespace probebake {
 

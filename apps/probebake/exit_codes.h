@@ -1,7 +1,7 @@
 // Exit codes (README "Exit codes"), after BSD sysexits.h where one fits.
 #pragma once
 
-#include "status.h"
+#include "core/status.h"
 
 namespace probebake {
 

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
+#include "core/atomic_file.h"
 #include "exit_codes.h"
 #include "probebake/probe_file.h"
 

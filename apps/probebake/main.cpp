@@ -13,7 +13,7 @@
 #include "bake_options.h"
 #include "cli_util.h"
 #include "exit_codes.h"
-#include "pipeline.h"
+#include "pipeline/pipeline.h"
 #include "verbs.h"
 
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "probebake/interpolation.h"
-#include "tetrahedralize.h"
+#include "cells/tetrahedralize.h"
 
 namespace probebake {
 

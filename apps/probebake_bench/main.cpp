@@ -9,15 +9,15 @@
 // ratio, and for threads > 1 the speedup of the bake over one thread.
 #include <CLI/CLI.hpp>
 
-#include "parallel.h"
+#include "core/parallel.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 
-#include "bake.h"
-#include "gltf_import.h"
-#include "placement.h"
+#include "bake/bake.h"
+#include "import/gltf_import.h"
+#include "placement/placement.h"
 
 namespace probebake {
 int runCellsBench(const std::vector<size_t>& sizes);

@@ -1,0 +1,390 @@
+#include "bake/bake.h"
+
+
+#include <algorithm>
+#include <cmath>
+
+#include "probebake/constants.h"
+#include "import/environment.h"
+#include "bake/lights.h"
+#include "probebake/sh.h"
+#include "core/sampling.h"
+#include "core/parallel.h"
+
+namespace probebake {
+namespace {
+
+constexpr float kPiF = float(kPi);
+constexpr float kInvPiF = float(kInvPi);
+constexpr float kSpherePdf = 1.0f / (4.0f * kPiF);
+
+
+struct PathContext {
+  const Scene& scene;
+  const RayTracer& tracer;
+  const EmitterTable& emitters;
+  float offset_floor;                     // smallest ray offset, scene units
+  const BakeSettings& settings;
+  bool light_sampling;  // next_event and there are emitters
+  uint64_t* rays;
+  const EnvironmentSampler* env;      // null: constant sky
+  const ProbeInterpolator* feedback;  // probe feedback mode (may hold no file in pass 0)
+  bool feedback_mode;
+  int32_t* feedback_hint;
+};
+
+// The random numbers of one probe sample, by dimension. With low-discrepancy sampling on,
+// the probe's own light samples are randomly shifted R_d points: the emitter sample (dims
+// 0-2) from R_3, the environment sample (dims 3-5) from the first 3 coordinates of R_4, so
+// the two do not share a generator with each other or with the R2 directions. The path's
+// dimensions come from the probe's PCG stream: measured, R_d across 40 path dimensions made
+// the error worse (neighbouring coordinates of R_d for large d are nearly parallel for the
+// first hundreds of samples), and so would reusing one low-dimensional set at every bounce.
+constexpr uint32_t kDimProbeEmitter = 0;  // 3 dims: emitter sample at the probe
+constexpr uint32_t kDimProbeEnv = 3;      // 3 dims: environment sample at the probe
+constexpr uint32_t kDimBounce = 6;        // then per bounce:
+constexpr uint32_t kDimsPerBounce = 9;    //   emitter 3, environment 3, BSDF 2, roulette 1
+
+class SampleDims {
+ public:
+  SampleDims(bool low_discrepancy, const float* shifts, uint64_t k, Rng& rng)
+      : ld_(low_discrepancy), shifts_(shifts), k_(k), rng_(rng) {}
+  float operator()(uint32_t dim) const {
+    static const RdSequence kR3(3), kR4(4);
+    if (!ld_ || dim >= kDimBounce) return rng_.next();
+    return dim < kDimProbeEnv ? kR3.value(k_, dim, shifts_[dim])
+                              : kR4.value(k_, dim - kDimProbeEnv, shifts_[dim]);
+  }
+
+ private:
+  bool ld_;
+  const float* shifts_;
+  uint64_t k_;
+  Rng& rng_;
+};
+
+// MIS weight of a strategy with density `pdf` against one of density `other`: the power
+// heuristic, or (mis off) all weight to light sampling.
+float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
+  if (!c.settings.mis()) return is_light_sample ? 1.0f : 0.0f;
+  return powerHeuristic(pdf, other);
+}
+
+bool emitsTowards(const Material& m, const glm::vec3& normal, const glm::vec3& dir_out) {
+  return m.double_sided || glm::dot(normal, dir_out) > 0.0f;
+}
+
+// Ray offset: a few float ulps of the point's coordinates, at least the floor.
+float offsetAt(const PathContext& c, const glm::vec3& p) {
+  return 1e-5f * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) + c.offset_floor;
+}
+
+bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance) {
+  ++*c.rays;
+  const float far = std::isinf(distance) ? INFINITY : distance * (1.0f - 1e-4f);
+  return !c.tracer.occluded(from, dir, 0.0f, far);
+}
+
+// One emitter sample seen from `x`: emitted radiance / pdf, the direction in *dir and the
+// solid-angle pdf in *pdf (0 when the sample is occluded or faces away). The caller applies
+// the MIS weight against its other strategy.
+glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDims& u,
+                        uint32_t dim, glm::vec3* dir, float* pdf) {
+  *pdf = 0;
+  const float u0 = u(dim), u1 = u(dim + 1), u2 = u(dim + 2);
+  const EmitterTable::Sample s = c.emitters.sample(u0, u1, u2);
+  const glm::vec3 d = s.point - x;
+  const float dist = glm::length(d);
+  if (!(dist > 0)) return glm::vec3(0.0f);
+  *dir = d / dist;
+  const glm::vec3& n = c.scene.normals[s.triangle];
+  const Material& m = c.scene.materials[c.scene.triangle_material[s.triangle]];
+  if (!emitsTowards(m, n, -*dir)) return glm::vec3(0.0f);
+  *pdf = c.emitters.pdfSolidAngle(s.triangle, x, s.point, n);
+  if (!(*pdf > 0) || !visible(c, x, *dir, dist)) return glm::vec3(0.0f);
+  return c.scene.surface(s.triangle, s.u, s.v).emission / *pdf;
+}
+
+// Radiance arriving at `origin` from direction `dir` (cd/m^2), excluding punctual lights seen
+// directly from the origin. `dir_pdf` is the density with which `dir` was chosen (for MIS with
+// emitter sampling at the origin). *first_emission receives the part emitted by the first
+// surface hit itself.
+glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir, float dir_pdf,
+                           const SampleDims& u, glm::vec3* first_emission) {
+  glm::vec3 radiance(0.0f), throughput(1.0f);
+  *first_emission = glm::vec3(0.0f);
+  for (uint32_t depth = 0;; ++depth) {
+    const uint32_t dim = kDimBounce + depth * kDimsPerBounce;
+    Hit hit;
+    ++*c.rays;
+    if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
+      if (c.env) {
+        const float w = c.settings.nextEvent() ? misWeight(c, dir_pdf, c.env->pdf(dir), false) : 1.0f;
+        const glm::vec3 l = c.env->radiance(dir) * w;
+        radiance += throughput * l;
+        if (depth == 0) *first_emission = l;  // surfaces get it by their own env sampling
+      } else {
+        radiance += throughput * c.scene.sky;
+      }
+      break;
+    }
+    const Material& m = c.scene.materials[c.scene.triangle_material[hit.triangle]];
+    const glm::vec3& n = c.scene.normals[hit.triangle];
+    const glm::vec3 x = origin + hit.t * dir;
+    const bool front = glm::dot(n, dir) < 0.0f;
+    const SurfacePoint sp = c.scene.surface(hit.triangle, hit.u, hit.v);
+    if ((front || m.double_sided) && m.emits()) {
+      float w = 1.0f;
+      if (c.light_sampling)
+        w = misWeight(c, dir_pdf, c.emitters.pdfSolidAngle(hit.triangle, origin, x, n), false);
+      radiance += throughput * sp.emission * w;
+      if (depth == 0) *first_emission = sp.emission * w;
+    }
+    if (depth + 1 >= c.settings.max_bounces && !c.feedback_mode) break;
+    // Both faces scatter: continue on the side the ray arrived from.
+    const glm::vec3 ns = front ? n : -n;
+    const glm::vec3 p = x + offsetAt(c, x) * ns;
+    const glm::vec3 f = sp.albedo * kInvPiF;  // Lambertian BRDF
+    if (f.x > 0 || f.y > 0 || f.z > 0) {
+      // Next-event estimation: punctual lights, then one emitter sample.
+      for (const auto& light : c.scene.lights) {
+        glm::vec3 wl;
+        float dist;
+        const glm::vec3 e = punctualIlluminance(light, p, &wl, &dist);
+        const float cos_x = glm::dot(ns, wl);
+        if (cos_x > 0 && (e.x > 0 || e.y > 0 || e.z > 0) && visible(c, p, wl, dist))
+          radiance += throughput * f * e * cos_x;
+      }
+      if (c.light_sampling) {
+        glm::vec3 wl;
+        float pdf;
+        const glm::vec3 le = sampleEmitter(c, p, u, dim, &wl, &pdf);
+        const float cos_x = glm::dot(ns, wl);
+        if (pdf > 0 && cos_x > 0)
+          radiance += throughput * f * le * cos_x * misWeight(c, pdf, cos_x * kInvPiF, true);
+      }
+      if (c.env && c.settings.nextEvent()) {
+        float pdf;
+        const glm::vec3 wl = c.env->sample(u(dim + 3), u(dim + 4), u(dim + 5), &pdf);
+        const float cos_x = glm::dot(ns, wl);
+        if (pdf > 0 && cos_x > 0 && visible(c, p, wl, INFINITY))
+          radiance += throughput * f * c.env->radiance(wl) * (cos_x / pdf) *
+                      misWeight(c, pdf, cos_x * kInvPiF, true);
+      }
+    }
+    if (c.feedback_mode) {
+      // End here: indirect light at x from the previous pass's probes.
+      if (c.feedback && (f.x > 0 || f.y > 0 || f.z > 0)) {
+        const CellWeights w = c.feedback->locate({p.x, p.y, p.z}, *c.feedback_hint, false);
+        *c.feedback_hint = w.cell;
+        const auto e = irradianceFromRadianceSh(c.feedback->interpolate(w), ns.x, ns.y, ns.z);
+        radiance += throughput * f * glm::max(glm::vec3(e[0], e[1], e[2]), glm::vec3(0.0f));
+      }
+      break;
+    }
+    throughput *= sp.albedo;
+    if (depth + 1 >= c.settings.roulette_depth) {
+      const float q = std::min(0.95f, std::max({throughput.x, throughput.y, throughput.z}));
+      if (!(q > 0.0f) || u(dim + 8) >= q) break;
+      throughput /= q;
+    }
+    origin = p;
+    dir = cosineHemisphere(u(dim + 6), u(dim + 7), ns);
+    dir_pdf = std::max(0.0f, glm::dot(dir, ns)) * kInvPiF;
+  }
+  return radiance;
+}
+
+ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t probe_id) {
+  Rng rng = probeStream(c.settings.seed, probe_id);
+  const bool adaptive = c.settings.target_error > 0;
+  const uint32_t max_n = std::max<uint32_t>(1, adaptive ? c.settings.max_samples : c.settings.samples);
+  const uint32_t min_n = adaptive ? std::clamp<uint32_t>(c.settings.min_samples, 2, max_n) : max_n;
+  constexpr uint32_t kBatch = 64;  // convergence is checked every kBatch samples after min_n
+  double axis_basis[6][kShCoefficients];
+  for (int a = 0; a < 6; ++a) {
+    const auto y = shBasis<double>(kAxisNormals[a][0], kAxisNormals[a][1], kAxisNormals[a][2]);
+    for (int i = 0; i < kShCoefficients; ++i) axis_basis[a][i] = kShCosineLobe[shBand(i)] * y[i];
+  }
+  // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean.
+  double exact[kShFloats] = {};
+  for (const auto& light : c.scene.lights) {
+    glm::vec3 wl;
+    float dist;
+    const glm::vec3 e = punctualIlluminance(light, position, &wl, &dist);
+    if ((e.x > 0 || e.y > 0 || e.z > 0) && visible(c, position, wl, dist)) {
+      const auto y = shBasis<double>(wl.x, wl.y, wl.z);
+      for (int i = 0; i < kShCoefficients; ++i)
+        for (int ch = 0; ch < 3; ++ch) exact[i * 3 + ch] += double(e[ch]) * y[i];
+    }
+  }
+
+  double sum[kShFloats] = {}, sum_sq[kShFloats] = {}, reflected[kShFloats] = {};
+  double e_sum[6] = {}, e_sq[6] = {};  // luminance irradiance per axis normal
+  // Probe directions: a randomly shifted R2 sequence (RQMC). The per-sample variance below is
+  // the plain Monte Carlo formula, which overstates the error of this estimator: the
+  // convergence test errs on the safe side.
+  const glm::vec2 shift(rng.next(), rng.next());
+  float probe_shifts[kDimBounce];
+  for (float& v : probe_shifts) v = rng.next();
+  auto relativeError = [&](uint32_t n, double* worst_se, double* largest_e) {
+    *worst_se = 0;
+    *largest_e = 0;
+    for (int a = 0; a < 6; ++a) {
+      double exact_e = 0;
+      for (int i = 0; i < kShCoefficients; ++i)
+        exact_e += axis_basis[a][i] *
+                   luminance(exact[i * 3], exact[i * 3 + 1], exact[i * 3 + 2]);
+      const double mean = e_sum[a] / n;
+      const double var = n > 1 ? std::max(0.0, (e_sq[a] - n * mean * mean) / (n - 1)) : 0.0;
+      *worst_se = std::max(*worst_se, std::sqrt(var / n));
+      *largest_e = std::max(*largest_e, std::abs(mean + exact_e));
+    }
+    return *largest_e > 0 ? *worst_se / *largest_e : 0.0;
+  };
+  uint32_t n = 0;
+  for (uint32_t k = 0; k < max_n; ++k) {
+    if (k >= min_n && (k - min_n) % kBatch == 0) {
+      double se, le;
+      if (relativeError(k, &se, &le) <= double(c.settings.target_error)) break;
+    }
+    n = k + 1;
+    double contrib[kShFloats] = {};
+    auto add = [&](const glm::vec3& value, const glm::vec3& dir) {
+      const auto y = shBasis<double>(dir.x, dir.y, dir.z);
+      for (int i = 0; i < kShCoefficients; ++i)
+        for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
+    };
+    glm::vec2 u;
+    if (c.settings.lowDiscrepancy()) {
+      u = shiftedR2(k, shift);
+    } else {
+      u.x = rng.next();
+      u.y = rng.next();
+    }
+    const glm::vec3 dir = uniformSphere(u.x, u.y);
+    glm::vec3 emitted;
+    const SampleDims dims(c.settings.lowDiscrepancy(), probe_shifts, k, rng);
+    glm::vec3 l = incomingRadiance(c, position, dir, kSpherePdf, dims, &emitted);
+    if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
+    const auto y = shBasis<double>(dir.x, dir.y, dir.z);
+    const glm::vec3 value = l / kSpherePdf;
+    const glm::vec3 refl = glm::max(l - emitted, glm::vec3(0.0f)) / kSpherePdf;
+    for (int i = 0; i < kShCoefficients; ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        contrib[i * 3 + ch] += double(value[ch]) * y[size_t(i)];
+        reflected[i * 3 + ch] += double(refl[ch]) * y[size_t(i)];
+      }
+    if (c.light_sampling) {
+      glm::vec3 wl;
+      float pdf;
+      const glm::vec3 le = sampleEmitter(c, position, dims, kDimProbeEmitter, &wl, &pdf);
+      if (pdf > 0) add(le * misWeight(c, pdf, kSpherePdf, true), wl);
+    }
+    if (c.env && c.settings.nextEvent()) {
+      float pdf;
+      const glm::vec3 wl = c.env->sample(dims(kDimProbeEnv), dims(kDimProbeEnv + 1),
+                                         dims(kDimProbeEnv + 2), &pdf);
+      if (pdf > 0 && visible(c, position, wl, INFINITY))
+        add(c.env->radiance(wl) * (misWeight(c, pdf, kSpherePdf, true) / pdf), wl);
+    }
+    for (int i = 0; i < kShFloats; ++i) {
+      sum[i] += contrib[i];
+      sum_sq[i] += contrib[i] * contrib[i];
+    }
+    for (int a = 0; a < 6; ++a) {
+      double e = 0;
+      for (int i = 0; i < kShCoefficients; ++i)
+        e += axis_basis[a][i] *
+             luminance(contrib[i * 3], contrib[i * 3 + 1], contrib[i * 3 + 2]);
+      e_sum[a] += e;
+      e_sq[a] += e * e;
+    }
+  }
+  ProbeBake out;
+  for (int i = 0; i < kShFloats; ++i) {
+    const double mean = sum[i] / n;
+    const double var = n > 1 ? std::max(0.0, (sum_sq[i] - n * mean * mean) / (n - 1)) : 0.0;
+    out.radiance_sh[size_t(i)] = float(mean + exact[i]);
+    out.reflected_sh[size_t(i)] = float(reflected[i] / n);
+    out.radiance_sh_stderr[size_t(i)] = float(std::sqrt(var / n));
+  }
+  double worst_se, largest_e;
+  out.stats.samples = n;
+  out.stats.irradiance_error = float(relativeError(n, &worst_se, &largest_e));
+  return out;
+}
+
+}  // namespace
+
+Status bakeProbes(const Scene& scene, const RayTracer& tracer,
+                  const std::vector<glm::vec3>& positions, const BakeSettings& settings,
+                  Reporter& reporter, std::vector<ProbeBake>* out, uint64_t* rays_traced) {
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const glm::vec3& p = positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return {ErrorCode::kBadInput, "probe " + std::to_string(i) + " has a non-finite position"};
+  }
+  const EmitterTable emitters(scene);
+  std::unique_ptr<EnvironmentSampler> env;
+  if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
+  std::unique_ptr<ProbeInterpolator> feedback;
+  if (settings.feedback) feedback = std::make_unique<ProbeInterpolator>(*settings.feedback);
+  out->assign(positions.size(), ProbeBake{});
+  std::atomic<uint64_t> done{0}, rays{0};
+  std::atomic<bool> cancelled{false};
+  parallelFor(positions.size(), 1, [&](size_t begin, size_t end) {
+        for (size_t i = begin; i != end; ++i) {
+          if (cancelled.load(std::memory_order_relaxed)) return;
+          if (settings.cancel && settings.cancel->load()) {
+            cancelled = true;
+            return;
+          }
+          uint64_t local_rays = 0;
+          int32_t hint = -1;
+          // Offsets scale with the scene (metres or millimetres) and the hit's coordinates.
+          const PathContext ctx{scene,
+                                tracer,
+                                emitters,
+                                1e-7f * scene.scale(),
+                                settings,
+                                settings.nextEvent() && !emitters.empty(),
+                                &local_rays,
+                                env.get(),
+                                feedback.get(),
+                                settings.probe_feedback,
+                                &hint};
+          (*out)[i] = bakeOne(ctx, positions[i], i);
+          rays += local_rays;
+          reporter.progress(++done, positions.size(), rays.load());
+        }
+      });
+  reporter.finishProgress();
+  if (rays_traced) *rays_traced = rays.load();
+  if (cancelled) return {ErrorCode::kInterrupted, "interrupted during the bake"};
+  return Status::ok();
+}
+
+Status bakeProbesWithFeedback(const Scene& scene, const RayTracer& tracer,
+                              const std::vector<glm::vec3>& positions, const Cells& cells,
+                              const BakeSettings& settings, uint32_t passes, Reporter& reporter,
+                              std::vector<ProbeBake>* out, uint64_t* rays_traced) {
+  ProbeFile previous;
+  for (const auto& p : positions) previous.positions.push_back({p.x, p.y, p.z});
+  previous.cells = cells;
+  uint64_t total = 0;
+  for (uint32_t pass = 0; pass <= passes; ++pass) {
+    BakeSettings pass_settings = settings;
+    pass_settings.probe_feedback = true;
+    pass_settings.feedback = pass == 0 ? nullptr : &previous;
+    uint64_t rays = 0;
+    PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, positions, pass_settings, reporter, out, &rays));
+    total += rays;
+    previous.radiance_sh.clear();
+    for (const auto& pb : *out) previous.radiance_sh.push_back(pb.reflected_sh);
+  }
+  if (rays_traced) *rays_traced = total;
+  return Status::ok();
+}
+
+}  // namespace probebake

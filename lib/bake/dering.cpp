@@ -1,0 +1,105 @@
+#include "bake/dering.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "probebake/constants.h"
+
+namespace probebake {
+namespace {
+
+const std::vector<std::array<double, 3>>& searchDirections() {
+  static const std::vector<std::array<double, 3>> dirs = [] {
+    std::vector<std::array<double, 3>> d;
+    const int n = 2562;
+    const double golden = kPi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < n; ++i) {
+      const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+      d.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
+    }
+    return d;
+  }();
+  return dirs;
+}
+
+double irradiance(const ShRgb& sh, int c, const std::array<double, 3>& n) {
+  const auto y = shBasis<double>(n[0], n[1], n[2]);
+  double e = 0;
+  for (int i = 0; i < kShCoefficients; ++i) e += kShCosineLobe[shBand(i)] * y[size_t(i)] * sh[size_t(i * 3 + c)];
+  return e;
+}
+
+ShRgb windowed(const ShRgb& sh, double s) {
+  ShRgb out = sh;
+  const double w1 = std::exp(-2.0 * s), w2 = std::exp(-6.0 * s);
+  for (int i = 1; i < kShCoefficients; ++i)
+    for (int c = 0; c < 3; ++c) out[size_t(i * 3 + c)] = float(sh[size_t(i * 3 + c)] * (i < 4 ? w1 : w2));
+  return out;
+}
+
+}  // namespace
+
+double minimumIrradiance(const ShRgb& sh, int c) {
+  const auto& dirs = searchDirections();
+  // The 4 best starting points, then projected gradient descent with a numerical gradient.
+  std::vector<std::pair<double, size_t>> best;
+  for (size_t i = 0; i < dirs.size(); ++i) best.push_back({irradiance(sh, c, dirs[i]), i});
+  std::partial_sort(best.begin(), best.begin() + 4, best.end());
+  double lowest = best[0].first;
+  for (int k = 0; k < 4; ++k) {
+    std::array<double, 3> n = dirs[best[size_t(k)].second];
+    double e = best[size_t(k)].first, step = 0.05;
+    for (int it = 0; it < 200 && step > 1e-9; ++it) {
+      std::array<double, 3> g{};
+      const double h = 1e-6;
+      for (int a = 0; a < 3; ++a) {
+        auto p = n;
+        p[size_t(a)] += h;
+        g[size_t(a)] = (irradiance(sh, c, p) - e) / h;  // E extended off the sphere
+      }
+      const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+      for (int a = 0; a < 3; ++a) g[size_t(a)] -= gn * n[size_t(a)];  // tangent part
+      const double glen = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+      if (glen < 1e-15) break;
+      std::array<double, 3> m;
+      for (int a = 0; a < 3; ++a) m[size_t(a)] = n[size_t(a)] - step * g[size_t(a)] / glen;
+      const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      for (auto& v : m) v /= len;
+      const double em = irradiance(sh, c, m);
+      if (em < e) {
+        n = m;
+        e = em;
+        step *= 1.2;
+      } else {
+        step *= 0.5;
+      }
+    }
+    lowest = std::min(lowest, e);
+  }
+  return lowest;
+}
+
+float deringToNonNegative(ShRgb* sh) {
+  for (int c = 0; c < 3; ++c) (*sh)[size_t(c)] = std::max(0.0f, (*sh)[size_t(c)]);
+  auto ok = [&](const ShRgb& s) {
+    double l00 = 0;
+    for (int c = 0; c < 3; ++c) l00 = std::max(l00, double(s[size_t(c)]));
+    for (int c = 0; c < 3; ++c)
+      // Tolerance: float rounding of the stored coefficients.
+      if (minimumIrradiance(s, c) < -1e-6 * (kPi * 0.2820948 * l00 + 1e-30)) return false;
+    return true;
+  };
+  if (ok(*sh)) return 0.0f;
+  double lo = 0, hi = 1;
+  while (!ok(windowed(*sh, hi)) && hi < 64) hi *= 2;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(windowed(*sh, mid)) ? hi : lo) = mid;
+  }
+  *sh = windowed(*sh, hi);
+  return float(hi);
+}
+
+}  // namespace probebake

@@ -1,0 +1,207 @@
+#include "bake/ray_tracer.h"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "core/sampling.h"
+#include "core/parallel.h"
+
+namespace probebake {
+
+struct RayTracer::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::string first_error;
+  // Geometry 0 holds the opaque triangles, geometry 1 the alpha-tested ones (only it runs
+  // the filter); triangle[g][primID] is the Scene's triangle index.
+  std::vector<uint32_t> triangle[2];
+  const Scene* source = nullptr;
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+namespace {
+
+void onEmbreeError(void* user, RTCError code, const char* message) {
+  auto* impl = static_cast<RayTracer::Impl*>(user);
+  if (impl->first_error.empty())
+    impl->first_error = "Embree error " + std::to_string(int(code)) + ": " +
+                        (message ? message : "(no message)");
+}
+
+bool finite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+bool validRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far) {
+  return finite(o) && finite(d) && std::isfinite(t_near) && !std::isnan(t_far) &&
+         t_near <= t_far && (d.x != 0 || d.y != 0 || d.z != 0);
+}
+
+RTCRay makeRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far) {
+  RTCRay r{};
+  r.org_x = o.x;
+  r.org_y = o.y;
+  r.org_z = o.z;
+  r.dir_x = d.x;
+  r.dir_y = d.y;
+  r.dir_z = d.z;
+  r.tnear = t_near;
+  r.tfar = t_far;
+  r.mask = 0xFFFFFFFFu;
+  r.flags = 0;
+  return r;
+}
+
+// Embree filter for alpha-tested triangles (MASK and BLEND materials): rejects a hit whose
+// coverage fails. BLEND coverage is compared against a hash of the ray and the triangle, so
+// the same ray always makes the same choice (deterministic for any thread count).
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* impl = static_cast<const RayTracer::Impl*>(args->geometryUserPtr);
+  const Scene* scene = impl->source;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = impl->triangle[1][RTCHitN_primID(args->hit, args->N, i)];
+    const Material& m = scene->materials[scene->triangle_material[prim]];
+    const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+    const float a = scene->coverage(prim, u, v);
+    bool keep;
+    if (m.alpha_mode == AlphaMode::kMask) {
+      keep = a >= m.alpha_cutoff;
+    } else {
+      const float f[6] = {RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
+                          RTCRayN_org_z(args->ray, args->N, i), RTCRayN_dir_x(args->ray, args->N, i),
+                          RTCRayN_dir_y(args->ray, args->N, i), RTCRayN_dir_z(args->ray, args->N, i)};
+      uint64_t h = 0x9E3779B97F4A7C15ull ^ prim;
+      for (float x : f) {
+        uint32_t bits;
+        std::memcpy(&bits, &x, 4);
+        h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
+        h ^= h >> 31;
+      }
+      keep = float(h >> 40) * (1.0f / 16777216.0f) < a;
+    }
+    if (!keep) args->valid[i] = 0;
+  }
+}
+
+}  // namespace
+
+RayTracer::RayTracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RayTracer::~RayTracer() = default;
+
+Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
+  auto impl = std::make_unique<Impl>();
+  // Embree's "verbose=0" keeps it silent; the error callback keeps the first error.
+  impl->device = rtcNewDevice("verbose=0");
+  if (!impl->device)
+    return {ErrorCode::kInternal, "Embree: cannot create a device (error " +
+                                      std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
+  rtcSetDeviceErrorFunction(impl->device, &onEmbreeError, impl.get());
+  impl->scene = rtcNewScene(impl->device);
+  rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
+  impl->source = &scene;
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t)
+    impl->triangle[scene.materials[scene.triangle_material[t]].cutout() ? 1 : 0].push_back(t);
+  for (unsigned g = 0; g < 2; ++g) {
+    const std::vector<uint32_t>& tris = impl->triangle[g];
+    if (tris.empty()) continue;
+    RTCGeometry geom = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree-owned buffers (it pads them for its 16-byte vertex loads); the Scene is copied.
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                          RTC_FORMAT_FLOAT3, 12,
+                                                          scene.vertices.size()));
+    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, tris.size()));
+    if (!v || !idx) {
+      rtcReleaseGeometry(geom);
+      return {ErrorCode::kInternal, "Embree: cannot allocate geometry buffers: " +
+                                        impl->first_error};
+    }
+    for (size_t i = 0; i < scene.vertices.size(); ++i) {
+      v[3 * i + 0] = scene.vertices[i].x;
+      v[3 * i + 1] = scene.vertices[i].y;
+      v[3 * i + 2] = scene.vertices[i].z;
+    }
+    // Embree does not check index buffers: Scene guarantees indices are in range.
+    for (size_t i = 0; i < tris.size(); ++i) {
+      idx[3 * i + 0] = scene.triangles[tris[i]].x;
+      idx[3 * i + 1] = scene.triangles[tris[i]].y;
+      idx[3 * i + 2] = scene.triangles[tris[i]].z;
+    }
+    if (g == 1) {
+      rtcSetGeometryUserData(geom, impl.get());
+      rtcSetGeometryIntersectFilterFunction(geom, &alphaFilter);
+      rtcSetGeometryOccludedFilterFunction(geom, &alphaFilter);
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(impl->scene, geom, g);
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(impl->scene);
+  if (!impl->first_error.empty()) return {ErrorCode::kInternal, impl->first_error};
+  out->reset(new RayTracer(std::move(impl)));
+  return Status::ok();
+}
+
+bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far,
+                          Hit* hit) const {
+  if (!validRay(o, d, t_near, t_far)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray = makeRay(o, d, t_near, t_far);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit->triangle = impl_->triangle[rh.hit.geomID][rh.hit.primID];
+  hit->t = rh.ray.tfar;
+  hit->u = rh.hit.u;
+  hit->v = rh.hit.v;
+  return true;
+}
+
+bool RayTracer::occluded(const glm::vec3& o, const glm::vec3& d, float t_near,
+                         float t_far) const {
+  if (!validRay(o, d, t_near, t_far)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r = makeRay(o, d, t_near, t_far);
+  rtcOccluded1(impl_->scene, &ctx, &r);
+  return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+}  // namespace probebake
+
+namespace probebake {
+
+uint64_t RayTracer::rawIntersect(const std::vector<glm::vec3>& origins, uint32_t rays_per_origin,
+                                 uint64_t seed) const {
+  RTCScene scene = impl_->scene;
+  return parallelSum(origins.size(), 1, [&](size_t begin, size_t end) {
+        uint64_t hits = 0;
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        for (size_t i = begin; i != end; ++i) {
+          Rng rng = probeStream(seed, i);
+          for (uint32_t k = 0; k < rays_per_origin; ++k) {
+            const glm::vec3 d = uniformSphere(rng.next(), rng.next());
+            RTCRayHit rh{};
+            rh.ray = makeRay(origins[i], d, 0.0f, INFINITY);
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(scene, &ctx, &rh);
+            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+          }
+        }
+        return hits;
+      });
+}
+
+}  // namespace probebake

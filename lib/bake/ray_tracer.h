@@ -1,0 +1,49 @@
+// Embree 3 behind one adapter: the only file that includes rtcore.h.
+// Embree aborts on a NaN/Inf ray (DESIGN.md §4), so every ray is checked here first.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "import/scene.h"
+#include "core/status.h"
+
+namespace probebake {
+
+struct Hit {
+  uint32_t triangle = 0;
+  float t = 0;
+  float u = 0, v = 0;  // barycentrics: p = (1 - u - v) a + u b + v c
+};
+
+class RayTracer {
+ public:
+  // Builds the BVH over scene.triangles. The scene must outlive the tracer. Triangles with an
+  // alpha MASK or BLEND material are tested in an Embree filter: a hit whose coverage fails
+  // is skipped by every query, so rays pass through cut-out texels.
+  static Status build(const Scene& scene, std::unique_ptr<RayTracer>* out);
+  ~RayTracer();
+  RayTracer(const RayTracer&) = delete;
+  RayTracer& operator=(const RayTracer&) = delete;
+
+  // Closest hit along origin + t dir for t in (t_near, t_far). `dir` need not be unit length;
+  // t is in units of |dir|. A non-finite ray returns false (no hit) and is counted.
+  bool intersect(const glm::vec3& origin, const glm::vec3& dir, float t_near, float t_far,
+                 Hit* hit) const;
+  // Any hit in (t_near, t_far)?
+  bool occluded(const glm::vec3& origin, const glm::vec3& dir, float t_near, float t_far) const;
+
+  // Benchmark baseline: `rays_per_origin` incoherent closest-hit rays (uniform random
+  // directions) from each origin, straight through rtcIntersect1 with no checks or shading,
+  // in parallel over origins (TBB). Returns the number of hits, so the work cannot be elided.
+  uint64_t rawIntersect(const std::vector<glm::vec3>& origins, uint32_t rays_per_origin,
+                        uint64_t seed) const;
+
+  struct Impl;  // Embree handles; defined in ray_tracer.cpp
+
+ private:
+  explicit RayTracer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace probebake

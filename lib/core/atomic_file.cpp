@@ -1,0 +1,99 @@
+#include "core/atomic_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+namespace probebake {
+namespace {
+
+Status ioError(const std::string& path, const std::string& what) {
+  return {ErrorCode::kIo, path + ": " + what + ": " + std::strerror(errno)};
+}
+
+}  // namespace
+
+std::string temporaryPathFor(const std::string& target) {
+  const std::filesystem::path p(target);
+  return (p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(getpid())))
+      .string();
+}
+
+Status writeTemporary(const std::string& temporary, const std::string& target,
+                      const std::vector<uint8_t>& bytes) {
+  const int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return ioError(target, "cannot write");
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t put = write(fd, bytes.data() + done, bytes.size() - done);
+    if (put < 0) {
+      if (errno == EINTR) continue;
+      const Status s = ioError(target, "write failed");
+      close(fd);
+      unlink(temporary.c_str());
+      return s;
+    }
+    done += size_t(put);
+  }
+  if (fsync(fd) != 0 || close(fd) != 0) {
+    const Status s = ioError(target, "cannot flush to disk");
+    unlink(temporary.c_str());
+    return s;
+  }
+  return Status::ok();
+}
+
+Status syncFile(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return ioError(path, "cannot reopen");
+  const bool ok = fsync(fd) == 0;
+  close(fd);
+  return ok ? Status::ok() : ioError(path, "cannot flush to disk");
+}
+
+Status commitFile(const std::string& temporary, const std::string& target) {
+  if (std::rename(temporary.c_str(), target.c_str()) != 0) {
+    const Status s = ioError(target, "cannot replace");
+    unlink(temporary.c_str());
+    return s;
+  }
+  std::string dir = std::filesystem::path(target).parent_path().string();
+  if (dir.empty()) dir = ".";
+  const int fd = open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    fsync(fd);
+    close(fd);
+  }
+  return Status::ok();
+}
+
+Status readFile(const std::string& path, std::vector<uint8_t>* bytes) {
+  bytes->clear();
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return ioError(path, "cannot open");
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd);
+    return {ErrorCode::kIo, path + ": not a regular file"};
+  }
+  bytes->resize(size_t(st.st_size));
+  size_t done = 0;
+  while (done < bytes->size()) {
+    const ssize_t got = read(fd, bytes->data() + done, bytes->size() - done);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) {
+      const Status s = ioError(path, "read failed");
+      close(fd);
+      return s;
+    }
+    done += size_t(got);
+  }
+  close(fd);
+  return Status::ok();
+}
+
+}  // namespace probebake

@@ -1,0 +1,32 @@
+// glTF 2.0 (.gltf / .glb) -> Scene. The only file that includes tiny_gltf.h.
+// tinygltf is a parser, not a validator (DESIGN.md §4): this adapter confines file access to
+// the asset's folder, checks asset.version, bounds-checks every accessor, walks the node
+// graph with cycle detection and turns every exception into a Status.
+#pragma once
+
+#include <string>
+
+#include "core/progress.h"
+#include "import/scene.h"
+#include "core/status.h"
+
+namespace probebake {
+
+struct ImportOptions {
+  glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2
+  int scene_index = -1;  // -1: the file's default scene (or scene 0)
+  bool strict = false;   // a texture that cannot be decoded fails the import
+  // Unsupported extensionsRequired become a warning (what we cannot read is ignored).
+  bool allow_unsupported_required = false;
+};
+
+// Probe markers and volumes come from node extras (README "Authoring probes"):
+//   "extras": {"probebake": {"probe": true}}                      a probe at the node's origin
+//   "extras": {"probebake": {"volume": true, "spacing": 0.5}}     a grid over the node's cube
+// or the flat keys probebake_probe / probebake_volume / probebake_spacing that Blender's
+// custom properties export. Helper nodes' own meshes are not part of the scene.
+// Messages name the file as given and a JSON pointer: "a.gltf: /meshes/0/primitives/1: ...".
+Status importGltf(const std::string& path, const ImportOptions& options, Reporter& reporter,
+                  Scene* scene);
+
+}  // namespace probebake

@@ -1,0 +1,123 @@
+#include "output/outputs.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <utility>
+
+#include "core/atomic_file.h"
+#include "output/debug_images.h"
+#include "output/report.h"
+
+namespace probebake {
+namespace {
+
+using Staged = std::vector<std::pair<std::string, std::string>>;  // temporary, target
+
+// Each placement record as a disc in the slices' placement channel (debug_images.h kinds),
+// within half its local spacing of the plane (markers and given positions: the default).
+std::vector<SliceMark> placementMarks(const Placement& placed) {
+  std::vector<SliceMark> marks;
+  for (const auto& r : placed.probes) {
+    const float kind = r.source == ProbeSource::kMarker        ? 7.0f
+                       : r.source == ProbeSource::kRefined     ? 6.0f
+                       : r.status == ProbeStatus::kValid       ? 1.0f
+                       : r.status == ProbeStatus::kRelocated   ? 2.0f
+                       : r.status == ProbeStatus::kInside      ? 3.0f
+                       : r.status == ProbeStatus::kBelowGround ? 8.0f
+                       : r.status == ProbeStatus::kMerged      ? 4.0f
+                                                               : 5.0f;
+    const glm::vec3& at = r.kept() ? r.position : r.candidate;
+    marks.push_back({{at.x, at.y, at.z}, r.spacing > 0 ? 0.5f * r.spacing : 0.0f, kind});
+  }
+  return marks;
+}
+
+class Stager {
+ public:
+  // Writes one output as a temporary beside `target`.
+  Status stage(const std::string& target,
+               const std::function<Status(const std::string& temporary)>& write) {
+    const std::string tmp = temporaryPathFor(target);
+    const Status s = write(tmp);
+    if (s.isOk()) staged_.emplace_back(tmp, target);
+    return s;
+  }
+  Status stageBytes(const std::string& target, const std::string& text) {
+    return stage(target, [&](const std::string& tmp) {
+      return writeTemporary(tmp, target, std::vector<uint8_t>(text.begin(), text.end()));
+    });
+  }
+  void discard() {
+    for (const auto& s : staged_) std::remove(s.first.c_str());
+    staged_.clear();
+  }
+  const Staged& staged() const { return staged_; }
+
+ private:
+  Staged staged_;
+};
+
+Status stageAll(const PipelineSettings& settings, const BakeOutputs& out,
+                const std::vector<uint8_t>& bytes, const Reporter& reporter,
+                const PipelineResult& result, Stager* stager) {
+  PB_RETURN_IF_ERROR(stager->stage(settings.output_path, [&](const std::string& tmp) {
+    return writeTemporary(tmp, settings.output_path, bytes);
+  }));
+  if (!settings.debug_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(settings.debug_dir, ec);
+    if (ec) return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
+    const std::vector<std::pair<std::string, std::string>> header = {
+        {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", out.file.metadata}};
+    const auto images = debugImages(out.file, out.view, settings.debug_probes,
+                                    settings.reference_path.empty() ? nullptr : &out.reference,
+                                    placementMarks(result.placed), header);
+    for (const auto& [name, image] : images) {
+      const std::string target = (std::filesystem::path(settings.debug_dir) / name).string();
+      PB_RETURN_IF_ERROR(stager->stage(target, [&](const std::string& tmp) {
+        return writeExrTemporary(image, tmp, target);
+      }));
+      if (settings.png) {
+        const std::string png = target.substr(0, target.size() - 4) + ".png";
+        PB_RETURN_IF_ERROR(stager->stage(png, [&](const std::string& tmp) {
+          return writePngPreviewTemporary(image, tmp, png);
+        }));
+      }
+    }
+    // Where every candidate went and why, for the artist (and the slices' marks).
+    PB_RETURN_IF_ERROR(stager->stageBytes(
+        (std::filesystem::path(settings.debug_dir) / "placement.json").string(),
+        placementJson(result.placed)));
+  }
+  if (!settings.report_path.empty())
+    PB_RETURN_IF_ERROR(stager->stageBytes(
+        settings.report_path, reportJson(settings, result, out.file, reporter.warnings())));
+  return Status::ok();
+}
+
+}  // namespace
+
+Status writeOutputs(const PipelineSettings& settings, const BakeOutputs& out,
+                    const Reporter& reporter, PipelineResult* result) {
+  std::string error;
+  const std::vector<uint8_t> bytes = encodeProbeFile(out.file, &error);
+  if (bytes.empty()) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
+  Stager stager;
+  const Status staging = stageAll(settings, out, bytes, reporter, *result, &stager);
+  if (!staging.isOk()) {
+    stager.discard();
+    return staging;
+  }
+  for (const auto& [tmp, target] : stager.staged()) {
+    const Status s = commitFile(tmp, target);
+    if (!s.isOk()) {
+      stager.discard();
+      return s;
+    }
+    result->written.push_back(target);
+  }
+  return Status::ok();
+}
+
+}  // namespace probebake

@@ -1,0 +1,30 @@
+// Where a probe file came from, written into its META chunk: the tool, the scene's file name
+// and a hash of everything imported from it, every setting that changes the bytes, and a
+// hash of those settings. Two files with equal hashes were baked from the same inputs.
+#pragma once
+
+#include <string>
+
+#include "pipeline/pipeline_settings.h"
+#include "placement/placement.h"
+#include "import/scene.h"
+
+namespace probebake {
+
+// FNV-1a (64-bit, hex) of the imported geometry, materials, textures and sky: not a security
+// measure, a fingerprint.
+std::string sceneHash(const Scene& scene);
+
+// "key=value" lines of every setting that changes the output bytes, as resolved for this
+// scene (the placement auto picked, the spacing used, the sky).
+std::string settingsText(const PipelineSettings& settings, const Placement& placed,
+                         const Scene& scene);
+
+// The META text: tool, scene, scene_hash, the settings text, settings_hash.
+std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
+                               const Scene& scene);
+
+// A float with the 9 significant digits that round-trip it.
+std::string formatFloat(float v);
+
+}  // namespace probebake

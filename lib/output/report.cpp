@@ -1,0 +1,120 @@
+#include "output/report.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+namespace probebake {
+
+std::string reportJson(const PipelineSettings& settings, const PipelineResult& r,
+                       const ProbeFile& file, const std::vector<Warning>& warnings) {
+  nlohmann::ordered_json j;
+  j["tool"] = "probebake " PROBEBAKE_VERSION;
+  j["scene"] = std::filesystem::path(settings.scene_path).filename().string();
+  const auto& c = r.counts;
+  j["scene_counts"] = {{"nodes", c.nodes},
+                       {"triangles_kept", c.triangles_kept},
+                       {"triangles_dropped_degenerate", c.triangles_degenerate},
+                       {"triangles_dropped_non_finite", c.triangles_non_finite},
+                       {"primitives_skipped", c.primitives_skipped},
+                       {"materials", r.materials},
+                       {"textures", c.textures},
+                       {"textures_failed", c.textures_failed},
+                       {"emissive_triangles", c.emissive_triangles},
+                       {"markers", c.markers},
+                       {"volumes", c.volumes},
+                       {"lights", {{"point", c.point_lights},
+                                   {"spot", c.spot_lights},
+                                   {"directional", c.directional_lights}}}};
+  auto& list = j["warnings"] = nlohmann::ordered_json::array();
+  for (const auto& w : warnings) {
+    nlohmann::ordered_json item;
+    if (!w.file.empty()) item["file"] = w.file;
+    if (!w.pointer.empty()) item["pointer"] = w.pointer;
+    item["message"] = w.message;
+    list.push_back(item);
+  }
+  const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
+  auto dropped = nlohmann::ordered_json::array();
+  for (const auto& d : r.dropped) dropped.push_back({d.x, d.y, d.z});
+  j["probes"] = {{"count", r.probes},
+                 {"placement", r.placement},
+                 {"candidates", r.candidates},
+                 {"relocated", r.relocated},
+                 {"dropped", r.dropped.size()},
+                 {"dropped_inside_geometry", r.placed.count(ProbeStatus::kInside)},
+                 {"dropped_below_ground", r.placed.count(ProbeStatus::kBelowGround)},
+                 {"merged", r.placed.count(ProbeStatus::kMerged)},
+                 {"pruned", r.placed.count(ProbeStatus::kPruned)},
+                 {"dropped_positions", dropped},
+                 {"cells", {{"dimension", r.cells.dimension},
+                            {"kind", dims[std::min<uint32_t>(r.cells.dimension, 3)]},
+                            {"count", file.cells.vertices.size()},
+                            {"slivers", r.cells.slivers},
+                            {"unused_probes", r.cells.unused_probes}}}};
+  uint64_t samples = 0, fewest = UINT64_MAX, most = 0;
+  double worst = 0, mean = 0;
+  auto& per = j["per_probe"] = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < file.stats.size(); ++i) {
+    const auto& s = file.stats[i];
+    samples += s.samples;
+    fewest = std::min<uint64_t>(fewest, s.samples);
+    most = std::max<uint64_t>(most, s.samples);
+    worst = std::max(worst, double(s.irradiance_error));
+    mean += s.irradiance_error;
+    per.push_back({{"id", i},
+                   {"position", file.positions[i]},
+                   {"flags", s.flags},
+                   {"relocated", (s.flags & kProbeRelocated) != 0},
+                   {"offset", s.offset},
+                   {"samples", s.samples},
+                   {"irradiance_error", s.irradiance_error},
+                   {"window", s.window}});
+  }
+  if (!file.stats.empty()) mean /= double(file.stats.size());
+  j["bake"] = {{"paths", samples},
+               {"paths_per_probe", {{"min", file.stats.empty() ? 0 : fewest}, {"max", most}}},
+               {"irradiance_error", {{"mean", mean}, {"worst", worst}}},
+               {"target_error", settings.bake.target_error},
+               {"rays", r.rays},
+               {"seconds", r.bake_seconds},
+               {"total_seconds", r.total_seconds}};
+  auto summary = [](const ErrorSummary& e) {
+    return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms}, {"median", e.median},
+                                  {"p95", e.p95}, {"max", e.max}};
+  };
+  j["priority"] = {{"prune_error", settings.priority.prune_error},
+                   {"refine_error", settings.priority.refine_error},
+                   {"pruned", r.pruned},
+                   {"added", r.added}};
+  if (settings.evaluate_points > 0)
+    j["evaluation"] = {{"what", "relative irradiance difference of the interpolated probes (visibility-weighted "
+                                "when the file has depth moments) at held-out checkpoints baked "
+                                "directly"},
+                       {"before_priority", summary(r.evaluation_before)},
+                       {"final", summary(r.evaluation_after)}};
+  j["metadata"] = file.metadata;
+  return j.dump(1) + "\n";
+}
+
+std::string placementJson(const Placement& placed) {
+  nlohmann::ordered_json j;
+  j["mode"] = placementModeName(placed.mode);
+  j["spacing"] = placed.spacing;
+  auto& list = j["candidates"] = nlohmann::ordered_json::array();
+  int64_t id = 0;
+  for (const auto& p : placed.probes) {
+    nlohmann::ordered_json c = {{"source", probeSourceName(p.source)},
+                                {"status", probeStatusName(p.status)},
+                                {"candidate", {p.candidate.x, p.candidate.y, p.candidate.z}},
+                                {"position", {p.position.x, p.position.y, p.position.z}},
+                                {"spacing", p.spacing},
+                                {"backface_share", p.backface_share}};
+    // Kept probes appear in probes.bin in record order (refined ones were appended last).
+    if (p.kept()) c["probe_id"] = id++;
+    list.push_back(c);
+  }
+  return j.dump(1) + "\n";
+}
+
+}  // namespace probebake

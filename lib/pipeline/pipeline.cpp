@@ -1,0 +1,250 @@
+#include "pipeline/pipeline.h"
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "bake/dering.h"
+#include "import/environment.h"
+#include "placement/evaluation.h"
+#include "core/parallel.h"
+#include "import/positions_file.h"
+#include "placement/priority.h"
+#include "placement/probe_set.h"
+#include "output/provenance.h"
+#include "bake/ray_tracer.h"
+#include "output/scene_view.h"
+#include "bake/visibility.h"
+
+namespace probebake {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// What the bake reads besides the scene, read before the import so a bad file fails first.
+struct Inputs {
+  std::vector<glm::vec3> positions;
+  ProbeFile reference;
+};
+
+Status readInputs(const PipelineSettings& settings, Inputs* in) {
+  if (!settings.positions_path.empty())
+    PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &in->positions));
+  if (!settings.reference_path.empty()) {
+    std::vector<uint8_t> bytes;
+    PB_RETURN_IF_ERROR(readFile(settings.reference_path, &bytes));
+    DecodeResult ref = decodeProbeFile(bytes.data(), bytes.size());
+    if (!ref.ok) return {ErrorCode::kBadInput, settings.reference_path + ": " + ref.error};
+    in->reference = std::move(ref.file);
+  }
+  return Status::ok();
+}
+
+Status importScene(const PipelineSettings& settings, Reporter& reporter, Scene* scene) {
+  reporter.stage("import " + settings.scene_path);
+  PB_RETURN_IF_ERROR(importGltf(settings.scene_path, settings.import, reporter, scene));
+  if (!settings.env_path.empty())
+    PB_RETURN_IF_ERROR(loadEnvironment(settings.env_path, settings.env_intensity,
+                                       settings.env_rotation, &scene->environment));
+  const ImportCounts& c = scene->counts;
+  reporter.stage("scene: " + std::to_string(c.triangles_kept) + " triangles (" +
+                 std::to_string(c.triangles_degenerate + c.triangles_non_finite) + " dropped), " +
+                 std::to_string(c.emissive_triangles) + " emissive");
+  return Status::ok();
+}
+
+Status placeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                  std::vector<glm::vec3> positions, Reporter& reporter, PipelineResult* result,
+                  ProbeSet* probes) {
+  PlacementSettings placement = settings.placement;
+  placement.positions = std::move(positions);
+  Placement& placed = result->placed;
+  const Status s = placeProbes(scene, tracer, placement, &placed);
+  if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
+  for (Warning w : placed.warnings) {
+    w.file = settings.scene_path;
+    reporter.warning(std::move(w));
+  }
+  *probes = keptProbes(placed);
+  result->placement = placementModeName(placed.mode);
+  result->candidates = placed.probes.size();
+  result->relocated = placed.count(ProbeStatus::kRelocated);
+  for (const auto& p : placed.probes)
+    if (!p.kept()) result->dropped.push_back(p.candidate);
+  if (placed.mode != PlacementMode::kPositions)
+    reporter.stage("validity: " + std::to_string(result->candidates) + " candidates, " +
+                   std::to_string(result->relocated) + " relocated out of geometry, " +
+                   std::to_string(placed.count(ProbeStatus::kInside)) + " dropped inside, " +
+                   std::to_string(placed.count(ProbeStatus::kBelowGround)) + " below ground, " +
+                   std::to_string(placed.count(ProbeStatus::kMerged)) + " merged");
+  if (probes->size() == 0)
+    return {ErrorCode::kBadInput, settings.scene_path +
+                                      ": every candidate probe lies inside geometry; give "
+                                      "explicit positions or a finer spacing"};
+  std::string how = result->placement;
+  if (placed.mode == PlacementMode::kGrid)
+    how += (settings.placement.adaptive_levels > 0 ? ", finest spacing " : ", spacing ") +
+           formatFloat(placed.spacing);
+  else if (placed.mode == PlacementMode::kVolumes)
+    how += ": " + std::to_string(scene.volumes.size()) + " authored volume(s), " +
+           std::to_string(scene.markers.size()) + " marker(s)";
+  reporter.stage("place: " + std::to_string(probes->size()) + " probes (" + how + ")");
+  return Status::ok();
+}
+
+Status cellStage(const ProbeSet& probes, Reporter& reporter, Cells* cells, CellReport* report) {
+  PB_RETURN_IF_ERROR(buildCells(probes.positions, cells, report));
+  if (report->unused_probes)
+    reporter.warning(std::to_string(report->unused_probes) + " probes are not vertices of any cell");
+  if (report->slivers) reporter.warning(std::to_string(report->slivers) + " sliver tetrahedra");
+  return Status::ok();
+}
+
+// The debug ids and the reference's positions, once the final probe set is known.
+Status checkFinalSet(const PipelineSettings& settings, const Inputs& in, const ProbeSet& probes) {
+  PB_RETURN_IF_ERROR(validateProbeCount(settings, probes.size()));
+  if (settings.reference_path.empty()) return Status::ok();
+  bool same = in.reference.positions.size() == probes.size();
+  for (size_t i = 0; same && i < probes.size(); ++i)
+    same = in.reference.positions[i] ==
+           std::array<float, 3>{probes.positions[i].x, probes.positions[i].y, probes.positions[i].z};
+  if (!same)
+    return {ErrorCode::kBadInput,
+            settings.reference_path + ": its probes are not at this bake's positions"};
+  return Status::ok();
+}
+
+Status bakeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                 const Cells& cells, Reporter& reporter, ProbeSet* probes, uint64_t* rays) {
+  const BakeSettings& b = settings.bake;
+  reporter.stage("bake: " + std::to_string(probes->size()) + " probes, " +
+                 (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
+                                           std::to_string(b.max_samples) +
+                                           " samples to a relative error of " +
+                                           std::to_string(b.target_error).substr(0, 6)
+                                     : std::to_string(b.samples) + " samples"));
+  if (settings.feedback_passes > 0)
+    return bakeProbesWithFeedback(scene, tracer, probes->positions, cells, b,
+                                  settings.feedback_passes, reporter, &probes->baked, rays);
+  return bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, rays);
+}
+
+Status priorityStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                     Reporter& reporter, ProbeSet* probes, Cells* cells, PipelineResult* result) {
+  PrioritySettings ps = settings.priority;
+  ps.visibility_resolution = settings.visibility_resolution;
+  ps.visibility_distance = visibilityDistance(scene);
+  PriorityResult pr;
+  PB_RETURN_IF_ERROR(prioritize(scene, tracer, settings.bake, ps, reporter, probes, &pr));
+  recordPriority(pr.pruned, &result->placed, probes);
+  result->rays += pr.rays;
+  result->pruned = pr.pruned.size();
+  result->added = pr.added;
+  PB_RETURN_IF_ERROR(buildCells(probes->positions, cells, &result->cells));
+  reporter.stage("priority: " + std::to_string(pr.pruned.size()) + " pruned, " +
+                 std::to_string(pr.added) + " added: " + std::to_string(probes->size()) +
+                 " probes");
+  return Status::ok();
+}
+
+// Depth moments, the held-out evaluation with them, the ringing window, provenance.
+Status finishFile(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                  const ProbeSet& probes, const HeldOut& held_out, Reporter& reporter,
+                  ProbeFile* file, PipelineResult* result) {
+  file->sh_half = settings.sh_half;
+  if (settings.visibility_resolution > 0) {
+    reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
+                   "^2 texels per probe");
+    file->visibility = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
+                                           visibilityDistance(scene));
+  }
+  if (!held_out.empty()) {
+    PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes.positions, probes.radianceSh(),
+                                       settings.visibility_resolution > 0 ? &file->visibility : nullptr,
+                                       &result->evaluation_after));
+    if (!settings.prioritized()) result->evaluation_before = result->evaluation_after;
+  }
+  if (settings.dering) {
+    file->window = ShWindow::kPerProbeGaussian;
+    size_t windowed = 0;
+    for (size_t i = 0; i < file->radiance_sh.size(); ++i) {
+      file->stats[i].window = deringToNonNegative(&file->radiance_sh[i]);
+      windowed += file->stats[i].window > 0;
+    }
+    reporter.stage("dering: " + std::to_string(windowed) + " of " +
+                   std::to_string(file->radiance_sh.size()) + " probes windowed");
+  }
+  file->metadata = provenanceMetadata(settings, result->placed, scene);
+  return Status::ok();
+}
+
+}  // namespace
+
+Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, BakeOutputs* out,
+                       PipelineResult* result) {
+  *result = PipelineResult{};
+  const auto start = Clock::now();
+  const ThreadLimit limit(settings.threads);
+  Inputs in;
+  PB_RETURN_IF_ERROR(readInputs(settings, &in));
+  Scene scene;
+  PB_RETURN_IF_ERROR(importScene(settings, reporter, &scene));
+  std::unique_ptr<RayTracer> tracer;
+  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+  ProbeSet probes;
+  PB_RETURN_IF_ERROR(placeStage(settings, scene, *tracer, std::move(in.positions), reporter, result, &probes));
+  // Cells first: a probe set the interpolation cannot use fails before the expensive bake.
+  Cells cells;
+  PB_RETURN_IF_ERROR(cellStage(probes, reporter, &cells, &result->cells));
+  if (!settings.prioritized()) PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
+
+  const auto bake_start = Clock::now();
+  PB_RETURN_IF_ERROR(bakeStage(settings, scene, *tracer, cells, reporter, &probes, &result->rays));
+  HeldOut held_out;
+  PB_RETURN_IF_ERROR(bakeHeldOut(scene, *tracer, settings.bake, settings.evaluate_points, &held_out));
+  if (settings.prioritized()) {
+    if (!held_out.empty()) {
+      const Visibility moments =
+          settings.visibility_resolution > 0
+              ? computeDepthMoments(*tracer, probes.positions, settings.visibility_resolution, visibilityDistance(scene))
+              : Visibility{};
+      PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes.positions, probes.radianceSh(),
+                                         settings.visibility_resolution > 0 ? &moments : nullptr,
+                                         &result->evaluation_before));
+    }
+    PB_RETURN_IF_ERROR(priorityStage(settings, scene, *tracer, reporter, &probes, &cells, result));
+    PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
+  }
+  result->bake_seconds = secondsSince(bake_start);
+
+  out->file = probeFileFrom(probes, result->placed, std::move(cells));
+  PB_RETURN_IF_ERROR(finishFile(settings, scene, *tracer, probes, held_out, reporter, &out->file, result));
+  if (!settings.debug_dir.empty()) {
+    reporter.stage("view: rendering the scene with interpolated probe lighting");
+    out->view = sceneView(scene, *tracer, out->file, 480, 360,
+                          {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                           {"probebake:settings", out->file.metadata}},
+                          settings.view == ViewFrom::kSceneCamera);
+  }
+  out->reference = std::move(in.reference);
+  result->probes = probes.size();
+  result->counts = scene.counts;
+  result->materials = scene.materials.size() - 1;  // without the glTF default material
+  result->lights = scene.lights.size();
+  result->total_seconds = secondsSince(start);
+  return Status::ok();
+}
+
+Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result) {
+  PB_RETURN_IF_ERROR(validateSettings(settings));
+  BakeOutputs out;
+  PB_RETURN_IF_ERROR(bakeToProbeFile(settings, reporter, &out, result));
+  return writeOutputs(settings, out, reporter, result);
+}
+
+}  // namespace probebake

@@ -1,0 +1,33 @@
+// What one bake did, for the closing line, the JSON report and tests.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "placement/evaluation.h"
+#include "import/gltf_import.h"
+#include "placement/placement.h"
+#include "cells/tetrahedralize.h"
+
+namespace probebake {
+
+struct PipelineResult {
+  size_t probes = 0;
+  uint64_t rays = 0;
+  double bake_seconds = 0, total_seconds = 0;
+  CellReport cells;
+  ImportCounts counts;                // of the scene
+  size_t materials = 0, lights = 0;
+  std::string placement;
+  size_t candidates = 0, relocated = 0;
+  std::vector<glm::vec3> dropped;
+  Placement placed;                   // every candidate and what became of it
+  size_t pruned = 0, added = 0;       // by probe priority
+  ErrorSummary evaluation_before, evaluation_after;  // held-out error, before/after priority
+  std::vector<std::string> written;  // final paths, in write order
+};
+
+}  // namespace probebake

@@ -1,0 +1,122 @@
+#include "pipeline/pipeline_settings.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include "output/debug_images.h"
+
+namespace probebake {
+namespace {
+
+namespace fs = std::filesystem;
+
+// An input must be a regular file (a FIFO or a device would block or never end).
+Status checkInput(const std::string& what, const std::string& path) {
+  if (path.empty()) return Status::ok();
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    return {ErrorCode::kIo, path + ": cannot open " + what + ": " + std::strerror(errno)};
+  if (!S_ISREG(st.st_mode))
+    return {ErrorCode::kIo, path + ": the " + what + " is not a regular file"};
+  return Status::ok();
+}
+
+// Two paths name the same file (existing ones by inode, others by their normal form).
+bool sameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::equivalent(a, b, ec)) return true;
+  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec) && !ec;
+}
+
+// An output is replaced by rename: what is there now must be a regular file (or a link to
+// one, or nothing), and its folder must exist (the debug folder is created).
+Status checkOutput(const std::string& path, const std::string& debug_dir) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    return {ErrorCode::kUsage,
+            path + ": an output would replace something that is not a regular file"};
+  const fs::path parent = fs::path(path).parent_path();
+  if (parent.empty() || (!debug_dir.empty() && (parent / "").lexically_normal() ==
+                                                   (fs::path(debug_dir) / "").lexically_normal()))
+    return Status::ok();
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec))
+    return {ErrorCode::kIo,
+            path + ": cannot write: the folder " + parent.string() + " does not exist"};
+  return Status::ok();
+}
+
+}  // namespace
+
+std::vector<std::string> outputPaths(const PipelineSettings& s) {
+  std::vector<std::string> out = {s.output_path};
+  if (!s.debug_dir.empty()) {
+    for (const auto& name : debugImageNames(s.debug_probes, !s.reference_path.empty())) {
+      const std::string exr = (fs::path(s.debug_dir) / name).string();
+      out.push_back(exr);
+      if (s.png) out.push_back(exr.substr(0, exr.size() - 4) + ".png");
+    }
+    out.push_back((fs::path(s.debug_dir) / "placement.json").string());
+  }
+  if (!s.report_path.empty()) out.push_back(s.report_path);
+  return out;
+}
+
+Status validateSettings(const PipelineSettings& s) {
+  if (s.scene_path.empty()) return {ErrorCode::kUsage, "no scene given"};
+  if (s.output_path.empty()) return {ErrorCode::kUsage, "no output probe file given"};
+  const PlacementMode mode = s.placement.mode;
+  if (!s.positions_path.empty() && mode != PlacementMode::kAuto && mode != PlacementMode::kPositions)
+    return {ErrorCode::kUsage, std::string("a positions file conflicts with placement '") +
+                                   placementModeName(mode) + "'"};
+  if (mode == PlacementMode::kPositions && s.positions_path.empty())
+    return {ErrorCode::kUsage, "placement 'positions' needs a positions file"};
+  if (s.prioritized() && s.feedback_passes > 0)
+    return {ErrorCode::kUsage, "probe priority (prune or refine) does not combine with probe "
+                               "feedback passes"};
+  if (s.bake.target_error > 0 && s.bake.min_samples > s.bake.max_samples)
+    return {ErrorCode::kUsage, "the minimum sample count exceeds the maximum"};
+  if (!s.env_path.empty() && s.import.sky != glm::vec3(0.0f))
+    return {ErrorCode::kUsage, "an environment map and a sky colour both give the environment; "
+                               "use one"};
+  if (s.debug_dir.empty() && (!s.debug_probes.empty() || !s.reference_path.empty() || s.png))
+    return {ErrorCode::kUsage, "debug probe maps, a reference atlas and PNG previews need a "
+                               "debug folder"};
+
+  PB_RETURN_IF_ERROR(checkInput("scene", s.scene_path));
+  PB_RETURN_IF_ERROR(checkInput("positions file", s.positions_path));
+  PB_RETURN_IF_ERROR(checkInput("environment map", s.env_path));
+  PB_RETURN_IF_ERROR(checkInput("reference probe file", s.reference_path));
+
+  if (!s.debug_dir.empty()) {
+    std::error_code ec;
+    if (fs::exists(s.debug_dir, ec) && !fs::is_directory(s.debug_dir, ec))
+      return {ErrorCode::kUsage, s.debug_dir + ": the debug folder is not a folder"};
+  }
+  const std::vector<std::string> outputs = outputPaths(s);
+  const std::vector<std::string> inputs = {s.scene_path, s.positions_path, s.env_path,
+                                           s.reference_path};
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    PB_RETURN_IF_ERROR(checkOutput(outputs[i], s.debug_dir));
+    for (const auto& in : inputs)
+      if (!in.empty() && sameFile(outputs[i], in))
+        return {ErrorCode::kUsage, outputs[i] + ": an output would overwrite the input " + in};
+    for (size_t j = 0; j < i; ++j)
+      if (sameFile(outputs[i], outputs[j]))
+        return {ErrorCode::kUsage, outputs[i] + ": named for two outputs"};
+  }
+  return Status::ok();
+}
+
+Status validateProbeCount(const PipelineSettings& s, size_t probes) {
+  for (uint32_t id : s.debug_probes)
+    if (id >= probes)
+      return {ErrorCode::kUsage, "debug probe " + std::to_string(id) + ": there are " +
+                                     std::to_string(probes) + " probes"};
+  return Status::ok();
+}
+
+}  // namespace probebake

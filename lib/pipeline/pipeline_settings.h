@@ -1,0 +1,63 @@
+// Everything one bake is asked to do, checked in one place before any work starts.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bake/bake.h"
+#include "core/enum_names.h"
+#include "import/gltf_import.h"
+#include "placement/placement.h"
+#include "placement/priority.h"
+#include "core/status.h"
+
+namespace probebake {
+
+// Where view.exr looks from: the scene's first glTF camera (the automatic view when it has
+// none), or always the automatic view.
+enum class ViewFrom { kSceneCamera, kAutomatic };
+inline constexpr EnumName<ViewFrom> kViewFroms[] = {{ViewFrom::kSceneCamera, "camera"},
+                                                    {ViewFrom::kAutomatic, "auto"}};
+
+struct PipelineSettings {
+  std::string scene_path;
+  std::string output_path;
+  std::string debug_dir;       // empty: no debug images
+  std::string report_path;     // empty: no JSON report
+  bool png = false;            // PNG previews beside the debug EXRs
+  ViewFrom view = ViewFrom::kSceneCamera;
+  std::vector<uint32_t> debug_probes;  // irradiance maps probe_<id>.exr for these probes
+  std::string reference_path;  // a reference probes.bin at the same positions: error_atlas.exr
+  std::string positions_path;  // JSON positions file (placement "positions"; auto picks it)
+  std::string env_path;        // equirectangular environment map (replaces the sky colour)
+  float env_intensity = 1.0f;
+  float env_rotation = 0.0f;   // degrees about +Y
+  ImportOptions import;
+  PlacementSettings placement;  // its positions come from positions_path
+  PrioritySettings priority;    // prune / refine after the coarse bake (lib/priority.h)
+  size_t evaluate_points = 0;   // held-out checkpoints for the report's interpolation error
+  BakeSettings bake;
+  int threads = 0;  // 0: all cores. Never changes the output bytes.
+  bool sh_half = false;  // store SH as float16
+  bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
+  uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
+  // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes
+  // K + 1 passes of one-segment paths, each reading the previous pass's probes.
+  uint32_t feedback_passes = 0;
+
+  bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
+};
+
+// Every check that needs no scene: conflicting settings (kUsage), inputs that are missing or
+// not regular files (kIo), outputs that would overwrite an input, each other, or something
+// that is not a regular file (kUsage). Messages speak of settings, not of command-line flags.
+Status validateSettings(const PipelineSettings& settings);
+
+// The checks that need the final probe count: debug probe ids (kUsage).
+Status validateProbeCount(const PipelineSettings& settings, size_t probes);
+
+// The files a bake writes, in commit order (probes.bin first).
+std::vector<std::string> outputPaths(const PipelineSettings& settings);
+
+}  // namespace probebake

@@ -1,0 +1,372 @@
+#include "placement/placement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <tuple>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace probebake {
+
+Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector<glm::vec3>* out,
+                 float* spacing_used) {
+  out->clear();
+  if (bounds.empty)
+    return {ErrorCode::kBadInput,
+            "the scene has no geometry to place a grid over; give explicit probe positions"};
+  const glm::vec3 extent = bounds.extent();
+  const float longest = std::max({extent.x, extent.y, extent.z});
+  float spacing = settings.spacing > 0 ? settings.spacing : longest / 8.0f;
+  if (!(spacing > 0) || !std::isfinite(spacing)) spacing = 1.0f;
+  uint64_t count[3], total = 1;
+  for (int a = 0; a < 3; ++a) {
+    const double cells = std::ceil(double(extent[a]) / double(spacing));
+    count[a] = uint64_t(std::max(2.0, std::min(cells, 1e7)));
+    total *= count[a];
+    if (total > settings.max_probes)
+      return {ErrorCode::kUsage, "a grid at spacing " + std::to_string(spacing) +
+                                     " would exceed " + std::to_string(settings.max_probes) +
+                                     " probes; raise the spacing or the probe limit"};
+  }
+  out->reserve(size_t(total));
+  const float flat_step = longest > 0 ? std::min(spacing, longest) : spacing;
+  for (uint64_t k = 0; k < count[2]; ++k)
+    for (uint64_t j = 0; j < count[1]; ++j)
+      for (uint64_t i = 0; i < count[0]; ++i) {
+        const double f[3] = {(double(i) + 0.5) / double(count[0]),
+                             (double(j) + 0.5) / double(count[1]),
+                             (double(k) + 0.5) / double(count[2])};
+        glm::vec3 p;
+        for (int a = 0; a < 3; ++a) p[a] = float(double(bounds.min[a]) + f[a] * double(extent[a]));
+        // A flat scene (zero extent on an axis) still gets two layers, one layer step apart.
+        for (int a = 0; a < 3; ++a)
+          if (extent[a] == 0.0f) p[a] = bounds.min[a] + flat_step * float(f[a] - 0.5) * 2.0f;
+        out->push_back(p);
+      }
+  if (spacing_used) *spacing_used = spacing;
+  return Status::ok();
+}
+
+std::vector<glm::vec3> Placement::keptPositions() const {
+  std::vector<glm::vec3> p;
+  for (const auto& r : probes)
+    if (r.kept()) p.push_back(r.position);
+  return p;
+}
+
+size_t Placement::count(ProbeStatus s) const {
+  return size_t(std::count_if(probes.begin(), probes.end(),
+                              [s](const PlacedProbe& p) { return p.status == s; }));
+}
+
+namespace {
+
+float defaultSpacing(const Bounds& b, float requested) {
+  if (requested > 0) return requested;
+  const glm::vec3 e = b.extent();
+  const float longest = std::max({e.x, e.y, e.z});
+  return longest > 0 ? longest / 8.0f : 1.0f;
+}
+
+// Cell centres of a grid over a volume's cube [-1, 1]^3: at least 2 per axis of non-zero
+// length, so a volume alone still spans 3-D.
+Status placeVolume(const ProbeVolume& v, float spacing, uint64_t max_probes, uint32_t index,
+                   std::vector<PlacedProbe>* out) {
+  uint64_t n[3], total = 1;
+  for (int a = 0; a < 3; ++a) {
+    const float len = 2.0f * glm::length(glm::vec3(v.world_from_cube[a]));
+    n[a] = len > 0 ? uint64_t(std::max(2.0, std::min(1e7, std::ceil(double(len) / spacing)))) : 1;
+    total *= n[a];
+    if (total > max_probes)
+      return {ErrorCode::kUsage, "/nodes/" + std::to_string(v.node) + ": the probe volume at spacing " +
+                                     std::to_string(spacing) + " would exceed " +
+                                     std::to_string(max_probes) + " probes"};
+  }
+  for (uint64_t k = 0; k < n[2]; ++k)
+    for (uint64_t j = 0; j < n[1]; ++j)
+      for (uint64_t i = 0; i < n[0]; ++i) {
+        const glm::vec3 local(float(-1.0 + (2.0 * double(i) + 1.0) / double(n[0])),
+                              float(-1.0 + (2.0 * double(j) + 1.0) / double(n[1])),
+                              float(-1.0 + (2.0 * double(k) + 1.0) / double(n[2])));
+        PlacedProbe p;
+        p.candidate = p.position = glm::vec3(v.world_from_cube * glm::vec4(local, 1.0f));
+        p.spacing = spacing;
+        p.source = ProbeSource::kVolume;
+        p.origin = index;
+        out->push_back(p);
+      }
+  return Status::ok();
+}
+
+using Key = std::tuple<int64_t, int64_t, int64_t>;
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    uint64_t h = uint64_t(std::get<0>(k)) * 0x9E3779B97F4A7C15ull;
+    h ^= uint64_t(std::get<1>(k)) * 0xC2B2AE3D27D4EB4Full + (h >> 29);
+    h ^= uint64_t(std::get<2>(k)) * 0x165667B19E3779F9ull + (h >> 31);
+    return size_t(h);
+  }
+};
+
+// Geometry-adaptive octree over the bounds: a cell is split while geometry passes within it
+// (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
+// each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
+// coarsest, and the probe count follows the surface area rather than the volume.
+Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float spacing,
+                     uint32_t levels, uint64_t max_probes, ProbeSource source, uint32_t origin,
+                     std::vector<PlacedProbe>* out) {
+  // The lattice lives in the box's coordinates [0, 1]^3; `length` is each axis in the world.
+  const glm::dmat4 box_from_world = glm::inverse(world_from_box);
+  glm::dvec3 length;
+  for (int a = 0; a < 3; ++a) length[a] = glm::length(glm::dvec3(world_from_box[a]));
+  const double coarse = double(spacing) * double(1u << levels);
+  int64_t roots[3];
+  glm::dvec3 fine;  // finest cell size per axis, box units
+  for (int a = 0; a < 3; ++a) {
+    roots[a] = int64_t(std::max(2.0, std::ceil(length[a] / coarse)));
+    fine[a] = 1.0 / double(roots[a] << levels);
+  }
+  const int64_t res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
+  if (double(res[0]) * double(res[1]) * double(res[2]) > 1e12)
+    return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
+                                   " is too fine for the scene; raise the spacing"};
+  // Occupied finest cells, then every coarser level by halving the indices.
+  std::vector<std::unordered_set<Key, KeyHash>> occupied(levels + 1);
+  uint64_t marks = 0;
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const auto& tri = scene.triangles[t];
+    glm::dvec3 mn(INFINITY), mx(-INFINITY);
+    for (uint32_t v : {tri.x, tri.y, tri.z}) {
+      const glm::dvec3 q = glm::dvec3(box_from_world * glm::dvec4(glm::dvec3(scene.vertices[v]), 1.0));
+      mn = glm::min(mn, q);
+      mx = glm::max(mx, q);
+    }
+    bool outside = false;
+    for (int k = 0; k < 3; ++k) outside |= mx[k] < -2 * fine[k] || mn[k] > 1 + 2 * fine[k];
+    if (outside) continue;  // a volume sees only the geometry inside it
+    int64_t i0[3], i1[3];
+    for (int k = 0; k < 3; ++k) {
+      i0[k] = std::clamp<int64_t>(int64_t(std::floor(mn[k] / fine[k])) - 1, 0, res[k] - 1);
+      i1[k] = std::clamp<int64_t>(int64_t(std::floor(mx[k] / fine[k])) + 1, 0, res[k] - 1);
+    }
+    marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
+    if (marks > 200000000ull)
+      return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
+                                     " touches too many cells; raise the spacing or lower the levels"};
+    for (int64_t z = i0[2]; z <= i1[2]; ++z)
+      for (int64_t y = i0[1]; y <= i1[1]; ++y)
+        for (int64_t x = i0[0]; x <= i1[0]; ++x) occupied[levels].insert({x, y, z});
+  }
+  for (uint32_t l = levels; l > 0; --l)
+    for (const auto& [x, y, z] : occupied[l]) occupied[l - 1].insert({x >> 1, y >> 1, z >> 1});
+  struct Cell {
+    int64_t x, y, z;
+    uint32_t level;
+  };
+  double fine_world = 0;
+  for (int a = 0; a < 3; ++a) fine_world = std::max(fine_world, fine[a] * length[a]);
+  for (int64_t rz = 0; rz < roots[2]; ++rz)
+    for (int64_t ry = 0; ry < roots[1]; ++ry)
+      for (int64_t rx = 0; rx < roots[0]; ++rx) {
+        std::vector<Cell> stack{{rx, ry, rz, 0}};
+        while (!stack.empty()) {
+          const Cell c = stack.back();
+          stack.pop_back();
+          if (c.level < levels && occupied[c.level].count({c.x, c.y, c.z})) {
+            for (int child = 7; child >= 0; --child)  // pushed in reverse: visited 0..7
+              stack.push_back({2 * c.x + (child & 1), 2 * c.y + (child >> 1 & 1),
+                               2 * c.z + (child >> 2 & 1), c.level + 1});
+            continue;
+          }
+          const double size = double(1u << (levels - c.level));
+          glm::dvec3 local;
+          for (int a = 0; a < 3; ++a) {
+            const int64_t idx = a == 0 ? c.x : a == 1 ? c.y : c.z;
+            local[a] = (double(idx) + 0.5) * size * fine[a];
+          }
+          PlacedProbe p;
+          p.candidate = p.position = glm::vec3(world_from_box * glm::dvec4(local, 1.0));
+          p.spacing = float(size * fine_world);
+          p.source = source;
+          p.origin = origin;
+          out->push_back(p);
+          if (out->size() > max_probes)
+            return {ErrorCode::kUsage, "adaptive placement would exceed " + std::to_string(max_probes) +
+                                           " probes; raise the spacing or the probe limit"};
+        }
+      }
+  return Status::ok();
+}
+
+// The scene bounds as a box (flat axes padded to one spacing).
+glm::dmat4 boundsBox(const Bounds& bounds, float spacing) {
+  Bounds b = bounds;
+  for (int a = 0; a < 3; ++a)
+    if (b.max[a] - b.min[a] <= 0) b.min[a] -= 0.5f * spacing, b.max[a] += 0.5f * spacing;
+  glm::dmat4 m(1.0);
+  for (int a = 0; a < 3; ++a) {
+    m[a][a] = double(b.max[a]) - double(b.min[a]);
+    m[3][a] = double(b.min[a]);
+  }
+  return m;
+}
+
+// A volume's cube [-1, 1]^3 as a box [0, 1]^3.
+glm::dmat4 volumeBox(const ProbeVolume& v) {
+  glm::dmat4 shift(1.0);
+  for (int a = 0; a < 3; ++a) shift[a][a] = 2.0, shift[3][a] = -1.0;
+  return glm::dmat4(v.world_from_cube) * shift;
+}
+
+// Marks probes within a tenth of their local spacing of an earlier kept probe as merged.
+// Priority: markers, then probes that did not move, then relocated ones; ties by order.
+void mergeNearDuplicates(float marker_tolerance, std::vector<PlacedProbe>* probes) {
+  auto tolerance = [&](const PlacedProbe& p) {
+    return p.spacing > 0 ? 0.1f * p.spacing : marker_tolerance;
+  };
+  float cell = marker_tolerance;
+  for (const auto& p : *probes) cell = std::max(cell, tolerance(p));
+  std::unordered_map<Key, std::vector<glm::vec3>, KeyHash> grid;
+  auto key = [&](const glm::vec3& p, int dx, int dy, int dz) {
+    return Key{int64_t(std::floor(p.x / cell)) + dx, int64_t(std::floor(p.y / cell)) + dy,
+               int64_t(std::floor(p.z / cell)) + dz};
+  };
+  auto rank = [](const PlacedProbe& p) {
+    return p.source == ProbeSource::kMarker ? 0 : p.status == ProbeStatus::kValid ? 1 : 2;
+  };
+  for (int pass = 0; pass < 3; ++pass)
+    for (auto& p : *probes) {
+      if (!p.kept() || rank(p) != pass) continue;
+      const float r = tolerance(p);
+      bool near = false;
+      for (int dz = -1; dz <= 1 && !near; ++dz)
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dx = -1; dx <= 1 && !near; ++dx) {
+            auto it = grid.find(key(p.position, dx, dy, dz));
+            if (it == grid.end()) continue;
+            for (const auto& q : it->second)
+              if (glm::length(q - p.position) < r) near = true;
+          }
+      if (near) p.status = ProbeStatus::kMerged;
+      else grid[key(p.position, 0, 0, 0)].push_back(p.position);
+    }
+}
+
+}  // namespace
+
+Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
+                   Placement* out) {
+  *out = Placement{};
+  PlacementMode mode = settings.mode;
+  if (mode == PlacementMode::kAuto)
+    mode = !settings.positions.empty() ? PlacementMode::kPositions
+           : !scene.markers.empty() || !scene.volumes.empty() ? PlacementMode::kVolumes
+                                                              : PlacementMode::kGrid;
+  out->mode = mode;
+  auto& probes = out->probes;
+  const float spacing = defaultSpacing(scene.bounds, settings.grid.spacing);
+  out->spacing = spacing;
+  switch (mode) {
+    case PlacementMode::kPositions:
+      if (settings.positions.empty())
+        return {ErrorCode::kUsage, "placement 'positions' needs a positions file"};
+      for (size_t i = 0; i < settings.positions.size(); ++i) {
+        PlacedProbe p;
+        p.candidate = p.position = settings.positions[i];
+        p.source = ProbeSource::kPositions;
+        p.origin = uint32_t(i);
+        probes.push_back(p);
+      }
+      out->spacing = 0;
+      return Status::ok();  // exactly as given: no validity, no merging
+    case PlacementMode::kGrid:
+      if (settings.adaptive_levels > 0) {
+        if (scene.bounds.empty)
+          return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
+                                        "explicit probe positions"};
+        PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.bounds, spacing), spacing,
+                                         settings.adaptive_levels, settings.grid.max_probes,
+                                         ProbeSource::kGrid, 0, &probes));
+      } else {
+        std::vector<glm::vec3> grid;
+        float used = 0;
+        PB_RETURN_IF_ERROR(placeGrid(scene.bounds, settings.grid, &grid, &used));
+        out->spacing = used;
+        for (const auto& g : grid) {
+          PlacedProbe p;
+          p.candidate = p.position = g;
+          p.spacing = used;
+          probes.push_back(p);
+        }
+      }
+      break;
+    case PlacementMode::kMarkers:
+    case PlacementMode::kVolumes:
+      // "volumes" places the authored volumes' grids and the markers (what an artist who
+      // authored either expects); "markers" the markers alone.
+      if (mode == PlacementMode::kMarkers && scene.markers.empty())
+        return {ErrorCode::kUsage, "placement 'markers': the scene has no probe markers "
+                                   "(node extras probebake.probe)"};
+      if (mode == PlacementMode::kVolumes && scene.volumes.empty() && scene.markers.empty())
+        return {ErrorCode::kUsage, "placement 'volumes': the scene has no probe volumes or "
+                                   "markers (node extras probebake.volume / probebake.probe)"};
+      for (size_t i = 0; i < scene.markers.size(); ++i) {
+        PlacedProbe p;
+        p.candidate = p.position = scene.markers[i];
+        p.source = ProbeSource::kMarker;
+        p.origin = scene.marker_nodes[i];
+        probes.push_back(p);
+      }
+      if (mode == PlacementMode::kVolumes)
+        for (size_t v = 0; v < scene.volumes.size(); ++v) {
+          const ProbeVolume& vol = scene.volumes[v];
+          const float s = vol.spacing > 0 ? vol.spacing : spacing;
+          // Adaptive inside a volume too, unless it is flat (a zero scale cannot be inverted).
+          if (settings.adaptive_levels > 0 &&
+              std::abs(glm::determinant(glm::mat3(vol.world_from_cube))) > 0)
+            PB_RETURN_IF_ERROR(placeAdaptive(scene, volumeBox(vol), s, settings.adaptive_levels,
+                                             settings.grid.max_probes, ProbeSource::kVolume,
+                                             uint32_t(v), &probes));
+          else
+            PB_RETURN_IF_ERROR(placeVolume(vol, s, settings.grid.max_probes, uint32_t(v), &probes));
+        }
+      if (probes.size() > settings.grid.max_probes)
+        return {ErrorCode::kUsage, "the authored volumes hold more than " +
+                                       std::to_string(settings.grid.max_probes) + " probes"};
+      break;
+    case PlacementMode::kAuto: break;
+  }
+  if (settings.validity) {
+    std::vector<glm::vec3> candidates;
+    std::vector<float> spacings;
+    std::vector<size_t> index;
+    for (size_t i = 0; i < probes.size(); ++i)
+      if (probes[i].source != ProbeSource::kMarker) {
+        candidates.push_back(probes[i].candidate);
+        spacings.push_back(probes[i].spacing);
+        index.push_back(i);
+      }
+    const auto v = validateCandidates(scene, tracer, candidates, spacings, settings.validity_settings);
+    for (size_t k = 0; k < v.size(); ++k) {
+      PlacedProbe& p = probes[index[k]];
+      p.status = v[k].status;
+      p.position = v[k].position;
+      p.backface_share = v[k].backface_share;
+    }
+  }
+  // Markers stay where the artist put them, but one inside geometry will come out dark.
+  for (auto& p : probes)
+    if (p.source == ProbeSource::kMarker) {
+      p.backface_share = backfaceShare(scene, tracer, p.position, settings.validity_settings.rays);
+      if (p.backface_share >= settings.validity_settings.backface_threshold)
+        out->warnings.push_back({"", "/nodes/" + std::to_string(p.origin),
+                                 "probe marker lies inside geometry (" +
+                                     std::to_string(int(std::lround(100 * p.backface_share))) +
+                                     "% of its rays hit back faces); kept where authored"});
+    }
+  mergeNearDuplicates(1e-4f * scene.scale(), &probes);
+  return Status::ok();
+}
+
+}  // namespace probebake

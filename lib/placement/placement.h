@@ -1,0 +1,94 @@
+// Where probes go (DESIGN.md §2, "place"): a light grid over the scene bounds or over each
+// authored volume, authored markers, optional geometry-adaptive refinement, then validity
+// (relocate or drop probes inside geometry) and merging of near-duplicates. Every candidate
+// keeps a record of what happened to it, for the report and the debug output.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/enum_names.h"
+#include "core/progress.h"
+#include "bake/ray_tracer.h"
+#include "import/scene.h"
+#include "core/status.h"
+#include "placement/validity.h"
+
+namespace probebake {
+
+struct GridSettings {
+  float spacing = 0.0f;         // scene units; <= 0 picks extent / 8 on the longest axis
+  uint64_t max_probes = 200000;  // refuse grids larger than this
+};
+
+// Probes at the centres of cells of size ~spacing tiling the bounds, at least 2 per axis so
+// the set is never coplanar or collinear (the interpolation needs volume). Points are in
+// x-fastest, then y, then z order; probe ids follow that order.
+Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector<glm::vec3>* out,
+                 float* spacing_used);
+
+enum class PlacementMode { kAuto, kGrid, kMarkers, kVolumes, kPositions };
+enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined };
+
+inline constexpr EnumName<PlacementMode> kPlacementModes[] = {
+    {PlacementMode::kAuto, "auto"},       {PlacementMode::kGrid, "grid"},
+    {PlacementMode::kMarkers, "markers"}, {PlacementMode::kVolumes, "volumes"},
+    {PlacementMode::kPositions, "positions"}};
+inline constexpr EnumName<ProbeSource> kProbeSources[] = {
+    {ProbeSource::kGrid, "grid"},           {ProbeSource::kVolume, "volume"},
+    {ProbeSource::kMarker, "marker"},       {ProbeSource::kPositions, "positions"},
+    {ProbeSource::kRefined, "refined"}};
+inline constexpr EnumName<ProbeStatus> kProbeStatuses[] = {
+    {ProbeStatus::kValid, "valid"},
+    {ProbeStatus::kRelocated, "relocated"},
+    {ProbeStatus::kInside, "dropped_inside_geometry"},
+    {ProbeStatus::kBelowGround, "dropped_below_ground"},
+    {ProbeStatus::kMerged, "dropped_merged"},
+    {ProbeStatus::kPruned, "dropped_pruned"}};
+
+inline const char* placementModeName(PlacementMode m) { return nameOf(kPlacementModes, m); }
+inline const char* probeSourceName(ProbeSource s) { return nameOf(kProbeSources, s); }
+inline const char* probeStatusName(ProbeStatus s) { return nameOf(kProbeStatuses, s); }
+
+struct PlacementSettings {
+  PlacementMode mode = PlacementMode::kAuto;
+  GridSettings grid;
+  // Geometry-adaptive density, for the scene grid and inside each authored volume: 0 = a
+  // uniform grid. L > 0 starts from cells 2^L x spacing and halves the cells that geometry
+  // passes near, L times, so the finest spacing (near surfaces) is at most the spacing and
+  // empty space is 2^L times coarser.
+  uint32_t adaptive_levels = 0;
+  bool validity = true;  // relocate or drop grid and volume probes inside geometry
+  ValiditySettings validity_settings;
+  std::vector<glm::vec3> positions;  // kPositions (and kAuto when not empty): exactly these
+};
+
+// One candidate and what became of it.
+struct PlacedProbe {
+  glm::vec3 candidate{0.0f};
+  glm::vec3 position{0.0f};  // after relocation
+  float spacing = 0;         // local spacing (0 for markers and given positions)
+  ProbeSource source = ProbeSource::kGrid;
+  ProbeStatus status = ProbeStatus::kValid;
+  float backface_share = 0;
+  uint32_t origin = 0;  // volume index, marker node, or position index
+  bool kept() const { return status == ProbeStatus::kValid || status == ProbeStatus::kRelocated; }
+};
+
+struct Placement {
+  PlacementMode mode = PlacementMode::kGrid;  // what kAuto resolved to
+  float spacing = 0;                          // the grid spacing (finest level)
+  std::vector<PlacedProbe> probes;            // every candidate, in a deterministic order
+  std::vector<Warning> warnings;  // in the scene, file not set (markers inside geometry)
+  std::vector<glm::vec3> keptPositions() const;
+  size_t count(ProbeStatus s) const;
+};
+
+// auto: --positions if given; else the scene's markers and volumes if it has any; else a grid.
+// Markers and given positions are kept exactly where they are (no validity move). Probes
+// closer than a tenth of the local spacing to an earlier one (markers first, then unmoved,
+// then relocated probes) are merged.
+Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
+                   Placement* out);
+
+}  // namespace probebake

@@ -1,0 +1,74 @@
+#include "placement/probe_set.h"
+
+#include <utility>
+
+namespace probebake {
+
+std::vector<ShRgb> ProbeSet::radianceSh() const {
+  std::vector<ShRgb> sh;
+  sh.reserve(baked.size());
+  for (const auto& b : baked) sh.push_back(b.radiance_sh);
+  return sh;
+}
+
+void ProbeSet::keepOnly(const std::vector<char>& keep) {
+  size_t n = 0;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    if (!keep[i]) continue;
+    positions[n] = positions[i];
+    records[n] = records[i];
+    if (!baked.empty()) baked[n] = std::move(baked[i]);
+    ++n;
+  }
+  positions.resize(n);
+  records.resize(n);
+  if (!baked.empty()) baked.resize(n);
+}
+
+void ProbeSet::append(const glm::vec3& position, const ProbeBake& bake, int64_t record) {
+  positions.push_back(position);
+  baked.push_back(bake);
+  records.push_back(record);
+}
+
+ProbeSet keptProbes(const Placement& placed) {
+  ProbeSet set;
+  for (size_t i = 0; i < placed.probes.size(); ++i) {
+    if (!placed.probes[i].kept()) continue;
+    set.positions.push_back(placed.probes[i].position);
+    set.records.push_back(int64_t(i));
+  }
+  return set;
+}
+
+void recordPriority(const std::vector<int64_t>& pruned, Placement* placed, ProbeSet* probes) {
+  for (int64_t r : pruned) placed->probes[size_t(r)].status = ProbeStatus::kPruned;
+  for (size_t i = 0; i < probes->size(); ++i) {
+    if (probes->records[i] >= 0) continue;
+    PlacedProbe added;
+    added.candidate = added.position = probes->positions[i];
+    added.source = ProbeSource::kRefined;
+    placed->probes.push_back(added);
+    probes->records[i] = int64_t(placed->probes.size() - 1);
+  }
+}
+
+ProbeFile probeFileFrom(const ProbeSet& probes, const Placement& placed, Cells cells) {
+  ProbeFile file;
+  for (size_t i = 0; i < probes.size(); ++i) {
+    const glm::vec3& p = probes.positions[i];
+    file.positions.push_back({p.x, p.y, p.z});
+    file.radiance_sh.push_back(probes.baked[i].radiance_sh);
+    file.stats.push_back(probes.baked[i].stats);
+    const PlacedProbe& record = placed.probes[size_t(probes.records[i])];
+    if (record.status == ProbeStatus::kRelocated) {
+      const glm::vec3 offset = record.position - record.candidate;
+      file.stats.back().flags |= kProbeRelocated;
+      file.stats.back().offset = {offset.x, offset.y, offset.z};
+    }
+  }
+  file.cells = std::move(cells);
+  return file;
+}
+
+}  // namespace probebake

@@ -1,0 +1,40 @@
+// The probes as one value from placement, through the bake and probe priority, to the probe
+// file: parallel vectors indexed by probe id.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake/bake.h"
+#include "placement/placement.h"
+
+namespace probebake {
+
+struct ProbeSet {
+  std::vector<glm::vec3> positions;
+  std::vector<ProbeBake> baked;   // empty before the bake, then one per probe
+  std::vector<int64_t> records;   // index into Placement::probes; -1: added by refinement and
+                                  // not yet recorded (recordPriority)
+
+  size_t size() const { return positions.size(); }
+  std::vector<ShRgb> radianceSh() const;
+  // Keeps the probes whose `keep` entry is non-zero, in order.
+  void keepOnly(const std::vector<char>& keep);
+  void append(const glm::vec3& position, const ProbeBake& bake, int64_t record);
+};
+
+// The kept candidates of a placement, in record order.
+ProbeSet keptProbes(const Placement& placed);
+
+// After probe priority: marks the `pruned` records and gives each probe added by refinement
+// a record of its own (source refined).
+void recordPriority(const std::vector<int64_t>& pruned, Placement* placed, ProbeSet* probes);
+
+// Positions, radiance SH and per-probe stats (with the relocation flag and offset from each
+// probe's record) and the given cells, as a probe file; visibility, window and metadata are
+// the caller's.
+ProbeFile probeFileFrom(const ProbeSet& probes, const Placement& placed, Cells cells);
+
+}  // namespace probebake

@@ -1,0 +1,123 @@
+#include "placement/validity.h"
+
+
+#include <algorithm>
+#include <cmath>
+
+#include "probebake/constants.h"
+#include "core/parallel.h"
+
+namespace probebake {
+namespace {
+
+std::vector<glm::vec3> fibonacciDirections(uint32_t n) {
+  std::vector<glm::vec3> d;
+  const float golden = float(kPi) * (3.0f - std::sqrt(5.0f));
+  for (uint32_t i = 0; i < n; ++i) {
+    const float z = 1.0f - 2.0f * (float(i) + 0.5f) / float(n), r = std::sqrt(1.0f - z * z);
+    d.push_back({r * std::cos(golden * float(i)), z, r * std::sin(golden * float(i))});
+  }
+  return d;
+}
+
+struct Probe {
+  float share = 0;
+  std::vector<float> backface_t;  // distances to the back faces seen
+  std::vector<glm::vec3> backface_dir;
+};
+
+Probe probeRays(const Scene& scene, const RayTracer& tracer, const glm::vec3& p,
+                const std::vector<glm::vec3>& dirs) {
+  Probe r;
+  uint32_t back = 0;
+  for (const auto& d : dirs) {
+    Hit hit;
+    if (!tracer.intersect(p, d, 0.0f, INFINITY, &hit)) continue;
+    const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
+    if (!m.double_sided && glm::dot(scene.normals[hit.triangle], d) > 0) {
+      ++back;
+      r.backface_t.push_back(hit.t);
+      r.backface_dir.push_back(d);
+    }
+  }
+  r.share = dirs.empty() ? 0.0f : float(back) / float(dirs.size());
+  return r;
+}
+
+}  // namespace
+
+float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3& p,
+                    uint32_t rays) {
+  return probeRays(scene, tracer, p, fibonacciDirections(rays)).share;
+}
+
+namespace {
+
+// belowGround, also giving the distance up to the ground's back face.
+bool belowGroundAt(const Scene& scene, const RayTracer& tracer, const glm::vec3& p, float* up_t) {
+  Hit up;
+  if (!tracer.intersect(p, {0.0f, 1.0f, 0.0f}, 0.0f, INFINITY, &up)) return false;
+  const Material& m = scene.materials[scene.triangle_material[up.triangle]];
+  if (m.double_sided || scene.normals[up.triangle].y <= 0.0f) return false;  // not its back
+  Hit down;
+  if (tracer.intersect(p, {0.0f, -1.0f, 0.0f}, 0.0f, INFINITY, &down)) return false;
+  *up_t = up.t;
+  return true;
+}
+
+}  // namespace
+
+bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p) {
+  float up_t;
+  return belowGroundAt(scene, tracer, p, &up_t);
+}
+
+std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
+                                          const std::vector<glm::vec3>& candidates,
+                                          const std::vector<float>& spacing,
+                                          const ValiditySettings& settings) {
+  const auto dirs = fibonacciDirections(settings.rays);
+  std::vector<Validated> out(candidates.size());
+  parallelFor(candidates.size(), 16, [&](size_t begin, size_t end) {
+                      for (size_t i = begin; i != end; ++i) {
+                        const glm::vec3 p = candidates[i];
+                        Probe here = probeRays(scene, tracer, p, dirs);
+                        out[i] = {ProbeStatus::kInside, p, here.share};
+                        float up_t = 0;
+                        const bool below = belowGroundAt(scene, tracer, p, &up_t);
+                        if (here.share < settings.backface_threshold && !below) {
+                          out[i].status = ProbeStatus::kValid;
+                          continue;
+                        }
+                        if (below) {
+                          out[i].status = ProbeStatus::kBelowGround;
+                          // The way out is up, through the ground's back face.
+                          here.backface_t.push_back(up_t);
+                          here.backface_dir.push_back({0.0f, 1.0f, 0.0f});
+                        }
+                        // Candidates just past each back face, nearest first.
+                        std::vector<size_t> order(here.backface_t.size());
+                        for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+                        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+                          return here.backface_t[a] != here.backface_t[b]
+                                     ? here.backface_t[a] < here.backface_t[b]
+                                     : a < b;
+                        });
+                        const float step_past = 0.05f * spacing[i];  // beyond the back face
+                        for (size_t k : order) {
+                          const float move = here.backface_t[k] + step_past;
+                          if (move > settings.max_move * spacing[i]) break;
+                          const glm::vec3 q = p + here.backface_dir[k] * move;
+                          if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold &&
+                              !belowGround(scene, tracer, q)) {
+                            out[i].status = ProbeStatus::kRelocated;
+                            out[i].position = q;
+                            break;
+                          }
+                        }
+                      }
+                    });
+  return out;
+}
+
+}  // namespace probebake
