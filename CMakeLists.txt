@@ -18,7 +18,7 @@ if(PROBEBAKE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Warnings for our own targets only; never -ffast-math (STYLE.md: deterministic numerics).
+# Warnings for our own targets only; never -ffast-math (docs/DESIGN.md "Determinism").
 set(PROBEBAKE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # formats/: the reader, writer and runtime that engines embed. C++ standard library only,

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""Error against time for the bake's estimators on the bundled Cornell box (issue 4's chart).
+"""Error against time for the bake's estimators on the bundled Cornell box (README "How it bakes, and how well").
 
-  /usr/bin/python3 scripts/chart_convergence.py [--probebake BIN] [--out docs/convergence]
+  scripts/chart_convergence.py [--probebake BIN] [--out docs/convergence]
 
 Probes: 27 points in free air above the blocks. Reference: the unbiased MIS estimator at
 2^18 paths per probe (its own standard error is printed). Each estimator is baked at
@@ -19,11 +19,10 @@ import re
 import subprocess
 import tempfile
 
+from probe_irradiance import AXES, axis_irradiance
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
-A = (math.pi, 2 * math.pi / 3, math.pi / 4)
-BAND = (0, 1, 1, 1, 2, 2, 2, 2, 2)
 METHODS = [
     ("plain MC", ["--estimator", "plain"]),
     ("low-discrepancy", ["--estimator", "ld"]),
@@ -33,28 +32,14 @@ METHODS = [
 ]
 
 
-def basis(x, y, z):
-    return (0.282094791773878143, 0.488602511902919921 * y, 0.488602511902919921 * z,
-            0.488602511902919921 * x, 1.092548430592079070 * x * y,
-            1.092548430592079070 * y * z, 0.315391565252520006 * (3 * z * z - 1),
-            1.092548430592079070 * x * z, 0.546274215296039535 * (x * x - y * y))
-
-
-def irradiance(sh):
-    out = []
-    for n in AXES:
-        b = basis(*n)
-        out += [sum(A[BAND[i]] * b[i] * sh[i][c] for i in range(9)) for c in range(3)]
-    return out
-
-
 def bake(pb, scene, positions, out, args):
     r = subprocess.run([pb, scene, "-o", out, "--positions", positions, "--threads", "2"] + args,
                        capture_output=True, text=True, check=True)
     seconds = float(re.search(r"baked \d+ probes in ([0-9.eE+-]+) s", r.stderr).group(1))
-    info = json.loads(subprocess.run([pb, "info", "--json", out], capture_output=True,
-                                     text=True, check=True).stdout)
-    return seconds, [irradiance(p["radiance_sh"]) for p in info["probes"]]
+    with open(positions) as f:
+        points = json.load(f)
+    return seconds, [[v for axis in AXES for v in e[axis]]
+                     for e in axis_irradiance(pb, out, points)]
 
 
 def main():

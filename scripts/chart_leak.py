@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""Light leaking through a wall, with and without visibility (issue 5's leak chart).
+"""Light leaking through a wall, with and without visibility (README, the leak chart).
 
-  /usr/bin/python3 scripts/chart_leak.py [--probebake BIN] [--out docs/leak]
+  scripts/chart_leak.py [--probebake BIN] [--out docs/leak]
 
 Bakes scenes/two_rooms.gltf (lit room x < 0, dark room x > 0, 2 cm wall at x = 0, probes
 0.5 m apart with planes at x = +-0.25) and samples the run-time interpolation along

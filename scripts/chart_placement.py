@@ -1,10 +1,10 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Interpolation error (the run time's: tetrahedral x visibility) at 1000 held-out checkpoints
 baked directly, against probe count, for three placements of
 one scene: plain grid, geometry-adaptive octree (--adaptive-levels 2), and error-driven
 (a coarse grid, then --refine-error and --prune-error). Writes docs/placement.{csv,png}.
 Default scene: shared zdm2 (multi-room, lit by --sky 1,1,1); else the bundled two_rooms.
-Usage: /usr/bin/python3 scripts/chart_placement.py [scene.glb] [--sky r,g,b]"""
+Usage: scripts/chart_placement.py [scene.glb] [--sky r,g,b]"""
 import csv, json, os, subprocess, sys, tempfile
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Bakes the Cycles reference scenes at the reference probe positions and compares irradiance.
 
 The reference (the team's shared/reference folder, not part of this repository) holds Blender
@@ -6,7 +6,7 @@ Cycles panoramas projected onto probebake's SH basis. For every reference probe 
 same scene at the same position with the same constant background, reconstructs E(n) from our
 L2 SH for n = +-X, +-Y, +-Z, and compares with the reference's `irradiance_6dir_from_sh`.
 
-  python3 scripts/compare_reference.py [--reference DIR] [--probebake BIN] [--samples N]
+  scripts/compare_reference.py [--reference DIR] [--probebake BIN] [--samples N]
         [--csv OUT.csv] [extra probebake args...]
 
 Error per probe and axis: |E_ours - E_ref| / E_ref,max(probe) per channel, where
@@ -25,24 +25,11 @@ import subprocess
 import sys
 import tempfile
 
+from probe_irradiance import axis_irradiance
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-AXES = {"+X": (1, 0, 0), "-X": (-1, 0, 0), "+Y": (0, 1, 0), "-Y": (0, -1, 0),
-        "+Z": (0, 0, 1), "-Z": (0, 0, -1)}
-A = (math.pi, 2 * math.pi / 3, math.pi / 4)
-BAND = (0, 1, 1, 1, 2, 2, 2, 2, 2)
-
-
-def basis(x, y, z):
-    return (0.282094791773878143, 0.488602511902919921 * y, 0.488602511902919921 * z,
-            0.488602511902919921 * x, 1.092548430592079070 * x * y,
-            1.092548430592079070 * y * z, 0.315391565252520006 * (3 * z * z - 1),
-            1.092548430592079070 * x * z, 0.546274215296039535 * (x * x - y * y))
-
-
-def irradiance(sh, n):
-    b = basis(*n)
-    return [sum(A[BAND[i]] * b[i] * sh[i][c] for i in range(9)) for c in range(3)]
+AXES = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
 
 
 def cases(reference):
@@ -95,13 +82,14 @@ def main():
             if r.returncode != 0:
                 print("%s: probebake failed (%d): %s" % (case, r.returncode, r.stderr.strip()))
                 continue
-            info = json.loads(subprocess.run([a.probebake, "info", "--json", out],
+            info = json.loads(subprocess.run([a.probebake, "info", "--json", "--probes", out],
                                              capture_output=True, text=True, check=True).stdout)
-            for ours, theirs in zip(info["probes"], ref["probes"]):
+            ours_e = axis_irradiance(a.probebake, out, [p["position"] for p in info["probes"]])
+            for ours, e_axes, theirs in zip(info["probes"], ours_e, ref["probes"]):
                 ref_e = theirs["irradiance_6dir_from_sh"]
                 emax = max(max(v) for v in ref_e.values())
-                for axis, n in AXES.items():
-                    e = irradiance(ours["radiance_sh"], n)
+                for axis in AXES:
+                    e = e_axes[axis]
                     for ch in range(3):
                         rv = ref_e[axis][ch]
                         rows.append({

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes probebake's bundled test scenes into scenes/ (self-contained glTF 2.0, base64 buffers).
 
   cornell_box.gltf  Cornell box in metres: red/green side walls, white floor, ceiling and back
@@ -10,7 +10,7 @@
   two_rooms.gltf    two closed 2 x 2 x 2 m rooms side by side, split by a 2 cm wall at x = 0;
                     only the left room (x < 0) has a ceiling light: the light-leak test.
 
-Run from anywhere: python3 scripts/make_scenes.py. Output is deterministic.
+Run from anywhere: scripts/make_scenes.py. Output is deterministic.
 """
 import base64
 import json

@@ -20,7 +20,7 @@ TEST(Dering, SingleSunRingsNegativeAndTheWindowRemovesIt) {
   ShRgb sh = deltaLight(0, 1, 0);
   const double before = minimumIrradiance(sh, 0);
   // L2 of a delta: E(-n) = 1/4 - 1/2 + 5/16 = 1/16 = +0.0625 straight behind, but the minimum
-  // lies off-axis and is negative (DESIGN.md: about -4% of the peak 1.0625).
+  // lies off-axis and is negative (docs/DESIGN.md: about -4% of the peak 1.0625).
   EXPECT_LT(before, -0.02);
   EXPECT_GT(before, -0.08);
   const float s = deringToNonNegative(&sh);

@@ -59,7 +59,7 @@ TEST(Sh, BasisIsOrthonormal) {
 }
 
 TEST(Sh, BasisMatchesDesignConstantsWithoutCondonShortleyPhase) {
-  // DESIGN.md §3: every constant positive; Y1-1 ~ y, Y10 ~ z, Y11 ~ x.
+  // docs/DESIGN.md "Conventions": every constant positive; Y1-1 ~ y, Y10 ~ z, Y11 ~ x.
   const double s = 1 / std::sqrt(3.0);
   const auto b = shBasis<double>(s, s, s);
   EXPECT_NEAR(b[0], 0.282095, 1e-6);

@@ -1,7 +1,7 @@
 // Deringing: the smallest per-probe window that makes reconstructed irradiance non-negative.
 //
 // L2 SH of a concentrated light rings: E(n) goes negative behind it (about -4% of the peak
-// for a single sun, DESIGN.md §4), and a fixed window can make that worse. Here each probe
+// for a single sun, docs/DESIGN.md, "traps"), and a fixed window can make that worse. Here each probe
 // gets the Gaussian window w_l = exp(-s l(l+1)) (bands 0, 1, 2 scaled by 1, e^-2s, e^-6s)
 // with the smallest s >= 0 for which min over all directions and channels of E(n) >= 0,
 // found by bisection. s -> infinity leaves band 0 only, so a solution exists whenever every

@@ -1,5 +1,5 @@
 // Embree 3 behind one adapter: the only file that includes rtcore.h.
-// Embree aborts on a NaN/Inf ray (DESIGN.md §4), so every ray is checked here first.
+// Embree aborts on a NaN/Inf ray (docs/DESIGN.md, "traps"), so every ray is checked here first.
 #pragma once
 
 #include <memory>

@@ -5,7 +5,7 @@
 //
 // Debian's TetGen 1.5.0 kills the process (SIGABRT / SIGSEGV, no exception) on fewer than 4
 // points, coplanar, collinear or identical points, NaN/Inf, and extreme extent ratios, and it
-// is not thread-safe (DESIGN.md §4). So input is classified first, calls are serialised, and
+// is not thread-safe (docs/DESIGN.md, "traps"). So input is classified first, calls are serialised, and
 // TetGen runs in a forked child: whatever it does, this process survives and reports.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Random streams and direction samplers for the bake.
-// Determinism (DESIGN.md §1): every probe draws from its own stream, derived only from
+// Determinism (docs/DESIGN.md "Conventions"): every probe draws from its own stream, derived only from
 // (seed, stable probe id), so results do not depend on thread count or scheduling.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Errors that are the input's or the environment's fault (STYLE.md, tier two). Contract
+// Errors that are the input's or the environment's fault (docs/DESIGN.md "Layout rules"). Contract
 // violations are bugs and abort; warnings go to the Reporter.
 #pragma once
 

@@ -1,5 +1,5 @@
 // glTF 2.0 (.gltf / .glb) -> Scene. The only file that includes tiny_gltf.h.
-// tinygltf is a parser, not a validator (DESIGN.md §4): this adapter confines file access to
+// tinygltf is a parser, not a validator (docs/DESIGN.md, "traps"): this adapter confines file access to
 // the asset's folder, checks asset.version, bounds-checks every accessor, walks the node
 // graph with cycle detection and turns every exception into a Status.
 #pragma once

@@ -1,5 +1,5 @@
 // The imported scene as plain data: world-space triangles with Lambertian materials and a
-// constant sky. Units (DESIGN.md §3): metres, emission and sky radiance in cd/m^2.
+// constant sky. Units (docs/DESIGN.md "Conventions"): metres, emission and sky radiance in cd/m^2.
 #pragma once
 
 #include <glm/glm.hpp>

@@ -1,4 +1,4 @@
-// Where probes go (DESIGN.md §2, "place"): a light grid over the scene bounds or over each
+// Where probes go (docs/DESIGN.md "Data flow", placement): a light grid over the scene bounds or over each
 // authored volume, authored markers, optional geometry-adaptive refinement, then validity
 // (relocate or drop probes inside geometry) and merging of near-duplicates. Every candidate
 // keeps a record of what happened to it, for the report and the debug output.

@@ -1,4 +1,4 @@
-// Real L2 spherical harmonics in probebake's fixed convention (DESIGN.md §3):
+// Real L2 spherical harmonics in probebake's fixed convention (docs/DESIGN.md "Conventions", formats/SPEC.md):
 // orthonormal, ACN order i = l(l+1)+m, no Condon–Shortley phase (every constant positive),
 // evaluated for a unit direction (x, y, z) in glTF world axes (+Y up).
 // This is the basis of Ramamoorthi & Hanrahan, "An Efficient Representation for Irradiance
@@ -45,7 +45,7 @@ constexpr double kShCosineLobe[kShBands] = {3.14159265358979323846, 2.0943951023
 constexpr float kAxisNormals[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 
 // Irradiance (lux when the SH holds radiance in cd/m^2) arriving at a surface with unit
-// normal n, reconstructed from radiance SH. May be negative: L2 SH rings (DESIGN.md §4).
+// normal n, reconstructed from radiance SH. May be negative: L2 SH rings (docs/DESIGN.md, "traps").
 std::array<float, 3> irradianceFromRadianceSh(const ShRgb& sh, float nx, float ny, float nz);
 
 }  // namespace probebake
