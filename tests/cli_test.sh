@@ -63,6 +63,35 @@ expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/keep.bin"
 cmp -s "$T/keep.bin" "$T/keep.orig" || fail "earlier output changed by a failed run"
 ls -a "$T" | grep -q 'tmp-' && fail "temporary file left behind"
 
+# Hostile outputs and inputs (checked before any work): an output that is not a regular file,
+# an output naming an input, inputs that are FIFOs, coordinates rays cannot reach, results
+# beyond float range, more positions than the probe limit. Each: one error line, no output,
+# the earlier output intact.
+mkfifo "$T/fifo"
+expect 64 "not a regular file" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/fifo" --samples 8
+[ -p "$T/fifo" ] || fail "-o at a FIFO replaced it"
+cp "$SRC/scenes/furnace_box.gltf" "$T/self.gltf"
+expect 64 "would overwrite the input" -- "$PB" "$T/self.gltf" -o "$T/self.gltf" --samples 8
+cmp -s "$T/self.gltf" "$SRC/scenes/furnace_box.gltf" || fail "-o naming the scene changed it"
+mkdir -p "$T/report_dir" "$T/dbg/view.exr"
+expect 64 "report_dir" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/keep.bin" --samples 8 --report "$T/report_dir"
+expect 64 "view.exr" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/keep.bin" --samples 8 --debug-dir "$T/dbg"
+cmp -s "$T/keep.bin" "$T/keep.orig" || fail "a refused output path changed the earlier output"
+expect 74 "not a regular file" -- timeout 20 "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --positions "$T/fifo"
+expect 74 "not a regular file" -- timeout 20 "$PB" info "$T/fifo"
+echo '[[2e18,1,0]]' >"$T/far.json"
+expect 65 "far.json: /0/0" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --positions "$T/far.json"
+python3 - "$SRC/scenes/point_light_room.gltf" "$T/hot.gltf" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = 3.4e38
+json.dump(d, open(sys.argv[2], "w"))
+PY
+expect 65 "cannot be stored" -- "$PB" "$T/hot.gltf" -o "$T/hot.bin" --samples 4 --visibility-resolution 0
+[ -e "$T/hot.bin" ] && fail "a result the reader refuses was written"
+echo '[[0.1,0.1,0.1],[0.2,0.1,0.1],[0.1,0.2,0.1],[0.1,0.1,0.2],[0.2,0.2,0.2]]' >"$T/five.json"
+expect 64 "probe limit of 4" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --positions "$T/five.json" --max-probes 4
+
 # Success: quiet means nothing at all; info reads it back; --json parses.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"

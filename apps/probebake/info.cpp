@@ -14,7 +14,8 @@ namespace probebake {
 
 bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* size, int* exit_code) {
   std::vector<uint8_t> bytes;
-  const Status read = readFile(path, &bytes);
+  // The magic first: a file of another kind is refused before the rest of it is read.
+  const Status read = readFile(path, &bytes, kProbeFileMagicSize, probeFileMagicError);
   if (!read.isOk()) {
     std::fprintf(stderr, "error: %s\n", read.message().c_str());
     *exit_code = exitCodeFor(read.code());

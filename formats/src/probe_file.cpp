@@ -288,6 +288,17 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
   return std::move(w.bytes);
 }
 
+std::string probeFileMagicError(const uint8_t* data, size_t size) {
+  if (size < kProbeFileMagicSize || data == nullptr)
+    return "header: file is " + std::to_string(size) + " bytes, a header needs " +
+           std::to_string(kHeaderSize);
+  if (std::memcmp(data, kMagic, kProbeFileMagicSize) == 0) return {};
+  if (data[0] == 0x89 && data[1] == 'P' && data[2] == 'R' && data[3] == 'B')
+    return "header offset 4: magic line-ending bytes changed (expected 0d 0a 1a 0a): "
+           "the file went through a text-mode transfer";
+  return "header offset 0: not a probes.bin file (magic mismatch)";
+}
+
 DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
   DecodeResult r;
   auto fail = [&](const std::string& m) {
@@ -300,12 +311,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
   if (size < kHeaderSize)
     return fail("header: file is " + std::to_string(size) + " bytes, a header needs " +
                 std::to_string(kHeaderSize));
-  if (std::memcmp(data, kMagic, 8) != 0) {
-    if (data[0] == 0x89 && data[1] == 'P' && data[2] == 'R' && data[3] == 'B')
-      return fail("header offset 4: magic line-ending bytes changed (expected 0d 0a 1a 0a): "
-                  "the file went through a text-mode transfer");
-    return fail("header offset 0: not a probes.bin file (magic mismatch)");
-  }
+  if (const std::string magic = probeFileMagicError(data, size); !magic.empty()) return fail(magic);
   const uint16_t major = getU16(data + 8), minor = getU16(data + 10);
   if (major != kProbeFileVersionMajor)
     return fail("header offset 8: version " + std::to_string(major) + "." +

@@ -39,9 +39,16 @@ bool finite(const glm::vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
+// Embree asserts (and so aborts) unless |origin| and |direction| components are below its
+// FLT_LARGE (1.844e18) and 0 <= t_near <= t_far: such rays are refused here, as misses.
+bool traceable(const glm::vec3& v) {
+  return std::abs(v.x) < kMaxTraceableCoordinate && std::abs(v.y) < kMaxTraceableCoordinate &&
+         std::abs(v.z) < kMaxTraceableCoordinate;
+}
+
 bool validRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far) {
-  return finite(o) && finite(d) && std::isfinite(t_near) && !std::isnan(t_far) &&
-         t_near <= t_far && (d.x != 0 || d.y != 0 || d.z != 0);
+  return finite(o) && finite(d) && traceable(o) && traceable(d) && std::isfinite(t_near) &&
+         t_near >= 0 && !std::isnan(t_far) && t_near <= t_far && (d.x != 0 || d.y != 0 || d.z != 0);
 }
 
 RTCRay makeRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far) {

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -71,29 +72,48 @@ Status commitFile(const std::string& temporary, const std::string& target) {
   return Status::ok();
 }
 
-Status readFile(const std::string& path, std::vector<uint8_t>* bytes) {
+Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t head_size,
+                const std::function<std::string(const uint8_t*, size_t)>& check_head) {
   bytes->clear();
-  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // Non-blocking open: opening a FIFO for reading would otherwise wait for a writer forever.
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) return ioError(path, "cannot open");
   struct stat st {};
   if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     close(fd);
     return {ErrorCode::kIo, path + ": not a regular file"};
   }
-  bytes->resize(size_t(st.st_size));
+  fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  const size_t size = size_t(st.st_size);
   size_t done = 0;
-  while (done < bytes->size()) {
-    const ssize_t got = read(fd, bytes->data() + done, bytes->size() - done);
-    if (got < 0 && errno == EINTR) continue;
-    if (got <= 0) {
-      const Status s = ioError(path, "read failed");
+  auto readUpTo = [&](size_t end) -> Status {
+    while (done < end) {
+      const ssize_t got = read(fd, bytes->data() + done, end - done);
+      if (got < 0 && errno == EINTR) continue;
+      if (got <= 0) return ioError(path, "read failed");
+      done += size_t(got);
+    }
+    return Status::ok();
+  };
+  if (check_head) {
+    const size_t head = std::min(size, head_size);
+    bytes->resize(head);
+    Status s = readUpTo(head);
+    if (s.isOk()) {
+      const std::string error = check_head(bytes->data(), head);
+      if (!error.empty()) s = {ErrorCode::kBadInput, path + ": " + error};
+    }
+    if (!s.isOk()) {
       close(fd);
+      bytes->clear();
       return s;
     }
-    done += size_t(got);
   }
+  bytes->resize(size);
+  const Status s = readUpTo(size);
   close(fd);
-  return Status::ok();
+  if (!s.isOk()) bytes->clear();
+  return s;
 }
 
 }  // namespace probebake

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,11 @@ Status commitFile(const std::string& temporary, const std::string& target);
 Status writeTemporary(const std::string& temporary, const std::string& target,
                       const std::vector<uint8_t>& bytes);
 
-// Reads a whole file (for probe files and positions).
-Status readFile(const std::string& path, std::vector<uint8_t>* bytes);
+// Reads a whole regular file (for probe files and positions); a FIFO, device or folder is
+// refused without blocking. With `check_head`, the first `head_size` bytes (fewer in a
+// shorter file) are read and checked first, so a file of the wrong kind is refused before the
+// rest is read; a non-empty string it returns is the error (kBadInput, prefixed by the path).
+Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t head_size = 0,
+                const std::function<std::string(const uint8_t*, size_t)>& check_head = nullptr);
 
 }  // namespace probebake

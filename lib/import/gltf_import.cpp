@@ -740,7 +740,10 @@ Status Importer::readAuthoring(int node_index, const tinygltf::Node& node,
   const bool is_volume = volume && (volume->IsObject() || truthy(*volume));
   if (is_probe && is_volume) return bad(np, "a node is either a probe marker or a volume, not both");
   if (is_probe) {
-    scene_->markers.push_back(glm::vec3(world_from_node[3]));
+    const glm::vec3 at(world_from_node[3]);
+    if (!(glm::all(glm::lessThan(glm::abs(at), glm::vec3(kMaxTraceableCoordinate)))))
+      return bad(np, "the probe marker lies at a coordinate beyond 1e18, where rays cannot be traced");
+    scene_->markers.push_back(at);
     scene_->marker_nodes.push_back(uint32_t(node_index));
     ++scene_->counts.markers;
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/atomic_file.h"
+#include "import/scene.h"
 
 namespace probebake {
 
@@ -43,6 +44,9 @@ Status readPositionsFile(const std::string& path, std::vector<glm::vec3>* out) {
       if (!v.is_number() || !std::isfinite(v.get<double>()))
         return {ErrorCode::kBadInput,
                 path + ": " + pointer + "/" + std::to_string(k) + ": expected a finite number"};
+      if (std::abs(v.get<double>()) >= double(kMaxTraceableCoordinate))
+        return {ErrorCode::kBadInput, path + ": " + pointer + "/" + std::to_string(k) +
+                                          ": beyond 1e18, where rays cannot be traced"};
       p[k] = v.get<float>();
     }
     out->push_back(p);

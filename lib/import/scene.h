@@ -12,6 +12,11 @@
 
 namespace probebake {
 
+// The largest coordinate magnitude a probe position may have: Embree refuses (asserts on)
+// rays whose origin lies beyond its FLT_LARGE, 1.844e18, so probes out there are refused at
+// input and such rays are treated as misses.
+constexpr float kMaxTraceableCoordinate = 1e18f;
+
 // glTF alphaMode. MASK keeps a hit whose coverage is >= alpha_cutoff; BLEND keeps it with
 // probability equal to the coverage (stochastic transparency, from a hash of the ray, so the
 // bake stays deterministic).

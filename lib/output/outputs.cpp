@@ -103,6 +103,13 @@ Status writeOutputs(const PipelineSettings& settings, const BakeOutputs& out,
   std::string error;
   const std::vector<uint8_t> bytes = encodeProbeFile(out.file, &error);
   if (bytes.empty()) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
+  // Never write what the reader refuses: non-finite SH or depth moments come from inputs
+  // beyond float range (a light of 1e38 cd, a scene 1e13 units across).
+  const DecodeResult check = decodeProbeFile(bytes.data(), bytes.size());
+  if (!check.ok)
+    return {ErrorCode::kBadInput, settings.scene_path + ": the bake's result cannot be stored (" +
+                                      check.error + "); the scene's lights or size are beyond "
+                                      "what float32 probes can hold"};
   Stager stager;
   const Status staging = stageAll(settings, out, bytes, reporter, *result, &stager);
   if (!staging.isOk()) {

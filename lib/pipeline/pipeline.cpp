@@ -37,7 +37,7 @@ Status readInputs(const PipelineSettings& settings, Inputs* in) {
     PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &in->positions));
   if (!settings.reference_path.empty()) {
     std::vector<uint8_t> bytes;
-    PB_RETURN_IF_ERROR(readFile(settings.reference_path, &bytes));
+    PB_RETURN_IF_ERROR(readFile(settings.reference_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
     DecodeResult ref = decodeProbeFile(bytes.data(), bytes.size());
     if (!ref.ok) return {ErrorCode::kBadInput, settings.reference_path + ": " + ref.error};
     in->reference = std::move(ref.file);
@@ -82,6 +82,10 @@ Status placeStage(const PipelineSettings& settings, const Scene& scene, const Ra
                    std::to_string(placed.count(ProbeStatus::kInside)) + " dropped inside, " +
                    std::to_string(placed.count(ProbeStatus::kBelowGround)) + " below ground, " +
                    std::to_string(placed.count(ProbeStatus::kMerged)) + " merged");
+  for (size_t i = 0; i < probes->size(); ++i)
+    if (!glm::all(glm::lessThan(glm::abs(probes->positions[i]), glm::vec3(kMaxTraceableCoordinate))))
+      return {ErrorCode::kBadInput, settings.scene_path + ": probe " + std::to_string(i) +
+                                        " lies beyond 1e18 in scene units, where rays cannot be traced"};
   if (probes->size() == 0)
     return {ErrorCode::kBadInput, settings.scene_path +
                                       ": every candidate probe lies inside geometry; give "
@@ -134,8 +138,20 @@ Status bakeStage(const PipelineSettings& settings, const Scene& scene, const Ray
   return bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, rays);
 }
 
+// Probe priority, with the held-out error of the set before it (the final set is evaluated
+// in finishFile, with the file's own depth moments).
 Status priorityStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                     Reporter& reporter, ProbeSet* probes, Cells* cells, PipelineResult* result) {
+                     const HeldOut& held_out, Reporter& reporter, ProbeSet* probes, Cells* cells,
+                     PipelineResult* result) {
+  if (!held_out.empty()) {
+    const bool vis = settings.visibility_resolution > 0;
+    const Visibility moments = vis ? computeDepthMoments(tracer, probes->positions,
+                                                         settings.visibility_resolution,
+                                                         visibilityDistance(scene))
+                                   : Visibility{};
+    PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes->positions, probes->radianceSh(),
+                                       vis ? &moments : nullptr, &result->evaluation_before));
+  }
   PrioritySettings ps = settings.priority;
   ps.visibility_resolution = settings.visibility_resolution;
   ps.visibility_distance = visibilityDistance(scene);
@@ -197,7 +213,8 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
   ProbeSet probes;
-  PB_RETURN_IF_ERROR(placeStage(settings, scene, *tracer, std::move(in.positions), reporter, result, &probes));
+  PB_RETURN_IF_ERROR(
+      placeStage(settings, scene, *tracer, std::move(in.positions), reporter, result, &probes));
   // Cells first: a probe set the interpolation cannot use fails before the expensive bake.
   Cells cells;
   PB_RETURN_IF_ERROR(cellStage(probes, reporter, &cells, &result->cells));
@@ -206,24 +223,17 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   const auto bake_start = Clock::now();
   PB_RETURN_IF_ERROR(bakeStage(settings, scene, *tracer, cells, reporter, &probes, &result->rays));
   HeldOut held_out;
-  PB_RETURN_IF_ERROR(bakeHeldOut(scene, *tracer, settings.bake, settings.evaluate_points, &held_out));
+  PB_RETURN_IF_ERROR(
+      bakeHeldOut(scene, *tracer, settings.bake, settings.evaluate_points, &held_out));
   if (settings.prioritized()) {
-    if (!held_out.empty()) {
-      const Visibility moments =
-          settings.visibility_resolution > 0
-              ? computeDepthMoments(*tracer, probes.positions, settings.visibility_resolution, visibilityDistance(scene))
-              : Visibility{};
-      PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes.positions, probes.radianceSh(),
-                                         settings.visibility_resolution > 0 ? &moments : nullptr,
-                                         &result->evaluation_before));
-    }
-    PB_RETURN_IF_ERROR(priorityStage(settings, scene, *tracer, reporter, &probes, &cells, result));
+    PB_RETURN_IF_ERROR(priorityStage(settings, scene, *tracer, held_out, reporter, &probes, &cells, result));
     PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
   }
   result->bake_seconds = secondsSince(bake_start);
 
   out->file = probeFileFrom(probes, result->placed, std::move(cells));
-  PB_RETURN_IF_ERROR(finishFile(settings, scene, *tracer, probes, held_out, reporter, &out->file, result));
+  PB_RETURN_IF_ERROR(
+      finishFile(settings, scene, *tracer, probes, held_out, reporter, &out->file, result));
   if (!settings.debug_dir.empty()) {
     reporter.stage("view: rendering the scene with interpolated probe lighting");
     out->view = sceneView(scene, *tracer, out->file, 480, 360,

@@ -271,6 +271,10 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
     case PlacementMode::kPositions:
       if (settings.positions.empty())
         return {ErrorCode::kUsage, "placement 'positions' needs a positions file"};
+      if (settings.positions.size() > settings.grid.max_probes)
+        return {ErrorCode::kUsage, std::to_string(settings.positions.size()) +
+                                       " given positions exceed the probe limit of " +
+                                       std::to_string(settings.grid.max_probes)};
       for (size_t i = 0; i < settings.positions.size(); ++i) {
         PlacedProbe p;
         p.candidate = p.position = settings.positions[i];

@@ -114,6 +114,12 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& file, std::string* error);
 
 DecodeResult decodeProbeFile(const uint8_t* data, size_t size);
 
+// The first check decodeProbeFile makes, on the first kProbeFileMagicSize bytes alone: empty
+// when they are probes.bin's magic, else the error decodeProbeFile would give. Lets a reader
+// refuse a file that is not a probe file before reading all of it.
+constexpr size_t kProbeFileMagicSize = 8;
+std::string probeFileMagicError(const uint8_t* data, size_t size);
+
 // IEEE 754 binary16 conversions (round to nearest even; overflow to infinity).
 uint16_t floatToHalf(float f);
 float halfToFloat(uint16_t h);
