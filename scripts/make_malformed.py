@@ -156,8 +156,12 @@ add("marker_not_boolean.gltf", case(setp(["nodes", 0, "extras"], {"probebake": {
 add("volume_bad_spacing.gltf",
     case(setp(["nodes", 0, "extras"], {"probebake": {"volume": True, "spacing": -1}})), 65,
     "/nodes/0/extras/probebake/spacing")
-add("scene_out_of_range.gltf", case(lambda d: None), 64, "--scene 5", "--scene 5")
+add("scene_out_of_range.gltf", case(lambda d: None), 64, "scene 5", "--scene 5")
+add("unbacked_huge_count.gltf",
+    case(seq(setp(["accessors", 0, "count"], 100000000), lambda d: d["accessors"][0].pop("bufferView"))),
+    65, "/accessors/0/count")
 add("glb_bad_version.glb", b"glTF" + struct.pack("<II", 7, 20) + b"\0" * 8, 65, "glb_bad_version.glb")
+add("glb_version_1.glb", b"glTF" + struct.pack("<II", 1, 20) + b"\0" * 8, 69, "glTF 1.0 binary")
 add("glb_truncated.glb", b"glTF" + struct.pack("<II", 2, 4000) + struct.pack("<I", 100) + b"JSON{", 65,
     "glb_truncated.glb")
 

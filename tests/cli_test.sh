@@ -92,6 +92,10 @@ expect 65 "cannot be stored" -- "$PB" "$T/hot.gltf" -o "$T/hot.bin" --samples 4 
 echo '[[0.1,0.1,0.1],[0.2,0.1,0.1],[0.1,0.2,0.1],[0.1,0.1,0.2],[0.2,0.2,0.2]]' >"$T/five.json"
 expect 64 "probe limit of 4" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --positions "$T/five.json" --max-probes 4
 
+expect 64 "spacing is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --spacing nan
+expect 64 "clamp is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --clamp nan
+expect 64 "NaN" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --fail nan
+
 # Success: quiet means nothing at all; info reads it back; --json parses.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"

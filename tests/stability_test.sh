@@ -9,7 +9,7 @@ SCENE="$SRC/scenes/furnace_box.gltf"
 # case NAME EXPECT(kind|error) JSON-or-@python
 run_case() {
   local name=$1 expect=$2
-  "$PB" -q "$SCENE" -o "$T/$name.bin" --positions "$T/$name.json" --samples 2 \
+  "$PB" -q "$SCENE" -o "$T/$name.bin" --positions "$T/$name.json" --samples 2 --max-probes 1000000 \
     --visibility-resolution 0 >"$T/out" 2>"$T/err"
   local rc=$?
   if [ $rc -ge 128 ] || { [ $rc -ne 0 ] && [ $rc -ne 65 ]; }; then

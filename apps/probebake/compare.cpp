@@ -45,6 +45,8 @@ int runCompareVerb(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     return usageError("compare", e.what());
   }
+  for (double v : {fail, fail_percent, hard_fail, warn, warn_percent})
+    if (std::isnan(v)) return usageError("compare", "a threshold is NaN; thresholds are numbers");
   DecodeResult a, b;
   int code = 0;
   if (!loadProbeFile(a_path, &a, nullptr, &code) || !loadProbeFile(b_path, &b, nullptr, &code))

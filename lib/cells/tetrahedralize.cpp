@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #define TETLIBRARY  // Debian builds libtet with it: declares the switch-string entry point
 #include <tetgen.h>
@@ -99,6 +100,7 @@ Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>*
   std::lock_guard<std::mutex> lock(serialise);
   int fds[2];
   if (pipe(fds) != 0) return {ErrorCode::kInternal, "TetGen: cannot create a pipe"};
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     close(fds[0]);
@@ -106,7 +108,10 @@ Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>*
     return {ErrorCode::kInternal, "TetGen: cannot fork"};
   }
   if (pid == 0) {
-    // Child: TetGen prints to stdout; silence it. Only async-signal-safe exits from here on.
+    // Child: dies with the baker (a kill -9 of the parent must not orphan a long TetGen run),
+    // and TetGen prints to stdout, so silence it. Only async-signal-safe exits from here on.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(70);  // the parent died before prctl took effect
     close(fds[0]);
     const int devnull = open("/dev/null", O_WRONLY);
     if (devnull >= 0) dup2(devnull, STDOUT_FILENO);

@@ -24,9 +24,17 @@ std::string temporaryPathFor(const std::string& target) {
       .string();
 }
 
+Status claimTemporary(const std::string& temporary, const std::string& target) {
+  unlink(temporary.c_str());
+  const int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) return ioError(target, "cannot write");
+  close(fd);
+  return Status::ok();
+}
+
 Status writeTemporary(const std::string& temporary, const std::string& target,
                       const std::vector<uint8_t>& bytes) {
-  const int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return ioError(target, "cannot write");
   size_t done = 0;
   while (done < bytes.size()) {

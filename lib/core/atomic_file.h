@@ -14,6 +14,11 @@ namespace probebake {
 // A temporary path in the same folder as `target` (so rename is atomic), unique per process.
 std::string temporaryPathFor(const std::string& target);
 
+// Creates `temporary` afresh as an empty regular file of ours: whatever stood at that name (a
+// leftover, or a symlink planted to redirect the write) is removed first, and the creation is
+// exclusive and follows no link. Call before any writer opens the temporary.
+Status claimTemporary(const std::string& temporary, const std::string& target);
+
 // Flushes an already written file to disk.
 Status syncFile(const std::string& path);
 

@@ -21,6 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Resource limits (README "Resource limits"), each checked before the allocation it bounds.
+constexpr size_t kMaxUnbackedElements = size_t(1) << 24;         // zero-filled accessor elements
+constexpr uint64_t kMaxDecodedAccessorBytes = uint64_t(8) << 30;  // all accessors, as doubles
 constexpr int kMaxJsonDepth = 128;  // nlohmann's recursive parser overflows the stack far deeper
 
 // Extensions whose presence in extensionsRequired we honour (or can ignore without changing
@@ -238,6 +241,7 @@ class Importer {
   uint32_t default_material_ = 0;
   std::vector<PunctualLight> light_defs_;  // model lights in local space, by index
   std::map<int, int32_t> decoded_;         // glTF texture -> Scene texture (-1: failed)
+  uint64_t accessor_bytes_ = 0;            // accessor data decoded so far (kMaxDecodedAccessorBytes)
   size_t decoded_bytes_ = 0;
 };
 
@@ -278,7 +282,16 @@ Status Importer::readRaw(int a, const std::string& pointer, std::vector<double>*
   // A million vertices per accessor is common; a billion is a malformed count.
   if (acc.count > (size_t(1) << 28)) return bad(ap + "/count", "count " + std::to_string(acc.count) + " is too large");
   const size_t element = cs * size_t(nc);
-  out->assign(acc.count * size_t(nc), 0.0);  // no bufferView: zeros (glTF 2.0 §3.6.2.3)
+  // No bufferView: zeros (glTF 2.0 §3.6.2.3), which cost memory but no file bytes, so a tiny
+  // file could ask for gigabytes: such accessors are capped, and all decoding has a budget.
+  if (acc.bufferView < 0 && acc.count > kMaxUnbackedElements)
+    return bad(ap + "/count", "count " + std::to_string(acc.count) + " with no bufferView: at most " +
+                                  std::to_string(kMaxUnbackedElements) + " zero-filled elements");
+  accessor_bytes_ += uint64_t(acc.count) * uint64_t(nc) * sizeof(double);
+  if (accessor_bytes_ > kMaxDecodedAccessorBytes)
+    return bad(ap, "the scene's accessors decode to more than " +
+                       std::to_string(kMaxDecodedAccessorBytes >> 30) + " GiB");
+  out->assign(acc.count * size_t(nc), 0.0);
   if (acc.bufferView >= 0) {
     size_t stride = element;
     if (size_t(acc.bufferView) < model_.bufferViews.size() &&
@@ -905,6 +918,14 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
   if (glb) {
     if (bytes.size() < 20)
       return {ErrorCode::kBadInput, path + ": GLB header is truncated"};
+    const uint32_t version = uint32_t(bytes[4]) | uint32_t(bytes[5]) << 8 |
+                             uint32_t(bytes[6]) << 16 | uint32_t(bytes[7]) << 24;
+    if (version == 1)
+      return {ErrorCode::kUnsupported, path + ": GLB header offset 4: a glTF 1.0 binary is not "
+                                              "supported (glTF 2.x only)"};
+    if (version != 2)
+      return {ErrorCode::kBadInput, path + ": GLB header offset 4: container version " +
+                                        std::to_string(version) + " does not exist (expected 2)"};
     const uint32_t len = uint32_t(bytes[12]) | uint32_t(bytes[13]) << 8 |
                          uint32_t(bytes[14]) << 16 | uint32_t(bytes[15]) << 24;
     json += 20;

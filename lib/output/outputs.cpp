@@ -39,9 +39,9 @@ class Stager {
   Status stage(const std::string& target,
                const std::function<Status(const std::string& temporary)>& write) {
     const std::string tmp = temporaryPathFor(target);
-    const Status s = write(tmp);
-    if (s.isOk()) staged_.emplace_back(tmp, target);
-    return s;
+    PB_RETURN_IF_ERROR(claimTemporary(tmp, target));
+    staged_.emplace_back(tmp, target);  // removed by discard() if anything fails from here
+    return write(tmp);
   }
   Status stageBytes(const std::string& target, const std::string& text) {
     return stage(target, [&](const std::string& tmp) {

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -67,6 +68,13 @@ std::vector<std::string> outputPaths(const PipelineSettings& s) {
 
 Status validateSettings(const PipelineSettings& s) {
   if (s.scene_path.empty()) return {ErrorCode::kUsage, "no scene given"};
+  const std::pair<const char*, float> numbers[] = {
+      {"spacing", s.placement.grid.spacing},    {"target error", s.bake.target_error},
+      {"clamp", s.bake.clamp},                  {"environment intensity", s.env_intensity},
+      {"environment rotation", s.env_rotation}, {"prune error", s.priority.prune_error},
+      {"refine error", s.priority.refine_error}};
+  for (const auto& [what, v] : numbers)
+    if (!std::isfinite(v)) return {ErrorCode::kUsage, std::string("the ") + what + " is not a finite number"};
   if (s.output_path.empty()) return {ErrorCode::kUsage, "no output probe file given"};
   const PlacementMode mode = s.placement.mode;
   if (!s.positions_path.empty() && mode != PlacementMode::kAuto && mode != PlacementMode::kPositions)
