@@ -385,11 +385,11 @@ TEST(GltfFeatures, MarkersAndVolumesComeFromNodeExtrasInBothForms) {
   ASSERT_TRUE(RayTracer::build(r.scene, &tracer).isOk());
   PlacementSettings ps;  // auto: the authored volumes and markers
   Placement placed;
-  ASSERT_TRUE(placeProbes(r.scene, *tracer, ps, &placed).isOk());
+  ASSERT_TRUE(placeProbes(r.scene, *tracer, ps, {}, &placed).isOk());
   EXPECT_EQ(placed.mode, PlacementMode::kVolumes);
   EXPECT_EQ(placed.keptPositions().size(), 2u + 4u * 2u * 2u);
   ps.mode = PlacementMode::kMarkers;
-  ASSERT_TRUE(placeProbes(r.scene, *tracer, ps, &placed).isOk());
+  ASSERT_TRUE(placeProbes(r.scene, *tracer, ps, {}, &placed).isOk());
   EXPECT_EQ(placed.keptPositions().size(), 2u);
   // A bad marker value names its place.
   GltfBuilder bad;

@@ -31,9 +31,9 @@ TEST(Placement, AdaptiveOctreeIsFineNearSurfacesAndCoarseInEmptySpace) {
   ps.grid.spacing = 0.5f;
   ps.validity = false;
   Placement uniform, adaptive;
-  ASSERT_TRUE(placeProbes(s, *tracer, ps, &uniform).isOk());
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &uniform).isOk());
   ps.adaptive_levels = 3;
-  ASSERT_TRUE(placeProbes(s, *tracer, ps, &adaptive).isOk());
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &adaptive).isOk());
   EXPECT_LT(adaptive.probes.size() * 4, uniform.probes.size())
       << adaptive.probes.size() << " vs " << uniform.probes.size();
   float finest = 1e9f, coarsest = 0;
@@ -69,9 +69,9 @@ TEST(Placement, AdaptiveVolumeStaysInsideItsRotatedCubeAndRefinesOnlyNearGeometr
   ps.mode = PlacementMode::kVolumes;
   ps.validity = false;
   Placement uniform, adaptive;
-  ASSERT_TRUE(placeProbes(s, *tracer, ps, &uniform).isOk());
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &uniform).isOk());
   ps.adaptive_levels = 2;
-  ASSERT_TRUE(placeProbes(s, *tracer, ps, &adaptive).isOk());
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &adaptive).isOk());
   EXPECT_LT(adaptive.probes.size() * 2, uniform.probes.size());
   const glm::mat4 inv = glm::inverse(v.world_from_cube);
   size_t fine = 0;
@@ -101,7 +101,7 @@ TEST(Placement, NoProbeStaysBelowAGround) {
   ps.mode = PlacementMode::kGrid;
   ps.grid.spacing = 0.5f;
   Placement placed;
-  ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
   size_t below_candidates = 0;
   for (const auto& p : placed.probes) {
     below_candidates += p.candidate.y < 0;

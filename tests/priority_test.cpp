@@ -114,7 +114,7 @@ TEST(Priority, RefinementAddsProbesWhereCheckpointsMissAndLowersHeldOutError) {
   s.max_rounds = 3;
   PriorityResult res;
   Reporter quiet(Reporter::Mode::kQuiet);
-  ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, quiet, &probes, &res).isOk());
+  ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, 0, quiet, &probes, &res).isOk());
   EXPECT_GT(res.added, 0u);
   EXPECT_EQ(probes.size(), 8u + res.added);
   const double after = heldOutError(r, probes);
@@ -129,7 +129,7 @@ TEST(Priority, PruningDropsOnlyProbesTheirNeighboursPredictAndKeepsTheHull) {
   s.prune_error = 0.15f;  // above the 128-path noise
   PriorityResult res;
   Reporter quiet(Reporter::Mode::kQuiet);
-  ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, quiet, &probes, &res).isOk());
+  ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, 0, quiet, &probes, &res).isOk());
   EXPECT_GT(res.pruned.size(), 0u);
   EXPECT_EQ(probes.size() + res.pruned.size(), 64u);
   // The 8 corners bound the set: never predicted from inside their neighbours' hull.

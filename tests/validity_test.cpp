@@ -45,13 +45,13 @@ TEST(Validity, NoGridProbeEndsInsideASolidBox) {
     ps.adaptive_levels = levels;
     ps.validity = false;
     Placement raw;
-    ASSERT_TRUE(placeProbes(s, *tracer, ps, &raw).isOk());
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &raw).isOk());
     size_t inside_before = 0;
     for (const auto& p : raw.probes) inside_before += insideByParity(s, *tracer, p.candidate, first, last);
     ASSERT_GT(inside_before, 2u) << levels;
     ps.validity = true;
     Placement placed;
-    ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
     ASSERT_EQ(placed.probes.size(), raw.probes.size());
     for (const auto& p : placed.probes) {
       if (!p.kept()) continue;
@@ -77,7 +77,7 @@ TEST(Validity, MarkersStayWhereAuthoredButOneInsideGeometryIsReported) {
   PlacementSettings ps;
   ps.mode = PlacementMode::kMarkers;
   Placement placed;
-  ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
   ASSERT_EQ(placed.keptPositions().size(), 2u);
   EXPECT_EQ(placed.keptPositions()[0], glm::vec3(0.0f, 0.5f, 0.0f));  // not moved
   ASSERT_EQ(placed.warnings.size(), 1u);
@@ -114,7 +114,7 @@ TEST(Validity, OneFloorHighSceneGivesASetTheInterpolationAccepts) {
     ps.grid.spacing = 1.0f;
     ps.adaptive_levels = levels;
     Placement placed;
-    ASSERT_TRUE(placeProbes(s, *tracer, ps, &placed).isOk());
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
     Cells cells;
     CellReport report;
     ASSERT_TRUE(buildCells(placed.keptPositions(), &cells, &report).isOk()) << levels;

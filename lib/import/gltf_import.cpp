@@ -525,9 +525,11 @@ Status Importer::readMaterials() {
         return bad(p + "/extensions/KHR_materials_emissive_strength/emissiveStrength",
                    "must be a number");
       strength = v.GetNumberAsDouble();
-      if (!(strength >= 0) || !std::isfinite(strength))
+      // Emission is stored as float32: a strength beyond its range is refused here, where it
+      // is written, rather than blamed on emissiveFactor once the product overflows.
+      if (!(strength >= 0) || !std::isfinite(strength) || strength > 3.0e38)
         return bad(p + "/extensions/KHR_materials_emissive_strength/emissiveStrength",
-                   "must be a finite number >= 0, found " + std::to_string(strength));
+                   "must be a finite number >= 0 within float range, found " + std::to_string(strength));
     }
     out.emission *= float(strength);
     for (int c = 0; c < 3; ++c) {

@@ -59,12 +59,10 @@ Status importScene(const PipelineSettings& settings, Reporter& reporter, Scene* 
 }
 
 Status placeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                  std::vector<glm::vec3> positions, Reporter& reporter, PipelineResult* result,
+                  const std::vector<glm::vec3>& positions, Reporter& reporter, PipelineResult* result,
                   ProbeSet* probes) {
-  PlacementSettings placement = settings.placement;
-  placement.positions = std::move(positions);
   Placement& placed = result->placed;
-  const Status s = placeProbes(scene, tracer, placement, &placed);
+  const Status s = placeProbes(scene, tracer, settings.placement, positions, &placed);
   if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
   for (Warning w : placed.warnings) {
     w.file = settings.scene_path;
@@ -101,8 +99,15 @@ Status placeStage(const PipelineSettings& settings, const Scene& scene, const Ra
   return Status::ok();
 }
 
-Status cellStage(const ProbeSet& probes, Reporter& reporter, Cells* cells, CellReport* report) {
-  PB_RETURN_IF_ERROR(buildCells(probes.positions, cells, report));
+// Errors name the file the probes came from: the positions file, or the scene.
+std::string probeSource(const PipelineSettings& settings, const Placement& placed) {
+  return placed.mode == PlacementMode::kPositions ? settings.positions_path : settings.scene_path;
+}
+
+Status cellStage(const std::string& source, const ProbeSet& probes, Reporter& reporter,
+                 Cells* cells, CellReport* report) {
+  const Status s = buildCells(probes.positions, cells, report);
+  if (!s.isOk()) return {s.code(), source + ": " + s.message()};
   if (report->unused_probes)
     reporter.warning(std::to_string(report->unused_probes) + " probes are not vertices of any cell");
   if (report->slivers) reporter.warning(std::to_string(report->slivers) + " sliver tetrahedra");
@@ -132,10 +137,12 @@ Status bakeStage(const PipelineSettings& settings, const Scene& scene, const Ray
                                            " samples to a relative error of " +
                                            std::to_string(b.target_error).substr(0, 6)
                                      : std::to_string(b.samples) + " samples"));
-  if (settings.feedback_passes > 0)
-    return bakeProbesWithFeedback(scene, tracer, probes->positions, cells, b,
-                                  settings.feedback_passes, reporter, &probes->baked, rays);
-  return bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, rays);
+  const Status s = settings.feedback_passes > 0
+                       ? bakeProbesWithFeedback(scene, tracer, probes->positions, cells, b,
+                                                settings.feedback_passes, reporter, &probes->baked, rays)
+                       : bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, rays);
+  if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
+  return s;
 }
 
 // Probe priority, with the held-out error of the set before it (the final set is evaluated
@@ -152,11 +159,9 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
     PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes->positions, probes->radianceSh(),
                                        vis ? &moments : nullptr, &result->evaluation_before));
   }
-  PrioritySettings ps = settings.priority;
-  ps.visibility_resolution = settings.visibility_resolution;
-  ps.visibility_distance = visibilityDistance(scene);
   PriorityResult pr;
-  PB_RETURN_IF_ERROR(prioritize(scene, tracer, settings.bake, ps, reporter, probes, &pr));
+  PB_RETURN_IF_ERROR(prioritize(scene, tracer, settings.bake, settings.priority,
+                                settings.visibility_resolution, reporter, probes, &pr));
   recordPriority(pr.pruned, &result->placed, probes);
   result->rays += pr.rays;
   result->pruned = pr.pruned.size();
@@ -214,10 +219,11 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
   ProbeSet probes;
   PB_RETURN_IF_ERROR(
-      placeStage(settings, scene, *tracer, std::move(in.positions), reporter, result, &probes));
+      placeStage(settings, scene, *tracer, in.positions, reporter, result, &probes));
   // Cells first: a probe set the interpolation cannot use fails before the expensive bake.
   Cells cells;
-  PB_RETURN_IF_ERROR(cellStage(probes, reporter, &cells, &result->cells));
+  PB_RETURN_IF_ERROR(cellStage(probeSource(settings, result->placed), probes, reporter, &cells,
+                               &result->cells));
   if (!settings.prioritized()) PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
 
   const auto bake_start = Clock::now();

@@ -256,11 +256,11 @@ void mergeNearDuplicates(float marker_tolerance, std::vector<PlacedProbe>* probe
 }  // namespace
 
 Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
-                   Placement* out) {
+                   const std::vector<glm::vec3>& positions, Placement* out) {
   *out = Placement{};
   PlacementMode mode = settings.mode;
   if (mode == PlacementMode::kAuto)
-    mode = !settings.positions.empty() ? PlacementMode::kPositions
+    mode = !positions.empty() ? PlacementMode::kPositions
            : !scene.markers.empty() || !scene.volumes.empty() ? PlacementMode::kVolumes
                                                               : PlacementMode::kGrid;
   out->mode = mode;
@@ -269,15 +269,15 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
   out->spacing = spacing;
   switch (mode) {
     case PlacementMode::kPositions:
-      if (settings.positions.empty())
+      if (positions.empty())
         return {ErrorCode::kUsage, "placement 'positions' needs a positions file"};
-      if (settings.positions.size() > settings.grid.max_probes)
-        return {ErrorCode::kUsage, std::to_string(settings.positions.size()) +
+      if (positions.size() > settings.grid.max_probes)
+        return {ErrorCode::kUsage, std::to_string(positions.size()) +
                                        " given positions exceed the probe limit of " +
                                        std::to_string(settings.grid.max_probes)};
-      for (size_t i = 0; i < settings.positions.size(); ++i) {
+      for (size_t i = 0; i < positions.size(); ++i) {
         PlacedProbe p;
-        p.candidate = p.position = settings.positions[i];
+        p.candidate = p.position = positions[i];
         p.source = ProbeSource::kPositions;
         p.origin = uint32_t(i);
         probes.push_back(p);

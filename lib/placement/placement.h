@@ -60,7 +60,6 @@ struct PlacementSettings {
   uint32_t adaptive_levels = 0;
   bool validity = true;  // relocate or drop grid and volume probes inside geometry
   ValiditySettings validity_settings;
-  std::vector<glm::vec3> positions;  // kPositions (and kAuto when not empty): exactly these
 };
 
 // One candidate and what became of it.
@@ -84,11 +83,12 @@ struct Placement {
   size_t count(ProbeStatus s) const;
 };
 
-// auto: --positions if given; else the scene's markers and volumes if it has any; else a grid.
+// auto: `positions` if given; else the scene's markers and volumes if it has any; else a grid.
 // Markers and given positions are kept exactly where they are (no validity move). Probes
 // closer than a tenth of the local spacing to an earlier one (markers first, then unmoved,
 // then relocated probes) are merged.
+// `positions`: given probe positions (placement positions, and auto when not empty).
 Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
-                   Placement* out);
+                   const std::vector<glm::vec3>& positions, Placement* out);
 
 }  // namespace probebake

@@ -121,14 +121,14 @@ Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<Sh
 }
 
 Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
-                  const PrioritySettings& settings, Reporter& reporter,
-                  ProbeSet* probes, PriorityResult* result) {
+                  const PrioritySettings& settings, uint32_t visibility_resolution,
+                  Reporter& reporter, ProbeSet* probes, PriorityResult* result) {
   *result = PriorityResult{};
   const double floor = irradianceDifferenceFloor(probes->radianceSh());
-  const bool vis = settings.visibility_resolution > 0;
+  const bool vis = visibility_resolution > 0;
   auto momentsOf = [&] {
-    return vis ? computeDepthMoments(tracer, probes->positions, settings.visibility_resolution,
-                                     settings.visibility_distance)
+    return vis ? computeDepthMoments(tracer, probes->positions, visibility_resolution,
+                                     visibilityDistance(scene))
                : Visibility{};
   };
 

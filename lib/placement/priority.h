@@ -34,10 +34,6 @@ struct PrioritySettings {
   size_t max_probes = 200000;
   size_t training_points = 0;  // refinement checkpoints; 0: max(1000, 4 x the probe count)
   uint32_t max_rounds = 8;
-  // Errors are measured as the run time will interpolate: with depth-moment visibility at
-  // this resolution (0: barycentric weights only).
-  uint32_t visibility_resolution = 0;
-  float visibility_distance = 0;  // rays that escape count as this far
 };
 
 struct PriorityResult {
@@ -49,8 +45,10 @@ struct PriorityResult {
 
 // Prunes, then refines, a baked probe set in place. Only added probes are baked (their
 // checkpoint bake is their probe bake); they get record -1 (see recordPriority).
+// Errors are measured as the run time will interpolate: with depth-moment visibility at
+// `visibility_resolution` (0: barycentric weights only).
 Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
-                  const PrioritySettings& settings, Reporter& reporter, ProbeSet* probes,
-                  PriorityResult* result);
+                  const PrioritySettings& settings, uint32_t visibility_resolution,
+                  Reporter& reporter, ProbeSet* probes, PriorityResult* result);
 
 }  // namespace probebake
