@@ -1,7 +1,10 @@
 // Small parsing helpers shared by the verbs.
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -22,6 +25,19 @@ inline int usageError(const std::string& verb, const std::string& message) {
   std::fprintf(stderr, "error: %s (see probebake%s --help)\n", message.c_str(),
                verb.empty() ? "" : (" " + verb).c_str());
   return kExitUsage;
+}
+
+// Parses the command line of `verb` ("" for the bake). Returns the exit code when the program
+// should stop here: 0 after --help or --version, 64 (one error line) on a bad command line.
+inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv,
+                                           const std::string& verb) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usageError(verb, e.what());
+  }
+  return std::nullopt;
 }
 
 }  // namespace probebake

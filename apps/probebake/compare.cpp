@@ -39,12 +39,7 @@ int runCompareVerb(int argc, char** argv) {
   app.add_option("--warnpercent", warn_percent, "allow this percentage of warning probes")
       ->default_val(warn_percent);
   app.add_option("--show", show, "list at most this many differing probes")->default_val(show);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return usageError("compare", e.what());
-  }
+  if (const auto stop = parseCommandLine(app, argc, argv, "compare")) return *stop;
   for (double v : {fail, fail_percent, hard_fail, warn, warn_percent})
     if (std::isnan(v)) return usageError("compare", "a threshold is NaN; thresholds are numbers");
   DecodeResult a, b;

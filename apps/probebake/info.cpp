@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "cli_util.h"
 #include "core/atomic_file.h"
 #include "exit_codes.h"
 #include "probebake/probe_file.h"
@@ -123,13 +124,7 @@ int runInfoVerb(int argc, char** argv) {
   app.add_flag("--json", json, "machine-readable output, every probe included");
   app.add_flag("--probes", probes,
                "text output lists every probe: position, flags, sample count, error, SH");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "error: %s (see probebake info --help)\n", e.what());
-    return kExitUsage;
-  }
+  if (const auto stop = parseCommandLine(app, argc, argv, "info")) return *stop;
   return runInfo(path, json, probes);
 }
 

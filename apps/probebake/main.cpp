@@ -43,12 +43,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "probebake " PROBEBAKE_VERSION);
   BakeCommandLine cl;
   addBakeOptions(app, &cl);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return usageError("", e.what());
-  }
+  if (const auto stop = parseCommandLine(app, argc, argv, "")) return *stop;
   std::string error;
   if (!finishBakeOptions(&cl, &error)) return usageError("", error);
   std::signal(SIGINT, onSignal);

@@ -23,12 +23,7 @@ int runSampleVerb(int argc, char** argv) {
   app.add_option("--at", at, "point x,y,z in scene space")->required();
   app.add_option("--normal", normal, "surface normal nx,ny,nz (default: the 6 axes)");
   app.add_flag("--json", json, "machine-readable output");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return usageError("sample", e.what());
-  }
+  if (const auto stop = parseCommandLine(app, argc, argv, "sample")) return *stop;
   float p[3], n[3] = {0, 0, 0};
   if (!parseTriple(at, p) || !std::isfinite(p[0] + p[1] + p[2]))
     return usageError("sample", "--at '" + at + "': expected three finite numbers x,y,z");

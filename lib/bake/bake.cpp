@@ -18,6 +18,14 @@ constexpr float kPiF = float(kPi);
 constexpr float kInvPiF = float(kInvPi);
 constexpr float kSpherePdf = 1.0f / (4.0f * kPiF);
 
+// The luminance of the irradiance that RGB radiance SH `sh` ([i * 3 + channel]) gives for
+// one normal, whose cosine-lobe-weighted basis values are `basis`.
+double axisLuminance(const double* basis, const double* sh) {
+  double e = 0;
+  for (int i = 0; i < kShCoefficients; ++i)
+    e += basis[i] * luminance(sh[i * 3], sh[i * 3 + 1], sh[i * 3 + 2]);
+  return e;
+}
 
 struct PathContext {
   const Scene& scene;
@@ -231,10 +239,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     *worst_se = 0;
     *largest_e = 0;
     for (int a = 0; a < 6; ++a) {
-      double exact_e = 0;
-      for (int i = 0; i < kShCoefficients; ++i)
-        exact_e += axis_basis[a][i] *
-                   luminance(exact[i * 3], exact[i * 3 + 1], exact[i * 3 + 2]);
+      const double exact_e = axisLuminance(axis_basis[a], exact);
       const double mean = e_sum[a] / n;
       const double var = n > 1 ? std::max(0.0, (e_sq[a] - n * mean * mean) / (n - 1)) : 0.0;
       *worst_se = std::max(*worst_se, std::sqrt(var / n));
@@ -293,10 +298,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       sum_sq[i] += contrib[i] * contrib[i];
     }
     for (int a = 0; a < 6; ++a) {
-      double e = 0;
-      for (int i = 0; i < kShCoefficients; ++i)
-        e += axis_basis[a][i] *
-             luminance(contrib[i * 3], contrib[i * 3 + 1], contrib[i * 3 + 2]);
+      const double e = axisLuminance(axis_basis[a], contrib);
       e_sum[a] += e;
       e_sq[a] += e * e;
     }
