@@ -36,3 +36,28 @@ for variant in checked unchecked; do
     { tail -n 40 "$OUT/$variant.log"; exit 1; }
   grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' "$OUT/$variant.log"
 done
+
+# The scene inputs (glTF text and binary, positions files) through the real importers, seeded
+# from the bundled scenes and the malformed corpus. The first byte of an input picks the
+# reader (0 .gltf, 1 .glb, 2 positions file).
+SCENE_RUNS=${SCENE_RUNS:-$((RUNS / 10))}
+mkdir -p "$OUT/scene_corpus"
+CXXFLAGS_FUZZ=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+  -Ilib -Iformats/include -I/usr/include/OpenImageIO -DPROBEBAKE_VERSION=\"fuzz\")
+clang++ "${CXXFLAGS_FUZZ[@]}" tests/fuzz/scene_input_fuzz.cpp lib/import/gltf_import.cpp \
+  lib/import/texture.cpp lib/import/scene.cpp lib/import/positions_file.cpp \
+  lib/core/image_io.cpp lib/core/progress.cpp lib/core/atomic_file.cpp formats/src/*.cpp \
+  -ltinygltf -lOpenImageIO -lOpenImageIO_Util -o "$OUT/scene_input_fuzz"
+i=0
+for f in scenes/*.gltf tests/malformed/*.gltf tests/malformed/*.glb tests/golden/coplanar/positions.json; do
+  case $f in *.glb) k='\x01' ;; *.json) k='\x02' ;; *) k='\x00' ;; esac
+  { printf "$k"; cat "$f"; } >"$OUT/scene_corpus/seed$i"
+  i=$((i + 1))
+done
+echo "fuzz (scene inputs): $SCENE_RUNS runs"
+# Full stacks for leaks (libstdc++ frames hide the caller otherwise), so the suppression matches.
+ASAN_OPTIONS=fast_unwind_on_malloc=0 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
+  "$OUT/scene_input_fuzz" -runs="$SCENE_RUNS" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
+  -artifact_prefix="$OUT/findings/" -print_final_stats=1 "$OUT/scene_corpus" 2>"$OUT/scene.log" ||
+  { tail -n 40 "$OUT/scene.log"; exit 1; }
+grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' "$OUT/scene.log"

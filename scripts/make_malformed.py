@@ -157,6 +157,9 @@ add("volume_bad_spacing.gltf",
     case(setp(["nodes", 0, "extras"], {"probebake": {"volume": True, "spacing": -1}})), 65,
     "/nodes/0/extras/probebake/spacing")
 add("scene_out_of_range.gltf", case(lambda d: None), 64, "scene 5", "--scene 5")
+add("default_scene_overflow.gltf", case(setp(["scene"], 2147483648)), 65, "/scene")
+add("light_range_zero.gltf", case(with_light({"type": "point", "intensity": 1, "range": 0})), 65,
+    "/extensions/KHR_lights_punctual/lights/0/range")
 add("unbacked_huge_count.gltf",
     case(seq(setp(["accessors", 0, "count"], 100000000), lambda d: d["accessors"][0].pop("bufferView"))),
     65, "/accessors/0/count")

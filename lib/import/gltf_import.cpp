@@ -1,6 +1,7 @@
 #include "import/gltf_import.h"
 
 #include <tiny_gltf.h>
+#include <nlohmann/json.hpp>  // tinygltf's own JSON parser, for the checks it cannot make
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,36 @@ namespace fs = std::filesystem;
 // Resource limits (README "Resource limits"), each checked before the allocation it bounds.
 constexpr size_t kMaxUnbackedElements = size_t(1) << 24;         // zero-filled accessor elements
 constexpr uint64_t kMaxDecodedAccessorBytes = uint64_t(8) << 30;  // all accessors, as doubles
-constexpr int kMaxJsonDepth = 128;  // nlohmann's recursive parser overflows the stack far deeper
+constexpr int kMaxJsonDepth = 128;
+
+// tinygltf 2.7 loses two facts the spec cares about: it stores an absent light range and
+// `range: 0` alike (0.0, "infinite"), though the spec requires range > 0, and it truncates a
+// default scene index beyond int to a valid one. Both are read here from the JSON itself,
+// keeping only the top-level "scene" and "extensions" (the rest is discarded as it is parsed).
+Status checkWhatTinygltfLoses(const std::string& path, const char* json, size_t size) {
+  using Json = nlohmann::json;
+  const auto keep = [](int depth, Json::parse_event_t event, Json& parsed) {
+    if (depth == 1 && event == Json::parse_event_t::key)
+      return parsed == "scene" || parsed == "extensions";
+    return true;
+  };
+  const Json doc = Json::parse(json, json + size, keep, /*allow_exceptions=*/false);
+  if (!doc.is_object()) return Status::ok();  // tinygltf reports what is wrong with the file
+  if (const auto s = doc.find("scene"); s != doc.end() &&
+      !(s->is_number_integer() && s->get<int64_t>() >= 0 && s->get<int64_t>() <= INT32_MAX))
+    return {ErrorCode::kBadInput, path + ": /scene: expected a scene index, found " + s->dump()};
+  const Json::json_pointer lights("/extensions/KHR_lights_punctual/lights");
+  if (!doc.contains(lights) || !doc.at(lights).is_array()) return Status::ok();
+  const Json& list = doc.at(lights);
+  for (size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_object() || !list[i].contains("range")) continue;
+    const Json& r = list[i]["range"];
+    if (!r.is_number() || !(r.get<double>() > 0))
+      return {ErrorCode::kBadInput, path + ": /extensions/KHR_lights_punctual/lights/" +
+                                        std::to_string(i) + "/range: must be > 0, found " + r.dump()};
+  }
+  return Status::ok();
+}  // nlohmann's recursive parser overflows the stack far deeper
 
 // Extensions whose presence in extensionsRequired we honour (or can ignore without changing
 // diffuse lighting).
@@ -936,6 +966,7 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
   if (jsonDepth(json, json_size) > kMaxJsonDepth)
     return {ErrorCode::kBadInput, path + ": JSON nests deeper than " +
                                       std::to_string(kMaxJsonDepth) + " levels"};
+  PB_RETURN_IF_ERROR(checkWhatTinygltfLoses(path, json, json_size));
 
   std::error_code cec;
   Confinement confinement{fs::weakly_canonical(fs::absolute(path).parent_path(), cec), {}};
