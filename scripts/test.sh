@@ -5,3 +5,5 @@ cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure -j "$(nproc)"
+# The same code under ASan + UBSan: unit tests, malformed corpus, degenerate probe sets.
+bash scripts/sanitize.sh

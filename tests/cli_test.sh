@@ -96,6 +96,14 @@ expect 64 "spacing is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.glt
 expect 64 "clamp is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --clamp nan
 expect 64 "NaN" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --fail nan
 
+# Out of memory (a 1.2 GB address-space limit, a 30M-probe grid): one line, exit 71, no output.
+(ulimit -v 1200000; exec "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/oom.bin" --spacing 0.006 \
+  --max-probes 50000000 --samples 1 --visibility-resolution 0 --no-validity) 2>"$T/oom.err"
+rc=$?
+[ $rc -eq 71 ] || fail "out of memory: exit $rc, expected 71 ($(head -c 200 "$T/oom.err"))"
+[ "$(cat "$T/oom.err")" = "error: out of memory" ] || fail "out of memory: stderr '$(head -c 200 "$T/oom.err")'"
+[ -e "$T/oom.bin" ] && fail "an out-of-memory run wrote its output"
+
 # Success: quiet means nothing at all; info reads it back; --json parses.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"

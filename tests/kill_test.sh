@@ -20,7 +20,12 @@ for attempt in 1 2 3; do
   done
   wait $pid 2>/dev/null
   cmp -s "$T/probes.bin" "$T/previous.bin" || { echo "FAIL: previous probes.bin changed (attempt $attempt)"; exit 1; }
-  rm -f "$T"/.probes.bin.tmp-*
 done
 [ $killed_during_write -gt 0 ] || { echo "FAIL: never caught the write in progress"; exit 1; }
+# The killed runs' temporaries are removed by the next run that writes the same output.
+compgen -G "$T/.probes.bin.tmp-*" >/dev/null || { echo "FAIL: the kill left no temporary to clean"; exit 1; }
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/probes.bin" --samples 8 || { echo "FAIL: bake after the kills"; exit 1; }
+if compgen -G "$T/.probes.bin.tmp-*" >/dev/null; then
+  echo "FAIL: stale temporaries left: $(ls -a "$T" | grep tmp-)"; exit 1
+fi
 echo "kill -9 during write: previous file intact in $killed_during_write of 3 attempts caught mid-write"

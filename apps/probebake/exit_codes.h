@@ -10,6 +10,7 @@ constexpr int kExitUsage = 64;        // EX_USAGE: bad command line
 constexpr int kExitBadInput = 65;     // EX_DATAERR: malformed scene, positions or probe file
 constexpr int kExitUnsupported = 69;  // EX_UNAVAILABLE: needs a feature probebake lacks
 constexpr int kExitInternal = 70;     // EX_SOFTWARE: a bug or a dependency failure
+constexpr int kExitNoMemory = 71;     // EX_OSERR: the machine ran out of memory
 constexpr int kExitIo = 74;           // EX_IOERR: cannot read or write a file
 constexpr int kExitInterrupted = 130;  // 128 + SIGINT
 

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <sstream>
 
 #include "bake_options.h"
@@ -30,9 +31,7 @@ constexpr const char* kAbout =
     "  probebake sample probes.bin --at x,y,z [--normal nx,ny,nz] [--json]\n"
     "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n";
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   using namespace probebake;
   const std::string verb = argc >= 2 ? argv[1] : "";
   if (verb == "info") return runInfoVerb(argc - 1, argv + 1);
@@ -63,4 +62,17 @@ int main(int argc, char** argv) {
   for (const auto& w : result.written) done << " " << w;
   reporter.stage(done.str());
   return kExitOk;
+}
+
+}  // namespace
+
+// Out of memory anywhere (a bake larger than the machine) is one error line and exit 71, not
+// an abort; outputs are staged, so nothing partial is left.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory\n");
+    return probebake::kExitNoMemory;
+  }
 }

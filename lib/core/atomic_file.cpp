@@ -1,6 +1,7 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -24,7 +25,28 @@ std::string temporaryPathFor(const std::string& target) {
       .string();
 }
 
+// Temporaries of `target` left by runs that were killed (kill -9 cannot be cleaned up after):
+// `.NAME.tmp-PID` whose process no longer exists.
+void removeStaleTemporaries(const std::string& target) {
+  const std::filesystem::path t(target);
+  const std::string prefix = "." + t.filename().string() + ".tmp-";
+  std::filesystem::path dir = t.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.empty() || digits.size() > 9 ||
+        digits.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    const pid_t pid = pid_t(std::stol(digits));
+    if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) unlink(entry.path().c_str());
+  }
+}
+
 Status claimTemporary(const std::string& temporary, const std::string& target) {
+  removeStaleTemporaries(target);
   unlink(temporary.c_str());
   const int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return ioError(target, "cannot write");

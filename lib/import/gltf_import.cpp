@@ -983,6 +983,10 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
     ok = glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
                                            unsigned(bytes.size()), base)
              : loader.LoadASCIIFromString(&model, &err, &warn, json, unsigned(bytes.size()), base);
+  } catch (const std::bad_alloc&) {
+    // tinygltf allocates what a file declares before checking it holds that much.
+    return {ErrorCode::kBadInput, path + ": the glTF parser ran out of memory on sizes the file "
+                                         "declares but does not hold"};
   } catch (const std::exception& e) {
     return {ErrorCode::kBadInput, path + ": the glTF parser failed: " + e.what()};
   } catch (...) {

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The sanitizer job: an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/) runs
+# the unit tests, the malformed corpus and the degenerate-probe-set suite. Any report fails.
+# Run by scripts/test.sh (and so by CI); PROBEBAKE_SKIP_SANITIZE=1 skips it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+[ "${PROBEBAKE_SKIP_SANITIZE:-0}" = 1 ] && { echo "sanitize: skipped"; exit 0; }
+BUILD_DIR=build-asan bash scripts/build.sh -DPROBEBAKE_SANITIZE=ON
+# Leaks in Debian's OIIO and TBB (thread-local caches) are not ours: detect_leaks stays on
+# with the suppressions the fuzzer uses. halt_on_error makes every report a failure.
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:fast_unwind_on_malloc=0
+export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+ctest --test-dir build-asan --output-on-failure -j "$(nproc)" \
+  -E '^(cli_contract|installed_package_consumer|kill_during_write|shared_scenes|fuzz_inputs|golden_regression|golden_sensitivity|formats_links_only_the_standard_library)$'
