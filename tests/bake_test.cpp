@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include "probebake/constants.h"
-#include "core/parallel.h"
 #include "bake/bake.h"
+#include "core/parallel.h"
 #include "import/gltf_import.h"
+#include "probebake/constants.h"
 #include "test_util.h"
 
 namespace probebake {

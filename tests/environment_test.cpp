@@ -3,10 +3,10 @@
 
 #include <cmath>
 
-#include "probebake/constants.h"
 #include "bake/bake.h"
-#include "import/environment.h"
 #include "core/image_io.h"
+#include "import/environment.h"
+#include "probebake/constants.h"
 #include "test_util.h"
 
 namespace probebake {

@@ -6,12 +6,12 @@
 
 #include <cmath>
 
-#include "probebake/constants.h"
 #include "bake/bake.h"
+#include "bake/ray_tracer.h"
 #include "gltf_builder.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
-#include "bake/ray_tracer.h"
+#include "probebake/constants.h"
 #include "probebake/sh.h"
 #include "test_util.h"
 

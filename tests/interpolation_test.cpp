@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include "probebake/interpolation.h"
 #include "cells/tetrahedralize.h"
+#include "probebake/interpolation.h"
 
 namespace probebake {
 namespace {

@@ -2,13 +2,13 @@
 // refinement lowers the interpolation error at held-out checkpoints.
 #include <gtest/gtest.h>
 
-#include "placement/evaluation.h"
-#include "import/gltf_import.h"
-#include "probebake/irradiance_difference.h"
-#include "probebake/interpolation.h"
-#include "core/sampling.h"
 #include "cells/tetrahedralize.h"
+#include "core/sampling.h"
+#include "import/gltf_import.h"
+#include "placement/evaluation.h"
 #include "placement/priority.h"
+#include "probebake/interpolation.h"
+#include "probebake/irradiance_difference.h"
 #include "test_util.h"
 
 namespace probebake {

@@ -3,9 +3,9 @@
 
 #include <algorithm>
 
+#include "cells/tetrahedralize.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
-#include "cells/tetrahedralize.h"
 #include "placement/validity.h"
 #include "scene_builder.h"
 #include "test_util.h"

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-#include "probebake/constants.h"
 #include "pipeline/pipeline.h"
+#include "probebake/constants.h"
 #include "probebake/interpolation.h"
 #include "test_util.h"
 

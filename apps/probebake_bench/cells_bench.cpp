@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <random>
 
-#include "probebake/interpolation.h"
 #include "cells/tetrahedralize.h"
+#include "probebake/interpolation.h"
 
 namespace probebake {
 

@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "probebake/constants.h"
-#include "import/environment.h"
 #include "bake/lights.h"
-#include "probebake/sh.h"
-#include "core/sampling.h"
 #include "core/parallel.h"
+#include "core/sampling.h"
+#include "import/environment.h"
+#include "probebake/constants.h"
+#include "probebake/sh.h"
 
 namespace probebake {
 namespace {

@@ -5,13 +5,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "bake/ray_tracer.h"
 #include "core/enum_names.h"
+#include "core/progress.h"
+#include "core/status.h"
+#include "import/scene.h"
 #include "probebake/interpolation.h"
 #include "probebake/probe_file.h"
-#include "core/progress.h"
-#include "bake/ray_tracer.h"
-#include "import/scene.h"
-#include "core/status.h"
 
 namespace probebake {
 

@@ -7,8 +7,8 @@
 #include <limits>
 #include <string>
 
-#include "core/sampling.h"
 #include "core/parallel.h"
+#include "core/sampling.h"
 
 namespace probebake {
 

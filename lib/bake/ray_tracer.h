@@ -5,8 +5,8 @@
 #include <memory>
 #include <vector>
 
-#include "import/scene.h"
 #include "core/status.h"
+#include "import/scene.h"
 
 namespace probebake {
 

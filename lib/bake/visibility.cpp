@@ -1,8 +1,8 @@
 #include "bake/visibility.h"
 
 
-#include "probebake/octahedral.h"
 #include "core/parallel.h"
+#include "probebake/octahedral.h"
 
 namespace probebake {
 

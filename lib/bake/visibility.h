@@ -6,9 +6,9 @@
 
 #include <vector>
 
-#include "probebake/probe_file.h"
 #include "bake/ray_tracer.h"
 #include "import/scene.h"
+#include "probebake/probe_file.h"
 
 namespace probebake {
 

@@ -14,8 +14,8 @@
 
 #include <glm/glm.hpp>
 
-#include "probebake/probe_file.h"
 #include "core/status.h"
+#include "probebake/probe_file.h"
 
 namespace probebake {
 

@@ -11,8 +11,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "probebake/constants.h"
 #include "core/atomic_file.h"
+#include "probebake/constants.h"
 
 namespace probebake {
 

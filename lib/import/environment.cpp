@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "probebake/constants.h"
 #include "core/image_io.h"
+#include "probebake/constants.h"
 
 namespace probebake {
 namespace {

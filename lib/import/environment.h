@@ -6,8 +6,8 @@
 
 #include <glm/glm.hpp>
 
-#include "import/scene.h"
 #include "core/status.h"
+#include "import/scene.h"
 
 namespace probebake {
 

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "core/progress.h"
-#include "import/scene.h"
 #include "core/status.h"
+#include "import/scene.h"
 
 namespace probebake {
 

@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "core/image_io.h"
+#include "core/progress.h"
 #include "pipeline/pipeline_result.h"
 #include "pipeline/pipeline_settings.h"
 #include "probebake/probe_file.h"
-#include "core/progress.h"
 
 namespace probebake {
 

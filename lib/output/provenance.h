@@ -5,9 +5,9 @@
 
 #include <string>
 
+#include "import/scene.h"
 #include "pipeline/pipeline_settings.h"
 #include "placement/placement.h"
-#include "import/scene.h"
 
 namespace probebake {
 

@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "core/progress.h"
 #include "pipeline/pipeline_result.h"
 #include "pipeline/pipeline_settings.h"
 #include "probebake/probe_file.h"
-#include "core/progress.h"
 
 namespace probebake {
 

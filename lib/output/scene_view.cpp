@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/parallel.h"
 #include "probebake/constants.h"
 #include "probebake/interpolation.h"
 #include "probebake/sh.h"
-#include "core/parallel.h"
 
 namespace probebake {
 namespace {

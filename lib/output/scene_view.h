@@ -8,10 +8,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/image_io.h"
-#include "probebake/probe_file.h"
 #include "bake/ray_tracer.h"
+#include "core/image_io.h"
 #include "import/scene.h"
+#include "probebake/probe_file.h"
 
 namespace probebake {
 

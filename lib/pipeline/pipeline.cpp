@@ -4,18 +4,18 @@
 #include <memory>
 #include <string>
 
-#include "core/atomic_file.h"
 #include "bake/dering.h"
-#include "import/environment.h"
-#include "placement/evaluation.h"
+#include "bake/ray_tracer.h"
+#include "bake/visibility.h"
+#include "core/atomic_file.h"
 #include "core/parallel.h"
+#include "import/environment.h"
 #include "import/positions_file.h"
+#include "output/provenance.h"
+#include "output/scene_view.h"
+#include "placement/evaluation.h"
 #include "placement/priority.h"
 #include "placement/probe_set.h"
-#include "output/provenance.h"
-#include "bake/ray_tracer.h"
-#include "output/scene_view.h"
-#include "bake/visibility.h"
 
 namespace probebake {
 namespace {

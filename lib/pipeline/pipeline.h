@@ -3,11 +3,11 @@
 // -> outputs. The app fills PipelineSettings, validates them and calls runPipeline.
 #pragma once
 
+#include "core/progress.h"
+#include "core/status.h"
 #include "output/outputs.h"
 #include "pipeline/pipeline_result.h"
 #include "pipeline/pipeline_settings.h"
-#include "core/progress.h"
-#include "core/status.h"
 
 namespace probebake {
 

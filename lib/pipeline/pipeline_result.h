@@ -7,10 +7,10 @@
 
 #include <glm/glm.hpp>
 
-#include "placement/evaluation.h"
-#include "import/gltf_import.h"
-#include "placement/placement.h"
 #include "cells/tetrahedralize.h"
+#include "import/gltf_import.h"
+#include "placement/evaluation.h"
+#include "placement/placement.h"
 
 namespace probebake {
 

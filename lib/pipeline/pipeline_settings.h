@@ -7,10 +7,10 @@
 
 #include "bake/bake.h"
 #include "core/enum_names.h"
+#include "core/status.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
 #include "placement/priority.h"
-#include "core/status.h"
 
 namespace probebake {
 

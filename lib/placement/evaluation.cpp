@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cells/tetrahedralize.h"
+#include "core/sampling.h"
+#include "placement/validity.h"
 #include "probebake/interpolation.h"
 #include "probebake/irradiance_difference.h"
-#include "core/sampling.h"
-#include "cells/tetrahedralize.h"
-#include "placement/validity.h"
 
 namespace probebake {
 namespace {

@@ -10,11 +10,11 @@
 #include <glm/glm.hpp>
 
 #include "bake/bake.h"
+#include "bake/ray_tracer.h"
+#include "core/status.h"
+#include "import/scene.h"
 #include "probebake/probe_file.h"
 #include "probebake/sh.h"
-#include "bake/ray_tracer.h"
-#include "import/scene.h"
-#include "core/status.h"
 
 namespace probebake {
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "bake/ray_tracer.h"
 #include "core/enum_names.h"
 #include "core/progress.h"
-#include "bake/ray_tracer.h"
-#include "import/scene.h"
 #include "core/status.h"
+#include "import/scene.h"
 #include "placement/validity.h"
 
 namespace probebake {

@@ -5,13 +5,13 @@
 #include <numeric>
 #include <string>
 
+#include "bake/visibility.h"
+#include "cells/tetrahedralize.h"
+#include "core/sampling.h"
 #include "placement/evaluation.h"
+#include "placement/validity.h"
 #include "probebake/interpolation.h"
 #include "probebake/irradiance_difference.h"
-#include "core/sampling.h"
-#include "cells/tetrahedralize.h"
-#include "placement/validity.h"
-#include "bake/visibility.h"
 
 namespace probebake {
 namespace {

@@ -10,13 +10,13 @@
 #include <glm/glm.hpp>
 
 #include "bake/bake.h"
+#include "bake/ray_tracer.h"
+#include "core/progress.h"
+#include "core/status.h"
+#include "import/scene.h"
+#include "placement/probe_set.h"
 #include "probebake/probe_file.h"
 #include "probebake/sh.h"
-#include "placement/probe_set.h"
-#include "core/progress.h"
-#include "bake/ray_tracer.h"
-#include "import/scene.h"
-#include "core/status.h"
 
 namespace probebake {
 

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "probebake/constants.h"
 #include "core/parallel.h"
+#include "probebake/constants.h"
 
 namespace probebake {
 namespace {

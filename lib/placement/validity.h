@@ -11,8 +11,8 @@
 #include <glm/glm.hpp>
 
 #include "bake/ray_tracer.h"
-#include "import/scene.h"
 #include "core/status.h"
+#include "import/scene.h"
 
 namespace probebake {
 
