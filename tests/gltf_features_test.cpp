@@ -11,6 +11,7 @@
 #include "gltf_builder.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
+#include "placement/probe_set.h"
 #include "probebake/constants.h"
 #include "probebake/sh.h"
 #include "test_util.h"
@@ -387,10 +388,10 @@ TEST(GltfFeatures, MarkersAndVolumesComeFromNodeExtrasInBothForms) {
   Placement placed;
   ASSERT_TRUE(placeProbes(r.scene, *tracer, ps, {}, &placed).isOk());
   EXPECT_EQ(placed.mode, PlacementMode::kVolumes);
-  EXPECT_EQ(placed.keptPositions().size(), 2u + 4u * 2u * 2u);
+  EXPECT_EQ(keptProbes(placed).positions.size(), 2u + 4u * 2u * 2u);
   ps.mode = PlacementMode::kMarkers;
   ASSERT_TRUE(placeProbes(r.scene, *tracer, ps, {}, &placed).isOk());
-  EXPECT_EQ(placed.keptPositions().size(), 2u);
+  EXPECT_EQ(keptProbes(placed).positions.size(), 2u);
   // A bad marker value names its place.
   GltfBuilder bad;
   bad.node({{"extras", {{"probebake", {{"probe", "yes"}}}}}});

@@ -6,6 +6,7 @@
 
 #include "import/gltf_import.h"
 #include "placement/placement.h"
+#include "placement/probe_set.h"
 #include "scene_builder.h"
 #include "test_util.h"
 
@@ -108,7 +109,7 @@ TEST(Placement, NoProbeStaysBelowAGround) {
     if (p.kept()) EXPECT_GT(p.position.y, 0.0f) << p.candidate.y;
   }
   EXPECT_GT(below_candidates, 10u);
-  EXPECT_GT(placed.keptPositions().size(), 10u);
+  EXPECT_GT(keptProbes(placed).positions.size(), 10u);
 }
 
 }  // namespace

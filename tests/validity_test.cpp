@@ -6,6 +6,7 @@
 #include "cells/tetrahedralize.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
+#include "placement/probe_set.h"
 #include "placement/validity.h"
 #include "scene_builder.h"
 #include "test_util.h"
@@ -78,8 +79,8 @@ TEST(Validity, MarkersStayWhereAuthoredButOneInsideGeometryIsReported) {
   ps.mode = PlacementMode::kMarkers;
   Placement placed;
   ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
-  ASSERT_EQ(placed.keptPositions().size(), 2u);
-  EXPECT_EQ(placed.keptPositions()[0], glm::vec3(0.0f, 0.5f, 0.0f));  // not moved
+  ASSERT_EQ(keptProbes(placed).positions.size(), 2u);
+  EXPECT_EQ(keptProbes(placed).positions[0], glm::vec3(0.0f, 0.5f, 0.0f));  // not moved
   ASSERT_EQ(placed.warnings.size(), 1u);
   EXPECT_EQ(placed.warnings[0].pointer, "/nodes/4") << placed.warnings[0].text();
 }
@@ -117,7 +118,7 @@ TEST(Validity, OneFloorHighSceneGivesASetTheInterpolationAccepts) {
     ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
     Cells cells;
     CellReport report;
-    ASSERT_TRUE(buildCells(placed.keptPositions(), &cells, &report).isOk()) << levels;
+    ASSERT_TRUE(buildCells(keptProbes(placed).positions, &cells, &report).isOk()) << levels;
     EXPECT_GE(cells.dimension, 2u);
   }
 }

@@ -58,7 +58,7 @@ class Stager {
   Staged staged_;
 };
 
-Status stageAll(const PipelineSettings& settings, const BakeOutputs& out,
+Status stageAll(const PipelineSettings& settings, BakeOutputs& out,
                 const std::vector<uint8_t>& bytes, const Reporter& reporter,
                 const PipelineResult& result, Stager* stager) {
   PB_RETURN_IF_ERROR(stager->stage(settings.output_path, [&](const std::string& tmp) {
@@ -70,7 +70,7 @@ Status stageAll(const PipelineSettings& settings, const BakeOutputs& out,
     if (ec) return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
     const std::vector<std::pair<std::string, std::string>> header = {
         {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", out.file.metadata}};
-    const auto images = debugImages(out.file, out.view, settings.debug_probes,
+    const auto images = debugImages(out.file, std::move(out.view), settings.debug_probes,
                                     settings.reference_path.empty() ? nullptr : &out.reference,
                                     placementMarks(result.placed), header);
     for (const auto& [name, image] : images) {
@@ -98,7 +98,7 @@ Status stageAll(const PipelineSettings& settings, const BakeOutputs& out,
 
 }  // namespace
 
-Status writeOutputs(const PipelineSettings& settings, const BakeOutputs& out,
+Status writeOutputs(const PipelineSettings& settings, BakeOutputs out,
                     const Reporter& reporter, PipelineResult* result) {
   std::string error;
   const std::vector<uint8_t> bytes = encodeProbeFile(out.file, &error);

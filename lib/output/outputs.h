@@ -22,7 +22,7 @@ struct BakeOutputs {
 };
 
 // Appends the final paths to result->written, in commit order.
-Status writeOutputs(const PipelineSettings& settings, const BakeOutputs& outputs,
+Status writeOutputs(const PipelineSettings& settings, BakeOutputs outputs,
                     const Reporter& reporter, PipelineResult* result);
 
 }  // namespace probebake

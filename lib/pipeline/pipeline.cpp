@@ -260,7 +260,7 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
   PB_RETURN_IF_ERROR(validateSettings(settings));
   BakeOutputs out;
   PB_RETURN_IF_ERROR(bakeToProbeFile(settings, reporter, &out, result));
-  return writeOutputs(settings, out, reporter, result);
+  return writeOutputs(settings, std::move(out), reporter, result);
 }
 
 }  // namespace probebake

@@ -48,13 +48,6 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
   return Status::ok();
 }
 
-std::vector<glm::vec3> Placement::keptPositions() const {
-  std::vector<glm::vec3> p;
-  for (const auto& r : probes)
-    if (r.kept()) p.push_back(r.position);
-  return p;
-}
-
 size_t Placement::count(ProbeStatus s) const {
   return size_t(std::count_if(probes.begin(), probes.end(),
                               [s](const PlacedProbe& p) { return p.status == s; }));

@@ -79,7 +79,6 @@ struct Placement {
   float spacing = 0;                          // the grid spacing (finest level)
   std::vector<PlacedProbe> probes;            // every candidate, in a deterministic order
   std::vector<Warning> warnings;  // in the scene, file not set (markers inside geometry)
-  std::vector<glm::vec3> keptPositions() const;
   size_t count(ProbeStatus s) const;
 };
 
