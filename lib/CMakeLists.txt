@@ -38,8 +38,11 @@ add_library(probebake_lib STATIC
   placement/validity.cpp
   # cells/: tetrahedralization (TetGen in a forked child)
   cells/tetrahedralize.cpp
+  # evaluate/: the end-to-end error of a probe file against exact irradiance
+  evaluate/end_to_end.cpp
   # output/: debug images, scene view, provenance, JSON report, atomic staging of every output
   output/debug_images.cpp
+  output/evaluation_report.cpp
   output/outputs.cpp
   output/provenance.cpp
   output/report.cpp

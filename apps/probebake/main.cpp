@@ -29,7 +29,8 @@ constexpr const char* kAbout =
     "  probebake scene.gltf -o probes.bin [options]\n"
     "  probebake info probes.bin [--json] [--probes]\n"
     "  probebake sample probes.bin --at x,y,z [--normal nx,ny,nz] [--json]\n"
-    "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n";
+    "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n"
+    "  probebake evaluate probes.bin scene.gltf [--points FILE] [--json F] [--csv F]\n";
 
 int run(int argc, char** argv) {
   using namespace probebake;
@@ -37,6 +38,7 @@ int run(int argc, char** argv) {
   if (verb == "info") return runInfoVerb(argc - 1, argv + 1);
   if (verb == "sample") return runSampleVerb(argc - 1, argv + 1);
   if (verb == "compare") return runCompareVerb(argc - 1, argv + 1);
+  if (verb == "evaluate") return runEvaluateVerb(argc - 1, argv + 1);
 
   CLI::App app{kAbout, "probebake"};
   app.set_version_flag("--version", "probebake " PROBEBAKE_VERSION);

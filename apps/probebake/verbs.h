@@ -1,4 +1,4 @@
-// The probe-file verbs of the command line: info, sample, compare.
+// The probe-file verbs of the command line: info, sample, compare, evaluate.
 #pragma once
 
 #include <string>
@@ -14,5 +14,6 @@ bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* bytes, in
 int runInfoVerb(int argc, char** argv);
 int runSampleVerb(int argc, char** argv);
 int runCompareVerb(int argc, char** argv);
+int runEvaluateVerb(int argc, char** argv);
 
 }  // namespace probebake

@@ -27,6 +27,45 @@ double axisLuminance(const double* basis, const double* sh) {
   return e;
 }
 
+// Direct cosine-weighted irradiance at fixed normals: each sample adds value x max(0, n.w)
+// for every (value, w) it adds to the SH, so E(n) is estimated without the band limit.
+class IrradianceTally {
+ public:
+  explicit IrradianceTally(const std::vector<glm::vec3>* normals)
+      : normals_(normals ? *normals : std::vector<glm::vec3>{}),
+        sample_(normals_.size() * 3), sum_(sample_.size()), sum_sq_(sample_.size()) {}
+  void add(const glm::vec3& value, const glm::vec3& dir) {
+    for (size_t k = 0; k < normals_.size(); ++k) {
+      const double c = glm::dot(normals_[k], dir);
+      if (c > 0)
+        for (int ch = 0; ch < 3; ++ch) sample_[k * 3 + ch] += double(value[ch]) * c;
+    }
+  }
+  void endSample() {
+    for (size_t i = 0; i < sample_.size(); ++i) {
+      sum_[i] += sample_[i];
+      sum_sq_[i] += sample_[i] * sample_[i];
+      sample_[i] = 0;
+    }
+  }
+  // Mean and standard error over n samples, plus the exact irradiance `exact` (per normal).
+  void finish(uint32_t n, const std::vector<glm::vec3>& exact, ProbeBake* out) const {
+    out->irradiance.assign(normals_.size(), glm::vec3(0.0f));
+    out->irradiance_stderr.assign(normals_.size(), glm::vec3(0.0f));
+    for (size_t i = 0; i < sum_.size(); ++i) {
+      const double mean = sum_[i] / n;
+      const double var = n > 1 ? std::max(0.0, (sum_sq_[i] - n * mean * mean) / (n - 1)) : 0.0;
+      out->irradiance[i / 3][int(i % 3)] = float(mean + exact[i / 3][int(i % 3)]);
+      out->irradiance_stderr[i / 3][int(i % 3)] = float(std::sqrt(var / n));
+    }
+  }
+  const std::vector<glm::vec3>& normals() const { return normals_; }
+
+ private:
+  std::vector<glm::vec3> normals_;
+  std::vector<double> sample_, sum_, sum_sq_;  // [normal * 3 + channel]
+};
+
 struct PathContext {
   const Scene& scene;
   const RayTracer& tracer;
@@ -215,7 +254,9 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     for (int i = 0; i < kShCoefficients; ++i) axis_basis[a][i] = kShCosineLobe[shBand(i)] * y[i];
   }
   // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean.
+  IrradianceTally tally(c.settings.irradiance_normals);
   double exact[kShFloats] = {};
+  std::vector<glm::vec3> exact_irradiance(tally.normals().size(), glm::vec3(0.0f));
   for (const auto& light : c.scene.lights) {
     glm::vec3 wl;
     float dist;
@@ -224,6 +265,8 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       const auto y = shBasis<double>(wl.x, wl.y, wl.z);
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) exact[i * 3 + ch] += double(e[ch]) * y[i];
+      for (size_t k = 0; k < exact_irradiance.size(); ++k)
+        exact_irradiance[k] += e * std::max(0.0f, glm::dot(tally.normals()[k], wl));
     }
   }
 
@@ -259,6 +302,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       const auto y = shBasis<double>(dir.x, dir.y, dir.z);
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
+      tally.add(value, dir);
     };
     glm::vec2 u;
     if (c.settings.lowDiscrepancy()) {
@@ -280,6 +324,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
         contrib[i * 3 + ch] += double(value[ch]) * y[size_t(i)];
         reflected[i * 3 + ch] += double(refl[ch]) * y[size_t(i)];
       }
+    tally.add(value, dir);
     if (c.light_sampling) {
       glm::vec3 wl;
       float pdf;
@@ -302,6 +347,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       e_sum[a] += e;
       e_sq[a] += e * e;
     }
+    tally.endSample();
   }
   ProbeBake out;
   for (int i = 0; i < kShFloats; ++i) {
@@ -311,6 +357,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     out.reflected_sh[size_t(i)] = float(reflected[i] / n);
     out.radiance_sh_stderr[size_t(i)] = float(std::sqrt(var / n));
   }
+  tally.finish(n, exact_irradiance, &out);
   double worst_se, largest_e;
   out.stats.samples = n;
   out.stats.irradiance_error = float(relativeError(n, &worst_se, &largest_e));

@@ -53,6 +53,10 @@ struct BakeSettings {
   bool probe_feedback = false;
   const ProbeFile* feedback = nullptr;
   const std::atomic<bool>* cancel = nullptr;  // polled between probes
+  // Exact irradiance: when set, each probe also estimates E(n) = integral L(w) max(0, n.w) dw
+  // directly (not through the SH) for these unit normals, from the same samples, with its
+  // standard error. It draws no random numbers: the SH are the same bytes with or without it.
+  const std::vector<glm::vec3>* irradiance_normals = nullptr;
 };
 
 struct ProbeBake {
@@ -62,6 +66,8 @@ struct ProbeBake {
   // does not already get from next-event estimation. Probe feedback reads this.
   ShRgb reflected_sh{};
   ProbeStats stats;
+  // E(n) per BakeSettings::irradiance_normals (RGB, lux), and the standard error of each.
+  std::vector<glm::vec3> irradiance, irradiance_stderr;
 };
 
 // Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -143,6 +144,15 @@ Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t hea
   const Status s = readUpTo(size);
   close(fd);
   if (!s.isOk()) bytes->clear();
+  return s;
+}
+
+Status writeFileAtomically(const std::string& target, const std::string& text) {
+  const std::string tmp = temporaryPathFor(target);
+  PB_RETURN_IF_ERROR(claimTemporary(tmp, target));
+  Status s = writeTemporary(tmp, target, std::vector<uint8_t>(text.begin(), text.end()));
+  if (s.isOk()) s = commitFile(tmp, target);
+  if (!s.isOk()) std::remove(tmp.c_str());
   return s;
 }
 

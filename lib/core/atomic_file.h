@@ -30,6 +30,9 @@ Status commitFile(const std::string& temporary, const std::string& target);
 Status writeTemporary(const std::string& temporary, const std::string& target,
                       const std::vector<uint8_t>& bytes);
 
+// The three steps in one, for a single small output: claim, write, commit.
+Status writeFileAtomically(const std::string& target, const std::string& text);
+
 // Reads a whole regular file (for probe files and positions); a FIFO, device or folder is
 // refused without blocking. With `check_head`, the first `head_size` bytes (fewer in a
 // shorter file) are read and checked first, so a file of the wrong kind is refused before the

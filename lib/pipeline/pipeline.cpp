@@ -263,4 +263,29 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
   return writeOutputs(settings, std::move(out), reporter, result);
 }
 
+Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result) {
+  const ThreadLimit limit(request.scene.threads);
+  std::vector<uint8_t> bytes;
+  PB_RETURN_IF_ERROR(readFile(request.probes_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
+  DecodeResult decoded = decodeProbeFile(bytes.data(), bytes.size());
+  if (!decoded.ok) return {ErrorCode::kBadInput, request.probes_path + ": " + decoded.error};
+  if (decoded.file.cells.vertices.empty())
+    return {ErrorCode::kBadInput, request.probes_path + ": the file has no cells to interpolate in"};
+  std::vector<glm::vec3> points;
+  if (!request.points_path.empty())
+    PB_RETURN_IF_ERROR(readPositionsFile(request.points_path, &points));
+  Scene scene;
+  PB_RETURN_IF_ERROR(importScene(request.scene, reporter, &scene));
+  std::unique_ptr<RayTracer> tracer;
+  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+  if (request.points_path.empty())
+    points = heldOutPoints(scene, *tracer, request.end_to_end.points, request.end_to_end.seed);
+  if (points.empty())
+    return {ErrorCode::kBadInput, request.scene.scene_path + ": no free-air point to evaluate at"};
+  reporter.stage("evaluate: " + std::to_string(points.size()) + " points, " +
+                 std::to_string(request.end_to_end.samples) + " paths each");
+  return evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake,
+                          request.end_to_end, result);
+}
+
 }  // namespace probebake

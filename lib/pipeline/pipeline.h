@@ -5,6 +5,7 @@
 
 #include "core/progress.h"
 #include "core/status.h"
+#include "evaluate/end_to_end.h"
 #include "output/outputs.h"
 #include "pipeline/pipeline_result.h"
 #include "pipeline/pipeline_settings.h"
@@ -18,5 +19,16 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
 // Validates the settings, bakes, and writes the outputs atomically: either every output is
 // replaced, or none is touched.
 Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result);
+
+// `probebake evaluate`: the end-to-end error of an existing probe file in its scene.
+struct EvaluateRequest {
+  std::string probes_path;
+  // The scene and its lighting as the bake had them: scene_path, import (sky), env_*, the
+  // bake's estimator and bounces, threads.
+  PipelineSettings scene;
+  std::string points_path;  // a positions file; empty: heldOutPoints
+  EndToEndSettings end_to_end;
+};
+Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result);
 
 }  // namespace probebake

@@ -1,0 +1,95 @@
+// `probebake evaluate PROBES.bin SCENE`: the error an engine shows with this probe file, at
+// held-out free-air points (or the user's own), against exact irradiance estimated there
+// (lib/evaluate/end_to_end.h). Prints a summary; --json and --csv write the details.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "cli_util.h"
+#include "core/atomic_file.h"
+#include "exit_codes.h"
+#include "output/evaluation_report.h"
+#include "pipeline/pipeline.h"
+#include "verbs.h"
+
+namespace probebake {
+namespace {
+
+Status writeOrPrint(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return Status::ok();
+  }
+  return writeFileAtomically(path, text);
+}
+
+}  // namespace
+
+int runEvaluateVerb(int argc, char** argv) {
+  CLI::App app{"Measure a probe file as an engine reads it, against exact irradiance at points "
+               "where no probe sits.",
+               "probebake evaluate"};
+  EvaluateRequest r;
+  std::string json_path, csv_path, sky = "0,0,0";
+  bool all_points = false, quiet = false;
+  app.add_option("probes", r.probes_path, "probes.bin to measure")->required();
+  app.add_option("scene", r.scene.scene_path, "the glTF scene it was baked from")->required();
+  app.add_option("--points", r.points_path,
+                 "JSON positions file of points to measure at (default: held-out free-air points)");
+  app.add_option("--count", r.end_to_end.points, "held-out points when --points is not given")
+      ->default_val(r.end_to_end.points)->check(CLI::Range(size_t(1), size_t(1) << 20));
+  app.add_option("--samples", r.end_to_end.samples, "paths per point for its exact irradiance")
+      ->default_val(r.end_to_end.samples)->check(CLI::Range(1u, 1u << 24));
+  app.add_option("--seed", r.end_to_end.seed, "seed of the held-out points and their bakes")
+      ->default_val(r.end_to_end.seed);
+  app.add_option("--sky", sky, "constant sky radiance r,g,b, as the bake had it")->default_val(sky);
+  app.add_option("--env", r.scene.env_path, "equirectangular environment map, as the bake had it")
+      ->check(CLI::ExistingFile);
+  app.add_option("--env-intensity", r.scene.env_intensity, "scale of the environment map")
+      ->default_val(r.scene.env_intensity);
+  app.add_option("--env-rotation", r.scene.env_rotation, "rotation of the map about +Y, degrees")
+      ->default_val(r.scene.env_rotation);
+  app.add_option("--scene-index", r.scene.import.scene_index, "glTF scene to load")
+      ->default_val(r.scene.import.scene_index);
+  app.add_option("--threads", r.scene.threads, "worker threads (0: all cores); never changes output")
+      ->default_val(0)->check(CLI::NonNegativeNumber);
+  app.add_option("--json", json_path, "write the evaluation as JSON to this file ('-': stdout)");
+  app.add_option("--csv", csv_path, "write one row per point to this CSV file ('-': stdout)");
+  app.add_flag("--all-points", all_points, "list every point in the JSON, not just the worst");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  if (const auto stop = parseCommandLine(app, argc, argv, "evaluate")) return *stop;
+  float rgb[3];
+  if (!parseTriple(sky, rgb) || !(rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0))
+    return usageError("evaluate", "--sky '" + sky + "': expected three finite numbers >= 0");
+  r.scene.import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
+  if (!json_path.empty() && json_path == csv_path)
+    return usageError("evaluate", "--json and --csv name the same file");
+  Reporter reporter(Reporter::modeForStderr(quiet));
+  EndToEndResult result;
+  Status s = runEvaluation(r, reporter, &result);
+  if (s.isOk() && !json_path.empty())
+    s = writeOrPrint(json_path, endToEndJson(result, r.end_to_end, all_points).dump(1) + "\n");
+  if (s.isOk() && !csv_path.empty()) s = writeOrPrint(csv_path, endToEndCsv(result));
+  if (!s.isOk()) {
+    std::fprintf(stderr, "error: %s\n", s.message().c_str());
+    return exitCodeFor(s.code());
+  }
+  if (!quiet && json_path != "-" && csv_path != "-") {
+    std::printf("%s: %zu points (%zu outside the hull): end-to-end RMS %.2f%%, max %.2f%% of the "
+                "point's peak; per point p95 of the max %.2f%%\n",
+                r.probes_path.c_str(), result.points.size(), result.outside_hull, 100 * result.rms,
+                100 * result.max, 100 * result.point_max.p95);
+    std::printf("  split (RMS): representation %.2f%%, interpolation %.2f%% (probe noise ~%.2f%%), "
+                "leak %.2f%%; reference noise %.2f%%\n",
+                100 * result.representation, 100 * result.interpolation, 100 * result.noise,
+                100 * result.leak, 100 * result.reference_noise);
+    for (size_t k = 0; k < std::min<size_t>(3, result.worst.size()); ++k) {
+      const PointError& e = result.points[result.worst[k]];
+      std::printf("  worst: %.4g,%.4g,%.4g max %.1f%% (%s)\n", e.at.x, e.at.y, e.at.z,
+                  100 * e.max, e.cause.c_str());
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace probebake

@@ -1,0 +1,294 @@
+#include "evaluate/end_to_end.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/parallel.h"
+#include "probebake/interpolation.h"
+#include "probebake/irradiance_difference.h"
+#include "probebake/sh.h"
+
+namespace probebake {
+namespace {
+
+constexpr uint64_t kHeldOutSeed = 0x5EE0E7A1ull;  // apart from checkpoints and probe streams
+constexpr float kMinClearance = 0.02f;           // of the scene's size
+constexpr float kEdgeWeight = 0.05f;             // probes lighter than this do not count
+
+std::array<float, 3> arr(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+// Distance to the nearest surface along the evaluation normals (infinite in open space).
+float clearance(const RayTracer& tracer, const glm::vec3& p) {
+  float nearest = INFINITY;
+  for (const glm::vec3& d : evaluationNormals()) {
+    Hit hit;
+    if (tracer.intersect(p, d, 0.0f, INFINITY, &hit)) nearest = std::min(nearest, hit.t);
+  }
+  return nearest;
+}
+
+// Where direct light comes from, for the causes: punctual lights (not directional) and the
+// emissive triangles as centroid and radius; and up to 16 points whose visibility from a
+// point tells a shadow edge (the positional lights, then the brightest emitters' centroids).
+struct LightSites {
+  std::vector<glm::vec4> spheres;  // xyz centre, w radius
+  std::vector<glm::vec3> probes;   // visibility sample points
+  std::vector<glm::vec3> directions;  // directional lights: the way towards the light
+
+  explicit LightSites(const Scene& scene) {
+    for (const auto& l : scene.lights) {
+      if (l.type == PunctualLight::Type::kDirectional) {
+        directions.push_back(-l.direction);
+      } else {
+        spheres.push_back(glm::vec4(l.position, 0.0f));
+        probes.push_back(l.position);
+      }
+    }
+    std::vector<std::pair<float, glm::vec3>> emitters;
+    for (size_t t = 0; t < scene.triangles.size(); ++t) {
+      const Material& m = scene.materials[scene.triangle_material[t]];
+      if (!m.emits()) continue;
+      const glm::uvec3 tri = scene.triangles[t];
+      const glm::vec3 a = scene.vertices[tri.x], b = scene.vertices[tri.y], c = scene.vertices[tri.z];
+      const glm::vec3 centre = (a + b + c) / 3.0f;
+      const float r = std::max({glm::length(a - centre), glm::length(b - centre),
+                                glm::length(c - centre)});
+      spheres.push_back(glm::vec4(centre, r));
+      const float power = 0.5f * glm::length(glm::cross(b - a, c - a)) *
+                          glm::dot(m.emission, glm::vec3(1.0f));
+      emitters.push_back({power, centre});
+    }
+    std::stable_sort(emitters.begin(), emitters.end(),
+                     [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (size_t i = 0; i < emitters.size() && probes.size() < 16; ++i)
+      probes.push_back(emitters[i].second);
+  }
+
+  float distance(const glm::vec3& p) const {
+    float d = INFINITY;
+    for (const auto& s : spheres) d = std::min(d, std::max(0.0f, glm::length(p - glm::vec3(s)) - s.w));
+    return d;
+  }
+
+  // Which of the sample points and directional lights `p` sees, as bits.
+  uint32_t seen(const RayTracer& tracer, const glm::vec3& p, float far) const {
+    uint32_t bits = 0, bit = 1;
+    for (const glm::vec3& q : probes) {
+      const glm::vec3 d = q - p;
+      const float len = glm::length(d);
+      if (len > 0 && !tracer.occluded(p, d / len, 0.0f, len * 0.999f)) bits |= bit;
+      bit <<= 1;
+    }
+    for (const glm::vec3& d : directions) {
+      if (bit == 0) break;
+      if (!tracer.occluded(p, d, 0.0f, far)) bits |= bit;
+      bit <<= 1;
+    }
+    return bits;
+  }
+};
+
+std::vector<glm::vec3> irradianceAt(const ShRgb& sh) {
+  std::vector<glm::vec3> e;
+  for (const glm::vec3& n : evaluationNormals()) {
+    const auto v = irradianceFromRadianceSh(sh, n.x, n.y, n.z);
+    e.push_back({v[0], v[1], v[2]});
+  }
+  return e;
+}
+
+double rmsOf(const std::vector<glm::vec3>& v, double scale) {
+  double s = 0;
+  for (const auto& x : v) s += glm::dot(glm::dvec3(x), glm::dvec3(x));
+  return std::sqrt(s / double(3 * v.size())) / scale;
+}
+
+ShRgb weighted(const ProbeFile& file, const CellWeights& w, const std::vector<bool>& use) {
+  ShRgb sh{};
+  double total = 0;
+  for (uint32_t k = 0; k < w.count; ++k) total += use[k] ? w.weights[k] : 0.0;
+  if (!(total > 0)) return sh;
+  for (uint32_t k = 0; k < w.count; ++k) {
+    if (!use[k]) continue;
+    const ShRgb& p = file.radiance_sh[w.probes[k]];
+    for (size_t i = 0; i < sh.size(); ++i) sh[i] += float(w.weights[k] / total) * p[i];
+  }
+  return sh;
+}
+
+struct Terms {
+  std::vector<glm::vec3> total, representation, interpolation, leak;
+};
+
+// One point: the terms of its error, and what it is near.
+PointError measurePoint(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
+                        const ProbeInterpolator& interp, const LightSites& sites,
+                        const glm::vec3& p, const ProbeBake& direct, Terms* terms) {
+  PointError e;
+  e.at = p;
+  const std::vector<glm::vec3>& exact = direct.irradiance;
+  for (const auto& v : exact) e.peak = std::max<double>(e.peak, std::max({v.x, v.y, v.z}));
+  const double peak = e.peak > 0 ? e.peak : 1.0;
+  const CellWeights w = interp.locate(arr(p));
+  e.inside = w.inside;
+  std::vector<bool> visible(w.count), all(w.count, true);
+  bool any_visible = false;
+  double spacing = 0;
+  for (uint32_t k = 0; k < w.count; ++k) {
+    const auto& q = file.positions[w.probes[k]];
+    const glm::vec3 d = glm::vec3(q[0], q[1], q[2]) - p;
+    const float len = glm::length(d);
+    spacing += len;
+    visible[k] = !(len > 0) || !tracer.occluded(p, d / len, 0.0f, len * 0.999f);
+    any_visible = any_visible || (visible[k] && w.weights[k] > 0);
+  }
+  e.spacing = w.count ? float(spacing / w.count) : 0.0f;
+  const std::vector<glm::vec3> e_file = irradianceAt(interp.interpolate(w));
+  const std::vector<glm::vec3> e_l2 = irradianceAt(direct.radiance_sh);
+  const std::vector<glm::vec3> e_vis = any_visible ? irradianceAt(weighted(file, w, visible)) : e_l2;
+  const size_t n = exact.size();
+  terms->total.resize(n), terms->representation.resize(n);
+  terms->interpolation.resize(n), terms->leak.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    terms->total[i] = e_file[i] - exact[i];
+    terms->representation[i] = e_l2[i] - exact[i];
+    terms->interpolation[i] = e_vis[i] - e_l2[i];
+    terms->leak[i] = e_file[i] - e_vis[i];
+    for (int c = 0; c < 3; ++c) e.max = std::max(e.max, std::abs(double(terms->total[i][c])) / peak);
+  }
+  e.rms = rmsOf(terms->total, peak);
+  e.representation = rmsOf(terms->representation, peak);
+  e.interpolation = rmsOf(terms->interpolation, peak);
+  e.leak = rmsOf(terms->leak, peak);
+  e.reference_noise = rmsOf(direct.irradiance_stderr, peak);
+  double noise = 0;
+  for (uint32_t k = 0; k < w.count; ++k) {
+    const double se = double(file.stats.empty() ? 0.0f : file.stats[w.probes[k]].irradiance_error) *
+                      peakAxisIrradiance(file.radiance_sh[w.probes[k]]);
+    noise += double(w.weights[k]) * w.weights[k] * se * se;
+  }
+  e.noise = std::sqrt(noise) / peak;
+
+  e.clearance = clearance(tracer, p);
+  e.near_wall = e.clearance < 0.5f * e.spacing;
+  e.near_emitter = sites.distance(p) < e.spacing;
+  const float far = 4.0f * scene.scale();
+  const uint32_t here = sites.seen(tracer, p, far);
+  for (uint32_t k = 0; k < w.count && !e.shadow_edge; ++k) {
+    if (w.weights[k] < kEdgeWeight) continue;
+    const auto& q = file.positions[w.probes[k]];
+    e.shadow_edge = sites.seen(tracer, glm::vec3(q[0], q[1], q[2]), far) != here;
+  }
+  const double largest = std::max({e.representation, e.interpolation, e.leak});
+  e.exact = exact;
+  e.exact_stderr = direct.irradiance_stderr;
+  e.file = e_file;
+  e.cause = largest == e.leak ? "leak" : largest == e.representation ? "representation" : "interpolation";
+  if (!e.inside) e.cause += ", outside the hull";
+  if (e.shadow_edge) e.cause += ", shadow edge";
+  if (e.near_emitter) e.cause += ", near an emitter";
+  if (e.near_wall) e.cause += ", near a wall";
+  return e;
+}
+
+}  // namespace
+
+const std::vector<glm::vec3>& evaluationNormals() {
+  static const std::vector<glm::vec3> normals = [] {
+    std::vector<glm::vec3> n = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (int a = 0; a < 3; ++a)  // edges: two non-zero components
+      for (int sa : {1, -1})
+        for (int sb : {1, -1}) {
+          glm::vec3 v(0.0f);
+          v[a] = float(sa);
+          v[(a + 1) % 3] = float(sb);
+          n.push_back(glm::normalize(v));
+        }
+    for (int sx : {1, -1})
+      for (int sy : {1, -1})
+        for (int sz : {1, -1}) n.push_back(glm::normalize(glm::vec3(sx, sy, sz)));
+    return n;
+  }();
+  return normals;
+}
+
+std::vector<glm::vec3> heldOutPoints(const Scene& scene, const RayTracer& tracer, size_t n,
+                                     uint64_t seed) {
+  std::vector<glm::vec3> out;
+  const float min_clearance = kMinClearance * scene.scale();
+  for (const glm::vec3& p : checkpointPositions(scene, tracer, 4 * n, seed ^ kHeldOutSeed)) {
+    if (out.size() == n) break;
+    if (clearance(tracer, p) >= min_clearance) out.push_back(p);
+  }
+  return out;
+}
+
+Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
+                        const std::vector<glm::vec3>& points, const BakeSettings& bake,
+                        const EndToEndSettings& settings, EndToEndResult* out) {
+  *out = EndToEndResult{};
+  if (file.cells.vertices.empty())
+    return {ErrorCode::kBadInput, "the probe file has no cells to interpolate in"};
+  BakeSettings direct_bake = bake;
+  direct_bake.target_error = 0;
+  direct_bake.samples = settings.samples;
+  direct_bake.seed = settings.seed ^ kHeldOutSeed;
+  direct_bake.clamp = 0;
+  direct_bake.probe_feedback = false;
+  direct_bake.feedback = nullptr;
+  direct_bake.irradiance_normals = &evaluationNormals();
+  std::vector<ProbeBake> direct;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &out->rays));
+
+  ProbeInterpolator interp(file);
+  interp.setVisibility(true);
+  const LightSites sites(scene);
+  out->points.resize(points.size());
+  std::vector<Terms> terms(points.size());
+  parallelFor(points.size(), 4, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i != end; ++i)
+      out->points[i] = measurePoint(scene, tracer, file, interp, sites, points[i], direct[i], &terms[i]);
+  });
+  // Totals in point order, so the sums do not depend on the threads.
+  double sq[4] = {}, count = 0;
+  std::vector<double> point_rms, point_max;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const PointError& e = out->points[i];
+    const double peak = e.peak > 0 ? e.peak : 1.0;
+    for (size_t k = 0; k < terms[i].total.size(); ++k)
+      for (int c = 0; c < 3; ++c) {
+        const double t[4] = {terms[i].total[k][c], terms[i].representation[k][c],
+                             terms[i].interpolation[k][c], terms[i].leak[k][c]};
+        for (int j = 0; j < 4; ++j) sq[j] += (t[j] / peak) * (t[j] / peak);
+        count += 1;
+      }
+    out->noise += e.noise * e.noise;
+    out->reference_noise += e.reference_noise * e.reference_noise;
+    out->max = std::max(out->max, e.max);
+    out->outside_hull += !e.inside;
+    point_rms.push_back(e.rms);
+    point_max.push_back(e.max);
+  }
+  if (count > 0) {
+    out->rms = std::sqrt(sq[0] / count);
+    out->representation = std::sqrt(sq[1] / count);
+    out->interpolation = std::sqrt(sq[2] / count);
+    out->leak = std::sqrt(sq[3] / count);
+    out->noise = std::sqrt(out->noise / double(points.size()));
+    out->reference_noise = std::sqrt(out->reference_noise / double(points.size()));
+  }
+  out->point_rms = summarize(point_rms);
+  out->point_max = summarize(point_max);
+  std::vector<size_t> order(points.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return out->points[a].max > out->points[b].max;
+  });
+  order.resize(std::min<size_t>(order.size(), 10));
+  out->worst = order;
+  return Status::ok();
+}
+
+}  // namespace probebake

@@ -1,0 +1,84 @@
+// The error an engine shows (docs/DESIGN.md "How accuracy is judged"): a probe file read as the
+// run time reads it (formats/ interpolation, visibility weighted when the file has depth
+// moments) at points where no probe sits, against the exact cosine-weighted irradiance there,
+// estimated directly (not through the SH) by a bake at the point itself.
+//
+// At each point p, over the evaluation normals n and the 3 channels, with E_exact(p, n) the
+// direct estimate and peak(p) its largest value:
+//
+//   total          = E_file(p, n)    - E_exact(p, n)
+//                  = representation + interpolation + leak, exactly, where
+//   representation = E_L2(p, n)      - E_exact(p, n)    what L2 misses at the point itself
+//   interpolation  = E_visible(p, n) - E_L2(p, n)       the probes that see p, against p's own L2
+//   leak           = E_file(p, n)    - E_visible(p, n)  what the probes p cannot see add
+//
+// E_L2 is the L2 SH of the direct bake, E_visible the file's weights restricted to probes with
+// a clear line to p (renormalized; E_L2 when none has). Every term is divided by peak(p).
+// Noise, the probes' own standard errors carried through the weights, is part of the
+// interpolation term and is reported beside it as an estimate.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake/bake.h"
+#include "bake/ray_tracer.h"
+#include "core/status.h"
+#include "import/scene.h"
+#include "placement/evaluation.h"
+#include "probebake/probe_file.h"
+
+namespace probebake {
+
+// The normals E(n) is compared at: the 6 axes (first, in the order +X -X +Y -Y +Z -Z), then
+// the 12 cube-edge and the 8 cube-corner directions.
+const std::vector<glm::vec3>& evaluationNormals();
+
+struct EndToEndSettings {
+  size_t points = 256;       // held-out points when none are given
+  uint32_t samples = 4096;   // paths per point for its exact irradiance
+  uint64_t seed = 0;         // of the held-out points and their bakes (not the file's seed)
+};
+
+// n deterministic held-out points in free air: inside the scene bounds, outside geometry, and
+// at least 2% of the scene's size from any surface. The same for any bake settings.
+std::vector<glm::vec3> heldOutPoints(const Scene& scene, const RayTracer& tracer, size_t n,
+                                     uint64_t seed);
+
+struct PointError {
+  glm::vec3 at{0.0f};
+  double peak = 0;                     // largest exact E over normals and channels (lux)
+  double rms = 0, max = 0;             // |total| / peak over normals x channels
+  double representation = 0, interpolation = 0, leak = 0;  // RMS of each term / peak
+  double noise = 0;            // estimated probe noise through the weights / peak
+  double reference_noise = 0;  // the exact estimate's own standard error (RMS) / peak
+  bool inside = false;         // within the probes' hull
+  float clearance = 0;         // distance to the nearest surface (scene units)
+  float spacing = 0;           // mean distance to the probes it interpolates
+  bool near_emitter = false, near_wall = false, shadow_edge = false;
+  std::string cause;  // the largest term, then what the point is near
+  // E_exact at evaluationNormals() (RGB, lux), its standard error, and what the file gives.
+  std::vector<glm::vec3> exact, exact_stderr, file;
+};
+
+struct EndToEndResult {
+  std::vector<PointError> points;
+  // Over every point, normal and channel: RMS and max of |total| / peak, and the RMS of each
+  // term; and the per-point RMS and max errors summarized over points.
+  double rms = 0, max = 0;
+  double representation = 0, interpolation = 0, leak = 0, noise = 0, reference_noise = 0;
+  ErrorSummary point_rms, point_max;
+  size_t outside_hull = 0;
+  uint64_t rays = 0;
+  std::vector<size_t> worst;  // indices of the points with the largest max, worst first (<= 10)
+};
+
+// Measures `file` at `points` in `scene`. The direct bakes use `bake` with a fixed sample
+// count (settings.samples) and their own seed.
+Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
+                        const std::vector<glm::vec3>& points, const BakeSettings& bake,
+                        const EndToEndSettings& settings, EndToEndResult* out);
+
+}  // namespace probebake
