@@ -18,6 +18,7 @@ add_test(NAME formats_links_only_the_standard_library
 add_executable(probebake_tests
   bake_test.cpp
   dering_test.cpp
+  end_to_end_test.cpp
   environment_test.cpp
   gltf_features_test.cpp
   gltf_import_test.cpp

@@ -9,6 +9,7 @@
 #include "core/parallel.h"
 #include "import/gltf_import.h"
 #include "probebake/constants.h"
+#include "scene_builder.h"
 #include "test_util.h"
 
 namespace probebake {
@@ -172,19 +173,6 @@ TEST(Bake, SpotConeFalloffFollowsKhrLightsPunctual) {
     EXPECT_NEAR(b.probes[size_t(p)].radiance_sh[0], expected[p] * 0.282094791773878, 1e-6) << p;
 }
 
-// Solid angle of an a x b rectangle seen from distance h on its axis, and the cosine-weighted
-// solid angle (pi x the point-to-rectangle form factor), both closed forms.
-double rectangleSolidAngle(double a, double b, double h) {
-  return 4 * std::asin(a * b / std::sqrt((a * a + 4 * h * h) * (b * b + 4 * h * h)));
-}
-double rectangleProjectedSolidAngle(double a, double b, double h) {
-  // Four corner rectangles (a/2 x b/2), each pi F with F the parallel corner form factor.
-  const double x = a / 2 / h, y = b / 2 / h;
-  const double corner = 0.5 * (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
-                               y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y)));
-  return 4 * corner;
-}
-
 TEST(Bake, EmissiveQuadMatchesSolidAngleAndFormFactorWithAndWithoutLightSampling) {
   // A 0.6 x 0.4 single-sided quad of radiance 3 cd/m^2 facing down, 0.5 m above the probe.
   // L00 = Le Y00 Omega; the +y linear coefficient = Le c1 (pi F).
@@ -197,8 +185,8 @@ TEST(Bake, EmissiveQuadMatchesSolidAngleAndFormFactorWithAndWithoutLightSampling
     s.addTriangle({-x, y, -z}, {x, y, z}, {-x, y, z}, 0);
     return s;
   };
-  const double l00 = le * 0.282094791773878 * rectangleSolidAngle(a, bw, h);
-  const double l1y = le * 0.488602511902919921 * rectangleProjectedSolidAngle(a, bw, h);
+  const double l00 = le * 0.282094791773878 * testing::rectangleSolidAngle(a, bw, h);
+  const double l1y = le * 0.488602511902919921 * testing::rectangleProjectedSolidAngle(a, bw, h);
   for (bool nee : {true, false}) {
     const Baked b = bake(make(), {{0, 0, 0}}, 20000, 11, nee);
     const auto& p = b.probes[0];

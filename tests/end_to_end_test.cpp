@@ -1,0 +1,243 @@
+// The exact irradiance estimator against closed forms, and the end-to-end evaluation's split.
+// Tolerances are multiples of the estimator's own standard error (fixed seeds).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bake/bake.h"
+#include "core/parallel.h"
+#include "evaluate/end_to_end.h"
+#include "probebake/constants.h"
+#include "probebake/interpolation.h"
+#include "placement/evaluation.h"
+#include "scene_builder.h"
+#include "test_util.h"
+
+namespace probebake {
+namespace {
+
+constexpr double kSigmas = 4.5;
+
+std::vector<ProbeBake> bakeWithNormals(const Scene& scene, const std::vector<glm::vec3>& at,
+                                       uint32_t samples, Estimator estimator = Estimator::kMis,
+                                       uint64_t seed = 3) {
+  std::unique_ptr<RayTracer> tracer;
+  EXPECT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  BakeSettings s;
+  s.samples = samples;
+  s.target_error = 0;
+  s.seed = seed;
+  s.estimator = estimator;
+  s.irradiance_normals = &evaluationNormals();
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> out;
+  EXPECT_TRUE(bakeProbes(scene, *tracer, at, s, quiet, &out, nullptr).isOk());
+  return out;
+}
+
+TEST(ExactIrradiance, EvaluationNormalsAreTheAxesThenEdgesAndCorners) {
+  const auto& n = evaluationNormals();
+  ASSERT_EQ(n.size(), 26u);
+  EXPECT_EQ(n[0], glm::vec3(1, 0, 0));
+  EXPECT_EQ(n[3], glm::vec3(0, -1, 0));
+  for (const auto& v : n) EXPECT_NEAR(glm::length(v), 1.0f, 1e-6f);
+  for (size_t i = 0; i < n.size(); ++i)
+    for (size_t j = 0; j < i; ++j) EXPECT_LT(glm::dot(n[i], n[j]), 0.99f) << i << " " << j;
+}
+
+TEST(ExactIrradiance, ADeltaLightGivesTheClampedCosineExactly) {
+  // A point light of 4 cd 2 m above (E_perp = 1 lux) and a coloured sun from +x: E(n) =
+  // E_perp max(0, n . l) with no noise, where the L2 SH overshoots (1.0625 at the pole).
+  Scene s;
+  PunctualLight point;
+  point.position = {0, 2, 0};
+  point.intensity = glm::vec3(4.0f);
+  s.lights.push_back(point);
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = {-1, 0, 0};  // travels towards -x: comes from +x
+  sun.intensity = {0.5f, 1.0f, 2.0f};
+  s.lights.push_back(sun);
+  const auto b = bakeWithNormals(s, {{0, 0, 0}}, 16);
+  const auto& n = evaluationNormals();
+  ASSERT_EQ(b[0].irradiance.size(), n.size());
+  for (size_t k = 0; k < n.size(); ++k) {
+    const glm::vec3 want = std::max(0.0f, n[k].y) * glm::vec3(1.0f) + std::max(0.0f, n[k].x) * sun.intensity;
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(b[0].irradiance[k][c], want[c], 1e-6) << k;
+      EXPECT_EQ(b[0].irradiance_stderr[k][c], 0.0f) << k;
+    }
+  }
+  // L2 of a delta at angle t from n: sum_l A_l (2l+1)/(4pi) P_l(cos t): 1.0625 at t = 0 and
+  // 1/4 - 5/32 = 0.09375 at t = 90 degrees (the sun, red 0.5).
+  EXPECT_NEAR(irradianceFromRadianceSh(b[0].radiance_sh, 0, 1, 0)[0], 1.0625 + 0.09375 * 0.5, 1e-5);
+}
+
+TEST(ExactIrradiance, AUniformSkyGivesPiLAtEveryNormal) {
+  Scene s;
+  s.sky = glm::vec3(1.0f, 0.5f, 2.0f);
+  for (Estimator e : {Estimator::kPlain, Estimator::kMis}) {
+    const auto b = bakeWithNormals(s, {{0, 0, 0}, {3, -1, 2}}, 4096, e);
+    for (const auto& p : b)
+      for (size_t k = 0; k < p.irradiance.size(); ++k)
+        for (int c = 0; c < 3; ++c) {
+          const double want = kPi * s.sky[c];
+          EXPECT_NEAR(p.irradiance[k][c], want, kSigmas * p.irradiance_stderr[k][c] + 1e-5 * want);
+          EXPECT_LT(p.irradiance_stderr[k][c], 0.03 * want);  // the test has teeth
+        }
+  }
+}
+
+TEST(ExactIrradiance, AnEmissiveQuadGivesLeTimesItsProjectedSolidAngle) {
+  // A 0.6 x 0.4 quad of radiance 3 facing down 0.5 m above: E(+y) = Le x projected solid
+  // angle; E(-y) = 0 exactly (nothing below).
+  const double a = 0.6, bw = 0.4, h = 0.5, le = 3.0;
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f), glm::vec3(float(le))));
+  const float x = float(a / 2), z = float(bw / 2), y = float(h);
+  s.addTriangle({-x, y, -z}, {x, y, -z}, {x, y, z}, 0);
+  s.addTriangle({-x, y, -z}, {x, y, z}, {-x, y, z}, 0);
+  const double want = le * testing::rectangleProjectedSolidAngle(a, bw, h);
+  for (Estimator e : {Estimator::kLowDiscrepancy, Estimator::kMis}) {
+    const auto b = bakeWithNormals(s, {{0, 0, 0}}, 20000, e);
+    EXPECT_NEAR(b[0].irradiance[2].x, want, kSigmas * b[0].irradiance_stderr[2].x);
+    EXPECT_LT(b[0].irradiance_stderr[2].x, 0.05 * want);
+    EXPECT_EQ(b[0].irradiance[3].x, 0.0f);
+  }
+}
+
+TEST(ExactIrradiance, AskingForItLeavesTheShBytesUnchanged) {
+  const Scene s = testing::cornellLikeBox();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  BakeSettings settings;
+  settings.seed = 9;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> plain, with;
+  const std::vector<glm::vec3> at = {{0, 1, 0}, {0.3f, 0.5f, -0.2f}};
+  ASSERT_TRUE(bakeProbes(s, *tracer, at, settings, quiet, &plain, nullptr).isOk());
+  settings.irradiance_normals = &evaluationNormals();
+  ASSERT_TRUE(bakeProbes(s, *tracer, at, settings, quiet, &with, nullptr).isOk());
+  for (size_t i = 0; i < at.size(); ++i) {
+    EXPECT_EQ(plain[i].radiance_sh, with[i].radiance_sh);
+    EXPECT_EQ(plain[i].stats.samples, with[i].stats.samples);
+    EXPECT_TRUE(plain[i].irradiance.empty());
+    EXPECT_EQ(with[i].irradiance.size(), 26u);
+  }
+}
+
+struct Evaluated {
+  std::unique_ptr<RayTracer> tracer;
+  ProbeFile file;
+  EndToEndResult result;
+};
+
+// A probe file over `probes` baked with `bake`, evaluated at `points`.
+Evaluated evaluate(const Scene& scene, const std::vector<glm::vec3>& probes,
+                   const std::vector<glm::vec3>& points, const BakeSettings& bake,
+                   const EndToEndSettings& e2e) {
+  Evaluated ev;
+  EXPECT_TRUE(RayTracer::build(scene, &ev.tracer).isOk());
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> baked;
+  EXPECT_TRUE(bakeProbes(scene, *ev.tracer, probes, bake, quiet, &baked, nullptr).isOk());
+  std::vector<ShRgb> sh;
+  for (const auto& b : baked) sh.push_back(b.radiance_sh);
+  EXPECT_TRUE(interpolatableFile(probes, sh, nullptr, &ev.file).isOk());
+  const Status s = evaluateEndToEnd(scene, *ev.tracer, ev.file, points, bake, e2e, &ev.result);
+  EXPECT_TRUE(s.isOk()) << s.message();
+  return ev;
+}
+
+TEST(EndToEnd, APointOnAProbeHasOnlyItsRepresentationError) {
+  // Probes baked with the evaluation's own seed and count at the evaluation points: the file
+  // gives each point its own direct L2, so interpolation and leak are 0 and the total is the
+  // representation term exactly.
+  const Scene s = testing::cornellLikeBox();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  const std::vector<glm::vec3> points = heldOutPoints(s, *tracer, 12, 1);
+  ASSERT_EQ(points.size(), 12u);
+  EndToEndSettings e2e;
+  e2e.samples = 512;
+  e2e.seed = 5;
+  // The direct bakes' seed (end_to_end.cpp): the evaluation seed xor its constant.
+  BakeSettings bake;
+  bake.target_error = 0;
+  bake.samples = e2e.samples;
+  bake.seed = e2e.seed ^ 0x5EE0E7A1ull;
+  const Evaluated ev = evaluate(s, points, points, bake, e2e);
+  for (const auto& p : ev.result.points) {
+    EXPECT_LT(p.interpolation, 1e-5) << p.at.x;
+    EXPECT_LT(p.leak, 1e-5);
+    EXPECT_NEAR(p.rms, p.representation, 1e-5);
+    EXPECT_GT(p.representation, 0.0);  // a box with an emitter is not band-limited
+  }
+}
+
+TEST(EndToEnd, TheSplitAddsUpAndTheTotalIsFileAgainstExact) {
+  const Scene s = testing::cornellLikeBox();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  std::vector<glm::vec3> probes;
+  for (float x : {-0.8f, 0.8f})
+    for (float y : {0.2f, 1.8f})
+      for (float z : {-0.8f, 0.8f}) probes.push_back({x, y, z});
+  probes.push_back({0, 1, 0});
+  EndToEndSettings e2e;
+  e2e.samples = 256;
+  BakeSettings bake;
+  bake.target_error = 0;
+  bake.samples = 256;
+  const Evaluated ev = evaluate(s, probes, heldOutPoints(s, *tracer, 40, 2), bake, e2e);
+  ASSERT_EQ(ev.result.points.size(), 40u);
+  double sum_sq = 0;
+  for (const auto& p : ev.result.points) {
+    // The total is what the file gives against exact, normal by normal.
+    double sq = 0, worst = 0;
+    for (size_t k = 0; k < p.exact.size(); ++k)
+      for (int c = 0; c < 3; ++c) {
+        const double d = (p.file[k][c] - p.exact[k][c]) / p.peak;
+        sq += d * d;
+        worst = std::max(worst, std::abs(d));
+      }
+    EXPECT_NEAR(p.rms, std::sqrt(sq / double(3 * p.exact.size())), 1e-6);
+    EXPECT_NEAR(p.max, worst, 1e-6);
+    // total = representation + interpolation + leak: the triangle inequality on the RMS.
+    EXPECT_LE(p.rms, p.representation + p.interpolation + p.leak + 1e-6);
+    EXPECT_GE(p.rms + p.interpolation + p.leak + 1e-6, p.representation);
+    sum_sq += p.rms * p.rms;
+    EXPECT_FALSE(p.cause.empty());
+  }
+  EXPECT_NEAR(ev.result.rms, std::sqrt(sum_sq / 40.0), 1e-6);  // every point has 26 x 3 values
+  EXPECT_GT(ev.result.rms, 0.005);  // nine probes in a Cornell box are far from exact
+}
+
+TEST(EndToEnd, TheSameForOneAndTwoThreads) {
+  const Scene s = testing::cornellLikeBox();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  const std::vector<glm::vec3> probes = {{-0.5f, 0.5f, -0.5f}, {0.5f, 0.5f, -0.5f}, {0, 1.5f, -0.5f},
+                                         {0, 1, 0.5f}, {0, 0.3f, 0.4f}};
+  EndToEndSettings e2e;
+  e2e.samples = 128;
+  BakeSettings bake;
+  bake.target_error = 0;
+  bake.samples = 128;
+  const auto points = heldOutPoints(s, *tracer, 30, 0);
+  EndToEndResult one, two;
+  {
+    const ThreadLimit limit(1);
+    one = evaluate(s, probes, points, bake, e2e).result;
+  }
+  {
+    const ThreadLimit limit(2);
+    two = evaluate(s, probes, points, bake, e2e).result;
+  }
+  EXPECT_EQ(one.rms, two.rms);
+  EXPECT_EQ(one.max, two.max);
+  for (size_t i = 0; i < one.points.size(); ++i) EXPECT_EQ(one.points[i].exact, two.points[i].exact);
+}
+
+}  // namespace
+}  // namespace probebake
