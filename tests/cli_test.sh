@@ -108,14 +108,15 @@ rc=$?
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"
 [ -s "$T/out" ] || [ -s "$T/err" ] && fail "-q printed something"
-# 512 grid candidates; the ones inside the blocks are relocated or dropped (validity).
+# 9^3 = 729 grid candidates spanning the bounds; the ones inside the blocks are relocated or
+# dropped (validity).
 N=$("$PB" info "$T/a.bin" | sed -n 's/^  probes: \([0-9]*\).*/\1/p')
-[ -n "$N" ] && [ "$N" -gt 450 ] && [ "$N" -le 512 ] || fail "info text: probes '$N'"
+[ -n "$N" ] && [ "$N" -gt 640 ] && [ "$N" -le 729 ] || fail "info text: probes '$N'"
 "$PB" info --json "$T/a.bin" >"$T/a.json" || fail "info --json"
 python3 - "$T/a.json" <<'PY' || fail "info --json content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert 450 < d["probe_count"] == len(d["probes"]) <= 512, d["probe_count"]
+assert 640 < d["probe_count"] == len(d["probes"]) <= 729, d["probe_count"]
 p = d["probes"][0]
 assert len(p["position"]) == 3 and len(p["radiance_sh"]) == 9 and len(p["radiance_sh"][0]) == 3
 assert d["conventions"]["sh_ordering"] == "acn"
@@ -170,7 +171,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["scene_counts"]["triangles_kept"] == 36 and r["scene_counts"]["emissive_triangles"] == 2
 p = r["probes"]
-assert p["candidates"] == 512 and p["count"] == len(r["per_probe"]) == 512 - p["dropped"], p
+assert p["candidates"] == 729 and p["count"] == len(r["per_probe"]) == 729 - p["dropped"], p
 assert p["relocated"] > 0 and p["relocated"] == sum(1 for q in r["per_probe"] if q["relocated"])
 assert all(p["samples"] == 16 for p in r["per_probe"])
 PY

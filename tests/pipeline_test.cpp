@@ -66,9 +66,10 @@ TEST(Pipeline, WrittenFileDecodesWithTheGridAndCells) {
   const auto bytes = bytesOf(s.output_path);
   const DecodeResult d = decodeProbeFile(bytes.data(), bytes.size());
   ASSERT_TRUE(d.ok) << d.error;
-  // ceil(0.55 / 0.15) = 4 per axis; candidates inside the blocks are relocated or dropped.
-  EXPECT_EQ(r.candidates, 4u * 4u * 4u);
-  EXPECT_EQ(d.file.positions.size() + r.dropped.size(), 4u * 4u * 4u);
+  // ceil(0.55 / 0.15) + 1 = 5 nodes per axis, spanning the bounds; candidates inside the
+  // blocks are relocated or dropped.
+  EXPECT_EQ(r.candidates, 5u * 5u * 5u);
+  EXPECT_EQ(d.file.positions.size() + r.dropped.size(), 5u * 5u * 5u);
   EXPECT_EQ(d.file.cells.dimension, 3u);
   EXPECT_GT(d.file.cells.vertices.size(), 0u);
   EXPECT_NE(d.file.metadata.find("samples=64"), std::string::npos);

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 
+#include "import/gltf_import.h"
 #include "pipeline/pipeline.h"
 #include "probebake/constants.h"
 #include "probebake/interpolation.h"
@@ -29,19 +31,40 @@ class TwoRooms : public ::testing::Test {
   static void SetUpTestSuite() {
     PipelineSettings s;
     s.scene_path = testing::sourcePath("scenes/two_rooms.gltf");
-    s.placement.grid.spacing = 0.5f;  // probe planes at x = +-0.25: cells straddle the wall
+    // Probes at the centres of 0.5 m cells over the bounds: planes at x = +-0.25, so cells
+    // straddle the wall at x = 0 (the default grid puts a layer beside the wall instead).
+    Scene scene;
+    Reporter quiet(Reporter::Mode::kQuiet);
+    ASSERT_TRUE(importGltf(s.scene_path, {}, quiet, &scene).isOk());
+    std::string json = "[";
+    const glm::vec3 lo = scene.bounds.min, ext = scene.bounds.extent();
+    const glm::ivec3 n = glm::max(glm::ivec3(glm::ceil(ext / 0.5f)), glm::ivec3(2));
+    for (int k = 0; k < n.z; ++k)
+      for (int j = 0; j < n.y; ++j)
+        for (int i = 0; i < n.x; ++i) {
+          const glm::vec3 p = lo + ext * (glm::vec3(i, j, k) + 0.5f) / glm::vec3(n);
+          json += (json.size() > 1 ? "," : "") + std::string("[") + std::to_string(p.x) + "," +
+                  std::to_string(p.y) + "," + std::to_string(p.z) + "]";
+        }
+    dir_ = new testing::TempDir;
+    s.positions_path = dir_->file("positions.json");
+    std::ofstream(s.positions_path) << json << "]";
     s.bake.samples = 512;
     s.bake.target_error = 0;
-    Reporter quiet(Reporter::Mode::kQuiet);
     PipelineResult r;
     BakeOutputs out;
     ASSERT_TRUE(bakeToProbeFile(s, quiet, &out, &r).isOk());
     file_ = new ProbeFile(std::move(out.file));
   }
-  static void TearDownTestSuite() { delete file_; }
+  static void TearDownTestSuite() {
+    delete file_;
+    delete dir_;
+  }
   static ProbeFile* file_;
+  static testing::TempDir* dir_;
 };
 ProbeFile* TwoRooms::file_ = nullptr;
+testing::TempDir* TwoRooms::dir_ = nullptr;
 
 TEST_F(TwoRooms, VisibilityKeepsTheDarkRoomDarkNextToTheWall) {
   ASSERT_GT(file_->visibility.resolution, 0u);

@@ -26,6 +26,22 @@ struct Probe {
   std::vector<glm::vec3> backface_dir;
 };
 
+// A surface within `distance` of p along an axis (rays from p's other side across it, so a
+// point exactly on a plane, which rays from p itself may miss, is found): its triangle.
+bool surfaceWithin(const RayTracer& tracer, const glm::vec3& p, float distance, uint32_t* triangle) {
+  for (int a = 0; a < 3; ++a)
+    for (float sign : {1.0f, -1.0f}) {
+      glm::vec3 d(0.0f);
+      d[a] = sign;
+      Hit hit;
+      if (tracer.intersect(p - distance * d, d, 0.0f, 2.0f * distance, &hit)) {
+        *triangle = hit.triangle;
+        return true;
+      }
+    }
+  return false;
+}
+
 Probe probeRays(const Scene& scene, const RayTracer& tracer, const glm::vec3& p,
                 const std::vector<glm::vec3>& dirs) {
   Probe r;
@@ -53,16 +69,32 @@ float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3
 
 namespace {
 
-// belowGround, also giving the distance up to the ground's back face.
+// belowGround, also giving the distance up to the ground's back face: nothing below, and
+// going up, past any closed solid in the way (e.g. a pillar under the ground), a back face
+// that faces up.
 bool belowGroundAt(const Scene& scene, const RayTracer& tracer, const glm::vec3& p, float* up_t) {
-  Hit up;
-  if (!tracer.intersect(p, {0.0f, 1.0f, 0.0f}, 0.0f, INFINITY, &up)) return false;
-  const Material& m = scene.materials[scene.triangle_material[up.triangle]];
-  if (m.double_sided || scene.normals[up.triangle].y <= 0.0f) return false;  // not its back
   Hit down;
   if (tracer.intersect(p, {0.0f, -1.0f, 0.0f}, 0.0f, INFINITY, &down)) return false;
-  *up_t = up.t;
-  return true;
+  // Solids entered on the way up (their front faces) are left by their back faces; a back
+  // face met outside any of them is a ground seen from below.
+  float t = 0.0f;
+  int inside = 0;
+  for (int crossings = 0; crossings < 16; ++crossings) {
+    Hit up;
+    if (!tracer.intersect(p, {0.0f, 1.0f, 0.0f}, t, INFINITY, &up)) return false;
+    const Material& m = scene.materials[scene.triangle_material[up.triangle]];
+    if (m.double_sided) return false;
+    if (scene.normals[up.triangle].y < 0.0f) {
+      ++inside;
+    } else if (inside > 0) {
+      --inside;
+    } else {
+      *up_t = up.t;
+      return true;
+    }
+    t = up.t * (1.0f + 1e-6f) + 1e-6f * scene.scale();
+  }
+  return false;
 }
 
 }  // namespace
@@ -85,8 +117,22 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                         out[i] = {ProbeStatus::kInside, p, here.share};
                         float up_t = 0;
                         const bool below = belowGroundAt(scene, tracer, p, &up_t);
+                        const float step_past = 0.05f * spacing[i];  // beyond the back face
                         if (here.share < settings.backface_threshold && !below) {
                           out[i].status = ProbeStatus::kValid;
+                          // On a surface (a grid layer on a wall or the ground): off it to its
+                          // front side, or the other side if that one is inside.
+                          uint32_t surface = 0;
+                          if (surfaceWithin(tracer, p, 1e-3f * spacing[i], &surface)) {
+                            const glm::vec3 n = scene.normals[surface];
+                            for (const glm::vec3 q : {p + n * step_past, p - n * step_past})
+                              if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold &&
+                                  !belowGround(scene, tracer, q)) {
+                                out[i].status = ProbeStatus::kRelocated;
+                                out[i].position = q;
+                                break;
+                              }
+                          }
                           continue;
                         }
                         if (below) {
@@ -103,7 +149,6 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                                      ? here.backface_t[a] < here.backface_t[b]
                                      : a < b;
                         });
-                        const float step_past = 0.05f * spacing[i];  // beyond the back face
                         for (size_t k : order) {
                           const float move = here.backface_t[k] + step_past;
                           if (move > settings.max_move * spacing[i]) break;
