@@ -18,7 +18,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
   app.add_option("-o,--output", s.output_path, "probe file to write")->required();
   app.add_option("--spacing", s.placement.grid.spacing,
-                 "light-grid spacing in scene units (default: longest extent / 8); the finest "
+                 "light-grid spacing in scene units (default: longest extent / --grid-divisions); the finest "
                  "spacing with --adaptive-levels; volumes without their own spacing use it")
       ->check(CLI::PositiveNumber);
   app.add_option("--placement", placement,
@@ -37,16 +37,26 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   cl->samples = app.add_option("--samples", s.bake.samples,
                                  "fixed paths per probe (turns off --target-error)")
                       ->check(CLI::Range(1u, 1u << 24));
-  app.add_option("--target-error", s.bake.target_error,
-                 "stop each probe when its relative irradiance standard error is this low")
-      ->default_val(s.bake.target_error)
-      ->check(CLI::Range(0.0f, 1.0f));
-  app.add_option("--min-samples", s.bake.min_samples, "paths per probe before the first check")
-      ->default_val(s.bake.min_samples)
-      ->check(CLI::Range(2u, 1u << 24));
-  app.add_option("--max-samples", s.bake.max_samples, "paths per probe at most")
-      ->default_val(s.bake.max_samples)
-      ->check(CLI::Range(2u, 1u << 24));
+  app.add_option("--quality", cl->quality,
+                 "preset trading bake time for end-to-end error (README \"Quality presets\"): "
+                 "draft, default, final; sets --grid-divisions, --target-error, --min-samples "
+                 "and --max-samples unless they are given")
+      ->default_val(cl->quality)
+      ->check(CLI::IsMember(namesOf(kQualities)));
+  cl->divisions = app.add_option("--grid-divisions", s.placement.grid.divisions,
+                                 "grid cells along the scene's longest axis when --spacing is "
+                                 "not given (default: the quality preset's)")
+                      ->check(CLI::Range(1u, 4096u));
+  cl->target_error = app.add_option("--target-error", s.bake.target_error,
+                                    "stop each probe when its relative irradiance standard error "
+                                    "is this low (default: the quality preset's)")
+                         ->check(CLI::Range(0.0f, 1.0f));
+  cl->min_samples = app.add_option("--min-samples", s.bake.min_samples,
+                                   "paths per probe before the first check (default: the preset's)")
+                        ->check(CLI::Range(2u, 1u << 24));
+  cl->max_samples = app.add_option("--max-samples", s.bake.max_samples,
+                                   "paths per probe at most (default: the preset's)")
+                        ->check(CLI::Range(2u, 1u << 24));
   app.add_option("--seed", s.bake.seed, "random seed")->default_val(s.bake.seed);
   app.add_option("--max-bounces", s.bake.max_bounces, "path length cap (Russian roulette ends "
                                                       "most paths earlier)")
@@ -136,6 +146,13 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
 
 bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   PipelineSettings& s = cl->settings;
+  Quality quality = Quality::kDefault;
+  parseName(kQualities, cl->quality, &quality);
+  const QualityPreset preset = qualityPreset(quality);
+  if (cl->divisions->count() == 0) s.placement.grid.divisions = preset.divisions;
+  if (cl->target_error->count() == 0) s.bake.target_error = preset.target_error;
+  if (cl->min_samples->count() == 0) s.bake.min_samples = preset.min_samples;
+  if (cl->max_samples->count() == 0) s.bake.max_samples = preset.max_samples;
   if (cl->samples->count() > 0) s.bake.target_error = 0.0f;
   s.placement.validity = !cl->no_validity;
   s.placement.grid.max_probes = cl->max_probes;

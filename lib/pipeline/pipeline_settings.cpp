@@ -10,6 +10,18 @@
 #include "output/debug_images.h"
 
 namespace probebake {
+
+// Measured on the bundled scenes with `probebake evaluate` (scripts/chart_end_to_end.py):
+// at equal bake time, density lowers the end-to-end error far more than samples do, so the
+// presets spend on probes and stop each probe's noise well above 1%.
+QualityPreset qualityPreset(Quality q) {
+  switch (q) {
+    case Quality::kDraft: return {8, 0.05f, 64, 2048};
+    case Quality::kDefault: return {16, 0.05f, 128, 8192};
+    case Quality::kFinal: return {24, 0.03f, 256, 16384};
+  }
+  return {16, 0.05f, 128, 8192};
+}
 namespace {
 
 namespace fs = std::filesystem;

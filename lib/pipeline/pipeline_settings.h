@@ -20,6 +20,21 @@ enum class ViewFrom { kSceneCamera, kAutomatic };
 inline constexpr EnumName<ViewFrom> kViewFroms[] = {{ViewFrom::kSceneCamera, "camera"},
                                                     {ViewFrom::kAutomatic, "auto"}};
 
+// Quality presets: one word for a build pipeline to trade bake time for end-to-end error
+// (README "Quality presets" gives each one's measured error and time). A preset sets the
+// grid's divisions and the per-probe noise target and sample range; an explicit setting of
+// any of them wins.
+enum class Quality { kDraft, kDefault, kFinal };
+inline constexpr EnumName<Quality> kQualities[] = {
+    {Quality::kDraft, "draft"}, {Quality::kDefault, "default"}, {Quality::kFinal, "final"}};
+
+struct QualityPreset {
+  uint32_t divisions;  // grid cells along the scene's longest axis
+  float target_error;  // per-probe relative noise target
+  uint32_t min_samples, max_samples;
+};
+QualityPreset qualityPreset(Quality q);
+
 struct PipelineSettings {
   std::string scene_path;
   std::string output_path;

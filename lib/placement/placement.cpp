@@ -20,7 +20,7 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
             "the scene has no geometry to place a grid over; give explicit probe positions"};
   const glm::vec3 extent = bounds.extent();
   const float longest = std::max({extent.x, extent.y, extent.z});
-  float spacing = settings.spacing > 0 ? settings.spacing : longest / 8.0f;
+  float spacing = settings.spacing > 0 ? settings.spacing : longest / float(std::max(1u, settings.divisions));
   if (!(spacing > 0) || !std::isfinite(spacing)) spacing = 1.0f;
   // The probes span the bounds, inset by a small fraction of a cell, so the hull holds every
   // free-air point of the scene: nothing there is extrapolated. The inset keeps the outer
@@ -65,11 +65,11 @@ size_t Placement::count(ProbeStatus s) const {
 
 namespace {
 
-float defaultSpacing(const Bounds& b, float requested) {
-  if (requested > 0) return requested;
+float defaultSpacing(const Bounds& b, const GridSettings& grid) {
+  if (grid.spacing > 0) return grid.spacing;
   const glm::vec3 e = b.extent();
   const float longest = std::max({e.x, e.y, e.z});
-  return longest > 0 ? longest / 8.0f : 1.0f;
+  return longest > 0 ? longest / float(std::max(1u, grid.divisions)) : 1.0f;
 }
 
 // Cell centres of a grid over a volume's cube [-1, 1]^3: at least 2 per axis of non-zero
@@ -268,7 +268,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
                                                               : PlacementMode::kGrid;
   out->mode = mode;
   auto& probes = out->probes;
-  const float spacing = defaultSpacing(scene.bounds, settings.grid.spacing);
+  const float spacing = defaultSpacing(scene.bounds, settings.grid);
   out->spacing = spacing;
   switch (mode) {
     case PlacementMode::kPositions:

@@ -17,7 +17,8 @@
 namespace probebake {
 
 struct GridSettings {
-  float spacing = 0.0f;         // scene units; <= 0 picks extent / 8 on the longest axis
+  float spacing = 0.0f;         // scene units; <= 0 picks longest extent / divisions
+  uint32_t divisions = 8;       // cells along the longest axis when spacing is not given
   uint64_t max_probes = 200000;  // refuse grids larger than this
 };
 
