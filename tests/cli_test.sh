@@ -108,15 +108,15 @@ rc=$?
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"
 [ -s "$T/out" ] || [ -s "$T/err" ] && fail "-q printed something"
-# 9^3 = 729 grid candidates spanning the bounds; the ones inside the blocks are relocated or
-# dropped (validity).
+# The default quality's 17^3 = 4913 grid candidates spanning the bounds; the ones inside the
+# blocks are relocated or dropped (validity).
 N=$("$PB" info "$T/a.bin" | sed -n 's/^  probes: \([0-9]*\).*/\1/p')
-[ -n "$N" ] && [ "$N" -gt 640 ] && [ "$N" -le 729 ] || fail "info text: probes '$N'"
+[ -n "$N" ] && [ "$N" -gt 4300 ] && [ "$N" -le 4913 ] || fail "info text: probes '$N'"
 "$PB" info --json "$T/a.bin" >"$T/a.json" || fail "info --json"
 python3 - "$T/a.json" <<'PY' || fail "info --json content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert 640 < d["probe_count"] == len(d["probes"]) <= 729, d["probe_count"]
+assert 4300 < d["probe_count"] == len(d["probes"]) <= 4913, d["probe_count"]
 p = d["probes"][0]
 assert len(p["position"]) == 3 and len(p["radiance_sh"]) == 9 and len(p["radiance_sh"][0]) == 3
 assert d["conventions"]["sh_ordering"] == "acn"
@@ -164,16 +164,35 @@ expect 64 "debug probe 9999" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e2.b
 expect 65 "not at this bake's positions" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e3.bin" --samples 4 --debug-dir "$T/de3" --reference "$T/c.bin"
 [ -e "$T/e2.bin" ] || [ -e "$T/e3.bin" ] && fail "a failed debug run wrote its probe file"
 
+# evaluate: the file as an engine reads it against exact irradiance; JSON, CSV, errors.
+"$PB" evaluate -q "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 20 --samples 64 --json - \
+  --csv "$T/e.csv" >"$T/e.json" || fail "evaluate exit $?"
+python3 - "$T/e.json" "$T/e.csv" <<'PY' || fail "evaluate --json / --csv content"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema"] == "probebake.evaluate/1" and d["points"] == 20, d
+assert 0 < d["rms"] <= d["max"] and len(d["normals"]) == 26 and d["worst"][0]["cause"]
+assert len(open(sys.argv[2]).read().splitlines()) == 21
+PY
+"$PB" evaluate -q "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 20 --samples 64 --json - \
+  --threads 1 | cmp -s - "$T/e.json" || fail "evaluate differs between thread counts"
+expect 65 "trunc.bin" -- "$PB" evaluate "$T/trunc.bin" "$SRC/scenes/cornell_box.gltf"
+expect 65 "broken.gltf" -- "$PB" evaluate "$T/a.bin" "$T/broken.gltf"
+expect 64 "--count" -- "$PB" evaluate "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 0
+
 # --report: counts, warnings and per-probe state; not written when the bake fails.
-"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" || fail "report bake"
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" \
+  --evaluate 16 || fail "report bake"
 python3 - "$T/report.json" <<'PY' || fail "report content"
 import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["scene_counts"]["triangles_kept"] == 36 and r["scene_counts"]["emissive_triangles"] == 2
 p = r["probes"]
-assert p["candidates"] == 729 and p["count"] == len(r["per_probe"]) == 729 - p["dropped"], p
+assert p["candidates"] == 4913 and p["count"] == len(r["per_probe"]) == 4913 - p["dropped"], p
 assert p["relocated"] > 0 and p["relocated"] == sum(1 for q in r["per_probe"] if q["relocated"])
 assert all(p["samples"] == 16 for p in r["per_probe"])
+e = r["evaluation"]["end_to_end"]
+assert e["points"] == 16 and e["rms"] > 0 and e["schema"] == "probebake.evaluate/1", e
 PY
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/report2.json"
 [ -e "$T/report2.json" ] && fail "a failed bake wrote its report"

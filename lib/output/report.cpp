@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "output/evaluation_report.h"
+
 namespace probebake {
 
 std::string reportJson(const PipelineSettings& settings, const PipelineResult& r,
@@ -92,7 +94,8 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                                 "when the file has depth moments) at held-out checkpoints baked "
                                 "directly"},
                        {"before_priority", summary(r.evaluation_before)},
-                       {"final", summary(r.evaluation_after)}};
+                       {"final", summary(r.evaluation_after)},
+                       {"end_to_end", endToEndJson(r.end_to_end, r.end_to_end_settings, false)}};
   j["metadata"] = file.metadata;
   return j.dump(1) + "\n";
 }

@@ -201,6 +201,18 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
                    std::to_string(file->radiance_sh.size()) + " probes windowed");
   }
   file->metadata = provenanceMetadata(settings, result->placed, scene);
+  if (settings.evaluate_points > 0) {
+    // What an engine shows with this very file, against exact irradiance (evaluate verb).
+    result->end_to_end_settings.points = settings.evaluate_points;
+    const auto points = heldOutPoints(scene, tracer, settings.evaluate_points, 0);
+    if (!points.empty())
+      PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, tracer, *file, points, settings.bake,
+                                          result->end_to_end_settings, &result->end_to_end));
+    reporter.stage("evaluate: end-to-end RMS " + formatFloat(float(100 * result->end_to_end.rms)) +
+                   "%, p95 of the per-point max " +
+                   formatFloat(float(100 * result->end_to_end.point_max.p95)) + "% at " +
+                   std::to_string(points.size()) + " held-out points");
+  }
   return Status::ok();
 }
 

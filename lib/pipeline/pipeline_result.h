@@ -8,6 +8,7 @@
 #include <glm/glm.hpp>
 
 #include "cells/tetrahedralize.h"
+#include "evaluate/end_to_end.h"
 #include "import/gltf_import.h"
 #include "placement/evaluation.h"
 #include "placement/placement.h"
@@ -27,6 +28,9 @@ struct PipelineResult {
   Placement placed;                   // every candidate and what became of it
   size_t pruned = 0, added = 0;       // by probe priority
   ErrorSummary evaluation_before, evaluation_after;  // held-out error, before/after priority
+  // With evaluate_points: the final file's end-to-end error against exact irradiance.
+  EndToEndResult end_to_end;
+  EndToEndSettings end_to_end_settings;
   std::vector<std::string> written;  // final paths, in write order
 };
 

@@ -1,0 +1,123 @@
+#!/usr/bin/python3
+"""End-to-end error against bake time (README "Quality presets"): what an engine shows, at
+held-out free-air points, against exact irradiance, for many bake settings per scene.
+
+  scripts/chart_end_to_end.py [--probebake BIN] [--out docs/end_to_end] [--scenes a.gltf,...]
+
+For every scene and setting this bakes (2 threads; time = the whole bake's wall time as
+probebake reports it, "baked ... in X s", plus placement and cells), then runs
+`probebake evaluate --count 256 --samples 4096` (the same points for every setting). Settings
+sweep grid divisions, adaptive levels, probe refinement and the per-probe noise target and
+sample range; the three quality presets are marked. Error: the per-point max of
+|E_file - E_exact| / peak over 26 normals x RGB, median and p95 over points, and the RMS over
+all values. The Pareto front (time against p95) is drawn per scene. Writes OUT.csv and, with
+matplotlib, OUT.png.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+SCENES = [("cornell_box.gltf", "0,0,0"), ("two_rooms.gltf", "0,0,0"), ("open_sky.gltf", "1,1,1")]
+SETTINGS = [("preset draft", ["--quality", "draft"]),
+            ("preset default", ["--quality", "default"]),
+            ("preset final", ["--quality", "final"])]
+for d in (8, 12, 16, 24):
+    for te, mn in ((0.01, 256), (0.03, 128), (0.05, 128), (0.1, 64)):
+        SETTINGS.append(("div %d, noise %g" % (d, te),
+                         ["--grid-divisions", str(d), "--target-error", str(te),
+                          "--min-samples", str(mn), "--max-samples", "16384"]))
+SETTINGS += [("div 8, adaptive 2", ["--grid-divisions", "8", "--adaptive-levels", "2",
+                                    "--target-error", "0.05", "--min-samples", "128"]),
+             ("div 8, refine 0.05", ["--grid-divisions", "8", "--refine-error", "0.05",
+                                     "--target-error", "0.05", "--min-samples", "128"])]
+
+
+def pareto(rows):
+    front, best = [], float("inf")
+    for r in sorted(rows, key=lambda r: r["seconds"]):
+        if r["p95"] < best:
+            front.append(r)
+            best = r["p95"]
+    return front
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "end_to_end"))
+    ap.add_argument("--scenes", default=",".join(s for s, _ in SCENES))
+    a = ap.parse_args()
+    skies = dict(SCENES)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for scene in a.scenes.split(","):
+            path, sky = os.path.join(ROOT, "scenes", scene), skies.get(scene, "0,0,0")
+            for label, args in SETTINGS:
+                out, rep = os.path.join(tmp, "p.bin"), os.path.join(tmp, "r.json")
+                start = time.monotonic()
+                subprocess.run([a.probebake, "-q", path, "-o", out, "--sky", sky, "--threads", "2",
+                                "--report", rep] + args, check=True)
+                seconds = time.monotonic() - start
+                e = json.loads(subprocess.run(
+                    [a.probebake, "evaluate", "-q", out, path, "--sky", sky, "--count", "256",
+                     "--samples", "4096", "--json", "-"], capture_output=True, text=True,
+                    check=True).stdout)
+                rows.append({"scene": scene, "setting": label, "seconds": seconds,
+                             "probes": json.load(open(rep))["probes"]["count"],
+                             "bytes": os.path.getsize(out), "rms": e["rms"],
+                             "median": e["per_point_max"]["median"], "p95": e["per_point_max"]["p95"],
+                             "max": e["max"], "representation": e["split_rms"]["representation"],
+                             "interpolation": e["split_rms"]["interpolation"],
+                             "leak": e["split_rms"]["leak"]})
+                print("%-18s %-22s %7.2f s %6d probes  rms %.2f%%  median %.2f%%  p95 %.2f%%" % (
+                    scene, label, seconds, rows[-1]["probes"], 100 * e["rms"],
+                    100 * rows[-1]["median"], 100 * rows[-1]["p95"]), flush=True)
+    with open(a.out + ".csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib missing: wrote %s.csv only" % a.out)
+        return 0
+    scenes = a.scenes.split(",")
+    fig, axes = plt.subplots(1, len(scenes), figsize=(5.5 * len(scenes), 4.5), squeeze=False)
+    for ax, scene in zip(axes[0], scenes):
+        rs = [r for r in rows if r["scene"] == scene]
+        ax.scatter([r["seconds"] for r in rs], [100 * r["p95"] for r in rs], s=14, c="tab:blue",
+                   label="p95 of per-point max")
+        ax.scatter([r["seconds"] for r in rs], [100 * r["median"] for r in rs], s=10, c="tab:gray",
+                   marker="x", label="median of per-point max")
+        f = pareto(rs)
+        ax.plot([r["seconds"] for r in f], [100 * r["p95"] for r in f], c="tab:blue", lw=1,
+                label="Pareto front (p95)")
+        for r in rs:
+            if r["setting"].startswith("preset"):
+                ax.scatter([r["seconds"]], [100 * r["p95"]], s=80, facecolors="none",
+                           edgecolors="tab:red")
+                ax.annotate(r["setting"][7:], (r["seconds"], 100 * r["p95"]), fontsize=8,
+                            xytext=(4, 4), textcoords="offset points", color="tab:red")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("bake time (s, 2 threads)")
+        ax.set_ylabel("end-to-end error, % of the point's peak")
+        ax.set_title(scene)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(a.out + ".png", dpi=110)
+    print("wrote %s.csv and %s.png" % (a.out, a.out))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
