@@ -6,6 +6,7 @@ include(GoogleTest)
 add_executable(probebake_formats_tests
   irradiance_difference_test.cpp
   probe_file_test.cpp
+  sh_high_test.cpp
   sh_test.cpp
 )
 target_link_libraries(probebake_formats_tests PRIVATE probebake::formats GTest::gtest GTest::gtest_main)

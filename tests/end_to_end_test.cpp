@@ -6,6 +6,7 @@
 
 #include "bake/bake.h"
 #include "core/parallel.h"
+#include "bake/sh_order.h"
 #include "evaluate/end_to_end.h"
 #include "probebake/constants.h"
 #include "probebake/interpolation.h"
@@ -117,6 +118,7 @@ TEST(ExactIrradiance, AskingForItLeavesTheShBytesUnchanged) {
   const std::vector<glm::vec3> at = {{0, 1, 0}, {0.3f, 0.5f, -0.2f}};
   ASSERT_TRUE(bakeProbes(s, *tracer, at, settings, quiet, &plain, nullptr).isOk());
   settings.irradiance_normals = &evaluationNormals();
+  settings.high_bands = true;
   ASSERT_TRUE(bakeProbes(s, *tracer, at, settings, quiet, &with, nullptr).isOk());
   for (size_t i = 0; i < at.size(); ++i) {
     EXPECT_EQ(plain[i].radiance_sh, with[i].radiance_sh);
@@ -124,6 +126,62 @@ TEST(ExactIrradiance, AskingForItLeavesTheShBytesUnchanged) {
     EXPECT_TRUE(plain[i].irradiance.empty());
     EXPECT_EQ(with[i].irradiance.size(), 26u);
   }
+}
+
+std::vector<ProbeBake> bakeAllBands(const Scene& scene, const std::vector<glm::vec3>& at,
+                                    uint32_t samples) {
+  std::unique_ptr<RayTracer> tracer;
+  EXPECT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  BakeSettings s;
+  s.samples = samples;
+  s.target_error = 0;
+  s.irradiance_normals = &evaluationNormals();
+  s.high_bands = true;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> out;
+  EXPECT_TRUE(bakeProbes(scene, *tracer, at, s, quiet, &out, nullptr).isOk());
+  return out;
+}
+
+TEST(ShOrder, AUniformSkyAndAFurnaceNeedOnlyL2) {
+  Scene sky;
+  sky.sky = glm::vec3(1.0f);
+  Scene furnace;
+  furnace.materials.push_back(Material::lambert(glm::vec3(0.5f), glm::vec3(0.5f)));
+  testing::addBox(&furnace, {-1, -1, -1}, {1, 1, 1}, 0, true);
+  for (const Scene* s : {&sky, &furnace}) {
+    const auto b = bakeAllBands(*s, {{0, 0, 0}, {0.3f, -0.2f, 0.5f}}, 1024);
+    for (const auto& p : b) {
+      const ShOrderErrors e = shOrderErrors(p, evaluationNormals());
+      EXPECT_LT(e.l2, 0.01);
+      EXPECT_EQ(chooseShOrder(p, evaluationNormals(), ShOrderMode::kAuto, 0.01), kShOrderL2);
+      // Band 0 alone: the sky is constant, so L1 and L2 carry nothing beyond float noise.
+      for (int i = 3; i < kShFloats; ++i) EXPECT_NEAR(p.radiance_sh[size_t(i)], 0.0f, 0.05f * p.radiance_sh[0]);
+    }
+  }
+}
+
+TEST(ShOrder, APointLightIsApproachedBandByBandAndGetsBandSix) {
+  // E_perp = 1 from +Y, no noise. The worst of the 26 normals is the one at 90 degrees, where
+  // the exact E is 0: sum_l A_l (2l+1)/(4pi) P_l(0) = 0.09375 (L2), 0.05859 (+4), 0.04272 (+6).
+  // So the automatic choice at 1% keeps bands 4 and 6.
+  Scene s;
+  PunctualLight l;
+  l.position = {0, 1, 0};
+  l.intensity = glm::vec3(1.0f);
+  s.lights.push_back(l);
+  const auto b = bakeAllBands(s, {{0, 0, 0}}, 16);
+  const ShOrderErrors e = shOrderErrors(b[0], evaluationNormals());
+  EXPECT_NEAR(e.l2, 0.09375, 1e-5);
+  EXPECT_NEAR(e.band4, 0.05859375, 1e-5);
+  EXPECT_NEAR(e.band6, 0.04272461, 1e-5);
+  EXPECT_EQ(e.noise4, 0.0);
+  EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.01), kShOrder6);
+  EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.1), kShOrderL2);
+  EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.06), kShOrder4);
+  ShHighRgb h = b[0].high;
+  truncateHighBands(kShOrder4, &h);
+  for (int k = kShBand4Coefficients * 3; k < kShHighFloats; ++k) EXPECT_EQ(h[size_t(k)], 0.0f);
 }
 
 struct Evaluated {

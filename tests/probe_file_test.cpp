@@ -113,7 +113,7 @@ TEST(ProbeFile, NewerMajorVersionIsRefusedByName) {
   const auto bytes = encode(f);
   const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
   ASSERT_FALSE(r.ok);
-  EXPECT_NE(r.error.find("version 2.0"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("version 2."), std::string::npos) << r.error;
 }
 
 TEST(ProbeFile, NewerMinorVersionIsRead) {
@@ -206,6 +206,65 @@ TEST(ProbeFile, InconsistentArraysAreNotEncoded) {
   std::string error;
   EXPECT_TRUE(encodeProbeFile(f, &error).empty());
   EXPECT_FALSE(error.empty());
+}
+
+}  // namespace
+}  // namespace probebake
+
+namespace probebake {
+namespace {
+
+ProbeFile fileWithHighBands() {
+  ProbeFile f = smallFile();
+  f.sh_order = {kShOrderL2, kShOrder4, kShOrder6, kShOrderL2, kShOrder4};
+  f.sh_high.assign(5, ShHighRgb{});
+  for (size_t i = 0; i < 5; ++i) {
+    const int floats = f.sh_order[i] == kShOrder6 ? kShHighFloats : f.sh_order[i] == kShOrder4 ? 27 : 0;
+    for (int k = 0; k < floats; ++k) f.sh_high[i][size_t(k)] = float(i) - 0.001f * float(k);
+  }
+  return f;
+}
+
+TEST(ProbeFileHighBands, OrdersAndBandsRoundTripAndTheL2PartIsUnchanged) {
+  const ProbeFile f = fileWithHighBands();
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.sh_order, f.sh_order);
+  EXPECT_EQ(r.file.sh_high, f.sh_high);
+  EXPECT_EQ(r.file.radiance_sh, smallFile().radiance_sh);  // what an L2-only reader uses
+  EXPECT_EQ(r.file.version_minor, 1);
+  // 5 order bytes padded to 8, then 27 + 66 + 27 floats: the chunk grows the file by that
+  // (16-aligned) plus one table entry.
+  const auto plain = encode(smallFile());
+  EXPECT_GE(bytes.size(), plain.size() + 8 + 120 * 4);
+}
+
+TEST(ProbeFileHighBands, AllL2WritesNoChunk) {
+  ProbeFile f = smallFile();
+  f.sh_order.assign(5, kShOrderL2);
+  f.sh_high.assign(5, ShHighRgb{});
+  EXPECT_EQ(encode(f), encode(smallFile()));
+}
+
+TEST(ProbeFileHighBands, EveryBitFlipIsRefused) {
+  const auto bytes = encode(fileWithHighBands());
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto copy = bytes;
+    copy[i] ^= 0x10;
+    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
+  }
+}
+
+TEST(ProbeFileHighBands, TheEncoderRefusesABadOrder) {
+  ProbeFile f = fileWithHighBands();
+  f.sh_order[1] = 3;
+  std::string error;
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  EXPECT_NE(error.find("SH order 3"), std::string::npos) << error;
+  f = fileWithHighBands();
+  f.sh_high.pop_back();
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
 }
 
 }  // namespace

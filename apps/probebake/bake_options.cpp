@@ -139,6 +139,16 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
   app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
+  app.add_option("--sh-order", cl->sh_order,
+                 "per-probe SH order: auto (bands 4 and 6 only where L2 misses the probe's exact "
+                 "irradiance by more than --sh-order-error), or 2, 4, 6 for every probe")
+      ->default_val(cl->sh_order)
+      ->check(CLI::IsMember(namesOf(kShOrderModes)));
+  app.add_option("--sh-order-error", s.sh_order_error,
+                 "auto SH order: the representation error (of the probe's peak irradiance) that "
+                 "L2 may leave before band 4 is stored")
+      ->default_val(s.sh_order_error)
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--report", s.report_path,
                  "write a JSON report: scene counts, warnings, per-probe samples and error");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
@@ -161,6 +171,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kPlacementModes, cl->placement, &s.placement.mode);
   parseName(kViewFroms, cl->view, &s.view);
   parseName(kEstimators, cl->estimator, &s.bake.estimator);
+  parseName(kShOrderModes, cl->sh_order, &s.sh_order);
   float rgb[3];
   const bool ok = parseTriple(cl->sky, rgb);
   s.import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);

@@ -16,7 +16,7 @@ struct BakeCommandLine {
   std::string placement = "auto", view = "camera", estimator = "mis", sky = "0,0,0";
   size_t max_probes = PlacementSettings{}.grid.max_probes;
   bool no_validity = false, quiet = false;
-  std::string quality = "default";
+  std::string quality = "default", sh_order = "auto";
   CLI::Option* samples = nullptr;
   CLI::Option *target_error = nullptr, *min_samples = nullptr, *max_samples = nullptr,
               *divisions = nullptr;

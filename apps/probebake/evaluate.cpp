@@ -7,6 +7,7 @@
 
 #include "cli_util.h"
 #include "core/atomic_file.h"
+#include "core/image_io.h"
 #include "exit_codes.h"
 #include "output/evaluation_report.h"
 #include "pipeline/pipeline.h"
@@ -55,6 +56,13 @@ int runEvaluateVerb(int argc, char** argv) {
       ->default_val(0)->check(CLI::NonNegativeNumber);
   app.add_option("--json", json_path, "write the evaluation as JSON to this file ('-': stdout)");
   app.add_option("--csv", csv_path, "write one row per point to this CSV file ('-': stdout)");
+  std::string slice_path;
+  app.add_option("--slice", slice_path,
+                 "also write an EXR slice of the error at --slice-y (R = G = B = each point's max "
+                 "error; representation, interpolation, leak channels)");
+  app.add_option("--slice-y", r.slice_y, "height of the slice (default: the middle of the bounds)");
+  app.add_option("--slice-columns", r.slice_columns, "slice width in points")
+      ->default_val(64)->check(CLI::Range(2, 1024));
   app.add_flag("--all-points", all_points, "list every point in the JSON, not just the worst");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   if (const auto stop = parseCommandLine(app, argc, argv, "evaluate")) return *stop;
@@ -64,9 +72,18 @@ int runEvaluateVerb(int argc, char** argv) {
   r.scene.import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
   if (!json_path.empty() && json_path == csv_path)
     return usageError("evaluate", "--json and --csv name the same file");
+  if (slice_path.empty()) r.slice_columns = 0;
   Reporter reporter(Reporter::modeForStderr(quiet));
   EndToEndResult result;
-  Status s = runEvaluation(r, reporter, &result);
+  Image slice;
+  Status s = runEvaluation(r, reporter, &result, &slice);
+  if (s.isOk() && !slice_path.empty()) {
+    const std::string tmp = temporaryPathFor(slice_path);
+    s = claimTemporary(tmp, slice_path);
+    if (s.isOk()) s = writeExrTemporary(slice, tmp, slice_path);
+    if (s.isOk()) s = commitFile(tmp, slice_path);
+    if (!s.isOk()) std::remove(tmp.c_str());
+  }
   if (s.isOk() && !json_path.empty())
     s = writeOrPrint(json_path, endToEndJson(result, r.end_to_end, all_points).dump(1) + "\n");
   if (s.isOk() && !csv_path.empty()) s = writeOrPrint(csv_path, endToEndCsv(result));

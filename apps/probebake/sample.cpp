@@ -9,6 +9,7 @@
 #include "cli_util.h"
 #include "probebake/interpolation.h"
 #include "probebake/sh.h"
+#include "probebake/sh_high.h"
 #include "verbs.h"
 
 namespace probebake {
@@ -61,9 +62,16 @@ int runSampleVerb(int argc, char** argv) {
   auto& js = j["radiance_sh"] = nlohmann::ordered_json::array();
   for (int k = 0; k < kShCoefficients; ++k)
     js.push_back({sh[size_t(k * 3)], sh[size_t(k * 3 + 1)], sh[size_t(k * 3 + 2)]});
+  if (!r.file.sh_high.empty()) {
+    const ShHighRgb high = interp.interpolateHigh(w);
+    auto& jh = j["radiance_sh_bands_4_6"] = nlohmann::ordered_json::array();
+    for (int k = 0; k < kShHighCoefficients; ++k)
+      jh.push_back({high[size_t(k * 3)], high[size_t(k * 3 + 1)], high[size_t(k * 3 + 2)]});
+  }
+  // Irradiance through the file's full encoding (L2, plus bands 4 and 6 where stored).
   auto& je = j["irradiance"] = nlohmann::ordered_json::object();
   for (const auto& [name, d] : normals) {
-    const auto e = irradianceFromRadianceSh(sh, d[0], d[1], d[2]);
+    const auto e = interp.irradiance(w, d);
     je[name] = {{"normal", d}, {"lux", {e[0], e[1], e[2]}}};
   }
   if (json) {
@@ -82,7 +90,7 @@ int runSampleVerb(int argc, char** argv) {
   for (uint32_t k = 0; k < w.count; ++k)
     std::printf("  probe %u weight %.6f\n", w.probes[k], w.weights[k]);
   for (const auto& [name, d] : normals) {
-    const auto e = irradianceFromRadianceSh(sh, d[0], d[1], d[2]);
+    const auto e = interp.irradiance(w, d);
     std::printf("  E(%s = %g,%g,%g) = %.6g %.6g %.6g lux\n", name.c_str(), d[0], d[1], d[2], e[0],
                 e[1], e[2]);
   }

@@ -296,6 +296,35 @@ ShRgb ProbeInterpolator::interpolate(const CellWeights& w) const {
   return out;
 }
 
+std::array<float, 3> probeIrradiance(const ProbeFile& file, uint32_t probe, float nx, float ny,
+                                     float nz) {
+  auto e = irradianceFromRadianceSh(file.radiance_sh[probe], nx, ny, nz);
+  if (file.sh_high.size() == file.radiance_sh.size()) {
+    const auto h = irradianceFromHighBands(file.sh_high[probe], nx, ny, nz);
+    for (int c = 0; c < 3; ++c) e[size_t(c)] += h[size_t(c)];
+  }
+  return e;
+}
+
+ShHighRgb ProbeInterpolator::interpolateHigh(const CellWeights& w) const {
+  ShHighRgb out{};
+  if (file_.sh_high.size() != file_.positions.size()) return out;
+  for (uint32_t j = 0; j < w.count; ++j)
+    for (int k = 0; k < kShHighFloats; ++k)
+      out[size_t(k)] += w.weights[j] * file_.sh_high[w.probes[j]][size_t(k)];
+  return out;
+}
+
+std::array<float, 3> ProbeInterpolator::irradiance(const CellWeights& w,
+                                                   const std::array<float, 3>& n) const {
+  auto e = irradianceFromRadianceSh(interpolate(w), n[0], n[1], n[2]);
+  if (file_.sh_high.size() == file_.positions.size()) {
+    const auto h = irradianceFromHighBands(interpolateHigh(w), n[0], n[1], n[2]);
+    for (int c = 0; c < 3; ++c) e[size_t(c)] += h[size_t(c)];
+  }
+  return e;
+}
+
 ShRgb ProbeInterpolator::interpolateMany(const std::vector<std::array<float, 3>>& points) const {
   ShRgb out{};
   int32_t hint = -1;

@@ -37,6 +37,7 @@ constexpr uint32_t kChunkCells = fourcc("CEL0");
 constexpr uint32_t kChunkMetadata = fourcc("META");
 constexpr uint32_t kChunkVisibility = fourcc("VIS0");
 constexpr uint32_t kChunkHull = fourcc("HUL0");
+constexpr uint32_t kChunkShHigh = fourcc("SHX0");
 constexpr uint32_t kMaxVisibilityResolution = 64;
 
 // Convention bytes at header offset 24 (SPEC.md §2). Every v1 file states them; a reader that
@@ -233,6 +234,27 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
     for (const auto& nv : h.normals) for (float v : nv) c.data.f32(v);
     chunks.push_back(std::move(c));
   }
+  if (!f.sh_order.empty() || !f.sh_high.empty()) {
+    if (f.sh_order.size() != n || f.sh_high.size() != n)
+      return fail("SH orders or higher bands do not match the probes");
+    bool any = false;
+    for (uint8_t o : f.sh_order) {
+      if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
+        return fail("SH order " + std::to_string(o) + " (expected 2, 4 or 6)");
+      any = any || o > kShOrderL2;
+    }
+    if (any) {
+      Payload c{kChunkShHigh, 0, {}};
+      for (uint8_t o : f.sh_order) c.data.u8(o);
+      while (c.data.bytes.size() % 4) c.data.u8(0);
+      for (size_t i = 0; i < n; ++i) {
+        const int floats = f.sh_order[i] >= kShOrder6 ? kShHighFloats
+                           : f.sh_order[i] >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
+        for (int k = 0; k < floats; ++k) c.data.f32(f.sh_high[i][size_t(k)]);
+      }
+      chunks.push_back(std::move(c));
+    }
+  }
   if (f.visibility.resolution > 0) {
     const uint64_t r = f.visibility.resolution;
     if (r > kMaxVisibilityResolution || f.visibility.moments.size() != n * r * r * 2)
@@ -376,6 +398,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
                           c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
                           c.type == kChunkVisibility || c.type == kChunkHull || c.type == kChunkCells ||
+                          c.type == kChunkShHigh ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -543,6 +566,40 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
       if (!std::isfinite(v) || v < 0)
         return fail(where + ": moment " + std::to_string(i) + " is negative or not finite");
       f.visibility.moments[size_t(i)] = v;
+    }
+  }
+  if (auto high = known.find(kChunkShHigh); high != known.end()) {
+    const ChunkEntry& c = high->second;
+    const std::string where = "chunk SHX0 at offset " + std::to_string(c.offset);
+    const uint64_t orders_end = (probe_count + 3) / 4 * 4;
+    if (c.length < orders_end)
+      return fail(where + ": length " + std::to_string(c.length) + ", shorter than its " +
+                  std::to_string(orders_end) + " bytes of orders");
+    f.sh_order.resize(size_t(probe_count));
+    f.sh_high.assign(size_t(probe_count), ShHighRgb{});
+    uint64_t floats = 0;
+    for (uint64_t i = 0; i < probe_count; ++i) {
+      const uint8_t o = data[c.offset + i];
+      if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
+        return fail(where + ": probe " + std::to_string(i) + " has SH order " + std::to_string(o) +
+                    " (expected 2, 4 or 6)");
+      f.sh_order[size_t(i)] = o;
+      floats += o >= kShOrder6 ? kShHighFloats : o >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
+    }
+    if (c.length != orders_end + floats * 4)
+      return fail(where + ": length " + std::to_string(c.length) + ", expected " +
+                  std::to_string(orders_end + floats * 4) + " for its probes' orders");
+    const uint8_t* at = data + c.offset + orders_end;
+    for (uint64_t i = 0; i < probe_count; ++i) {
+      const int count = f.sh_order[size_t(i)] >= kShOrder6 ? kShHighFloats
+                        : f.sh_order[size_t(i)] >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
+      for (int k = 0; k < count; ++k, at += 4) {
+        const float v = getF32(at);
+        if (!std::isfinite(v))
+          return fail(where + ": probe " + std::to_string(i) + " coefficient " + std::to_string(k) +
+                      " is not finite");
+        f.sh_high[size_t(i)][size_t(k)] = v;
+      }
     }
   }
   if (auto meta = known.find(kChunkMetadata); meta != known.end()) {

@@ -10,6 +10,7 @@
 #include "import/environment.h"
 #include "probebake/constants.h"
 #include "probebake/sh.h"
+#include "probebake/sh_high.h"
 
 namespace probebake {
 namespace {
@@ -64,6 +65,39 @@ class IrradianceTally {
  private:
   std::vector<glm::vec3> normals_;
   std::vector<double> sample_, sum_, sum_sq_;  // [normal * 3 + channel]
+};
+
+// Bands 4 and 6 of the radiance, accumulated like the L2 coefficients when asked for.
+class HighBandTally {
+ public:
+  explicit HighBandTally(bool on) : on_(on) {}
+  void add(const glm::vec3& value, const glm::vec3& dir) {
+    if (!on_) return;
+    const auto y = shHighBasis(dir.x, dir.y, dir.z);
+    for (int k = 0; k < kShHighCoefficients; ++k)
+      for (int ch = 0; ch < 3; ++ch) sample_[k * 3 + ch] += double(value[ch]) * y[size_t(k)];
+  }
+  void endSample() {
+    if (!on_) return;
+    for (int i = 0; i < kShHighFloats; ++i) {
+      sum_[i] += sample_[i];
+      sum_sq_[i] += sample_[i] * sample_[i];
+      sample_[i] = 0;
+    }
+  }
+  void finish(uint32_t n, const double* exact, ProbeBake* out) const {
+    if (!on_) return;
+    for (int i = 0; i < kShHighFloats; ++i) {
+      const double mean = sum_[i] / n;
+      const double var = n > 1 ? std::max(0.0, (sum_sq_[i] - n * mean * mean) / (n - 1)) : 0.0;
+      out->high[size_t(i)] = float(mean + exact[i]);
+      out->high_stderr[size_t(i)] = float(std::sqrt(var / n));
+    }
+  }
+
+ private:
+  bool on_;
+  double sample_[kShHighFloats] = {}, sum_[kShHighFloats] = {}, sum_sq_[kShHighFloats] = {};
 };
 
 struct PathContext {
@@ -255,7 +289,8 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   }
   // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean.
   IrradianceTally tally(c.settings.irradiance_normals);
-  double exact[kShFloats] = {};
+  HighBandTally high(c.settings.high_bands);
+  double exact[kShFloats] = {}, exact_high[kShHighFloats] = {};
   std::vector<glm::vec3> exact_irradiance(tally.normals().size(), glm::vec3(0.0f));
   for (const auto& light : c.scene.lights) {
     glm::vec3 wl;
@@ -267,6 +302,11 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
         for (int ch = 0; ch < 3; ++ch) exact[i * 3 + ch] += double(e[ch]) * y[i];
       for (size_t k = 0; k < exact_irradiance.size(); ++k)
         exact_irradiance[k] += e * std::max(0.0f, glm::dot(tally.normals()[k], wl));
+      if (c.settings.high_bands) {
+        const auto yh = shHighBasis(wl.x, wl.y, wl.z);
+        for (int k = 0; k < kShHighCoefficients; ++k)
+          for (int ch = 0; ch < 3; ++ch) exact_high[k * 3 + ch] += double(e[ch]) * yh[size_t(k)];
+      }
     }
   }
 
@@ -303,6 +343,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[i];
       tally.add(value, dir);
+      high.add(value, dir);
     };
     glm::vec2 u;
     if (c.settings.lowDiscrepancy()) {
@@ -325,6 +366,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
         reflected[i * 3 + ch] += double(refl[ch]) * y[size_t(i)];
       }
     tally.add(value, dir);
+    high.add(value, dir);
     if (c.light_sampling) {
       glm::vec3 wl;
       float pdf;
@@ -348,6 +390,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       e_sq[a] += e * e;
     }
     tally.endSample();
+    high.endSample();
   }
   ProbeBake out;
   for (int i = 0; i < kShFloats; ++i) {
@@ -358,6 +401,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     out.radiance_sh_stderr[size_t(i)] = float(std::sqrt(var / n));
   }
   tally.finish(n, exact_irradiance, &out);
+  high.finish(n, exact_high, &out);
   double worst_se, largest_e;
   out.stats.samples = n;
   out.stats.irradiance_error = float(relativeError(n, &worst_se, &largest_e));

@@ -12,6 +12,7 @@
 #include "import/scene.h"
 #include "probebake/interpolation.h"
 #include "probebake/probe_file.h"
+#include "probebake/sh_high.h"
 
 namespace probebake {
 
@@ -57,6 +58,9 @@ struct BakeSettings {
   // directly (not through the SH) for these unit normals, from the same samples, with its
   // standard error. It draws no random numbers: the SH are the same bytes with or without it.
   const std::vector<glm::vec3>* irradiance_normals = nullptr;
+  // Also project bands 4 and 6 (probebake/sh_high.h) from the same samples, with standard
+  // errors; punctual lights exactly. Draws no random numbers either.
+  bool high_bands = false;
 };
 
 struct ProbeBake {
@@ -68,6 +72,8 @@ struct ProbeBake {
   ProbeStats stats;
   // E(n) per BakeSettings::irradiance_normals (RGB, lux), and the standard error of each.
   std::vector<glm::vec3> irradiance, irradiance_stderr;
+  // Bands 4 and 6 (BakeSettings::high_bands; zero otherwise) and their standard errors.
+  ShHighRgb high{}, high_stderr{};
 };
 
 // Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.

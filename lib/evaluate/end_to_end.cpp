@@ -4,7 +4,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "bake/sh_order.h"
 #include "core/parallel.h"
+#include "placement/validity.h"
 #include "probebake/interpolation.h"
 #include "probebake/irradiance_difference.h"
 #include "probebake/sh.h"
@@ -15,6 +17,7 @@ namespace {
 constexpr uint64_t kHeldOutSeed = 0x5EE0E7A1ull;  // apart from checkpoints and probe streams
 constexpr float kMinClearance = 0.02f;           // of the scene's size
 constexpr float kEdgeWeight = 0.05f;             // probes lighter than this do not count
+constexpr double kOrderError = 0.01;             // the points' own order choice (sh_order.h)
 
 std::array<float, 3> arr(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 
@@ -89,10 +92,25 @@ struct LightSites {
   }
 };
 
-std::vector<glm::vec3> irradianceAt(const ShRgb& sh) {
+// E at the evaluation normals through an encoding: L2 plus (when given) bands 4 and 6.
+std::vector<glm::vec3> irradianceAt(const ShRgb& sh, const ShHighRgb* high) {
   std::vector<glm::vec3> e;
   for (const glm::vec3& n : evaluationNormals()) {
-    const auto v = irradianceFromRadianceSh(sh, n.x, n.y, n.z);
+    auto v = irradianceFromRadianceSh(sh, n.x, n.y, n.z);
+    if (high) {
+      const auto h = irradianceFromHighBands(*high, n.x, n.y, n.z);
+      for (int c = 0; c < 3; ++c) v[size_t(c)] += h[size_t(c)];
+    }
+    e.push_back({v[0], v[1], v[2]});
+  }
+  return e;
+}
+
+// E at the evaluation normals through the file, as the run time reads it, at weights w.
+std::vector<glm::vec3> irradianceAt(const ProbeInterpolator& interp, const CellWeights& w) {
+  std::vector<glm::vec3> e;
+  for (const glm::vec3& n : evaluationNormals()) {
+    const auto v = interp.irradiance(w, {n.x, n.y, n.z});
     e.push_back({v[0], v[1], v[2]});
   }
   return e;
@@ -104,17 +122,12 @@ double rmsOf(const std::vector<glm::vec3>& v, double scale) {
   return std::sqrt(s / double(3 * v.size())) / scale;
 }
 
-ShRgb weighted(const ProbeFile& file, const CellWeights& w, const std::vector<bool>& use) {
-  ShRgb sh{};
+// The weights restricted to the probes marked in `use`, renormalized.
+CellWeights restricted(CellWeights w, const std::vector<bool>& use) {
   double total = 0;
   for (uint32_t k = 0; k < w.count; ++k) total += use[k] ? w.weights[k] : 0.0;
-  if (!(total > 0)) return sh;
-  for (uint32_t k = 0; k < w.count; ++k) {
-    if (!use[k]) continue;
-    const ShRgb& p = file.radiance_sh[w.probes[k]];
-    for (size_t i = 0; i < sh.size(); ++i) sh[i] += float(w.weights[k] / total) * p[i];
-  }
-  return sh;
+  for (uint32_t k = 0; k < w.count; ++k) w.weights[k] = use[k] ? float(w.weights[k] / total) : 0.0f;
+  return w;
 }
 
 struct Terms {
@@ -132,7 +145,7 @@ PointError measurePoint(const Scene& scene, const RayTracer& tracer, const Probe
   const double peak = e.peak > 0 ? e.peak : 1.0;
   const CellWeights w = interp.locate(arr(p));
   e.inside = w.inside;
-  std::vector<bool> visible(w.count), all(w.count, true);
+  std::vector<bool> visible(w.count);
   bool any_visible = false;
   double spacing = 0;
   for (uint32_t k = 0; k < w.count; ++k) {
@@ -144,9 +157,15 @@ PointError measurePoint(const Scene& scene, const RayTracer& tracer, const Probe
     any_visible = any_visible || (visible[k] && w.weights[k] > 0);
   }
   e.spacing = w.count ? float(spacing / w.count) : 0.0f;
-  const std::vector<glm::vec3> e_file = irradianceAt(interp.interpolate(w));
-  const std::vector<glm::vec3> e_l2 = irradianceAt(direct.radiance_sh);
-  const std::vector<glm::vec3> e_vis = any_visible ? irradianceAt(weighted(file, w, visible)) : e_l2;
+  const std::vector<glm::vec3> e_file = irradianceAt(interp, w);
+  // The point's own encoding: L2, or (a file with higher bands) the order the bake would pick.
+  ShHighRgb own_high = direct.high;
+  const bool high = !file.sh_high.empty();
+  if (high)
+    truncateHighBands(chooseShOrder(direct, evaluationNormals(), ShOrderMode::kAuto, kOrderError),
+                      &own_high);
+  const std::vector<glm::vec3> e_l2 = irradianceAt(direct.radiance_sh, high ? &own_high : nullptr);
+  const std::vector<glm::vec3> e_vis = any_visible ? irradianceAt(interp, restricted(w, visible)) : e_l2;
   const size_t n = exact.size();
   terms->total.resize(n), terms->representation.resize(n);
   terms->interpolation.resize(n), terms->leak.resize(n);
@@ -238,6 +257,7 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   direct_bake.probe_feedback = false;
   direct_bake.feedback = nullptr;
   direct_bake.irradiance_normals = &evaluationNormals();
+  direct_bake.high_bands = !file.sh_high.empty();
   std::vector<ProbeBake> direct;
   Reporter quiet(Reporter::Mode::kQuiet);
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &out->rays));
@@ -289,6 +309,49 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   order.resize(std::min<size_t>(order.size(), 10));
   out->worst = order;
   return Status::ok();
+}
+
+SliceGrid endToEndSliceGrid(const Scene& scene, const RayTracer& tracer, float y, int columns) {
+  SliceGrid g;
+  g.y = y;
+  const glm::vec3 lo = scene.bounds.min, ext = scene.bounds.extent();
+  g.width = std::max(2, columns);
+  g.height = std::max(2, int(std::lround(float(g.width) * ext.z / std::max(ext.x, 1e-30f))));
+  g.height = std::min(g.height, 4 * g.width);
+  g.index.assign(size_t(g.width) * size_t(g.height), -1);
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c) {
+      const glm::vec3 p(lo.x + ext.x * (float(c) + 0.5f) / float(g.width), y,
+                        lo.z + ext.z * (float(r) + 0.5f) / float(g.height));
+      if (backfaceShare(scene, tracer, p, 64) >= 0.25f) continue;
+      g.index[size_t(r) * size_t(g.width) + size_t(c)] = int32_t(g.points.size());
+      g.points.push_back(p);
+    }
+  return g;
+}
+
+Image endToEndSliceImage(const SliceGrid& grid, const EndToEndResult& result,
+                         std::vector<std::pair<std::string, std::string>> attributes) {
+  Image img;
+  img.width = grid.width;
+  img.height = grid.height;
+  img.channels = {"R", "G", "B", "representation", "interpolation", "leak", "valid"};
+  img.half.assign(img.channels.size(), true);
+  img.pixels.assign(size_t(img.width) * size_t(img.height) * img.channels.size(), 0.0f);
+  for (size_t px = 0; px < grid.index.size(); ++px) {
+    if (grid.index[px] < 0) continue;
+    const PointError& e = result.points[size_t(grid.index[px])];
+    float* out = &img.pixels[px * img.channels.size()];
+    out[0] = out[1] = out[2] = float(e.max);
+    out[3] = float(e.representation);
+    out[4] = float(e.interpolation);
+    out[5] = float(e.leak);
+    out[6] = 1.0f;
+  }
+  attributes.emplace_back("probebake:slice", "end-to-end error at y = " + std::to_string(grid.y) +
+                                                 ", x across, z down (top row at the bounds' -z)");
+  img.attributes = std::move(attributes);
+  return img;
 }
 
 }  // namespace probebake

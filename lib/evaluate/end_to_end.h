@@ -25,6 +25,7 @@
 
 #include "bake/bake.h"
 #include "bake/ray_tracer.h"
+#include "core/image_io.h"
 #include "core/status.h"
 #include "import/scene.h"
 #include "placement/evaluation.h"
@@ -80,5 +81,21 @@ struct EndToEndResult {
 Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                         const std::vector<glm::vec3>& points, const BakeSettings& bake,
                         const EndToEndSettings& settings, EndToEndResult* out);
+
+// A slice of the end-to-end error for artists: `columns` x rows points over the scene bounds
+// (x across, z down the image, top row at -z) at height y. Points inside geometry are left
+// out; `index[pixel]` is the point's index in `points`, or -1.
+struct SliceGrid {
+  int width = 0, height = 0;
+  float y = 0;
+  std::vector<glm::vec3> points;
+  std::vector<int32_t> index;
+};
+SliceGrid endToEndSliceGrid(const Scene& scene, const RayTracer& tracer, float y, int columns);
+
+// The slice as an image: channels R, G, B = the point's max error (1 = 100% of its peak),
+// representation, interpolation, leak (RMS each), valid (0 inside geometry).
+Image endToEndSliceImage(const SliceGrid& grid, const EndToEndResult& result,
+                         std::vector<std::pair<std::string, std::string>> attributes);
 
 }  // namespace probebake

@@ -40,7 +40,7 @@ Image sphereAtlas(const ProbeFile& probes, int cell, std::vector<std::pair<std::
       const float r2 = sx * sx + sy * sy;
       if (r2 > 1.0f) continue;
       const float sz = std::sqrt(1.0f - r2);
-      const auto e = irradianceFromRadianceSh(probes.radiance_sh[size_t(probe)], sx, sy, sz);
+      const auto e = probeIrradiance(probes, uint32_t(probe), sx, sy, sz);
       for (int c = 0; c < 3; ++c) px[c] = e[size_t(c)] * float(kInvPi);
       px[3] = float(probe);
       const bool moved = size_t(probe) < probes.stats.size() &&
@@ -69,7 +69,7 @@ Image probeIrradianceMap(const ProbeFile& probes, uint32_t probe, int height,
       const double phi = ((x + 0.5) / img.width - 0.5) * 2 * kPi;
       const float nx = float(std::sin(theta) * std::sin(phi)), ny = float(std::cos(theta)),
                   nz = float(-std::sin(theta) * std::cos(phi));
-      const auto e = irradianceFromRadianceSh(probes.radiance_sh[probe], nx, ny, nz);
+      const auto e = probeIrradiance(probes, uint32_t(probe), nx, ny, nz);
       float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * 3];
       for (int c = 0; c < 3; ++c) px[c] = e[size_t(c)] / float(kPi);
     }
@@ -88,7 +88,7 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell,
   std::vector<float> scale(probes.positions.size(), 0.0f);
   for (size_t i = 0; i < scale.size(); ++i)
     for (const auto& n : kAxisNormals)
-      for (float v : irradianceFromRadianceSh(reference.radiance_sh[i], n[0], n[1], n[2]))
+      for (float v : probeIrradiance(reference, uint32_t(i), n[0], n[1], n[2]))
         scale[i] = std::max(scale[i], v);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
@@ -98,8 +98,8 @@ Image errorAtlas(const ProbeFile& probes, const ProbeFile& reference, int cell,
       const float sx = (float(x % cell) + 0.5f - 0.5f * float(cell)) / radius;
       const float sy = -(float(y % cell) + 0.5f - 0.5f * float(cell)) / radius;
       const float sz = std::sqrt(std::max(0.0f, 1.0f - sx * sx - sy * sy));
-      const auto e = irradianceFromRadianceSh(probes.radiance_sh[probe], sx, sy, sz);
-      const auto r = irradianceFromRadianceSh(reference.radiance_sh[probe], sx, sy, sz);
+      const auto e = probeIrradiance(probes, uint32_t(probe), sx, sy, sz);
+      const auto r = probeIrradiance(reference, uint32_t(probe), sx, sy, sz);
       for (int c = 0; c < 3; ++c)
         px[c] = scale[probe] > 0 ? std::abs(e[size_t(c)] - r[size_t(c)]) / scale[probe]
                                  : (e[size_t(c)] != r[size_t(c)] ? 1.0f : 0.0f);
@@ -150,7 +150,7 @@ Image probeSlice(const ProbeFile& probes, int axis, float offset, int long_side,
       q[size_t(v_axis)] = hi[size_t(v_axis)] - (float(y) + 0.5f) / float(img.height) * extent[v_axis];
       const CellWeights w = interp.locate(q, hint);
       hint = w.cell;
-      const auto e = irradianceFromRadianceSh(interp.interpolate(w), 0, 1, 0);
+      const auto e = interp.irradiance(w, {0, 1, 0});
       float* px = &img.pixels[(size_t(y) * size_t(img.width) + size_t(x)) * kChannels];
       for (int c = 0; c < 3; ++c) px[c] = e[size_t(c)] * float(kInvPi);
       px[3] = float(w.cell);

@@ -90,7 +90,7 @@ Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& pr
           const glm::vec3 c(probes.positions[size_t(sphere)][0], probes.positions[size_t(sphere)][1],
                             probes.positions[size_t(sphere)][2]);
           const glm::vec3 nrm = glm::normalize(eye + best * d - c);
-          const auto e = irradianceFromRadianceSh(probes.radiance_sh[size_t(sphere)], nrm.x, nrm.y, nrm.z);
+          const auto e = probeIrradiance(probes, uint32_t(sphere), nrm.x, nrm.y, nrm.z);
           for (int k = 0; k < 3; ++k) px[k] = std::max(0.0f, e[size_t(k)]) * float(kInvPi);
           px[3] = float(sphere);
           continue;
@@ -105,7 +105,7 @@ Image sceneView(const Scene& scene, const RayTracer& tracer, const ProbeFile& pr
         const glm::vec3 p = eye + t_hit * d + 1e-4f * radius * nrm;
         const CellWeights w = interp.locate({p.x, p.y, p.z}, hint);
         hint = w.cell;
-        const auto e = irradianceFromRadianceSh(interp.interpolate(w), nrm.x, nrm.y, nrm.z);
+        const auto e = interp.irradiance(w, {nrm.x, nrm.y, nrm.z});
         for (int k = 0; k < 3; ++k)
           px[k] = m.albedo[k] * std::max(0.0f, e[size_t(k)]) * float(kInvPi) + m.emission[k];
       }

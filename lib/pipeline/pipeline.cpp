@@ -130,7 +130,7 @@ Status checkFinalSet(const PipelineSettings& settings, const Inputs& in, const P
 
 Status bakeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                  const Cells& cells, Reporter& reporter, ProbeSet* probes, uint64_t* rays) {
-  const BakeSettings& b = settings.bake;
+  const BakeSettings b = probeBakeSettings(settings);
   reporter.stage("bake: " + std::to_string(probes->size()) + " probes, " +
                  (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
                                            std::to_string(b.max_samples) +
@@ -160,7 +160,7 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
                                        vis ? &moments : nullptr, &result->evaluation_before));
   }
   PriorityResult pr;
-  PB_RETURN_IF_ERROR(prioritize(scene, tracer, settings.bake, settings.priority,
+  PB_RETURN_IF_ERROR(prioritize(scene, tracer, probeBakeSettings(settings), settings.priority,
                                 settings.visibility_resolution, reporter, probes, &pr));
   recordPriority(pr.pruned, &result->placed, probes);
   result->rays += pr.rays;
@@ -173,11 +173,34 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
   return Status::ok();
 }
 
+// Each probe's SH order and its bands 4 and 6 (none stored when every probe is L2).
+void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Reporter& reporter,
+                    ProbeFile* file, PipelineResult* result) {
+  result->sh_orders = {0, 0, 0};
+  std::vector<uint8_t> orders(probes.size(), kShOrderL2);
+  std::vector<ShHighRgb> high(probes.size());
+  for (size_t i = 0; i < probes.size(); ++i) {
+    orders[i] = chooseShOrder(probes.baked[i], evaluationNormals(), settings.sh_order,
+                              settings.sh_order_error);
+    high[i] = probes.baked[i].high;
+    truncateHighBands(orders[i], &high[i]);
+    ++result->sh_orders[orders[i] / 2 - 1];
+  }
+  if (result->sh_orders[0] < probes.size()) {
+    file->sh_order = std::move(orders);
+    file->sh_high = std::move(high);
+  }
+  reporter.stage("sh order: " + std::to_string(result->sh_orders[0]) + " L2, " +
+                 std::to_string(result->sh_orders[1]) + " + band 4, " +
+                 std::to_string(result->sh_orders[2]) + " + bands 4 and 6");
+}
+
 // Depth moments, the held-out evaluation with them, the ringing window, provenance.
 Status finishFile(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                   const ProbeSet& probes, const HeldOut& held_out, Reporter& reporter,
                   ProbeFile* file, PipelineResult* result) {
   file->sh_half = settings.sh_half;
+  assignShOrders(settings, probes, reporter, file, result);
   if (settings.visibility_resolution > 0) {
     reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
                    "^2 texels per probe");
@@ -275,7 +298,8 @@ Status runPipeline(const PipelineSettings& settings, Reporter& reporter, Pipelin
   return writeOutputs(settings, std::move(out), reporter, result);
 }
 
-Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result) {
+Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result,
+                     Image* slice) {
   const ThreadLimit limit(request.scene.threads);
   std::vector<uint8_t> bytes;
   PB_RETURN_IF_ERROR(readFile(request.probes_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
@@ -296,8 +320,23 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
     return {ErrorCode::kBadInput, request.scene.scene_path + ": no free-air point to evaluate at"};
   reporter.stage("evaluate: " + std::to_string(points.size()) + " points, " +
                  std::to_string(request.end_to_end.samples) + " paths each");
-  return evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake,
-                          request.end_to_end, result);
+  PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake,
+                                      request.end_to_end, result));
+  if (request.slice_columns > 0 && slice) {
+    const float y = std::isnan(request.slice_y)
+                        ? 0.5f * (scene.bounds.min.y + scene.bounds.max.y) : request.slice_y;
+    const SliceGrid grid = endToEndSliceGrid(scene, *tracer, y, request.slice_columns);
+    reporter.stage("evaluate: slice of " + std::to_string(grid.points.size()) + " points at y = " +
+                   formatFloat(y));
+    EndToEndResult at_slice;
+    if (!grid.points.empty())
+      PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, grid.points,
+                                          request.scene.bake, request.end_to_end, &at_slice));
+    *slice = endToEndSliceImage(grid, at_slice,
+                                {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                                 {"probebake:probes", request.probes_path}});
+  }
+  return Status::ok();
 }
 
 }  // namespace probebake

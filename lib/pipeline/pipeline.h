@@ -3,6 +3,8 @@
 // -> outputs. The app fills PipelineSettings, validates them and calls runPipeline.
 #pragma once
 
+#include <cmath>
+
 #include "core/progress.h"
 #include "core/status.h"
 #include "evaluate/end_to_end.h"
@@ -28,7 +30,11 @@ struct EvaluateRequest {
   PipelineSettings scene;
   std::string points_path;  // a positions file; empty: heldOutPoints
   EndToEndSettings end_to_end;
+  int slice_columns = 0;    // > 0: also an error slice this many points wide
+  float slice_y = NAN;      // its height (NaN: the middle of the scene bounds)
 };
-Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result);
+// The evaluation, and with slice_columns the slice image (EXR-ready) in *slice.
+Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result,
+                     Image* slice = nullptr);
 
 }  // namespace probebake

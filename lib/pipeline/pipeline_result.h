@@ -1,6 +1,7 @@
 // What one bake did, for the closing line, the JSON report and tests.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ struct PipelineResult {
   // With evaluate_points: the final file's end-to-end error against exact irradiance.
   EndToEndResult end_to_end;
   EndToEndSettings end_to_end_settings;
+  std::array<size_t, 3> sh_orders{};  // probes stored at order 2, 4 and 6
   std::vector<std::string> written;  // final paths, in write order
 };
 

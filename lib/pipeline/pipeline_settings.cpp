@@ -1,5 +1,7 @@
 #include "pipeline/pipeline_settings.h"
 
+#include "evaluate/end_to_end.h"
+
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -14,6 +16,15 @@ namespace probebake {
 // Measured on the bundled scenes with `probebake evaluate` (scripts/chart_end_to_end.py):
 // at equal bake time, density lowers the end-to-end error far more than samples do, so the
 // presets spend on probes and stop each probe's noise well above 1%.
+BakeSettings probeBakeSettings(const PipelineSettings& settings) {
+  BakeSettings b = settings.bake;
+  if (settings.sh_order != ShOrderMode::kL2) {
+    b.high_bands = true;
+    b.irradiance_normals = &evaluationNormals();
+  }
+  return b;
+}
+
 QualityPreset qualityPreset(Quality q) {
   switch (q) {
     case Quality::kDraft: return {8, 0.05f, 64, 2048};

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bake/bake.h"
+#include "bake/sh_order.h"
 #include "core/enum_names.h"
 #include "core/status.h"
 #include "import/gltf_import.h"
@@ -55,6 +56,10 @@ struct PipelineSettings {
   BakeSettings bake;
   int threads = 0;  // 0: all cores. Never changes the output bytes.
   bool sh_half = false;  // store SH as float16
+  // Per-probe SH order (lib/bake/sh_order.h): auto keeps bands 4 and 6 where L2 misses the
+  // probe's exact irradiance by more than sh_order_error of its peak.
+  ShOrderMode sh_order = ShOrderMode::kAuto;
+  double sh_order_error = 0.01;
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes
@@ -63,6 +68,10 @@ struct PipelineSettings {
 
   bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
 };
+
+// The bake settings of the probes themselves: settings.bake, plus the exact irradiance and
+// bands 4 and 6 when the SH order is not fixed at L2.
+BakeSettings probeBakeSettings(const PipelineSettings& settings);
 
 // Every check that needs no scene: conflicting settings (kUsage), inputs that are missing or
 // not regular files (kIo), outputs that would overwrite an input, each other, or something

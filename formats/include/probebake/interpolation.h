@@ -25,6 +25,10 @@ struct CellWeights {
   uint32_t steps = 0;   // cells visited by the walk (diagnostics)
 };
 
+// E(n) of one probe through the file's full encoding (L2, plus bands 4 and 6 when stored).
+std::array<float, 3> probeIrradiance(const ProbeFile& file, uint32_t probe, float nx, float ny,
+                                     float nz);
+
 class ProbeInterpolator {
  public:
   // The file must outlive the interpolator and must have passed decodeProbeFile.
@@ -50,6 +54,12 @@ class ProbeInterpolator {
   // SH averaged over the points, each located from the previous one's cell.
   ShRgb interpolateMany(const std::vector<std::array<float, 3>>& points) const;
   ShRgb interpolate(const CellWeights& w) const;
+  // Bands 4 and 6 with the same weights (a probe without them adds zeros; all zero for an
+  // L2 file). Irradiance through the full encoding: irradianceFromRadianceSh of interpolate()
+  // plus irradianceFromHighBands of this.
+  ShHighRgb interpolateHigh(const CellWeights& w) const;
+  // E(n) through the file's full encoding at a located point.
+  std::array<float, 3> irradiance(const CellWeights& w, const std::array<float, 3>& n) const;
 
  private:
   // Barycentric coordinates of p in cell c (projected onto the cell's span for 1-D and 2-D).

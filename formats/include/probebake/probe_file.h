@@ -11,11 +11,12 @@
 #include <vector>
 
 #include "probebake/sh.h"
+#include "probebake/sh_high.h"
 
 namespace probebake {
 
 constexpr uint16_t kProbeFileVersionMajor = 1;
-constexpr uint16_t kProbeFileVersionMinor = 0;
+constexpr uint16_t kProbeFileVersionMinor = 1;  // 1.1: optional chunk SHX0 (bands 4, 6)
 
 // Deringing window applied to the stored SH (header byte; SPEC.md).
 enum class ShWindow : uint8_t {
@@ -93,6 +94,11 @@ struct ProbeFile {
   // Decoding sets it from what the file holds; values then carry half precision.
   bool sh_half = false;
   std::vector<ProbeStats> stats;
+  // Per-probe SH order and bands 4 and 6 (chunk SHX0, optional; probebake/sh_high.h). Both
+  // empty: every probe is L2. Otherwise sized like positions; bands above a probe's order
+  // are zero.
+  std::vector<uint8_t> sh_order;
+  std::vector<ShHighRgb> sh_high;
   Cells cells;
   Visibility visibility;
   // Provenance: UTF-8 "key=value\n" lines (tool version, settings, hashes). Never

@@ -1,0 +1,61 @@
+#include "bake/sh_order.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace probebake {
+
+void truncateHighBands(uint8_t order, ShHighRgb* high) {
+  const int keep = order >= kShOrder6 ? kShHighCoefficients : order >= kShOrder4 ? kShBand4Coefficients : 0;
+  for (int k = keep; k < kShHighCoefficients; ++k)
+    for (int c = 0; c < 3; ++c) (*high)[size_t(k * 3 + c)] = 0.0f;
+}
+
+ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals) {
+  ShOrderErrors e;
+  if (b.irradiance.size() != normals.size() || normals.empty()) return e;
+  double peak = 0;
+  for (const auto& v : b.irradiance) peak = std::max<double>(peak, std::max({v.x, v.y, v.z}));
+  if (!(peak > 0)) return e;
+  for (size_t k = 0; k < normals.size(); ++k) {
+    const glm::vec3& n = normals[k];
+    const auto l2 = irradianceFromRadianceSh(b.radiance_sh, n.x, n.y, n.z);
+    const auto y = shHighBasis(n.x, n.y, n.z);
+    double band4[3] = {}, band6[3] = {}, var4[3] = {}, var6[3] = {};
+    for (int i = 0; i < kShHighCoefficients; ++i) {
+      const bool four = i < kShBand4Coefficients;
+      const double w = (four ? kShCosineLobe4 : kShCosineLobe6) * y[size_t(i)];
+      for (int c = 0; c < 3; ++c) {
+        const double v = w * b.high[size_t(i * 3 + c)], se = w * b.high_stderr[size_t(i * 3 + c)];
+        (four ? band4 : band6)[c] += v;
+        (four ? var4 : var6)[c] += se * se;
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      const double exact = b.irradiance[k][c];
+      e.l2 = std::max(e.l2, std::abs(l2[size_t(c)] - exact) / peak);
+      e.band4 = std::max(e.band4, std::abs(l2[size_t(c)] + band4[c] - exact) / peak);
+      e.band6 = std::max(e.band6, std::abs(l2[size_t(c)] + band4[c] + band6[c] - exact) / peak);
+      e.noise4 = std::max(e.noise4, std::sqrt(var4[c]) / peak);
+      e.noise6 = std::max(e.noise6, std::sqrt(var6[c]) / peak);
+    }
+  }
+  return e;
+}
+
+uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals, ShOrderMode mode,
+                      double target) {
+  switch (mode) {
+    case ShOrderMode::kL2: return kShOrderL2;
+    case ShOrderMode::kBand4: return kShOrder4;
+    case ShOrderMode::kBand6: return kShOrder6;
+    case ShOrderMode::kAuto: break;
+  }
+  const ShOrderErrors e = shOrderErrors(b, normals);
+  if (e.l2 <= target) return kShOrderL2;
+  if (!(e.band4 < e.l2 - 2 * e.noise4)) return kShOrderL2;  // band 4 does not pay for its noise
+  if (e.band4 <= target) return kShOrder4;
+  return e.band6 < e.band4 - 2 * e.noise6 ? kShOrder6 : kShOrder4;
+}
+
+}  // namespace probebake

@@ -1,0 +1,39 @@
+// Each probe's SH order, chosen by its measured representation error: the probe's irradiance
+// through bands 0-2 (then + 4, + 6) against its own exact, not band-limited, estimate at the
+// evaluation normals (BakeSettings::irradiance_normals). A band is kept only when it lowers
+// the error by more than twice its own noise, so a noisy high band is never stored.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake/bake.h"
+#include "core/enum_names.h"
+
+namespace probebake {
+
+enum class ShOrderMode { kL2, kBand4, kBand6, kAuto };
+inline constexpr EnumName<ShOrderMode> kShOrderModes[] = {{ShOrderMode::kL2, "2"},
+                                                          {ShOrderMode::kBand4, "4"},
+                                                          {ShOrderMode::kBand6, "6"},
+                                                          {ShOrderMode::kAuto, "auto"}};
+
+struct ShOrderErrors {
+  double l2 = 0, band4 = 0, band6 = 0;          // max |E - E_exact| / peak over normals, RGB
+  double noise4 = 0, noise6 = 0;                // the band's irradiance standard error / peak
+};
+
+// The errors of one probe baked with irradiance normals and high bands.
+ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals);
+
+// auto: the lowest order within `target` (of the probe's peak), else the best one whose bands
+// pay for their noise; a fixed mode returns its order.
+uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals, ShOrderMode mode,
+                      double target);
+
+// Zeroes the bands above `order` in b.high.
+void truncateHighBands(uint8_t order, ShHighRgb* high);
+
+}  // namespace probebake
