@@ -52,11 +52,17 @@ def main():
     ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "end_to_end"))
     ap.add_argument("--scenes", default=",".join(s for s, _ in SCENES))
+    ap.add_argument("--from-csv", action="store_true", help="only redraw OUT.png from OUT.csv")
     a = ap.parse_args()
     skies = dict(SCENES)
     rows = []
+    if a.from_csv:
+        with open(a.out + ".csv") as f:
+            for r in csv.DictReader(f):
+                rows.append({k: (v if k in ("scene", "setting") else float(v)) for k, v in r.items()})
+        a.scenes = ",".join(dict.fromkeys(r["scene"] for r in rows))
     with tempfile.TemporaryDirectory() as tmp:
-        for scene in a.scenes.split(","):
+        for scene in ([] if a.from_csv else a.scenes.split(",")):
             path, sky = os.path.join(ROOT, "scenes", scene), skies.get(scene, "0,0,0")
             for label, args in SETTINGS:
                 out, rep = os.path.join(tmp, "p.bin"), os.path.join(tmp, "r.json")
@@ -78,10 +84,11 @@ def main():
                 print("%-18s %-22s %7.2f s %6d probes  rms %.2f%%  median %.2f%%  p95 %.2f%%" % (
                     scene, label, seconds, rows[-1]["probes"], 100 * e["rms"],
                     100 * rows[-1]["median"], 100 * rows[-1]["p95"]), flush=True)
-    with open(a.out + ".csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    if not a.from_csv:
+        with open(a.out + ".csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
     try:
         import matplotlib
         matplotlib.use("Agg")

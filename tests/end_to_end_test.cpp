@@ -255,7 +255,7 @@ TEST(EndToEnd, TheSplitAddsUpAndTheTotalIsFileAgainstExact) {
     double sq = 0, worst = 0;
     for (size_t k = 0; k < p.exact.size(); ++k)
       for (int c = 0; c < 3; ++c) {
-        const double d = (p.file[k][c] - p.exact[k][c]) / p.peak;
+        const double d = (p.file[k][c] - p.exact[k][c]) / std::max(p.peak, ev.result.floor);
         sq += d * d;
         worst = std::max(worst, std::abs(d));
       }

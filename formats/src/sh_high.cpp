@@ -4,13 +4,42 @@
 
 namespace probebake {
 
+namespace {
+
+constexpr int kMaxBand = 16;
+
+// sqrt(2) K_lm for m > 0 and K_l0, l <= kMaxBand, computed once.
+struct Normalization {
+  double k[kMaxBand + 1][kMaxBand + 1];
+  Normalization() {
+    constexpr double kInv4Pi = 0.0795774715459476679;
+    for (int l = 0; l <= kMaxBand; ++l)
+      for (int m = 0; m <= l; ++m) {
+        double ratio = 1;  // (l - m)! / (l + m)!
+        for (int i = l - m + 1; i <= l + m; ++i) ratio /= double(i);
+        k[l][m] = std::sqrt(double(2 * l + 1) * kInv4Pi * ratio) * (m > 0 ? std::sqrt(2.0) : 1.0);
+      }
+  }
+};
+const Normalization& normalization() {
+  static const Normalization n;
+  return n;
+}
+
+}  // namespace
+
 void shBasisBand(int l, double x, double y, double z, double* out) {
-  constexpr double kInv4Pi = 0.0795774715459476679;
+  const Normalization& norm = normalization();
+  double re = 1, im = 0, p_mm = 1;  // (x + iy)^m and P~_m^m = (2m-1)!!
   for (int m = 0; m <= l; ++m) {
-    // P~_l^m(z) = P_l^m(z) / sin^m: P~_m^m = (2m-1)!!, P~_(m+1)^m = z (2m+1) P~_m^m, then
-    // (l - m) P~_l^m = (2l - 1) z P~_(l-1)^m - (l + m - 1) P~_(l-2)^m.
-    double p_mm = 1;
-    for (int k = 1; k <= m; ++k) p_mm *= double(2 * k - 1);
+    if (m > 0) {
+      const double r = re * x - im * y;
+      im = re * y + im * x;
+      re = r;
+      p_mm *= double(2 * m - 1);
+    }
+    // P~_l^m(z) = P_l^m(z) / sin^m: P~_(m+1)^m = z (2m+1) P~_m^m, then
+    // (k - m) P~_k^m = (2k - 1) z P~_(k-1)^m - (k + m - 1) P~_(k-2)^m.
     double p = p_mm;
     if (l > m) {
       double prev = p_mm, cur = z * double(2 * m + 1) * p_mm;
@@ -21,22 +50,13 @@ void shBasisBand(int l, double x, double y, double z, double* out) {
       }
       p = cur;
     }
-    double ratio = 1;  // (l - m)! / (l + m)!
-    for (int k = l - m + 1; k <= l + m; ++k) ratio /= double(k);
-    const double K = std::sqrt(double(2 * l + 1) * kInv4Pi * ratio);
+    const double kp = (l <= kMaxBand ? norm.k[l][m] : 0.0) * p;
     if (m == 0) {
-      out[l] = K * p;
-      continue;
+      out[l] = kp;
+    } else {
+      out[l + m] = kp * re;
+      out[l - m] = kp * im;
     }
-    // (x + iy)^m
-    double re = 1, im = 0;
-    for (int k = 0; k < m; ++k) {
-      const double r = re * x - im * y;
-      im = re * y + im * x;
-      re = r;
-    }
-    out[l + m] = std::sqrt(2.0) * K * p * re;
-    out[l - m] = std::sqrt(2.0) * K * p * im;
   }
 }
 

@@ -116,6 +116,12 @@ std::vector<glm::vec3> irradianceAt(const ProbeInterpolator& interp, const CellW
   return e;
 }
 
+double peakOf(const std::vector<glm::vec3>& e) {
+  double peak = 0;
+  for (const auto& v : e) peak = std::max<double>(peak, std::max({v.x, v.y, v.z}));
+  return peak;
+}
+
 double rmsOf(const std::vector<glm::vec3>& v, double scale) {
   double s = 0;
   for (const auto& x : v) s += glm::dot(glm::dvec3(x), glm::dvec3(x));
@@ -137,12 +143,12 @@ struct Terms {
 // One point: the terms of its error, and what it is near.
 PointError measurePoint(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                         const ProbeInterpolator& interp, const LightSites& sites,
-                        const glm::vec3& p, const ProbeBake& direct, Terms* terms) {
+                        const glm::vec3& p, const ProbeBake& direct, double floor, Terms* terms) {
   PointError e;
   e.at = p;
   const std::vector<glm::vec3>& exact = direct.irradiance;
-  for (const auto& v : exact) e.peak = std::max<double>(e.peak, std::max({v.x, v.y, v.z}));
-  const double peak = e.peak > 0 ? e.peak : 1.0;
+  e.peak = peakOf(exact);
+  const double peak = std::max(e.peak, floor);
   const CellWeights w = interp.locate(arr(p));
   e.inside = w.inside;
   std::vector<bool> visible(w.count);
@@ -262,6 +268,15 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   Reporter quiet(Reporter::Mode::kQuiet);
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &out->rays));
 
+  // A dark point's error is relative to 5% of the median peak, as irradiance_difference.h
+  // floors it, so the light that leaks into a dark room counts instead of dividing by 0.
+  // (The median over the lit points: in a scene that is mostly dark it would be 0.)
+  std::vector<double> lit;
+  for (const auto& d : direct)
+    if (const double peak = peakOf(d.irradiance); peak > 0) lit.push_back(peak);
+  std::sort(lit.begin(), lit.end());
+  const double floor = lit.empty() ? 1.0 : 0.05 * lit[lit.size() / 2];
+  out->floor = floor;
   ProbeInterpolator interp(file);
   interp.setVisibility(true);
   const LightSites sites(scene);
@@ -269,14 +284,14 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   std::vector<Terms> terms(points.size());
   parallelFor(points.size(), 4, [&](size_t begin, size_t end) {
     for (size_t i = begin; i != end; ++i)
-      out->points[i] = measurePoint(scene, tracer, file, interp, sites, points[i], direct[i], &terms[i]);
+      out->points[i] = measurePoint(scene, tracer, file, interp, sites, points[i], direct[i], floor, &terms[i]);
   });
   // Totals in point order, so the sums do not depend on the threads.
   double sq[4] = {}, count = 0;
   std::vector<double> point_rms, point_max;
   for (size_t i = 0; i < points.size(); ++i) {
     const PointError& e = out->points[i];
-    const double peak = e.peak > 0 ? e.peak : 1.0;
+    const double peak = std::max(e.peak, floor);
     for (size_t k = 0; k < terms[i].total.size(); ++k)
       for (int c = 0; c < 3; ++c) {
         const double t[4] = {terms[i].total[k][c], terms[i].representation[k][c],

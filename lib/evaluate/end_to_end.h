@@ -8,11 +8,15 @@
 //
 //   total          = E_file(p, n)    - E_exact(p, n)
 //                  = representation + interpolation + leak, exactly, where
-//   representation = E_L2(p, n)      - E_exact(p, n)    what L2 misses at the point itself
+//   representation = E_L2(p, n)      - E_exact(p, n)    what the encoding misses at p itself
 //   interpolation  = E_visible(p, n) - E_L2(p, n)       the probes that see p, against p's own L2
 //   leak           = E_file(p, n)    - E_visible(p, n)  what the probes p cannot see add
 //
-// E_L2 is the L2 SH of the direct bake, E_visible the file's weights restricted to probes with
+// A point darker than 5% of the median peak over the lit points is measured against that floor
+// instead (the floor of irradiance_difference.h), so light leaking into a dark room counts.
+// E_L2 is the direct bake's own encoding: its L2 SH, plus the bands 4 and 6 its measured error
+// asks for when the file stores higher bands (bake/sh_order.h). E_visible is the file's weights
+// restricted to probes with
 // a clear line to p (renormalized; E_L2 when none has). Every term is divided by peak(p).
 // Noise, the probes' own standard errors carried through the weights, is part of the
 // interpolation term and is reported beside it as an estimate.
@@ -51,7 +55,7 @@ std::vector<glm::vec3> heldOutPoints(const Scene& scene, const RayTracer& tracer
 struct PointError {
   glm::vec3 at{0.0f};
   double peak = 0;                     // largest exact E over normals and channels (lux)
-  double rms = 0, max = 0;             // |total| / peak over normals x channels
+  double rms = 0, max = 0;             // |total| / max(peak, floor) over normals x channels
   double representation = 0, interpolation = 0, leak = 0;  // RMS of each term / peak
   double noise = 0;            // estimated probe noise through the weights / peak
   double reference_noise = 0;  // the exact estimate's own standard error (RMS) / peak
@@ -72,6 +76,7 @@ struct EndToEndResult {
   double representation = 0, interpolation = 0, leak = 0, noise = 0, reference_noise = 0;
   ErrorSummary point_rms, point_max;
   size_t outside_hull = 0;
+  double floor = 0;  // lux: a point's errors are relative to max(its peak, floor)
   uint64_t rays = 0;
   std::vector<size_t> worst;  // indices of the points with the largest max, worst first (<= 10)
 };

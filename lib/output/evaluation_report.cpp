@@ -49,6 +49,7 @@ nlohmann::ordered_json endToEndJson(const EndToEndResult& r, const EndToEndSetti
   auto& normals = j["normals"] = nlohmann::ordered_json::array();
   for (const auto& n : evaluationNormals()) normals.push_back({n.x, n.y, n.z});
   j["points"] = r.points.size();
+  j["floor_lux"] = r.floor;
   j["samples_per_point"] = settings.samples;
   j["outside_hull"] = r.outside_hull;
   j["rms"] = r.rms;

@@ -26,7 +26,7 @@ using ShHighRgb = std::array<float, kShHighFloats>;
 // Y_lm(x, y, z) for m = -l..l into out[0 .. 2l], for any l >= 0; (x, y, z) a unit vector.
 // Y_lm = sqrt(2) K_lm P_l^m(z) Re((x + iy)^m) / sin^m for m > 0, Im(...) for m < 0, K_l0 P_l(z)
 // for m = 0, K_lm = sqrt((2l+1)/(4pi) (l-|m|)!/(l+|m|)!), P_l^m without the (-1)^m phase.
-// For l <= 2 it equals shBasis.
+// For l <= 2 it equals shBasis. l <= 16.
 void shBasisBand(int l, double x, double y, double z, double* out);
 
 // The bands 4 and 6 basis: out[k] for k as in ShHighRgb.
