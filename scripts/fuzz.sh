@@ -17,7 +17,8 @@ for variant in checked unchecked; do
     "${flags[@]}" -Iformats/include formats/src/*.cpp tests/fuzz/probe_file_fuzz.cpp \
     -o "$OUT/probe_file_fuzz_$variant"
 done
-# Seeds: small valid files of every cell dimension, float32 and float16.
+# Seeds: small valid files of every cell dimension, float32 and float16, and with bands 4 and 6
+# (chunk SHX0: every probe at order 6, and a point light so the automatic choice mixes orders).
 PB=${PROBEBAKE:-build/apps/probebake}
 echo '[[0,0,0]]' >"$OUT/p1.json"
 echo '[[0,0,0],[0.5,0.5,0.5]]' >"$OUT/p2.json"
@@ -28,7 +29,11 @@ for p in 1 2 3 5; do
     --visibility-resolution 2
   "$PB" -q scenes/furnace_box.gltf -o "$OUT/corpus/seed${p}h.bin" --positions "$OUT/p$p.json" --samples 4 \
     --sh-half --visibility-resolution 0
+  "$PB" -q scenes/furnace_box.gltf -o "$OUT/corpus/seed${p}x.bin" --positions "$OUT/p$p.json" --samples 4 \
+    --sh-order 6 --visibility-resolution 0
 done
+"$PB" -q scenes/point_light_room.gltf -o "$OUT/corpus/seed_auto.bin" --samples 16 --grid-divisions 3 \
+  --placement grid --visibility-resolution 0
 for variant in checked unchecked; do
   echo "fuzz ($variant checksums): $RUNS runs"
   "$OUT/probe_file_fuzz_$variant" -runs="$RUNS" -max_len=8192 -rss_limit_mb=2048 -timeout=10 \

@@ -19,3 +19,12 @@ fi
 out=$("$T/build/consumer" "$T/p.bin" 0 0.3 0)
 echo "$out"
 echo "$out" | grep -qE '^probes [0-9]+ cell [0-9]+ E' || { echo "FAIL: consumer output"; exit 1; }
+# A file with bands 4 and 6 (chunk SHX0) reads through the same L2-only path, with the same L2
+# coefficients as an L2 bake with the same seed: the consumer prints the same irradiance.
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/l2.bin" --samples 16 --sh-order 2
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/l6.bin" --samples 16 --sh-order 6
+cmp -s "$T/l2.bin" "$T/l6.bin" && { echo "FAIL: --sh-order 6 wrote the L2 file"; exit 1; }
+a=$("$T/build/consumer" "$T/l2.bin" 0 0.3 0)
+b=$("$T/build/consumer" "$T/l6.bin" 0 0.3 0)
+[ "$a" = "$b" ] || { echo "FAIL: L2 path differs with higher bands: '$a' vs '$b'"; exit 1; }
+echo "L2-only read of a file with bands 4 and 6: $b"

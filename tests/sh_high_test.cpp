@@ -14,7 +14,8 @@ constexpr double kPiD = 3.14159265358979323846;
 // Gauss-Legendre in z (n nodes: exact for polynomials of degree < 2n) times 2n equal steps in
 // phi (exact for trigonometric polynomials of degree < 2n): (direction, weight) pairs, exact
 // for every product of SH up to band n - 1.
-std::vector<std::pair<std::array<double, 3>, double>> sphereQuadrature(int n) {
+std::vector<std::pair<std::array<double, 3>, double>> sphereQuadrature(int n, int phi_steps = 0) {
+  if (phi_steps <= 0) phi_steps = 2 * n;
   std::vector<std::pair<std::array<double, 3>, double>> q;
   for (int i = 0; i < n; ++i) {
     double z = std::cos(kPiD * (i + 0.75) / (n + 0.5)), dp = 0;
@@ -26,12 +27,14 @@ std::vector<std::pair<std::array<double, 3>, double>> sphereQuadrature(int n) {
         p1 = p2;
       }
       dp = n * (z * p1 - p0) / (z * z - 1);
-      z -= p1 / dp;
+      const double step = p1 / dp;
+      z -= step;
+      if (std::abs(step) < 1e-15) break;
     }
     const double w = 2 / ((1 - z * z) * dp * dp), s = std::sqrt(1 - z * z);
-    for (int j = 0; j < 2 * n; ++j) {
-      const double phi = (j + 0.5) * kPiD / n;
-      q.push_back({{s * std::cos(phi), s * std::sin(phi), z}, w * kPiD / n});
+    for (int j = 0; j < phi_steps; ++j) {
+      const double phi = (j + 0.5) * 2 * kPiD / phi_steps;
+      q.push_back({{s * std::cos(phi), s * std::sin(phi), z}, w * 2 * kPiD / phi_steps});
     }
   }
   return q;
@@ -63,7 +66,7 @@ TEST(ShHigh, BandsFourAndSixAreOrthonormal) {
 
 TEST(ShHigh, CosineLobeConstantsMatchNumericalConvolution) {
   // integral max(0, cos) Y_l0 = A_l Y_l0(+z).
-  const auto q = sphereQuadrature(2000);  // max(0, z) is not a polynomial
+  const auto q = sphereQuadrature(2000, 1);  // max(0, z) is not a polynomial; Y_l0 has no phi
   for (int l : {4, 6}) {
     double y_pole[13], integral = 0;
     shBasisBand(l, 0, 0, 1, y_pole);
