@@ -63,6 +63,10 @@ def main():
     ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
     ap.add_argument("--samples", type=int, default=None, help="default: probebake's default")
     ap.add_argument("--csv", default=None)
+    ap.add_argument("--exact", action="store_true",
+                    help="compare with Cycles' irradiance_6dir_exact (the true, not band-limited "
+                         "irradiance) instead of its L2 projection: what the file's full encoding "
+                         "(L2 plus the bands 4 and 6 it stores) reaches")
     ap.add_argument("extra", nargs="*", help="extra probebake arguments (after --)")
     a = ap.parse_args()
     if not os.path.isdir(a.reference):
@@ -86,7 +90,8 @@ def main():
                                              capture_output=True, text=True, check=True).stdout)
             ours_e = axis_irradiance(a.probebake, out, [p["position"] for p in info["probes"]])
             for ours, e_axes, theirs in zip(info["probes"], ours_e, ref["probes"]):
-                ref_e = theirs["irradiance_6dir_from_sh"]
+                key = "irradiance_6dir_exact" if a.exact else "irradiance_6dir_from_sh"
+                ref_e = theirs[key]
                 emax = max(max(v) for v in ref_e.values())
                 for axis in AXES:
                     e = e_axes[axis]
@@ -95,7 +100,7 @@ def main():
                         rows.append({
                             "case": case, "probe": theirs["name"], "axis": axis, "channel": "RGB"[ch],
                             "ours": e[ch], "reference": rv,
-                            "reference_stderr": theirs["irradiance_6dir_from_sh_stderr"][axis][ch],
+                            "reference_stderr": theirs[key + "_stderr"][axis][ch],
                             "err_over_max": (e[ch] - rv) / emax if emax > 0 else 0.0,
                             "rel_err": (e[ch] - rv) / rv if rv > 0.05 * emax else float("nan"),
                             "our_rel_stderr": ours["irradiance_error"],

@@ -39,8 +39,8 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                       ->check(CLI::Range(1u, 1u << 24));
   app.add_option("--quality", cl->quality,
                  "preset trading bake time for end-to-end error (README \"Quality presets\"): "
-                 "draft, default, final; sets --grid-divisions, --target-error, --min-samples "
-                 "and --max-samples unless they are given")
+                 "draft, default, final; sets --grid-divisions, --target-error, --min-samples, "
+                 "--max-samples and --visibility-resolution unless they are given")
       ->default_val(cl->quality)
       ->check(CLI::IsMember(namesOf(kQualities)));
   cl->divisions = app.add_option("--grid-divisions", s.placement.grid.divisions,
@@ -130,11 +130,11 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   app.add_option("--env-rotation", s.env_rotation, "rotation of the map about +Y, degrees")
       ->default_val(0.0f)
       ->check(CLI::Range(-36000.0f, 36000.0f));
-  app.add_option("--visibility-resolution", s.visibility_resolution,
-                 "per-probe depth-moment map (R x R texels) that lets the run time ignore "
-                 "probes behind walls; 0 = none")
-      ->default_val(s.visibility_resolution)
-      ->check(CLI::Range(0u, 64u));
+  cl->visibility = app.add_option("--visibility-resolution", s.visibility_resolution,
+                                  "per-probe depth-moment map (R x R texels) that lets the run "
+                                  "time ignore probes behind walls; 0 = none (default: the "
+                                  "preset's)")
+                       ->check(CLI::Range(0u, 64u));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
@@ -163,6 +163,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   if (cl->target_error->count() == 0) s.bake.target_error = preset.target_error;
   if (cl->min_samples->count() == 0) s.bake.min_samples = preset.min_samples;
   if (cl->max_samples->count() == 0) s.bake.max_samples = preset.max_samples;
+  if (cl->visibility->count() == 0) s.visibility_resolution = preset.visibility_resolution;
   if (cl->samples->count() > 0) s.bake.target_error = 0.0f;
   s.placement.validity = !cl->no_validity;
   s.placement.grid.max_probes = cl->max_probes;

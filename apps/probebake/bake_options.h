@@ -19,7 +19,7 @@ struct BakeCommandLine {
   std::string quality = "default", sh_order = "auto";
   CLI::Option* samples = nullptr;
   CLI::Option *target_error = nullptr, *min_samples = nullptr, *max_samples = nullptr,
-              *divisions = nullptr;
+              *divisions = nullptr, *visibility = nullptr;
 };
 
 void addBakeOptions(CLI::App& app, BakeCommandLine* cl);

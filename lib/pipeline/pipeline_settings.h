@@ -23,8 +23,8 @@ inline constexpr EnumName<ViewFrom> kViewFroms[] = {{ViewFrom::kSceneCamera, "ca
 
 // Quality presets: one word for a build pipeline to trade bake time for end-to-end error
 // (README "Quality presets" gives each one's measured error and time). A preset sets the
-// grid's divisions and the per-probe noise target and sample range; an explicit setting of
-// any of them wins.
+// grid's divisions, the per-probe noise target and sample range and the depth-map resolution;
+// an explicit setting of any of them wins.
 enum class Quality { kDraft, kDefault, kFinal };
 inline constexpr EnumName<Quality> kQualities[] = {
     {Quality::kDraft, "draft"}, {Quality::kDefault, "default"}, {Quality::kFinal, "final"}};
@@ -33,6 +33,7 @@ struct QualityPreset {
   uint32_t divisions;  // grid cells along the scene's longest axis
   float target_error;  // per-probe relative noise target
   uint32_t min_samples, max_samples;
+  uint32_t visibility_resolution;  // depth-moment map per probe, texels per side
 };
 QualityPreset qualityPreset(Quality q);
 
