@@ -41,6 +41,7 @@ add_library(probebake_lib STATIC
   cells/tetrahedralize.cpp
   # evaluate/: the end-to-end error of a probe file against exact irradiance
   evaluate/end_to_end.cpp
+  evaluate/refine_to_target.cpp
   # output/: debug images, scene view, provenance, JSON report, atomic staging of every output
   output/debug_images.cpp
   output/evaluation_report.cpp

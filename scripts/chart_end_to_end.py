@@ -6,7 +6,7 @@ held-out free-air points, against exact irradiance, for many bake settings per s
 
 For every scene and setting this bakes (2 threads; time = the whole bake's wall time as
 probebake reports it, "baked ... in X s", plus placement and cells), then runs
-`probebake evaluate --count 256 --samples 4096` (the same points for every setting). Settings
+`probebake evaluate --count 256 --samples 16384` (the same points for every setting). Settings
 sweep grid divisions, adaptive levels, probe refinement and the per-probe noise target and
 sample range; the three quality presets are marked. Error: the per-point max of
 |E_file - E_exact| / peak over 26 normals x RGB, median and p95 over points, and the RMS over
@@ -30,12 +30,14 @@ SETTINGS = [("preset draft", ["--quality", "draft"]),
 for d in (8, 12, 16, 24):
     for te, mn in ((0.01, 256), (0.03, 128), (0.05, 128), (0.1, 64)):
         SETTINGS.append(("div %d, noise %g" % (d, te),
-                         ["--grid-divisions", str(d), "--target-error", str(te),
+                         ["--grid-divisions", str(d), "--target-error", "0", "--noise-target", str(te),
                           "--min-samples", str(mn), "--max-samples", "16384"]))
 SETTINGS += [("div 8, adaptive 2", ["--grid-divisions", "8", "--adaptive-levels", "2",
-                                    "--target-error", "0.05", "--min-samples", "128"]),
+                                    "--target-error", "0", "--noise-target", "0.05",
+                                    "--min-samples", "128"]),
              ("div 8, refine 0.05", ["--grid-divisions", "8", "--refine-error", "0.05",
-                                     "--target-error", "0.05", "--min-samples", "128"])]
+                                     "--target-error", "0", "--noise-target", "0.05",
+                                     "--min-samples", "128"])]
 
 
 def pareto(rows):
@@ -72,7 +74,7 @@ def main():
                 seconds = time.monotonic() - start
                 e = json.loads(subprocess.run(
                     [a.probebake, "evaluate", "-q", out, path, "--sky", sky, "--count", "256",
-                     "--samples", "4096", "--json", "-"], capture_output=True, text=True,
+                     "--samples", "16384", "--json", "-"], capture_output=True, text=True,
                     check=True).stdout)
                 rows.append({"scene": scene, "setting": label, "seconds": seconds,
                              "probes": json.load(open(rep))["probes"]["count"],
@@ -115,6 +117,7 @@ def main():
                             xytext=(4, 4), textcoords="offset points", color="tab:red")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.set_ylim(bottom=0.1)  # a median of 0 (points in a dark room) stays off the chart
         ax.set_xlabel("bake time (s, 2 threads)")
         ax.set_ylabel("end-to-end error, % of the point's peak")
         ax.set_title(scene)

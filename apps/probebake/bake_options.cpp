@@ -35,19 +35,27 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
   cl->samples = app.add_option("--samples", s.bake.samples,
-                                 "fixed paths per probe (turns off --target-error)")
+                                 "fixed paths per probe (turns off --noise-target, and the preset's --target-error)")
                       ->check(CLI::Range(1u, 1u << 24));
   app.add_option("--quality", cl->quality,
                  "preset trading bake time for end-to-end error (README \"Quality presets\"): "
-                 "draft, default, final; sets --grid-divisions, --target-error, --min-samples, "
-                 "--max-samples and --visibility-resolution unless they are given")
+                 "draft, default, final; sets --grid-divisions, --target-error, --noise-target, "
+                 "--min-samples, --max-samples and --visibility-resolution unless they are given")
       ->default_val(cl->quality)
       ->check(CLI::IsMember(namesOf(kQualities)));
   cl->divisions = app.add_option("--grid-divisions", s.placement.grid.divisions,
                                  "grid cells along the scene's longest axis when --spacing is "
                                  "not given (default: the quality preset's)")
                       ->check(CLI::Range(1u, 4096u));
-  cl->target_error = app.add_option("--target-error", s.bake.target_error,
+  cl->end_to_end = app.add_option("--target-error", s.end_to_end_target,
+                                  "end-to-end target: the p95 over held-out points of each "
+                                  "point's max |E - E_exact| / peak; rounds of measurement add "
+                                  "probes where it is missed (default: the preset's; 0 = off; "
+                                  "off with --samples, --positions or --reference)")
+                       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--target-rounds", s.end_to_end_rounds, "end-to-end target: measurement rounds at most")
+      ->default_val(s.end_to_end_rounds)->check(CLI::Range(1u, 16u));
+  cl->target_error = app.add_option("--noise-target", s.bake.target_error,
                                     "stop each probe when its relative irradiance standard error "
                                     "is this low (default: the quality preset's)")
                          ->check(CLI::Range(0.0f, 1.0f));
@@ -164,6 +172,13 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   if (cl->min_samples->count() == 0) s.bake.min_samples = preset.min_samples;
   if (cl->max_samples->count() == 0) s.bake.max_samples = preset.max_samples;
   if (cl->visibility->count() == 0) s.visibility_resolution = preset.visibility_resolution;
+  // A fixed sample count, given positions or a reference to match mean the probe set is the
+  // user's: no target rounds unless asked for.
+  if (cl->end_to_end->count() == 0)
+    s.end_to_end_target = cl->samples->count() > 0 || !s.positions_path.empty() ||
+                                  !s.reference_path.empty()
+                              ? 0.0
+                              : preset.end_to_end_target;
   if (cl->samples->count() > 0) s.bake.target_error = 0.0f;
   s.placement.validity = !cl->no_validity;
   s.placement.grid.max_probes = cl->max_probes;

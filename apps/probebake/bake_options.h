@@ -19,7 +19,8 @@ struct BakeCommandLine {
   std::string quality = "default", sh_order = "auto";
   CLI::Option* samples = nullptr;
   CLI::Option *target_error = nullptr, *min_samples = nullptr, *max_samples = nullptr,
-              *divisions = nullptr, *visibility = nullptr;
+              *divisions = nullptr, *visibility = nullptr,
+              *end_to_end = nullptr;
 };
 
 void addBakeOptions(CLI::App& app, BakeCommandLine* cl);

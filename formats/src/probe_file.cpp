@@ -163,6 +163,45 @@ std::string chunkTypeName(uint32_t type) {
   return s;
 }
 
+// Chunk SHX0 into f->sh_order and f->sh_high; the error, or "" when it is valid.
+// Floats SHX0 stores for a probe of SH order `order`.
+int highFloats(uint8_t order) {
+  return order >= kShOrder6 ? kShHighFloats : order >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
+}
+
+std::string readShHigh(const uint8_t* data, const ChunkEntry& c, uint64_t probe_count, ProbeFile* f) {
+  const std::string where = "chunk SHX0 at offset " + std::to_string(c.offset);
+  const uint64_t orders_end = (probe_count + 3) / 4 * 4;
+  if (c.length < orders_end)
+    return where + ": length " + std::to_string(c.length) + ", shorter than its " +
+                std::to_string(orders_end) + " bytes of orders";
+  f->sh_order.resize(size_t(probe_count));
+  f->sh_high.assign(size_t(probe_count), ShHighRgb{});
+  uint64_t floats = 0;
+  for (uint64_t i = 0; i < probe_count; ++i) {
+    const uint8_t o = data[c.offset + i];
+    if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
+      return where + ": probe " + std::to_string(i) + " has SH order " + std::to_string(o) +
+                  " (expected 2, 4 or 6)";
+    f->sh_order[size_t(i)] = o;
+    floats += uint64_t(highFloats(o));
+  }
+  if (c.length != orders_end + floats * 4)
+    return where + ": length " + std::to_string(c.length) + ", expected " +
+                std::to_string(orders_end + floats * 4) + " for its probes' orders";
+  const uint8_t* at = data + c.offset + orders_end;
+  for (uint64_t i = 0; i < probe_count; ++i) {
+    for (int k = 0; k < highFloats(f->sh_order[size_t(i)]); ++k, at += 4) {
+      const float v = getF32(at);
+      if (!std::isfinite(v))
+        return where + ": probe " + std::to_string(i) + " coefficient " + std::to_string(k) +
+                    " is not finite";
+      f->sh_high[size_t(i)][size_t(k)] = v;
+    }
+  }
+  return "";
+}
+
 std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
   const size_t n = f.positions.size();
   auto fail = [&](const std::string& m) {
@@ -248,9 +287,7 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
       for (uint8_t o : f.sh_order) c.data.u8(o);
       while (c.data.bytes.size() % 4) c.data.u8(0);
       for (size_t i = 0; i < n; ++i) {
-        const int floats = f.sh_order[i] >= kShOrder6 ? kShHighFloats
-                           : f.sh_order[i] >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
-        for (int k = 0; k < floats; ++k) c.data.f32(f.sh_high[i][size_t(k)]);
+        for (int k = 0; k < highFloats(f.sh_order[i]); ++k) c.data.f32(f.sh_high[i][size_t(k)]);
       }
       chunks.push_back(std::move(c));
     }
@@ -568,40 +605,8 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
       f.visibility.moments[size_t(i)] = v;
     }
   }
-  if (auto high = known.find(kChunkShHigh); high != known.end()) {
-    const ChunkEntry& c = high->second;
-    const std::string where = "chunk SHX0 at offset " + std::to_string(c.offset);
-    const uint64_t orders_end = (probe_count + 3) / 4 * 4;
-    if (c.length < orders_end)
-      return fail(where + ": length " + std::to_string(c.length) + ", shorter than its " +
-                  std::to_string(orders_end) + " bytes of orders");
-    f.sh_order.resize(size_t(probe_count));
-    f.sh_high.assign(size_t(probe_count), ShHighRgb{});
-    uint64_t floats = 0;
-    for (uint64_t i = 0; i < probe_count; ++i) {
-      const uint8_t o = data[c.offset + i];
-      if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
-        return fail(where + ": probe " + std::to_string(i) + " has SH order " + std::to_string(o) +
-                    " (expected 2, 4 or 6)");
-      f.sh_order[size_t(i)] = o;
-      floats += o >= kShOrder6 ? kShHighFloats : o >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
-    }
-    if (c.length != orders_end + floats * 4)
-      return fail(where + ": length " + std::to_string(c.length) + ", expected " +
-                  std::to_string(orders_end + floats * 4) + " for its probes' orders");
-    const uint8_t* at = data + c.offset + orders_end;
-    for (uint64_t i = 0; i < probe_count; ++i) {
-      const int count = f.sh_order[size_t(i)] >= kShOrder6 ? kShHighFloats
-                        : f.sh_order[size_t(i)] >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
-      for (int k = 0; k < count; ++k, at += 4) {
-        const float v = getF32(at);
-        if (!std::isfinite(v))
-          return fail(where + ": probe " + std::to_string(i) + " coefficient " + std::to_string(k) +
-                      " is not finite");
-        f.sh_high[size_t(i)][size_t(k)] = v;
-      }
-    }
-  }
+  if (auto high = known.find(kChunkShHigh); high != known.end())
+    if (const std::string e = readShHigh(data, high->second, probe_count, &f); !e.empty()) return fail(e);
   if (auto meta = known.find(kChunkMetadata); meta != known.end()) {
     const auto& c = meta->second;
     f.metadata.assign(reinterpret_cast<const char*>(data + c.offset), size_t(c.length));

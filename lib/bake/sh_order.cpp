@@ -11,6 +11,24 @@ void truncateHighBands(uint8_t order, ShHighRgb* high) {
     for (int c = 0; c < 3; ++c) (*high)[size_t(k * 3 + c)] = 0.0f;
 }
 
+void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
+                ShOrderMode mode, double target, std::vector<uint8_t>* orders,
+                std::vector<ShHighRgb>* high) {
+  orders->assign(baked.size(), kShOrderL2);
+  high->assign(baked.size(), ShHighRgb{});
+  bool any = false;
+  for (size_t i = 0; i < baked.size(); ++i) {
+    (*orders)[i] = chooseShOrder(baked[i], normals, mode, target);
+    (*high)[i] = baked[i].high;
+    truncateHighBands((*orders)[i], &(*high)[i]);
+    any = any || (*orders)[i] > kShOrderL2;
+  }
+  if (!any) {
+    orders->clear();
+    high->clear();
+  }
+}
+
 ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals) {
   ShOrderErrors e;
   if (b.irradiance.size() != normals.size() || normals.empty()) return e;

@@ -33,6 +33,12 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
 uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals, ShOrderMode mode,
                       double target);
 
+// Every probe's order and its truncated bands 4 and 6; both left empty when all are L2 (the
+// file then has no chunk SHX0).
+void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
+                ShOrderMode mode, double target, std::vector<uint8_t>* orders,
+                std::vector<ShHighRgb>* high);
+
 // Zeroes the bands above `order` in b.high.
 void truncateHighBands(uint8_t order, ShHighRgb* high);
 

@@ -263,7 +263,7 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   direct_bake.probe_feedback = false;
   direct_bake.feedback = nullptr;
   direct_bake.irradiance_normals = &evaluationNormals();
-  direct_bake.high_bands = !file.sh_high.empty();
+  direct_bake.high_bands = true;  // for the point's own encoding, and a probe made of it
   std::vector<ProbeBake> direct;
   Reporter quiet(Reporter::Mode::kQuiet);
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &out->rays));
@@ -323,6 +323,7 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   });
   order.resize(std::min<size_t>(order.size(), 10));
   out->worst = order;
+  out->direct = std::move(direct);
   return Status::ok();
 }
 

@@ -43,7 +43,7 @@ const std::vector<glm::vec3>& evaluationNormals();
 
 struct EndToEndSettings {
   size_t points = 256;       // held-out points when none are given
-  uint32_t samples = 4096;   // paths per point for its exact irradiance
+  uint32_t samples = 16384;  // paths per point for its exact irradiance
   uint64_t seed = 0;         // of the held-out points and their bakes (not the file's seed)
 };
 
@@ -79,6 +79,7 @@ struct EndToEndResult {
   double floor = 0;  // lux: a point's errors are relative to max(its peak, floor)
   uint64_t rays = 0;
   std::vector<size_t> worst;  // indices of the points with the largest max, worst first (<= 10)
+  std::vector<ProbeBake> direct;  // the direct bake at each point (a full probe bake, all bands)
 };
 
 // Measures `file` at `points` in `scene`. The direct bakes use `bake` with a fixed sample

@@ -91,6 +91,10 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
     return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms}, {"median", e.median},
                                   {"p95", e.p95}, {"max", e.max}};
   };
+  auto rounds = nlohmann::ordered_json::array();
+  for (const auto& t : r.target_rounds)
+    rounds.push_back({{"probes", t.probes}, {"p95", t.p95}, {"rms", t.rms}, {"added", t.added}});
+  j["end_to_end_target"] = {{"p95_target", settings.end_to_end_target}, {"rounds", rounds}};
   j["priority"] = {{"prune_error", settings.priority.prune_error},
                    {"refine_error", settings.priority.refine_error},
                    {"pruned", r.pruned},

@@ -9,6 +9,7 @@
 #include "bake/visibility.h"
 #include "core/atomic_file.h"
 #include "core/parallel.h"
+#include "evaluate/refine_to_target.h"
 #include "import/environment.h"
 #include "import/positions_file.h"
 #include "output/provenance.h"
@@ -173,22 +174,32 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
   return Status::ok();
 }
 
+// The end-to-end target: measurement rounds that add probes where the error misses it.
+Status targetStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                   Reporter& reporter, ProbeSet* probes, Cells* cells, PipelineResult* result) {
+  if (!(settings.end_to_end_target > 0)) return Status::ok();
+  TargetSettings t;
+  t.target = settings.end_to_end_target;
+  t.rounds = settings.end_to_end_rounds;
+  t.visibility_resolution = settings.visibility_resolution;
+  t.sh_order = settings.sh_order;
+  t.sh_order_error = settings.sh_order_error;
+  PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, probeBakeSettings(settings), t, reporter, probes,
+                                    cells, &result->target_rounds));
+  recordPriority({}, &result->placed, probes);
+  for (const auto& r : result->target_rounds) result->added += r.added;
+  return validateProbeCount(settings, probes->size());
+}
+
 // Each probe's SH order and its bands 4 and 6 (none stored when every probe is L2).
 void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Reporter& reporter,
                     ProbeFile* file, PipelineResult* result) {
-  result->sh_orders = {0, 0, 0};
-  std::vector<uint8_t> orders(probes.size(), kShOrderL2);
-  std::vector<ShHighRgb> high(probes.size());
-  for (size_t i = 0; i < probes.size(); ++i) {
-    orders[i] = chooseShOrder(probes.baked[i], evaluationNormals(), settings.sh_order,
-                              settings.sh_order_error);
-    high[i] = probes.baked[i].high;
-    truncateHighBands(orders[i], &high[i]);
-    ++result->sh_orders[orders[i] / 2 - 1];
-  }
-  if (result->sh_orders[0] < probes.size()) {
-    file->sh_order = std::move(orders);
-    file->sh_high = std::move(high);
+  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
+             &file->sh_order, &file->sh_high);
+  result->sh_orders = {probes.size(), 0, 0};
+  if (!file->sh_order.empty()) {
+    result->sh_orders = {0, 0, 0};
+    for (uint8_t o : file->sh_order) ++result->sh_orders[o / 2 - 1];
   }
   reporter.stage("sh order: " + std::to_string(result->sh_orders[0]) + " L2, " +
                  std::to_string(result->sh_orders[1]) + " + band 4, " +
@@ -270,6 +281,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     PB_RETURN_IF_ERROR(priorityStage(settings, scene, *tracer, held_out, reporter, &probes, &cells, result));
     PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
   }
+  PB_RETURN_IF_ERROR(targetStage(settings, scene, *tracer, reporter, &probes, &cells, result));
   result->bake_seconds = secondsSince(bake_start);
 
   out->file = probeFileFrom(probes, result->placed, std::move(cells));

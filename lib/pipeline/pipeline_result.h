@@ -10,6 +10,7 @@
 
 #include "cells/tetrahedralize.h"
 #include "evaluate/end_to_end.h"
+#include "evaluate/refine_to_target.h"
 #include "import/gltf_import.h"
 #include "placement/evaluation.h"
 #include "placement/placement.h"
@@ -33,6 +34,7 @@ struct PipelineResult {
   EndToEndResult end_to_end;
   EndToEndSettings end_to_end_settings;
   std::array<size_t, 3> sh_orders{};  // probes stored at order 2, 4 and 6
+  std::vector<TargetRound> target_rounds;  // the end-to-end target's measurement rounds
   std::vector<std::string> written;  // final paths, in write order
 };
 

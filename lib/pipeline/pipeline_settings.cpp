@@ -29,11 +29,11 @@ BakeSettings probeBakeSettings(const PipelineSettings& settings) {
 
 QualityPreset qualityPreset(Quality q) {
   switch (q) {
-    case Quality::kDraft: return {8, 0.05f, 64, 2048, 8};
-    case Quality::kDefault: return {16, 0.05f, 128, 8192, 8};
-    case Quality::kFinal: return {24, 0.03f, 256, 16384, 16};
+    case Quality::kDraft: return {8, 0.05f, 64, 2048, 8, 0.0f};
+    case Quality::kDefault: return {16, 0.05f, 128, 8192, 8, 0.10f};
+    case Quality::kFinal: return {24, 0.03f, 256, 16384, 16, 0.06f};
   }
-  return {16, 0.05f, 128, 8192, 8};
+  return {16, 0.05f, 128, 8192, 8, 0.10f};
 }
 namespace {
 
@@ -97,7 +97,8 @@ Status validateSettings(const PipelineSettings& s) {
       {"spacing", s.placement.grid.spacing},    {"target error", s.bake.target_error},
       {"clamp", s.bake.clamp},                  {"environment intensity", s.env_intensity},
       {"environment rotation", s.env_rotation}, {"prune error", s.priority.prune_error},
-      {"refine error", s.priority.refine_error}};
+      {"refine error", s.priority.refine_error},
+      {"end-to-end target", s.end_to_end_target}};
   for (const auto& [what, v] : numbers)
     if (!std::isfinite(v)) return {ErrorCode::kUsage, std::string("the ") + what + " is not a finite number"};
   if (s.output_path.empty()) return {ErrorCode::kUsage, "no output probe file given"};
@@ -118,6 +119,11 @@ Status validateSettings(const PipelineSettings& s) {
   if (s.debug_dir.empty() && (!s.debug_probes.empty() || !s.reference_path.empty() || s.png))
     return {ErrorCode::kUsage, "debug probe maps, a reference atlas and PNG previews need a "
                                "debug folder"};
+  if (s.end_to_end_target > 0 && !s.reference_path.empty())
+    return {ErrorCode::kUsage, "an end-to-end target adds probes, so the set cannot match a "
+                               "reference probe file; turn the target off"};
+  if (s.end_to_end_target > 0 && s.feedback_passes > 0)
+    return {ErrorCode::kUsage, "an end-to-end target does not combine with probe feedback passes"};
 
   PB_RETURN_IF_ERROR(checkInput("scene", s.scene_path));
   PB_RETURN_IF_ERROR(checkInput("positions file", s.positions_path));

@@ -23,8 +23,8 @@ inline constexpr EnumName<ViewFrom> kViewFroms[] = {{ViewFrom::kSceneCamera, "ca
 
 // Quality presets: one word for a build pipeline to trade bake time for end-to-end error
 // (README "Quality presets" gives each one's measured error and time). A preset sets the
-// grid's divisions, the per-probe noise target and sample range and the depth-map resolution;
-// an explicit setting of any of them wins.
+// grid's divisions, the per-probe noise target and sample range, the depth-map resolution and
+// the end-to-end target; an explicit setting of any of them wins.
 enum class Quality { kDraft, kDefault, kFinal };
 inline constexpr EnumName<Quality> kQualities[] = {
     {Quality::kDraft, "draft"}, {Quality::kDefault, "default"}, {Quality::kFinal, "final"}};
@@ -34,6 +34,7 @@ struct QualityPreset {
   float target_error;  // per-probe relative noise target
   uint32_t min_samples, max_samples;
   uint32_t visibility_resolution;  // depth-moment map per probe, texels per side
+  float end_to_end_target;         // p95 of the per-point max error; 0: no target rounds
 };
 QualityPreset qualityPreset(Quality q);
 
@@ -61,6 +62,10 @@ struct PipelineSettings {
   // probe's exact irradiance by more than sh_order_error of its peak.
   ShOrderMode sh_order = ShOrderMode::kAuto;
   double sh_order_error = 0.01;
+  // End-to-end target (lib/evaluate/refine_to_target.h): after the bake, rounds of held-out
+  // measurement that add probes where the p95 of the per-point max error misses it. 0: off.
+  double end_to_end_target = 0;
+  uint32_t end_to_end_rounds = 4;
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes

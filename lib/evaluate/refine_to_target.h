@@ -1,0 +1,46 @@
+// One end-to-end target driving the bake: measure the probe set as an engine reads it
+// (evaluate/end_to_end.h) at fresh held-out points, and while the p95 of the per-point max
+// error is above the target, add probes where it is: the points that miss the target become
+// probes, with the direct bakes the measurement already made there. Each round uses points
+// of its own, so a point is never measured after it became a probe.
+#pragma once
+
+#include <vector>
+
+#include "bake/bake.h"
+#include "bake/ray_tracer.h"
+#include "bake/sh_order.h"
+#include "core/progress.h"
+#include "core/status.h"
+#include "evaluate/end_to_end.h"
+#include "import/scene.h"
+#include "placement/probe_set.h"
+
+namespace probebake {
+
+struct TargetSettings {
+  double target = 0;        // p95 of the per-point max end-to-end error; 0: off
+  uint32_t rounds = 4;      // measurement rounds at most
+  size_t points = 256;      // held-out points per round
+  uint32_t samples = 4096;  // paths per point
+  uint32_t visibility_resolution = 0;  // depth maps as the file will have them
+  ShOrderMode sh_order = ShOrderMode::kAuto;
+  double sh_order_error = 0.01;
+};
+
+struct TargetRound {
+  size_t probes = 0;  // measured
+  double p95 = 0, rms = 0;
+  size_t added = 0;
+};
+
+// The probes' file as the run time will read it: cells, depth maps, SH orders and bands.
+Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes,
+                      const TargetSettings& settings, ProbeFile* file);
+
+// Rounds until the target is met or the rounds are used up; cells are rebuilt for the final set.
+Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
+                      const TargetSettings& settings, Reporter& reporter, ProbeSet* probes,
+                      Cells* cells, std::vector<TargetRound>* rounds);
+
+}  // namespace probebake
