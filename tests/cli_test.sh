@@ -164,6 +164,8 @@ expect 64 "debug probe 9999" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e2.b
 expect 65 "not at this bake's positions" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/e3.bin" --samples 4 --debug-dir "$T/de3" --reference "$T/c.bin"
 [ -e "$T/e2.bin" ] || [ -e "$T/e3.bin" ] && fail "a failed debug run wrote its probe file"
 
+expect 64 "end-to-end target" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/tr.bin" --target-error 0.05 \
+  --debug-dir "$T/dtr" --reference "$T/a.bin"
 # evaluate: the file as an engine reads it against exact irradiance; JSON, CSV, errors.
 "$PB" evaluate -q "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 20 --samples 64 --json - \
   --csv "$T/e.csv" >"$T/e.json" || fail "evaluate exit $?"

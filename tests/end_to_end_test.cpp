@@ -8,6 +8,7 @@
 #include "core/parallel.h"
 #include "bake/sh_order.h"
 #include "evaluate/end_to_end.h"
+#include "evaluate/refine_to_target.h"
 #include "probebake/constants.h"
 #include "probebake/interpolation.h"
 #include "placement/evaluation.h"
@@ -295,6 +296,55 @@ TEST(EndToEnd, TheSameForOneAndTwoThreads) {
   EXPECT_EQ(one.rms, two.rms);
   EXPECT_EQ(one.max, two.max);
   for (size_t i = 0; i < one.points.size(); ++i) EXPECT_EQ(one.points[i].exact, two.points[i].exact);
+}
+
+TEST(EndToEndTarget, RoundsAddProbesWhereTheTargetIsMissedAndAreDeterministic) {
+  const Scene s = testing::cornellLikeBox();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  BakeSettings bake;
+  bake.target_error = 0;
+  bake.samples = 128;
+  bake.irradiance_normals = &evaluationNormals();
+  bake.high_bands = true;
+  TargetSettings t;
+  t.target = 0.02;  // far below what 9 probes give: every round adds
+  t.rounds = 3;
+  t.points = 24;
+  t.samples = 128;
+  auto run = [&](ProbeSet* probes, std::vector<TargetRound>* rounds) {
+    for (float x : {-0.8f, 0.8f})
+      for (float y : {0.2f, 1.8f})
+        for (float z : {-0.8f, 0.8f}) probes->positions.push_back({x, y, z});
+    probes->positions.push_back({0, 1, 0});
+    Reporter quiet(Reporter::Mode::kQuiet);
+    ASSERT_TRUE(bakeProbes(s, *tracer, probes->positions, bake, quiet, &probes->baked, nullptr).isOk());
+    probes->records.assign(probes->size(), 0);
+    Cells cells;
+    ASSERT_TRUE(refineToTarget(s, *tracer, bake, t, quiet, probes, &cells, rounds).isOk());
+    // Cells are rebuilt only when probes were added (the caller's stay valid otherwise).
+    size_t added = 0;
+    for (const auto& r : *rounds) added += r.added;
+    EXPECT_EQ(cells.vertices.empty(), added == 0);
+  };
+  ProbeSet a, b;
+  std::vector<TargetRound> ra, rb;
+  run(&a, &ra);
+  ASSERT_EQ(ra.size(), 3u);
+  EXPECT_GT(ra[0].added, 0u);
+  EXPECT_EQ(ra[2].added, 0u);  // the last round only measures
+  EXPECT_EQ(a.size(), 9 + ra[0].added + ra[1].added);
+  EXPECT_LT(ra[2].rms, ra[0].rms);  // the added probes lower the error
+  run(&b, &rb);
+  EXPECT_EQ(a.positions, b.positions);
+  // An unreachable target never loops past its rounds; a met one adds nothing.
+  t.target = 0.99;
+  ProbeSet c;
+  std::vector<TargetRound> rc;
+  run(&c, &rc);
+  ASSERT_EQ(rc.size(), 1u);
+  EXPECT_EQ(rc[0].added, 0u);
+  EXPECT_EQ(c.size(), 9u);
 }
 
 }  // namespace

@@ -21,8 +21,8 @@ namespace probebake {
 struct TargetSettings {
   double target = 0;        // p95 of the per-point max end-to-end error; 0: off
   uint32_t rounds = 4;      // measurement rounds at most
-  size_t points = 256;      // held-out points per round
-  uint32_t samples = 4096;  // paths per point
+  size_t points = 128;      // held-out points per round
+  uint32_t samples = 2048;  // paths per point (a noisier truth errs towards more probes)
   uint32_t visibility_resolution = 0;  // depth maps as the file will have them
   ShOrderMode sh_order = ShOrderMode::kAuto;
   double sh_order_error = 0.01;
