@@ -15,9 +15,9 @@ namespace probebake {
 
 // Measured on the bundled scenes with `probebake evaluate` (scripts/chart_end_to_end.py):
 // at equal bake time, density lowers the end-to-end error far more than samples do, so the
-// presets spend on probes and stop each probe's noise well above 1%. At these densities an
-// 8 x 8 depth map gave the same end-to-end error as 16 x 16 on the bundled two-room scene
-// (6.77% RMS either way; the leak term 0.00%) at 38% of the file size.
+// presets spend on probes and stop each probe's noise well above 1%. The depth maps stay at
+// 16 x 16 from the default up: 8 x 8 gave the same error on the bundled scenes but let light
+// leak on the shared Bevy Cornell box (leak term 8.6% RMS against 0.5%).
 BakeSettings probeBakeSettings(const PipelineSettings& settings) {
   BakeSettings b = settings.bake;
   if (settings.sh_order != ShOrderMode::kL2) {
@@ -30,10 +30,10 @@ BakeSettings probeBakeSettings(const PipelineSettings& settings) {
 QualityPreset qualityPreset(Quality q) {
   switch (q) {
     case Quality::kDraft: return {8, 0.05f, 64, 2048, 8, 0.0f};
-    case Quality::kDefault: return {16, 0.05f, 128, 8192, 8, 0.10f};
+    case Quality::kDefault: return {16, 0.05f, 128, 8192, 16, 0.10f};
     case Quality::kFinal: return {24, 0.03f, 256, 16384, 16, 0.06f};
   }
-  return {16, 0.05f, 128, 8192, 8, 0.10f};
+  return {16, 0.05f, 128, 8192, 16, 0.10f};
 }
 namespace {
 
