@@ -9,7 +9,7 @@
 
 namespace probebake {
 namespace {
-constexpr float kGridInset = 0.05f;  // of the spacing
+constexpr float kGridInset = 0.25f;  // of the spacing
 }  // namespace
 
 Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector<glm::vec3>* out,
@@ -22,9 +22,11 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
   const float longest = std::max({extent.x, extent.y, extent.z});
   float spacing = settings.spacing > 0 ? settings.spacing : longest / float(std::max(1u, settings.divisions));
   if (!(spacing > 0) || !std::isfinite(spacing)) spacing = 1.0f;
-  // The probes span the bounds, inset by a small fraction of a cell, so the hull holds every
-  // free-air point of the scene: nothing there is extrapolated. The inset keeps the outer
-  // layer off the bounding surfaces themselves (a probe on a wall sees half of it edge-on).
+  // The probes span the bounds, inset by a quarter of a cell, so the hull holds the scene's
+  // free air (held-out points 2% of the scene's size from walls: 8 of 256 outside on the
+  // bundled Cornell box, against 79 for cell centres). The inset keeps the outer layer off
+  // the bounding walls: at 5% of a cell, the depth maps of probes that close to a wall
+  // speckled the wall and cut a sawtooth into a shadow in view.exr.
   const float inset = kGridInset * spacing;
   uint64_t count[3], total = 1;
   glm::vec3 lo, span;
