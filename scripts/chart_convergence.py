@@ -11,7 +11,6 @@ time = the bake's own wall time (probebake's "baked ... in X s"), 2 threads, mea
 present (Debian: python3-matplotlib), OUT.png.
 """
 import argparse
-import csv
 import json
 import math
 import os
@@ -19,6 +18,7 @@ import re
 import subprocess
 import tempfile
 
+from chart_util import pyplot, write_csv
 from probe_irradiance import AXES, axis_irradiance
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -70,15 +70,9 @@ def main():
                 rows.append({"method": name, "samples": n, "seconds": secs, "rel_rms_error": err})
                 print("%-34s %6d samples  %8.4f s  error %.4f%%" % (name, n, secs, 100 * err))
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
-    with open(a.out + ".csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+    write_csv(a.out + ".csv", rows)
+    plt = pyplot()
+    if plt is None:
         print("matplotlib not found: wrote %s.csv only" % a.out)
         return
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)

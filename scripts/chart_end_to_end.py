@@ -21,6 +21,8 @@ import subprocess
 import tempfile
 import time
 
+from chart_util import pyplot, write_csv
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 SCENES = [("cornell_box.gltf", "0,0,0"), ("two_rooms.gltf", "0,0,0"), ("open_sky.gltf", "1,1,1")]
@@ -87,15 +89,9 @@ def main():
                     scene, label, seconds, rows[-1]["probes"], 100 * e["rms"],
                     100 * rows[-1]["median"], 100 * rows[-1]["p95"]), flush=True)
     if not a.from_csv:
-        with open(a.out + ".csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-            w.writeheader()
-            w.writerows(rows)
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+        write_csv(a.out + ".csv", rows)
+    plt = pyplot()
+    if plt is None:
         print("matplotlib missing: wrote %s.csv only" % a.out)
         return 0
     scenes = a.scenes.split(",")

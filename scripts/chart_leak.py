@@ -16,6 +16,8 @@ import os
 import subprocess
 import tempfile
 
+from chart_util import pyplot
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
@@ -55,11 +57,8 @@ def main():
     for name, c in curves.items():
         for x in (0.02, 0.05, 0.1, 0.2):
             print("%-20s x = %.2f m: %.3f%% of the lit room" % (name, x, 100 * c[xs.index(x)]))
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+    plt = pyplot()
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
     for name, c in curves.items():

@@ -16,7 +16,6 @@ where E_ref > 5% of the probe's maximum. The CSV (--csv) has every probe, axis a
 reference folder is absent.
 """
 import argparse
-import csv
 import json
 import math
 import os
@@ -25,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 
+from chart_util import write_csv
 from probe_irradiance import axis_irradiance
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -106,10 +106,7 @@ def main():
                             "our_rel_stderr": ours["irradiance_error"],
                         })
     if a.csv:
-        with open(a.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-            w.writeheader()
-            w.writerows(rows)
+        write_csv(a.csv, rows)
     print("| case | probes | RMS err/max | max err/max | RMS rel err (E > 5% max) |")
     print("|---|---:|---:|---:|---:|")
     by = {}

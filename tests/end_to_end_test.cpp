@@ -20,6 +20,7 @@ namespace {
 
 constexpr double kSigmas = 4.5;
 
+// A bake with the exact irradiance at the evaluation normals and bands 4 and 6.
 std::vector<ProbeBake> bakeWithNormals(const Scene& scene, const std::vector<glm::vec3>& at,
                                        uint32_t samples, Estimator estimator = Estimator::kMis,
                                        uint64_t seed = 3) {
@@ -31,6 +32,7 @@ std::vector<ProbeBake> bakeWithNormals(const Scene& scene, const std::vector<glm
   s.seed = seed;
   s.estimator = estimator;
   s.irradiance_normals = &evaluationNormals();
+  s.high_bands = true;
   Reporter quiet(Reporter::Mode::kQuiet);
   std::vector<ProbeBake> out;
   EXPECT_TRUE(bakeProbes(scene, *tracer, at, s, quiet, &out, nullptr).isOk());
@@ -129,21 +131,6 @@ TEST(ExactIrradiance, AskingForItLeavesTheShBytesUnchanged) {
   }
 }
 
-std::vector<ProbeBake> bakeAllBands(const Scene& scene, const std::vector<glm::vec3>& at,
-                                    uint32_t samples) {
-  std::unique_ptr<RayTracer> tracer;
-  EXPECT_TRUE(RayTracer::build(scene, &tracer).isOk());
-  BakeSettings s;
-  s.samples = samples;
-  s.target_error = 0;
-  s.irradiance_normals = &evaluationNormals();
-  s.high_bands = true;
-  Reporter quiet(Reporter::Mode::kQuiet);
-  std::vector<ProbeBake> out;
-  EXPECT_TRUE(bakeProbes(scene, *tracer, at, s, quiet, &out, nullptr).isOk());
-  return out;
-}
-
 TEST(ShOrder, AUniformSkyAndAFurnaceNeedOnlyL2) {
   Scene sky;
   sky.sky = glm::vec3(1.0f);
@@ -151,7 +138,7 @@ TEST(ShOrder, AUniformSkyAndAFurnaceNeedOnlyL2) {
   furnace.materials.push_back(Material::lambert(glm::vec3(0.5f), glm::vec3(0.5f)));
   testing::addBox(&furnace, {-1, -1, -1}, {1, 1, 1}, 0, true);
   for (const Scene* s : {&sky, &furnace}) {
-    const auto b = bakeAllBands(*s, {{0, 0, 0}, {0.3f, -0.2f, 0.5f}}, 1024);
+    const auto b = bakeWithNormals(*s, {{0, 0, 0}, {0.3f, -0.2f, 0.5f}}, 1024, Estimator::kMis, 0);
     for (const auto& p : b) {
       const ShOrderErrors e = shOrderErrors(p, evaluationNormals());
       EXPECT_LT(e.l2, 0.01);
@@ -171,7 +158,7 @@ TEST(ShOrder, APointLightIsApproachedBandByBandAndGetsBandSix) {
   l.position = {0, 1, 0};
   l.intensity = glm::vec3(1.0f);
   s.lights.push_back(l);
-  const auto b = bakeAllBands(s, {{0, 0, 0}}, 16);
+  const auto b = bakeWithNormals(s, {{0, 0, 0}}, 16, Estimator::kMis, 0);
   const ShOrderErrors e = shOrderErrors(b[0], evaluationNormals());
   EXPECT_NEAR(e.l2, 0.09375, 1e-5);
   EXPECT_NEAR(e.band4, 0.05859375, 1e-5);

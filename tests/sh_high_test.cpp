@@ -5,40 +5,14 @@
 #include <vector>
 
 #include "probebake/sh_high.h"
+#include "quadrature.h"
 
 namespace probebake {
 namespace {
 
 constexpr double kPiD = 3.14159265358979323846;
 
-// Gauss-Legendre in z (n nodes: exact for polynomials of degree < 2n) times 2n equal steps in
-// phi (exact for trigonometric polynomials of degree < 2n): (direction, weight) pairs, exact
-// for every product of SH up to band n - 1.
-std::vector<std::pair<std::array<double, 3>, double>> sphereQuadrature(int n, int phi_steps = 0) {
-  if (phi_steps <= 0) phi_steps = 2 * n;
-  std::vector<std::pair<std::array<double, 3>, double>> q;
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(kPiD * (i + 0.75) / (n + 0.5)), dp = 0;
-    for (int it = 0; it < 100; ++it) {  // Newton on P_n
-      double p0 = 1, p1 = z;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (z * p1 - p0) / (z * z - 1);
-      const double step = p1 / dp;
-      z -= step;
-      if (std::abs(step) < 1e-15) break;
-    }
-    const double w = 2 / ((1 - z * z) * dp * dp), s = std::sqrt(1 - z * z);
-    for (int j = 0; j < phi_steps; ++j) {
-      const double phi = (j + 0.5) * 2 * kPiD / phi_steps;
-      q.push_back({{s * std::cos(phi), s * std::sin(phi), z}, w * 2 * kPiD / phi_steps});
-    }
-  }
-  return q;
-}
+using testing::sphereQuadrature;  // exact for products of SH below band n with (n, 2n)
 
 TEST(ShHigh, BandsUpToTwoEqualTheL2Basis) {
   for (const auto& d : {std::array<double, 3>{0.48, -0.6, 0.64}, {0, 0, 1}, {-1, 0, 0}}) {
@@ -52,7 +26,7 @@ TEST(ShHigh, BandsUpToTwoEqualTheL2Basis) {
 }
 
 TEST(ShHigh, BandsFourAndSixAreOrthonormal) {
-  const auto q = sphereQuadrature(16);
+  const auto q = sphereQuadrature(16, 32);
   double gram[kShHighCoefficients][kShHighCoefficients] = {};
   for (const auto& [d, w] : q) {
     const auto y = shHighBasis(d[0], d[1], d[2]);
@@ -112,7 +86,7 @@ TEST(ShHigh, ADeltaLightsIrradianceIsApproachedBandByBand) {
 }
 
 TEST(ShHigh, AUniformSkyHasNoHigherBands) {
-  const auto q = sphereQuadrature(16);
+  const auto q = sphereQuadrature(16, 32);
   std::array<double, kShHighCoefficients> c{};
   for (const auto& [d, w] : q) {
     const auto y = shHighBasis(d[0], d[1], d[2]);

@@ -7,43 +7,15 @@
 
 #include "probebake/constants.h"
 #include "probebake/sh.h"
+#include "quadrature.h"
 
 namespace probebake {
 namespace {
 
 
-// Gauss-Legendre nodes/weights on [-1, 1] by Newton iteration on P_n.
-void gaussLegendre(int n, std::vector<double>* x, std::vector<double>* w) {
-  x->resize(size_t(n));
-  w->resize(size_t(n));
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = z;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (z * p1 - p0) / (z * z - 1);
-      const double dz = p1 / dp;
-      z -= dz;
-      if (std::abs(dz) < 1e-16) break;
-    }
-    (*x)[size_t(i)] = z;
-    (*w)[size_t(i)] = 2 / ((1 - z * z) * dp * dp);
-  }
-}
-
 double integrateSphere(int n_theta, int n_phi, const std::function<double(double, double, double)>& f) {
-  std::vector<double> z, w;
-  gaussLegendre(n_theta, &z, &w);
   double sum = 0;
-  for (int i = 0; i < n_theta; ++i)
-    for (int j = 0; j < n_phi; ++j) {
-      const double phi = 2 * kPi * (j + 0.5) / n_phi, r = std::sqrt(1 - z[size_t(i)] * z[size_t(i)]);
-      sum += w[size_t(i)] * (2 * kPi / n_phi) * f(r * std::cos(phi), r * std::sin(phi), z[size_t(i)]);
-    }
+  for (const auto& [d, w] : testing::sphereQuadrature(n_theta, n_phi)) sum += w * f(d[0], d[1], d[2]);
   return sum;
 }
 
@@ -96,7 +68,7 @@ TEST(Sh, CosineLobeConstantsMatchNumericalIrradiance) {
   // max(0, .) is not a polynomial, so integrate numerically in the frame of n = +z, where the
   // clamp sits on the z = 0 quadrature boundary: Gauss-Legendre over z in [0, 1] is exact.
   std::vector<double> z, w;
-  gaussLegendre(12, &z, &w);
+  testing::gaussLegendre(12, &z, &w);
   for (int i = 0; i < kShCoefficients; ++i) {
     double e = 0;
     for (size_t k = 0; k < z.size(); ++k) {

@@ -77,13 +77,10 @@ int runEvaluateVerb(int argc, char** argv) {
   EndToEndResult result;
   Image slice;
   Status s = runEvaluation(r, reporter, &result, &slice);
-  if (s.isOk() && !slice_path.empty()) {
-    const std::string tmp = temporaryPathFor(slice_path);
-    s = claimTemporary(tmp, slice_path);
-    if (s.isOk()) s = writeExrTemporary(slice, tmp, slice_path);
-    if (s.isOk()) s = commitFile(tmp, slice_path);
-    if (!s.isOk()) std::remove(tmp.c_str());
-  }
+  if (s.isOk() && !slice_path.empty())
+    s = writeAtomically(slice_path, [&](const std::string& tmp) {
+      return writeExrTemporary(slice, tmp, slice_path);
+    });
   if (s.isOk() && !json_path.empty())
     s = writeOrPrint(json_path, endToEndJson(result, r.end_to_end, all_points).dump(1) + "\n");
   if (s.isOk() && !csv_path.empty()) s = writeOrPrint(csv_path, endToEndCsv(result));

@@ -165,9 +165,7 @@ std::string chunkTypeName(uint32_t type) {
 
 // Chunk SHX0 into f->sh_order and f->sh_high; the error, or "" when it is valid.
 // Floats SHX0 stores for a probe of SH order `order`.
-int highFloats(uint8_t order) {
-  return order >= kShOrder6 ? kShHighFloats : order >= kShOrder4 ? kShBand4Coefficients * kShChannels : 0;
-}
+int highFloats(uint8_t order) { return shHighCoefficientsOf(order) * kShChannels; }
 
 std::string readShHigh(const uint8_t* data, const ChunkEntry& c, uint64_t probe_count, ProbeFile* f) {
   const std::string where = "chunk SHX0 at offset " + std::to_string(c.offset);

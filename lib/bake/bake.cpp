@@ -28,20 +28,14 @@ double axisLuminance(const double* basis, const double* sh) {
   return e;
 }
 
-// Direct cosine-weighted irradiance at fixed normals: each sample adds value x max(0, n.w)
-// for every (value, w) it adds to the SH, so E(n) is estimated without the band limit.
-class IrradianceTally {
+// Sums over samples of a fixed number of values: a sample's terms are added into it, then
+// endSample() adds the sample and its square to the totals, for the mean and its standard
+// error.
+class SampleMoments {
  public:
-  explicit IrradianceTally(const std::vector<glm::vec3>* normals)
-      : normals_(normals ? *normals : std::vector<glm::vec3>{}),
-        sample_(normals_.size() * 3), sum_(sample_.size()), sum_sq_(sample_.size()) {}
-  void add(const glm::vec3& value, const glm::vec3& dir) {
-    for (size_t k = 0; k < normals_.size(); ++k) {
-      const double c = glm::dot(normals_[k], dir);
-      if (c > 0)
-        for (int ch = 0; ch < 3; ++ch) sample_[k * 3 + ch] += double(value[ch]) * c;
-    }
-  }
+  explicit SampleMoments(size_t count) : sample_(count), sum_(count), sum_sq_(count) {}
+  size_t size() const { return sample_.size(); }
+  void add(size_t i, double v) { sample_[i] += v; }
   void endSample() {
     for (size_t i = 0; i < sample_.size(); ++i) {
       sum_[i] += sample_[i];
@@ -49,55 +43,67 @@ class IrradianceTally {
       sample_[i] = 0;
     }
   }
+  double mean(size_t i, uint32_t n) const { return sum_[i] / n; }
+  double standardError(size_t i, uint32_t n) const {
+    const double m = mean(i, n);
+    return n > 1 ? std::sqrt(std::max(0.0, (sum_sq_[i] - n * m * m) / (n - 1)) / n) : 0.0;
+  }
+
+ private:
+  std::vector<double> sample_, sum_, sum_sq_;
+};
+
+// Direct cosine-weighted irradiance at fixed normals: each sample adds value x max(0, n.w)
+// for every (value, w) it adds to the SH, so E(n) is estimated without the band limit.
+class IrradianceTally {
+ public:
+  explicit IrradianceTally(const std::vector<glm::vec3>* normals)
+      : normals_(normals ? *normals : kNone), moments_(normals_.size() * 3) {}
+  void add(const glm::vec3& value, const glm::vec3& dir) {
+    for (size_t k = 0; k < normals_.size(); ++k) {
+      const double c = glm::dot(normals_[k], dir);
+      if (c > 0)
+        for (int ch = 0; ch < 3; ++ch) moments_.add(k * 3 + size_t(ch), double(value[ch]) * c);
+    }
+  }
+  void endSample() { moments_.endSample(); }
   // Mean and standard error over n samples, plus the exact irradiance `exact` (per normal).
   void finish(uint32_t n, const std::vector<glm::vec3>& exact, ProbeBake* out) const {
     out->irradiance.assign(normals_.size(), glm::vec3(0.0f));
     out->irradiance_stderr.assign(normals_.size(), glm::vec3(0.0f));
-    for (size_t i = 0; i < sum_.size(); ++i) {
-      const double mean = sum_[i] / n;
-      const double var = n > 1 ? std::max(0.0, (sum_sq_[i] - n * mean * mean) / (n - 1)) : 0.0;
-      out->irradiance[i / 3][int(i % 3)] = float(mean + exact[i / 3][int(i % 3)]);
-      out->irradiance_stderr[i / 3][int(i % 3)] = float(std::sqrt(var / n));
+    for (size_t i = 0; i < moments_.size(); ++i) {
+      out->irradiance[i / 3][int(i % 3)] = float(moments_.mean(i, n) + exact[i / 3][int(i % 3)]);
+      out->irradiance_stderr[i / 3][int(i % 3)] = float(moments_.standardError(i, n));
     }
   }
   const std::vector<glm::vec3>& normals() const { return normals_; }
 
  private:
-  std::vector<glm::vec3> normals_;
-  std::vector<double> sample_, sum_, sum_sq_;  // [normal * 3 + channel]
+  static inline const std::vector<glm::vec3> kNone{};
+  const std::vector<glm::vec3>& normals_;
+  SampleMoments moments_;  // [normal * 3 + channel]
 };
 
 // Bands 4 and 6 of the radiance, accumulated like the L2 coefficients when asked for.
 class HighBandTally {
  public:
-  explicit HighBandTally(bool on) : on_(on) {}
+  explicit HighBandTally(bool on) : moments_(on ? kShHighFloats : 0) {}
   void add(const glm::vec3& value, const glm::vec3& dir) {
-    if (!on_) return;
+    if (moments_.size() == 0) return;
     const auto y = shHighBasis(dir.x, dir.y, dir.z);
     for (int k = 0; k < kShHighCoefficients; ++k)
-      for (int ch = 0; ch < 3; ++ch) sample_[k * 3 + ch] += double(value[ch]) * y[size_t(k)];
+      for (int ch = 0; ch < 3; ++ch) moments_.add(size_t(k * 3 + ch), double(value[ch]) * y[size_t(k)]);
   }
-  void endSample() {
-    if (!on_) return;
-    for (int i = 0; i < kShHighFloats; ++i) {
-      sum_[i] += sample_[i];
-      sum_sq_[i] += sample_[i] * sample_[i];
-      sample_[i] = 0;
-    }
-  }
+  void endSample() { moments_.endSample(); }
   void finish(uint32_t n, const double* exact, ProbeBake* out) const {
-    if (!on_) return;
-    for (int i = 0; i < kShHighFloats; ++i) {
-      const double mean = sum_[i] / n;
-      const double var = n > 1 ? std::max(0.0, (sum_sq_[i] - n * mean * mean) / (n - 1)) : 0.0;
-      out->high[size_t(i)] = float(mean + exact[i]);
-      out->high_stderr[size_t(i)] = float(std::sqrt(var / n));
+    for (size_t i = 0; i < moments_.size(); ++i) {
+      out->high[i] = float(moments_.mean(i, n) + exact[i]);
+      out->high_stderr[i] = float(moments_.standardError(i, n));
     }
   }
 
  private:
-  bool on_;
-  double sample_[kShHighFloats] = {}, sum_[kShHighFloats] = {}, sum_sq_[kShHighFloats] = {};
+  SampleMoments moments_;  // [k * 3 + channel]; empty when off
 };
 
 struct PathContext {

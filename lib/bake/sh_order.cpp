@@ -6,8 +6,7 @@
 namespace probebake {
 
 void truncateHighBands(uint8_t order, ShHighRgb* high) {
-  const int keep = order >= kShOrder6 ? kShHighCoefficients : order >= kShOrder4 ? kShBand4Coefficients : 0;
-  for (int k = keep; k < kShHighCoefficients; ++k)
+  for (int k = shHighCoefficientsOf(order); k < kShHighCoefficients; ++k)
     for (int c = 0; c < 3; ++c) (*high)[size_t(k * 3 + c)] = 0.0f;
 }
 
@@ -29,11 +28,16 @@ void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3
   }
 }
 
+double peakIrradiance(const std::vector<glm::vec3>& irradiance) {
+  double peak = 0;
+  for (const auto& v : irradiance) peak = std::max<double>(peak, std::max({v.x, v.y, v.z}));
+  return peak;
+}
+
 ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals) {
   ShOrderErrors e;
   if (b.irradiance.size() != normals.size() || normals.empty()) return e;
-  double peak = 0;
-  for (const auto& v : b.irradiance) peak = std::max<double>(peak, std::max({v.x, v.y, v.z}));
+  const double peak = peakIrradiance(b.irradiance);
   if (!(peak > 0)) return e;
   for (size_t k = 0; k < normals.size(); ++k) {
     const glm::vec3& n = normals[k];

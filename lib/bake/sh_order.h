@@ -25,6 +25,9 @@ struct ShOrderErrors {
   double noise4 = 0, noise6 = 0;                // the band's irradiance standard error / peak
 };
 
+// The largest of a set of irradiances over normals and channels (ProbeBake::irradiance).
+double peakIrradiance(const std::vector<glm::vec3>& irradiance);
+
 // The errors of one probe baked with irradiance normals and high bands.
 ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals);
 

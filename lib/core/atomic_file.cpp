@@ -147,13 +147,20 @@ Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t hea
   return s;
 }
 
-Status writeFileAtomically(const std::string& target, const std::string& text) {
+Status writeAtomically(const std::string& target,
+                       const std::function<Status(const std::string& temporary)>& write) {
   const std::string tmp = temporaryPathFor(target);
   PB_RETURN_IF_ERROR(claimTemporary(tmp, target));
-  Status s = writeTemporary(tmp, target, std::vector<uint8_t>(text.begin(), text.end()));
+  Status s = write(tmp);
   if (s.isOk()) s = commitFile(tmp, target);
   if (!s.isOk()) std::remove(tmp.c_str());
   return s;
+}
+
+Status writeFileAtomically(const std::string& target, const std::string& text) {
+  return writeAtomically(target, [&](const std::string& tmp) {
+    return writeTemporary(tmp, target, std::vector<uint8_t>(text.begin(), text.end()));
+  });
 }
 
 }  // namespace probebake

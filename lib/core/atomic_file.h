@@ -30,7 +30,10 @@ Status commitFile(const std::string& temporary, const std::string& target);
 Status writeTemporary(const std::string& temporary, const std::string& target,
                       const std::vector<uint8_t>& bytes);
 
-// The three steps in one, for a single small output: claim, write, commit.
+// The three steps in one, for a single output: claim a temporary, `write` it, commit it over
+// `target` (the temporary is removed on failure).
+Status writeAtomically(const std::string& target,
+                       const std::function<Status(const std::string& temporary)>& write);
 Status writeFileAtomically(const std::string& target, const std::string& text);
 
 // Reads a whole regular file (for probe files and positions); a FIFO, device or folder is

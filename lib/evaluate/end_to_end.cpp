@@ -116,12 +116,6 @@ std::vector<glm::vec3> irradianceAt(const ProbeInterpolator& interp, const CellW
   return e;
 }
 
-double peakOf(const std::vector<glm::vec3>& e) {
-  double peak = 0;
-  for (const auto& v : e) peak = std::max<double>(peak, std::max({v.x, v.y, v.z}));
-  return peak;
-}
-
 double rmsOf(const std::vector<glm::vec3>& v, double scale) {
   double s = 0;
   for (const auto& x : v) s += glm::dot(glm::dvec3(x), glm::dvec3(x));
@@ -136,18 +130,14 @@ CellWeights restricted(CellWeights w, const std::vector<bool>& use) {
   return w;
 }
 
-struct Terms {
-  std::vector<glm::vec3> total, representation, interpolation, leak;
-};
-
 // One point: the terms of its error, and what it is near.
 PointError measurePoint(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                         const ProbeInterpolator& interp, const LightSites& sites,
-                        const glm::vec3& p, const ProbeBake& direct, double floor, Terms* terms) {
+                        const glm::vec3& p, const ProbeBake& direct, double floor) {
   PointError e;
   e.at = p;
   const std::vector<glm::vec3>& exact = direct.irradiance;
-  e.peak = peakOf(exact);
+  e.peak = peakIrradiance(exact);
   const double peak = std::max(e.peak, floor);
   const CellWeights w = interp.locate(arr(p));
   e.inside = w.inside;
@@ -173,19 +163,18 @@ PointError measurePoint(const Scene& scene, const RayTracer& tracer, const Probe
   const std::vector<glm::vec3> e_l2 = irradianceAt(direct.radiance_sh, high ? &own_high : nullptr);
   const std::vector<glm::vec3> e_vis = any_visible ? irradianceAt(interp, restricted(w, visible)) : e_l2;
   const size_t n = exact.size();
-  terms->total.resize(n), terms->representation.resize(n);
-  terms->interpolation.resize(n), terms->leak.resize(n);
+  std::vector<glm::vec3> total(n), representation(n), interpolation(n), leak(n);
   for (size_t i = 0; i < n; ++i) {
-    terms->total[i] = e_file[i] - exact[i];
-    terms->representation[i] = e_l2[i] - exact[i];
-    terms->interpolation[i] = e_vis[i] - e_l2[i];
-    terms->leak[i] = e_file[i] - e_vis[i];
-    for (int c = 0; c < 3; ++c) e.max = std::max(e.max, std::abs(double(terms->total[i][c])) / peak);
+    total[i] = e_file[i] - exact[i];
+    representation[i] = e_l2[i] - exact[i];
+    interpolation[i] = e_vis[i] - e_l2[i];
+    leak[i] = e_file[i] - e_vis[i];
+    for (int c = 0; c < 3; ++c) e.max = std::max(e.max, std::abs(double(total[i][c])) / peak);
   }
-  e.rms = rmsOf(terms->total, peak);
-  e.representation = rmsOf(terms->representation, peak);
-  e.interpolation = rmsOf(terms->interpolation, peak);
-  e.leak = rmsOf(terms->leak, peak);
+  e.rms = rmsOf(total, peak);
+  e.representation = rmsOf(representation, peak);
+  e.interpolation = rmsOf(interpolation, peak);
+  e.leak = rmsOf(leak, peak);
   e.reference_noise = rmsOf(direct.irradiance_stderr, peak);
   double noise = 0;
   for (uint32_t k = 0; k < w.count; ++k) {
@@ -273,7 +262,7 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   // (The median over the lit points: in a scene that is mostly dark it would be 0.)
   std::vector<double> lit;
   for (const auto& d : direct)
-    if (const double peak = peakOf(d.irradiance); peak > 0) lit.push_back(peak);
+    if (const double peak = peakIrradiance(d.irradiance); peak > 0) lit.push_back(peak);
   std::sort(lit.begin(), lit.end());
   const double floor = lit.empty() ? 1.0 : 0.05 * lit[lit.size() / 2];
   out->floor = floor;
@@ -281,24 +270,18 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   interp.setVisibility(true);
   const LightSites sites(scene);
   out->points.resize(points.size());
-  std::vector<Terms> terms(points.size());
   parallelFor(points.size(), 4, [&](size_t begin, size_t end) {
     for (size_t i = begin; i != end; ++i)
-      out->points[i] = measurePoint(scene, tracer, file, interp, sites, points[i], direct[i], floor, &terms[i]);
+      out->points[i] = measurePoint(scene, tracer, file, interp, sites, points[i], direct[i], floor);
   });
-  // Totals in point order, so the sums do not depend on the threads.
-  double sq[4] = {}, count = 0;
+  // Totals in point order, so the sums do not depend on the threads. Every point has the same
+  // number of values, so the RMS over all of them is the RMS of the points' RMS.
+  double sq[4] = {};
   std::vector<double> point_rms, point_max;
   for (size_t i = 0; i < points.size(); ++i) {
     const PointError& e = out->points[i];
-    const double peak = std::max(e.peak, floor);
-    for (size_t k = 0; k < terms[i].total.size(); ++k)
-      for (int c = 0; c < 3; ++c) {
-        const double t[4] = {terms[i].total[k][c], terms[i].representation[k][c],
-                             terms[i].interpolation[k][c], terms[i].leak[k][c]};
-        for (int j = 0; j < 4; ++j) sq[j] += (t[j] / peak) * (t[j] / peak);
-        count += 1;
-      }
+    const double terms[4] = {e.rms, e.representation, e.interpolation, e.leak};
+    for (int j = 0; j < 4; ++j) sq[j] += terms[j] * terms[j];
     out->noise += e.noise * e.noise;
     out->reference_noise += e.reference_noise * e.reference_noise;
     out->max = std::max(out->max, e.max);
@@ -306,7 +289,8 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
     point_rms.push_back(e.rms);
     point_max.push_back(e.max);
   }
-  if (count > 0) {
+  if (!points.empty()) {
+    const double count = double(points.size());
     out->rms = std::sqrt(sq[0] / count);
     out->representation = std::sqrt(sq[1] / count);
     out->interpolation = std::sqrt(sq[2] / count);

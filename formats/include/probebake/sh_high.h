@@ -19,6 +19,11 @@ constexpr int kShBand4Coefficients = 9, kShBand6Coefficients = 13;
 constexpr int kShHighCoefficients = kShBand4Coefficients + kShBand6Coefficients;  // 22
 constexpr int kShHighFloats = kShHighCoefficients * kShChannels;                  // 66
 
+// Coefficients per channel of bands 4 and 6 that a probe of SH order `order` stores: 0, 9, 22.
+constexpr int shHighCoefficientsOf(uint8_t order) {
+  return order >= kShOrder6 ? kShHighCoefficients : order >= kShOrder4 ? kShBand4Coefficients : 0;
+}
+
 // Bands 4 (coefficients 0-8, m = -4..4) then 6 (9-21, m = -6..6), [k * 3 + channel]. A band
 // above the probe's order is zero.
 using ShHighRgb = std::array<float, kShHighFloats>;
