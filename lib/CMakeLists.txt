@@ -28,6 +28,8 @@ add_library(probebake_lib STATIC
   import/texture.cpp
   # bake/: ray tracer, light sampling, path tracing into SH, depth moments, deringing
   bake/bake.cpp
+  bake/next_event.cpp
+  bake/radiance_cache.cpp
   bake/dering.cpp
   bake/lights.cpp
   bake/sh_order.cpp

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "bake/lights.h"
+#include "bake/next_event.h"
+#include "bake/radiance_cache.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
 #include "import/environment.h"
@@ -107,92 +109,6 @@ class HighBandTally {
   SampleMoments moments_;  // [k * 3 + channel]; empty when off
 };
 
-struct PathContext {
-  const Scene& scene;
-  const RayTracer& tracer;
-  const EmitterTable& emitters;
-  float offset_floor;                     // smallest ray offset, scene units
-  const BakeSettings& settings;
-  bool light_sampling;  // next_event and there are emitters
-  uint64_t* rays;
-  const EnvironmentSampler* env;      // null: constant sky
-  const ProbeInterpolator* feedback;  // probe feedback mode (may hold no file in pass 0)
-  bool feedback_mode;
-  int32_t* feedback_hint;
-};
-
-// The random numbers of one probe sample, by dimension. With low-discrepancy sampling on,
-// the probe's own light samples are randomly shifted R_d points: the emitter sample (dims
-// 0-2) from R_3, the environment sample (dims 3-5) from the first 3 coordinates of R_4, so
-// the two do not share a generator with each other or with the R2 directions. The path's
-// dimensions come from the probe's PCG stream: measured, R_d across 40 path dimensions made
-// the error worse (neighbouring coordinates of R_d for large d are nearly parallel for the
-// first hundreds of samples), and so would reusing one low-dimensional set at every bounce.
-constexpr uint32_t kDimProbeEmitter = 0;  // 3 dims: emitter sample at the probe
-constexpr uint32_t kDimProbeEnv = 3;      // 3 dims: environment sample at the probe
-constexpr uint32_t kDimBounce = 6;        // then per bounce:
-constexpr uint32_t kDimsPerBounce = 9;    //   emitter 3, environment 3, BSDF 2, roulette 1
-
-class SampleDims {
- public:
-  SampleDims(bool low_discrepancy, const float* shifts, uint64_t k, Rng& rng)
-      : ld_(low_discrepancy), shifts_(shifts), k_(k), rng_(rng) {}
-  float operator()(uint32_t dim) const {
-    static const RdSequence kR3(3), kR4(4);
-    if (!ld_ || dim >= kDimBounce) return rng_.next();
-    return dim < kDimProbeEnv ? kR3.value(k_, dim, shifts_[dim])
-                              : kR4.value(k_, dim - kDimProbeEnv, shifts_[dim]);
-  }
-
- private:
-  bool ld_;
-  const float* shifts_;
-  uint64_t k_;
-  Rng& rng_;
-};
-
-// MIS weight of a strategy with density `pdf` against one of density `other`: the power
-// heuristic, or (mis off) all weight to light sampling.
-float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
-  if (!c.settings.mis()) return is_light_sample ? 1.0f : 0.0f;
-  return powerHeuristic(pdf, other);
-}
-
-bool emitsTowards(const Material& m, const glm::vec3& normal, const glm::vec3& dir_out) {
-  return m.double_sided || glm::dot(normal, dir_out) > 0.0f;
-}
-
-// Ray offset: a few float ulps of the point's coordinates, at least the floor.
-float offsetAt(const PathContext& c, const glm::vec3& p) {
-  return 1e-5f * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) + c.offset_floor;
-}
-
-bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance) {
-  ++*c.rays;
-  const float far = std::isinf(distance) ? INFINITY : distance * (1.0f - 1e-4f);
-  return !c.tracer.occluded(from, dir, 0.0f, far);
-}
-
-// One emitter sample seen from `x`: emitted radiance / pdf, the direction in *dir and the
-// solid-angle pdf in *pdf (0 when the sample is occluded or faces away). The caller applies
-// the MIS weight against its other strategy.
-glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDims& u,
-                        uint32_t dim, glm::vec3* dir, float* pdf) {
-  *pdf = 0;
-  const float u0 = u(dim), u1 = u(dim + 1), u2 = u(dim + 2);
-  const EmitterTable::Sample s = c.emitters.sample(u0, u1, u2);
-  const glm::vec3 d = s.point - x;
-  const float dist = glm::length(d);
-  if (!(dist > 0)) return glm::vec3(0.0f);
-  *dir = d / dist;
-  const glm::vec3& n = c.scene.normals[s.triangle];
-  const Material& m = c.scene.materials[c.scene.triangle_material[s.triangle]];
-  if (!emitsTowards(m, n, -*dir)) return glm::vec3(0.0f);
-  *pdf = c.emitters.pdfSolidAngle(s.triangle, x, s.point, n);
-  if (!(*pdf > 0) || !visible(c, x, *dir, dist)) return glm::vec3(0.0f);
-  return c.scene.surface(s.triangle, s.u, s.v).emission / *pdf;
-}
-
 // Radiance arriving at `origin` from direction `dir` (cd/m^2), excluding punctual lights seen
 // directly from the origin. `dir_pdf` is the density with which `dir` was chosen (for MIS with
 // emitter sampling at the origin). *first_emission receives the part emitted by the first
@@ -233,36 +149,21 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     const glm::vec3 ns = front ? n : -n;
     const glm::vec3 p = x + offsetAt(c, x) * ns;
     const glm::vec3 f = sp.albedo * kInvPiF;  // Lambertian BRDF
-    if (f.x > 0 || f.y > 0 || f.z > 0) {
-      // Next-event estimation: punctual lights, then one emitter sample.
-      for (const auto& light : c.scene.lights) {
-        glm::vec3 wl;
-        float dist;
-        const glm::vec3 e = punctualIlluminance(light, p, &wl, &dist);
-        const float cos_x = glm::dot(ns, wl);
-        if (cos_x > 0 && (e.x > 0 || e.y > 0 || e.z > 0) && visible(c, p, wl, dist))
-          radiance += throughput * f * e * cos_x;
-      }
-      if (c.light_sampling) {
-        glm::vec3 wl;
-        float pdf;
-        const glm::vec3 le = sampleEmitter(c, p, u, dim, &wl, &pdf);
-        const float cos_x = glm::dot(ns, wl);
-        if (pdf > 0 && cos_x > 0)
-          radiance += throughput * f * le * cos_x * misWeight(c, pdf, cos_x * kInvPiF, true);
-      }
-      if (c.env && c.settings.nextEvent()) {
-        float pdf;
-        const glm::vec3 wl = c.env->sample(u(dim + 3), u(dim + 4), u(dim + 5), &pdf);
-        const float cos_x = glm::dot(ns, wl);
-        if (pdf > 0 && cos_x > 0 && visible(c, p, wl, INFINITY))
-          radiance += throughput * f * c.env->radiance(wl) * (cos_x / pdf) *
-                      misWeight(c, pdf, cos_x * kInvPiF, true);
+    const bool reflects = f.x > 0 || f.y > 0 || f.z > 0;
+    if (c.cache && depth == c.settings.cache_depth) {
+      glm::vec3 direct, rest;
+      if (!reflects) break;
+      if (c.cache->lookup(x, ns, &direct, &rest)) {
+        if (depth == 0) addDirectLight(c, p, ns, u, dim, false, throughput * f, &radiance);
+        radiance += throughput * f * (depth == 0 ? rest : direct + rest);
+        break;
       }
     }
+    // Next-event estimation: punctual lights, then one emitter sample.
+    if (reflects) addDirectLight(c, p, ns, u, dim, true, throughput * f, &radiance);
     if (c.feedback_mode) {
       // End here: indirect light at x from the previous pass's probes.
-      if (c.feedback && (f.x > 0 || f.y > 0 || f.z > 0)) {
+      if (c.feedback && reflects) {
         const CellWeights w = c.feedback->locate({p.x, p.y, p.z}, *c.feedback_hint, false);
         *c.feedback_hint = w.cell;
         const auto e = irradianceFromRadianceSh(c.feedback->interpolate(w), ns.x, ns.y, ns.z);
@@ -453,7 +354,8 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                                 env.get(),
                                 feedback.get(),
                                 settings.probe_feedback,
-                                &hint};
+                                &hint,
+                                settings.cache};
           (*out)[i] = bakeOne(ctx, positions[i], i);
           rays += local_rays;
           reporter.progress(++done, positions.size(), rays.load());

@@ -62,6 +62,13 @@ struct BakeSettings {
   // Also project bands 4 and 6 (probebake/sh_high.h) from the same samples, with standard
   // errors; punctual lights exactly. Draws no random numbers either.
   bool high_bands = false;
+  // A radiance cache built for this bake (bake/radiance_cache.h), or null: full paths. Paths
+  // end at vertex `cache_depth` with albedo/pi x the cached irradiance there. At vertex 0 (the
+  // probe's first hit) the direct light is still sampled and only the rest is cached; at
+  // vertex 1 (after one cosine bounce) both come from the cache. A vertex with no cell goes on
+  // as a full path.
+  const class RadianceCache* cache = nullptr;
+  uint32_t cache_depth = 1;
 };
 
 struct ProbeBake {

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "bake/next_event.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "probebake/constants.h"
+
+namespace probebake {
+
+float SampleDims::operator()(uint32_t dim) const {
+  static const RdSequence kR3(3), kR4(4);
+  if (!ld_ || dim >= kDimBounce) return rng_.next();
+  return dim < kDimProbeEnv ? kR3.value(k_, dim, shifts_[dim])
+                            : kR4.value(k_, dim - kDimProbeEnv, shifts_[dim]);
+}
+
+float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
+  if (!c.settings.mis()) return is_light_sample ? 1.0f : 0.0f;
+  return powerHeuristic(pdf, other);
+}
+
+float offsetAt(const PathContext& c, const glm::vec3& p) {
+  return 1e-5f * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) + c.offset_floor;
+}
+
+bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance) {
+  ++*c.rays;
+  const float far = std::isinf(distance) ? INFINITY : distance * (1.0f - 1e-4f);
+  return !c.tracer.occluded(from, dir, 0.0f, far);
+}
+
+glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDims& u,
+                        uint32_t dim, glm::vec3* dir, float* pdf) {
+  *pdf = 0;
+  const float u0 = u(dim), u1 = u(dim + 1), u2 = u(dim + 2);
+  const EmitterTable::Sample s = c.emitters.sample(u0, u1, u2);
+  const glm::vec3 d = s.point - x;
+  const float dist = glm::length(d);
+  if (!(dist > 0)) return glm::vec3(0.0f);
+  *dir = d / dist;
+  const glm::vec3& n = c.scene.normals[s.triangle];
+  const Material& m = c.scene.materials[c.scene.triangle_material[s.triangle]];
+  if (!emitsTowards(m, n, -*dir)) return glm::vec3(0.0f);
+  *pdf = c.emitters.pdfSolidAngle(s.triangle, x, s.point, n);
+  if (!(*pdf > 0) || !visible(c, x, *dir, dist)) return glm::vec3(0.0f);
+  return c.scene.surface(s.triangle, s.u, s.v).emission / *pdf;
+}
+
+void addDirectLight(const PathContext& c, const glm::vec3& p, const glm::vec3& ns,
+                    const SampleDims& u, uint32_t dim, bool mis, const glm::vec3& scale,
+                    glm::vec3* sum) {
+  constexpr float kInvPiF = float(kInvPi);
+  for (const auto& light : c.scene.lights) {
+    glm::vec3 wl;
+    float dist;
+    const glm::vec3 e = punctualIlluminance(light, p, &wl, &dist);
+    const float cos_x = glm::dot(ns, wl);
+    if (cos_x > 0 && (e.x > 0 || e.y > 0 || e.z > 0) && visible(c, p, wl, dist))
+      *sum += scale * e * cos_x;
+  }
+  if (c.light_sampling) {
+    glm::vec3 wl;
+    float pdf;
+    const glm::vec3 le = sampleEmitter(c, p, u, dim, &wl, &pdf);
+    const float cos_x = glm::dot(ns, wl);
+    if (pdf > 0 && cos_x > 0)
+      *sum += scale * le * cos_x * (mis ? misWeight(c, pdf, cos_x * kInvPiF, true) : 1.0f);
+  }
+  if (c.env && c.settings.nextEvent()) {
+    float pdf;
+    const glm::vec3 wl = c.env->sample(u(dim + 3), u(dim + 4), u(dim + 5), &pdf);
+    const float cos_x = glm::dot(ns, wl);
+    if (pdf > 0 && cos_x > 0 && visible(c, p, wl, INFINITY))
+      *sum += scale * c.env->radiance(wl) * (cos_x / pdf) *
+              (mis ? misWeight(c, pdf, cos_x * kInvPiF, true) : 1.0f);
+  }
+}
+
+}  // namespace probebake

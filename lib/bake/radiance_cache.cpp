@@ -1,0 +1,282 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "bake/radiance_cache.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "bake/next_event.h"
+#include "core/parallel.h"
+#include "probebake/constants.h"
+
+namespace probebake {
+namespace {
+
+constexpr uint64_t kEmpty = ~uint64_t(0);
+constexpr uint32_t kAxisBits = 19;
+constexpr int64_t kAxisMax = (int64_t(1) << kAxisBits) - 1;
+constexpr uint64_t kMaxAreaSamples = uint64_t(1) << 23;
+
+// One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
+// that face, so the axis directions (walls, floors) sit in the middle of a bin.
+uint32_t normalBin(const glm::vec3& n) {
+  const glm::vec3 a = glm::abs(n);
+  const int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+  const float m = std::max(a[axis], 1e-30f);
+  const auto third = [](float v) { return v < -1.0f / 3.0f ? 0u : (v < 1.0f / 3.0f ? 1u : 2u); };
+  const uint32_t face = uint32_t(axis) * 2 + (n[axis] < 0 ? 1 : 0);
+  return face * 9 + third(n[(axis + 1) % 3] / m) * 3 + third(n[(axis + 2) % 3] / m);
+}
+
+uint64_t packKey(int64_t ix, int64_t iy, int64_t iz, uint32_t bin) {
+  return (uint64_t(ix) << (2 * kAxisBits + 6)) | (uint64_t(iy) << (kAxisBits + 6)) |
+         (uint64_t(iz) << 6) | bin;
+}
+
+struct Anchor {
+  glm::vec3 p;   // offset off the surface along ns
+  glm::vec3 ns;  // the side's unit normal
+};
+
+float luminance3(const glm::vec3& v) { return luminance(v.x, v.y, v.z); }
+
+}  // namespace
+
+uint64_t RadianceCache::key(const glm::vec3& x, const glm::vec3& ns) const {
+  const glm::vec3 g = (x - origin_) * inv_cell_;
+  const auto axis = [](float v) {
+    return std::clamp<int64_t>(int64_t(std::floor(std::clamp(v, -1.0f, float(kAxisMax)))), 0,
+                               kAxisMax);
+  };
+  return packKey(axis(g.x), axis(g.y), axis(g.z), normalBin(ns));
+}
+
+void RadianceCache::index() {
+  uint64_t capacity = 16;
+  while (capacity < 2 * keys_.size()) capacity *= 2;
+  table_.assign(capacity, kEmpty);
+  table_cell_.assign(capacity, 0);
+  mask_ = capacity - 1;
+  for (size_t i = 0; i < keys_.size(); ++i) {
+    uint64_t slot = mix64(keys_[i]) & mask_;
+    while (table_[slot] != kEmpty) slot = (slot + 1) & mask_;
+    table_[slot] = keys_[i];
+    table_cell_[slot] = uint32_t(i);
+  }
+}
+
+int64_t RadianceCache::find(uint64_t key) const {
+  for (uint64_t slot = mix64(key) & mask_;; slot = (slot + 1) & mask_) {
+    if (table_[slot] == key) return table_cell_[slot];
+    if (table_[slot] == kEmpty) return -1;
+  }
+}
+
+bool RadianceCache::lookup(const glm::vec3& x, const glm::vec3& ns, glm::vec3* direct,
+                           glm::vec3* rest) const {
+  if (keys_.empty()) return false;
+  const uint64_t k = key(x, ns);
+  int64_t cell = find(k);
+  // A point whose own cell drew no anchor (a sliver of surface) reads a neighbour with the
+  // same normal bin, in a fixed order.
+  constexpr uint64_t kAxisMask = uint64_t(kAxisMax);
+  const int64_t ix = int64_t((k >> (2 * kAxisBits + 6)) & kAxisMask);
+  const int64_t iy = int64_t((k >> (kAxisBits + 6)) & kAxisMask);
+  const int64_t iz = int64_t((k >> 6) & kAxisMask);
+  for (int d = 0; cell < 0 && d < 27; ++d) {
+    const int64_t jx = ix + d % 3 - 1, jy = iy + (d / 3) % 3 - 1, jz = iz + d / 9 - 1;
+    if (d == 13 || jx < 0 || jy < 0 || jz < 0 || jx > kAxisMax || jy > kAxisMax || jz > kAxisMax)
+      continue;
+    cell = find(packKey(jx, jy, jz, uint32_t(k & 63)));
+  }
+  if (cell < 0) return false;
+  *direct = direct_[size_t(cell)];
+  *rest = rest_[size_t(cell)];
+  return true;
+}
+
+Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
+                            const RadianceCacheSettings& settings,
+                            std::unique_ptr<RadianceCache>* out) {
+  std::unique_ptr<RadianceCache> cache(new RadianceCache());
+  const float cell = scene.scale() / float(std::max<uint32_t>(1, settings.resolution));
+  cache->inv_cell_ = 1.0f / cell;
+  cache->origin_ = scene.bounds.min - glm::vec3(cell);
+  cache->stats_.cell_size = cell;
+
+  // Area samples over every triangle that reflects light, both sides.
+  std::vector<double> cdf;
+  std::vector<uint32_t> tris;
+  double area = 0;
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+    const Material& m = scene.materials[scene.triangle_material[t]];
+    if (!(std::max({m.albedo.x, m.albedo.y, m.albedo.z}) > 0)) continue;
+    const glm::uvec3& tri = scene.triangles[t];
+    const double a = 0.5 * double(glm::length(glm::cross(scene.vertices[tri.y] - scene.vertices[tri.x],
+                                                         scene.vertices[tri.z] - scene.vertices[tri.x])));
+    if (!(a > 0)) continue;
+    area += a;
+    cdf.push_back(area);
+    tris.push_back(t);
+  }
+  if (tris.empty()) {
+    *out = std::move(cache);
+    return Status::ok();
+  }
+  const uint64_t samples = std::clamp<uint64_t>(
+      uint64_t(std::ceil(double(settings.anchor_density) * area / (double(cell) * cell))), 1,
+      kMaxAreaSamples);
+  const EmitterTable emitters(scene);
+  std::unique_ptr<EnvironmentSampler> env;
+  if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
+  BakeSettings light_settings = bake;
+  light_settings.estimator = Estimator::kNee;  // the cache always samples lights, weight 1
+  const auto context = [&](uint64_t* rays) {
+    return PathContext{scene, tracer, emitters, 1e-7f * scene.scale(), light_settings,
+                       !emitters.empty(), rays, env.get(), nullptr, false, nullptr, nullptr};
+  };
+
+  struct Keyed {
+    uint64_t key;
+    uint64_t index;  // sample * 2 + side
+    bool operator<(const Keyed& o) const { return key != o.key ? key < o.key : index < o.index; }
+  };
+  std::vector<Keyed> keyed(2 * samples);
+  std::vector<Anchor> points(2 * samples);
+  parallelFor(samples, 4096, [&](size_t begin, size_t end) {
+    uint64_t unused = 0;
+    const PathContext c = context(&unused);
+    for (size_t i = begin; i != end; ++i) {
+      Rng rng(mix64(settings.seed ^ 0x5ca1ab1eULL), i);
+      const double target = double(rng.next()) * area;
+      const size_t k = std::min<size_t>(size_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin()),
+                                        tris.size() - 1);
+      const uint32_t t = tris[k];
+      float u = rng.next(), v = rng.next();
+      if (u + v > 1.0f) {
+        u = 1.0f - u;
+        v = 1.0f - v;
+      }
+      const glm::uvec3& tri = scene.triangles[t];
+      const glm::vec3 x = (1.0f - u - v) * scene.vertices[tri.x] + u * scene.vertices[tri.y] +
+                          v * scene.vertices[tri.z];
+      for (int side = 0; side < 2; ++side) {
+        const glm::vec3 ns = side == 0 ? scene.normals[t] : -scene.normals[t];
+        keyed[2 * i + size_t(side)] = {cache->key(x, ns), 2 * i + uint64_t(side)};
+        points[2 * i + size_t(side)] = {x + offsetAt(c, x) * ns, ns};
+      }
+    }
+  });
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> first;  // per cell: its first anchor in `anchors`
+  std::vector<Anchor> anchors;
+  for (size_t i = 0; i < keyed.size();) {
+    size_t j = i;
+    cache->keys_.push_back(keyed[i].key);
+    first.push_back(uint32_t(anchors.size()));
+    for (; j < keyed.size() && keyed[j].key == keyed[i].key; ++j)
+      if (j - i < settings.anchors) anchors.push_back(points[keyed[j].index]);
+    i = j;
+  }
+  first.push_back(uint32_t(anchors.size()));
+  keyed = {};
+  points = {};
+  cache->index();
+  const size_t cells = cache->keys_.size();
+  cache->stats_.cells = cells;
+  cache->stats_.anchors = anchors.size();
+
+  // The passes.
+  const uint32_t rays_per_pass = std::max<uint32_t>(1, settings.rays_per_pass);
+  std::vector<glm::dvec3> direct_sum(cells, glm::dvec3(0.0)), rest_sum(cells, glm::dvec3(0.0));
+  std::vector<glm::vec3> pass_rest(cells, glm::vec3(0.0f));
+  cache->direct_.assign(cells, glm::vec3(0.0f));
+  cache->rest_.assign(cells, glm::vec3(0.0f));
+  std::atomic<uint64_t> rays{0};
+  std::vector<double> totals;
+  bool accumulating = false;
+  uint32_t accumulated = 0;
+  const glm::vec3 sky_irradiance = env ? glm::vec3(0.0f) : scene.sky * float(kPi);
+  for (uint32_t pass = 0;; ++pass) {
+    parallelFor(cells, 64, [&](size_t begin, size_t end) {
+      uint64_t local = 0;
+      const PathContext c = context(&local);
+      for (size_t ci = begin; ci != end; ++ci) {
+        Rng rng(mix64(settings.seed * 0x9e3779b97f4a7c15ULL + pass), ci);
+        const SampleDims dims(false, nullptr, 0, rng);
+        const uint32_t count = first[ci + 1] - first[ci];
+        glm::vec3 direct(0.0f), rest(0.0f);
+        for (uint32_t r = 0; r < rays_per_pass; ++r) {
+          const Anchor& a = anchors[first[ci] + (pass * rays_per_pass + r) % count];
+          addDirectLight(c, a.p, a.ns, dims, kDimBounce, false, glm::vec3(1.0f), &direct);
+          const glm::vec3 dir = cosineHemisphere(rng.next(), rng.next(), a.ns);
+          Hit hit;
+          ++local;
+          if (!tracer.intersect(a.p, dir, 0.0f, INFINITY, &hit)) {
+            rest += sky_irradiance;
+            continue;
+          }
+          const glm::vec3& n = scene.normals[hit.triangle];
+          const glm::vec3 x = a.p + hit.t * dir;
+          const glm::vec3 ns = glm::dot(n, dir) < 0.0f ? n : -n;
+          glm::vec3 d, l;
+          if (cache->lookup(x, ns, &d, &l))
+            rest += scene.surface(hit.triangle, hit.u, hit.v).albedo * (d + l);
+        }
+        direct_sum[ci] += glm::dvec3(direct);
+        pass_rest[ci] = rest / float(rays_per_pass);
+      }
+      rays += local;
+    });
+    // The next pass's input: direct averaged over all passes, rest from this pass (warm-up)
+    // or averaged over the accumulation passes.
+    if (accumulating) ++accumulated;
+    double total = 0;
+    const double direct_n = double(rays_per_pass) * double(pass + 1);
+    for (size_t ci = 0; ci < cells; ++ci) {
+      cache->direct_[ci] = glm::vec3(direct_sum[ci] / direct_n);
+      if (accumulating) {
+        rest_sum[ci] += glm::dvec3(pass_rest[ci]);
+        cache->rest_[ci] = glm::vec3(rest_sum[ci] / double(accumulated));
+      } else {
+        cache->rest_[ci] = pass_rest[ci];
+      }
+      total += double(luminance3(pass_rest[ci]));
+    }
+    if (accumulating) {
+      if (accumulated >= settings.accumulate) break;
+      continue;
+    }
+    totals.push_back(total);
+    // Warm-up ends when the increments stop (noise), or their geometric tail is small.
+    bool converged = pass + 1 >= settings.max_passes;
+    const size_t p = totals.size() - 1;
+    if (p >= 1 && totals[p] <= 0) converged = true;
+    if (p >= 2) {
+      const double d1 = totals[p] - totals[p - 1], d0 = totals[p - 1] - totals[p - 2];
+      double tail = 0;
+      if (d1 <= 0) {
+        converged = true;
+      } else if (d0 > 0 && d1 < d0) {
+        const double r = d1 / d0;
+        tail = d1 * r / (1 - r) / totals[p];
+        if (tail <= double(settings.tail)) converged = true;
+      } else {
+        tail = 1;
+      }
+      cache->stats_.tail_estimate = float(tail);
+    }
+    if (converged) {
+      accumulating = settings.accumulate > 1;
+      if (!accumulating) break;
+      for (size_t ci = 0; ci < cells; ++ci) rest_sum[ci] = glm::dvec3(pass_rest[ci]);
+      accumulated = 1;
+    }
+  }
+  cache->stats_.passes = totals.size() + (accumulated > 0 ? accumulated - 1 : 0);
+  cache->stats_.rays = rays.load();
+  *out = std::move(cache);
+  return Status::ok();
+}
+
+}  // namespace probebake

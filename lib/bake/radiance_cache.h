@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// A radiance cache shared by every probe of a bake: the irradiance arriving at the scene's
+// surfaces, in a world-space hash grid of cells (position at a fixed cell size x the side's
+// normal in one of 54 cube-map bins), built once before the probes.
+//
+// Each cell gathers from up to `anchors` surface points inside it (area-sampled, both sides of
+// every triangle). Per cell it holds
+//   direct: what next-event estimation finds (punctual lights, emitters, an environment map),
+//           averaged over every pass;
+//   rest:   everything else: light reflected at least once, and a constant sky.
+// Passes are a Jacobi iteration over bounces: pass k gathers, from each anchor, one cosine ray
+// whose hit returns its albedo x the previous pass's direct + rest there; pass 0 gives the sky
+// alone. Warm-up ends when the bounces still missing (the geometric tail of the last two
+// increments of the cells' total) are below `tail` of it; then `accumulate` more passes are
+// averaged (their input is the running mean). Every cell draws from its own stream per pass
+// and reads only the previous pass: the cache is the same bytes for any thread count.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake/bake.h"
+#include "bake/ray_tracer.h"
+#include "core/status.h"
+#include "import/scene.h"
+
+namespace probebake {
+
+struct RadianceCacheSettings {
+  uint32_t resolution = 64;    // cells along the scene's longest extent
+  uint32_t anchors = 8;        // surface points per cell, at most
+  float anchor_density = 6;    // area samples per cell face (cell size squared) of surface
+  uint32_t rays_per_pass = 8;  // per cell
+  uint32_t max_passes = 64;    // warm-up passes at most
+  uint32_t accumulate = 8;     // passes averaged after warm-up
+  float tail = 1e-3f;          // warm-up ends when the missing bounces are below this
+  uint64_t seed = 0;
+};
+
+struct RadianceCacheStats {
+  uint64_t cells = 0, anchors = 0, passes = 0, rays = 0;
+  float cell_size = 0;      // scene units
+  float tail_estimate = 0;  // the estimated missing fraction when warm-up ended
+};
+
+class RadianceCache {
+ public:
+  // Builds the cache over `scene` with the bake's light sampling (`bake`'s environment and
+  // emitters; its estimator is not used: the cache always samples lights). Runs in parallel.
+  static Status build(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
+                      const RadianceCacheSettings& settings, std::unique_ptr<RadianceCache>* out);
+
+  // The cached irradiance (lux, RGB) at surface point x on the side with unit normal ns: the
+  // direct part and the rest. False when no cell is there or next to it.
+  bool lookup(const glm::vec3& x, const glm::vec3& ns, glm::vec3* direct, glm::vec3* rest) const;
+
+  const RadianceCacheStats& stats() const { return stats_; }
+  // Cell values in cell order (tests: bytes for any thread count).
+  const std::vector<glm::vec3>& direct() const { return direct_; }
+  const std::vector<glm::vec3>& rest() const { return rest_; }
+
+  // Cell key of a point and side (exposed for tests).
+  uint64_t key(const glm::vec3& x, const glm::vec3& ns) const;
+
+ private:
+  RadianceCache() = default;
+  int64_t find(uint64_t key) const;
+  void index();  // builds the hash table over keys_
+
+  glm::vec3 origin_{0.0f};
+  float inv_cell_ = 1.0f;
+  std::vector<uint64_t> keys_;           // sorted, one per cell
+  std::vector<uint64_t> table_;          // open addressing: key, or kEmpty
+  std::vector<uint32_t> table_cell_;
+  uint64_t mask_ = 0;
+  std::vector<glm::vec3> direct_, rest_;
+  RadianceCacheStats stats_;
+};
+
+}  // namespace probebake
