@@ -27,6 +27,7 @@ add_executable(probebake_tests
   gltf_import_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp
+  radiance_cache_test.cpp
   placement_test.cpp
   priority_test.cpp
   tetrahedralize_test.cpp

@@ -279,6 +279,16 @@ expect 65 "trunc.bin" -- "$PB" evaluate "$T/trunc.bin" "$SRC/scenes/cornell_box.
 expect 65 "broken.gltf" -- "$PB" evaluate "$T/a.bin" "$T/broken.gltf"
 expect 64 "--count" -- "$PB" evaluate "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 0
 
+# The radiance cache is the same bytes for any thread count too, and is named in the settings.
+for t in 1 2; do
+  "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/cache$t.bin" --quality draft --samples 64 \
+    --radiance-cache bounce --cache-resolution 32 --threads $t || fail "cache bake, $t threads"
+done
+cmp -s "$T/cache1.bin" "$T/cache2.bin" || fail "the radiance cache bake differs between thread counts"
+"$PB" info "$T/cache1.bin" | grep -q "radiance_cache=bounce" || fail "info does not name the cache"
+expect 64 "feedback" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/x.bin" --radiance-cache hit \
+  --feedback-passes 1 --target-error 0
+
 # --report: counts, warnings and per-probe state; not written when the bake fails.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" \
   --evaluate 16 || fail "report bake"

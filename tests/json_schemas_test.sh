@@ -9,7 +9,7 @@ PY=${PROBEBAKE_PYTHON:-/usr/bin/python3}
 "$PY" -c "import jsonschema" 2>/dev/null || { echo "no jsonschema for $PY: skipped"; exit 77; }
 S="$SRC/docs/schemas"
 "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --quality draft --report "$T/report.json" \
-  --evaluate 8 --progress json 2>"$T/events" || fail "bake"
+  --evaluate 8 --progress json --radiance-cache bounce 2>"$T/events" || fail "bake"
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/b.bin" --quality draft --seed 2 || fail "second bake"
 "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --samples 8 || fail "third bake"
 "$PB" info --json --probes "$T/a.bin" >"$T/info.json" || fail "info"

@@ -125,6 +125,16 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "full path tracing")
       ->default_val(0)
       ->check(CLI::Range(0u, 64u));
+  app.add_option("--radiance-cache", cl->radiance_cache,
+                 "a cache of surface irradiance shared by every probe's paths (README \"Radiance "
+                 "cache\"): off (full paths), bounce (paths end one bounce after the probe's first "
+                 "hit), hit (at the first hit: fastest, the cache's blur unfiltered)")
+      ->default_val(cl->radiance_cache)
+      ->check(CLI::IsMember(namesOf(kRadianceCacheModes)));
+  app.add_option("--cache-resolution", s.cache.resolution,
+                 "radiance cache cells along the scene's longest extent")
+      ->default_val(s.cache.resolution)
+      ->check(CLI::Range(1u, 100000u));
   app.add_option("--clamp", s.bake.clamp,
                  "firefly clamp on the radiance of each probe direction, cd/m^2 (biased; "
                  "recorded in the file); 0 = off")
@@ -210,6 +220,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kPlacementModes, cl->placement, &s.placement.mode);
   parseName(kViewFroms, cl->view, &s.view);
   parseName(kEstimators, cl->estimator, &s.bake.estimator);
+  parseName(kRadianceCacheModes, cl->radiance_cache, &s.radiance_cache);
   parseName(kShOrderModes, cl->sh_order, &s.sh_order);
   float rgb[3];
   const bool ok = parseTriple(cl->sky, rgb);

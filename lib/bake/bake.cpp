@@ -154,8 +154,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
       glm::vec3 direct, rest;
       if (!reflects) break;
       if (c.cache->lookup(x, ns, &direct, &rest)) {
-        if (depth == 0) addDirectLight(c, p, ns, u, dim, false, throughput * f, &radiance);
-        radiance += throughput * f * (depth == 0 ? rest : direct + rest);
+        radiance += throughput * f * (direct + rest);
         break;
       }
     }

@@ -63,10 +63,9 @@ struct BakeSettings {
   // errors; punctual lights exactly. Draws no random numbers either.
   bool high_bands = false;
   // A radiance cache built for this bake (bake/radiance_cache.h), or null: full paths. Paths
-  // end at vertex `cache_depth` with albedo/pi x the cached irradiance there. At vertex 0 (the
-  // probe's first hit) the direct light is still sampled and only the rest is cached; at
-  // vertex 1 (after one cosine bounce) both come from the cache. A vertex with no cell goes on
-  // as a full path.
+  // end at vertex `cache_depth` (0: the probe's first hit; 1: after one cosine bounce from
+  // it, whose direct light is still sampled at the first hit) with albedo/pi x the cached
+  // irradiance there, direct and rest. A vertex with no cell goes on as a full path.
   const class RadianceCache* cache = nullptr;
   uint32_t cache_depth = 1;
 };

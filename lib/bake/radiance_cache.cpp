@@ -13,9 +13,10 @@ namespace probebake {
 namespace {
 
 constexpr uint64_t kEmpty = ~uint64_t(0);
+constexpr float kInvPiF = float(kInvPi);
 constexpr uint32_t kAxisBits = 19;
 constexpr int64_t kAxisMax = (int64_t(1) << kAxisBits) - 1;
-constexpr uint64_t kMaxAreaSamples = uint64_t(1) << 23;
+constexpr uint64_t kMaxAreaSamples = uint64_t(1) << 21;
 
 // One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
 // that face, so the axis directions (walls, floors) sit in the middle of a bin.
@@ -101,7 +102,9 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   std::unique_ptr<RadianceCache> cache(new RadianceCache());
   const float cell = scene.scale() / float(std::max<uint32_t>(1, settings.resolution));
   cache->inv_cell_ = 1.0f / cell;
-  cache->origin_ = scene.bounds.min - glm::vec3(cell);
+  // Off the round numbers walls sit at, so a wall does not lie on a cell boundary and split
+  // into two layers by rounding.
+  cache->origin_ = scene.bounds.min - glm::vec3(0.5371f * cell);
   cache->stats_.cell_size = cell;
 
   // Area samples over every triangle that reflects light, both sides.
@@ -130,7 +133,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   std::unique_ptr<EnvironmentSampler> env;
   if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
   BakeSettings light_settings = bake;
-  light_settings.estimator = Estimator::kNee;  // the cache always samples lights, weight 1
+  light_settings.estimator = Estimator::kMis;  // the cache always samples lights, with MIS
   const auto context = [&](uint64_t* rays) {
     return PathContext{scene, tracer, emitters, 1e-7f * scene.scale(), light_settings,
                        !emitters.empty(), rays, env.get(), nullptr, false, nullptr, nullptr};
@@ -194,6 +197,8 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   cache->rest_.assign(cells, glm::vec3(0.0f));
   std::atomic<uint64_t> rays{0};
   std::vector<double> totals;
+  double ratio = 0, reliable = 0;  // warm-up: effective albedo, last increment above noise
+  uint32_t since_reliable = 0;
   bool accumulating = false;
   uint32_t accumulated = 0;
   const glm::vec3 sky_irradiance = env ? glm::vec3(0.0f) : scene.sky * float(kPi);
@@ -208,20 +213,31 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
         glm::vec3 direct(0.0f), rest(0.0f);
         for (uint32_t r = 0; r < rays_per_pass; ++r) {
           const Anchor& a = anchors[first[ci] + (pass * rays_per_pass + r) % count];
-          addDirectLight(c, a.p, a.ns, dims, kDimBounce, false, glm::vec3(1.0f), &direct);
+          // Direct light: light samples and the cosine ray's hits on lights, combined by MIS
+          // (a light sample alone has an unbounded tail near an emitter's edge).
+          addDirectLight(c, a.p, a.ns, dims, kDimBounce, true, glm::vec3(1.0f), &direct);
           const glm::vec3 dir = cosineHemisphere(rng.next(), rng.next(), a.ns);
+          const float pdf = std::max(0.0f, glm::dot(dir, a.ns)) * kInvPiF;
           Hit hit;
           ++local;
           if (!tracer.intersect(a.p, dir, 0.0f, INFINITY, &hit)) {
-            rest += sky_irradiance;
+            if (env)
+              direct += env->radiance(dir) * (misWeight(c, pdf, env->pdf(dir), false) * float(kPi));
+            else
+              rest += sky_irradiance;
             continue;
           }
           const glm::vec3& n = scene.normals[hit.triangle];
           const glm::vec3 x = a.p + hit.t * dir;
-          const glm::vec3 ns = glm::dot(n, dir) < 0.0f ? n : -n;
+          const bool front = glm::dot(n, dir) < 0.0f;
+          const glm::vec3 ns = front ? n : -n;
+          const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
+          const SurfacePoint sp = scene.surface(hit.triangle, hit.u, hit.v);
+          if ((front || m.double_sided) && m.emits() && !emitters.empty())
+            direct += sp.emission *
+                      (misWeight(c, pdf, emitters.pdfSolidAngle(hit.triangle, a.p, x, n), false) * float(kPi));
           glm::vec3 d, l;
-          if (cache->lookup(x, ns, &d, &l))
-            rest += scene.surface(hit.triangle, hit.u, hit.v).albedo * (d + l);
+          if (cache->lookup(x, ns, &d, &l)) rest += sp.albedo * (d + l);
         }
         direct_sum[ci] += glm::dvec3(direct);
         pass_rest[ci] = rest / float(rays_per_pass);
@@ -248,23 +264,30 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
       continue;
     }
     totals.push_back(total);
-    // Warm-up ends when the increments stop (noise), or their geometric tail is small.
+    // Warm-up ends when the bounces still missing are below `tail` of the total. Each pass
+    // adds one bounce, so the increments fall geometrically with the scene's effective albedo
+    // r: r is measured from increments well above the passes' noise (the largest ratio seen),
+    // and the missing tail after the last such increment d_k, k passes ago, is
+    // d_k r^(k+1) / (1 - r). Increments that stop falling or turn negative are noise: done.
     bool converged = pass + 1 >= settings.max_passes;
     const size_t p = totals.size() - 1;
     if (p >= 1 && totals[p] <= 0) converged = true;
     if (p >= 2) {
       const double d1 = totals[p] - totals[p - 1], d0 = totals[p - 1] - totals[p - 2];
-      double tail = 0;
-      if (d1 <= 0) {
-        converged = true;
-      } else if (d0 > 0 && d1 < d0) {
-        const double r = d1 / d0;
-        tail = d1 * r / (1 - r) / totals[p];
-        if (tail <= double(settings.tail)) converged = true;
+      if (d0 > 1e-2 * totals[p] && d1 > 0) {
+        ratio = std::max(ratio, std::min(0.999, d1 / d0));
+        reliable = d1;
+        since_reliable = 0;
       } else {
-        tail = 1;
+        ++since_reliable;
       }
-      cache->stats_.tail_estimate = float(tail);
+      if (ratio > 0) {
+        const double tail = reliable * std::pow(ratio, double(since_reliable) + 1) / (1 - ratio) / totals[p];
+        cache->stats_.tail_estimate = float(tail);
+        if (tail <= double(settings.tail)) converged = true;
+      } else if (d1 <= 0) {
+        converged = true;  // no increment above the noise at all: nothing bounces
+      }
     }
     if (converged) {
       accumulating = settings.accumulate > 1;

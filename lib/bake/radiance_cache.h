@@ -24,10 +24,16 @@
 
 #include "bake/bake.h"
 #include "bake/ray_tracer.h"
+#include "core/enum_names.h"
 #include "core/status.h"
 #include "import/scene.h"
 
 namespace probebake {
+
+// Where the probes' paths read the cache (BakeSettings::cache_depth 0 or 1).
+enum class RadianceCacheMode { kOff, kBounce, kHit };
+inline constexpr EnumName<RadianceCacheMode> kRadianceCacheModes[] = {
+    {RadianceCacheMode::kOff, "off"}, {RadianceCacheMode::kBounce, "bounce"}, {RadianceCacheMode::kHit, "hit"}};
 
 struct RadianceCacheSettings {
   uint32_t resolution = 64;    // cells along the scene's longest extent

@@ -103,6 +103,9 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "; exact punctual at the probe\n"
     << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
     << formatFloat(scene.sky.z) << "\n";
+  if (settings.radiance_cache != RadianceCacheMode::kOff)  // named only when used
+    t << "radiance_cache=" << nameOf(kRadianceCacheModes, settings.radiance_cache) << "\n"
+      << "cache_resolution=" << settings.cache.resolution << "\n";
   return t.str();
 }
 

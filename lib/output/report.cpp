@@ -91,6 +91,16 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                {"seconds", r.bake_seconds},
                {"total_seconds", r.total_seconds},
                {"memory_estimate_bytes", r.memory_estimate}};
+  if (r.cache_mode != RadianceCacheMode::kOff)
+    j["bake"]["radiance_cache"] = {{"mode", nameOf(kRadianceCacheModes, r.cache_mode)},
+                                   {"resolution", settings.cache.resolution},
+                                   {"cell_size", r.cache.cell_size},
+                                   {"cells", r.cache.cells},
+                                   {"anchors", r.cache.anchors},
+                                   {"passes", r.cache.passes},
+                                   {"rays", r.cache.rays},
+                                   {"seconds", r.cache_seconds},
+                                   {"missing_bounces", r.cache.tail_estimate}};
   auto summary = [](const ErrorSummary& e) {
     return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms}, {"median", e.median},
                                   {"p95", e.p95}, {"max", e.max}};

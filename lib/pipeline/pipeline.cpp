@@ -112,7 +112,9 @@ uint64_t estimatedBakeBytes(const PipelineSettings& settings, size_t probes, siz
   const uint64_t texels = uint64_t(settings.visibility_resolution) *
                           settings.visibility_resolution;
   const uint64_t per_probe = 2304 + texels * 36;
-  return (uint64_t(160) << 20) + uint64_t(triangles) * 300 + uint64_t(probes) * per_probe;
+  // The radiance cache's build peaks at its 2^21 area samples: 2 sides x (key, index, anchor).
+  const uint64_t cache = settings.radiance_cache != RadianceCacheMode::kOff ? uint64_t(2 << 21) * 40 : 0;
+  return (uint64_t(160) << 20) + uint64_t(triangles) * 300 + uint64_t(probes) * per_probe + cache;
 }
 
 Status memoryStage(const PipelineSettings& settings, const Scene& scene, const ProbeSet& probes,
@@ -155,18 +157,37 @@ Status checkFinalSet(const PipelineSettings& settings, const Inputs& in, const P
 }
 
 Status bakeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                 const Cells& cells, Reporter& reporter, ProbeSet* probes, uint64_t* rays) {
-  const BakeSettings b = probeBakeSettings(settings);
+                 const Cells& cells, Reporter& reporter, ProbeSet* probes, PipelineResult* result) {
+  BakeSettings b = probeBakeSettings(settings);
+  std::unique_ptr<RadianceCache> cache;
+  if (settings.radiance_cache != RadianceCacheMode::kOff) {
+    const auto start = Clock::now();
+    RadianceCacheSettings cs = settings.cache;
+    cs.seed = b.seed;
+    PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, b, cs, &cache));
+    const RadianceCacheStats& st = cache->stats();
+    result->cache = st;
+    result->cache_mode = settings.radiance_cache;
+    result->cache_seconds = secondsSince(start);
+    result->rays += st.rays;
+    reporter.stage("radiance cache: " + std::to_string(st.cells) + " cells, " +
+                   std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays in " +
+                   std::to_string(result->cache_seconds).substr(0, 5) + " s");
+    b.cache = cache.get();
+    b.cache_depth = settings.radiance_cache == RadianceCacheMode::kHit ? 0 : 1;
+  }
   reporter.stage("bake: " + std::to_string(probes->size()) + " probes, " +
                  (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
                                            std::to_string(b.max_samples) +
                                            " samples to a relative error of " +
                                            std::to_string(b.target_error).substr(0, 6)
                                      : std::to_string(b.samples) + " samples"));
+  uint64_t rays = 0;
   const Status s = settings.feedback_passes > 0
                        ? bakeProbesWithFeedback(scene, tracer, probes->positions, cells, b,
-                                                settings.feedback_passes, reporter, &probes->baked, rays)
-                       : bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, rays);
+                                                settings.feedback_passes, reporter, &probes->baked, &rays)
+                       : bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, &rays);
+  result->rays += rays;
   if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
   return s;
 }
@@ -313,7 +334,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   if (!settings.prioritized()) PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
 
   const auto bake_start = Clock::now();
-  PB_RETURN_IF_ERROR(bakeStage(settings, scene, *tracer, cells, reporter, &probes, &result->rays));
+  PB_RETURN_IF_ERROR(bakeStage(settings, scene, *tracer, cells, reporter, &probes, result));
   HeldOut held_out;
   PB_RETURN_IF_ERROR(
       bakeHeldOut(scene, *tracer, settings.bake, settings.evaluate_points, &held_out));

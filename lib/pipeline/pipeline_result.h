@@ -9,6 +9,7 @@
 
 #include <glm/glm.hpp>
 
+#include "bake/radiance_cache.h"
 #include "cells/tetrahedralize.h"
 #include "evaluate/end_to_end.h"
 #include "evaluate/refine_to_target.h"
@@ -24,6 +25,9 @@ struct PipelineResult {
   double bake_seconds = 0, total_seconds = 0;
   uint64_t memory_estimate = 0;       // bytes at the peak, estimated before the work
   CellReport cells;
+  RadianceCacheMode cache_mode = RadianceCacheMode::kOff;  // what the bake used
+  RadianceCacheStats cache;
+  double cache_seconds = 0;
   ImportCounts counts;                // of the scene
   size_t materials = 0, lights = 0;
   std::string placement;

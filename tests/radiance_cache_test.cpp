@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The radiance cache against closed forms, and the probes' bake with it. Tolerances come from
+// standard errors: the probes' own (kSigmas), and for the cache's cells the spread of their
+// values, which measures their noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bake/bake.h"
+#include "bake/radiance_cache.h"
+#include "core/parallel.h"
+#include "probebake/constants.h"
+#include "scene_builder.h"
+
+namespace probebake {
+namespace {
+
+constexpr double kSigmas = 4.5;
+
+// A closed 2 m box, double-sided, albedo rho, emission le: L = le / (1 - rho) everywhere inside.
+Scene furnace(float rho, float le) {
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(rho), glm::vec3(le)));
+  s.materials.back().double_sided = true;
+  testing::addBox(&s, {-1, -1, -1}, {1, 1, 1}, 0, true);
+  return s;
+}
+
+struct Cached {
+  std::unique_ptr<RayTracer> tracer;
+  std::unique_ptr<RadianceCache> cache;
+};
+
+Cached buildCache(const Scene& s, RadianceCacheSettings settings = {}) {
+  Cached c;
+  EXPECT_TRUE(RayTracer::build(s, &c.tracer).isOk());
+  const Status st = RadianceCache::build(s, *c.tracer, BakeSettings{}, settings, &c.cache);
+  EXPECT_TRUE(st.isOk()) << st.message();
+  return c;
+}
+
+// Mean and standard error of the mean of one channel over the cells whose side faces in.
+struct CellMean {
+  double mean = 0, se = 0;
+  size_t cells = 0;
+};
+CellMean innerMean(const std::vector<glm::vec3>& v, const std::vector<glm::vec3>& direct) {
+  CellMean m;
+  double sum = 0, sq = 0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!(direct[i].x > 0)) continue;  // outer sides see no light at all
+    sum += v[i].x;
+    sq += double(v[i].x) * v[i].x;
+    ++m.cells;
+  }
+  m.mean = sum / double(m.cells);
+  m.se = std::sqrt(std::max(0.0, sq / double(m.cells) - m.mean * m.mean) / double(m.cells));
+  return m;
+}
+
+TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
+  // Inside: the direct irradiance is pi le (every wall emits), the rest pi rho L with
+  // L = le / (1 - rho). The cells' means carry their noise (se) and the truncated bounces
+  // (at most `tail` of the rest, 1e-3).
+  const float rho = 0.8f, le = 0.2f;
+  const Scene s = furnace(rho, le);
+  const Cached c = buildCache(s);
+  const RadianceCacheStats& st = c.cache->stats();
+  EXPECT_GT(st.cells, 1000u);
+  EXPECT_GT(st.passes, 20u);  // rho = 0.8 needs many bounces
+  const CellMean d = innerMean(c.cache->direct(), c.cache->direct());
+  const CellMean r = innerMean(c.cache->rest(), c.cache->direct());
+  const double l = le / (1 - rho);
+  EXPECT_NEAR(d.mean, kPi * le, kSigmas * d.se + 1e-4 * kPi * le);
+  EXPECT_NEAR(r.mean, kPi * rho * l, kSigmas * r.se + 1e-3 * kPi * rho * l);
+  EXPECT_LT(r.se, 0.001 * kPi * rho * l);  // the test has teeth
+  // A lookup on the inside of a wall reads such a cell; outside there is none of that light.
+  glm::vec3 direct, rest;
+  ASSERT_TRUE(c.cache->lookup({0.2f, -1.0f, 0.3f}, {0, 1, 0}, &direct, &rest));
+  EXPECT_NEAR(direct.x + rest.x, kPi * l, 0.1 * kPi * l);
+  ASSERT_TRUE(c.cache->lookup({0.2f, -1.0f, 0.3f}, {0, -1, 0}, &direct, &rest));
+  EXPECT_EQ(direct.x + rest.x, 0.0f);
+  EXPECT_FALSE(c.cache->lookup({5, 5, 5}, {0, 1, 0}, &direct, &rest));
+}
+
+TEST(RadianceCache, IsTheSameBytesForAnyThreadCount) {
+  const Scene s = testing::cornellLikeBox();
+  std::vector<glm::vec3> direct[2], rest[2];
+  RadianceCacheSettings coarse;
+  coarse.resolution = 24;
+  for (int t = 1; t <= 2; ++t) {
+    const ThreadLimit limit(t);
+    const Cached c = buildCache(s, coarse);
+    direct[t - 1] = c.cache->direct();
+    rest[t - 1] = c.cache->rest();
+  }
+  ASSERT_EQ(direct[0].size(), direct[1].size());
+  EXPECT_TRUE(direct[0] == direct[1]);
+  EXPECT_TRUE(rest[0] == rest[1]);
+}
+
+// Probes baked with the cache (`depth` 1: after one bounce; 0: at the first hit).
+std::vector<ProbeBake> bakeWithCache(const Scene& s, const std::vector<glm::vec3>& at,
+                                     uint32_t samples, uint32_t depth) {
+  const Cached c = buildCache(s);
+  BakeSettings b;
+  b.samples = samples;
+  b.target_error = 0;
+  b.seed = 3;
+  b.cache = c.cache.get();
+  b.cache_depth = depth;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> out;
+  EXPECT_TRUE(bakeProbes(s, *c.tracer, at, b, quiet, &out, nullptr).isOk());
+  return out;
+}
+
+TEST(RadianceCache, AFurnaceProbeSeesLeOverOneMinusRho) {
+  // L00 = 2 sqrt(pi) L, within the probe's standard error plus the cache's bias bound: rho x
+  // (the cache's truncation 1e-3 + its cell noise, averaged over the cells a probe's bounces
+  // reach: well under 0.1%).
+  const float rho = 0.5f, le = 1.0f;
+  const double l = le / (1 - rho), l00 = 2 * std::sqrt(kPi) * l;
+  for (uint32_t depth : {0u, 1u}) {
+    const auto probes =
+        bakeWithCache(furnace(rho, le), {{0, 0, 0}, {0.5f, -0.3f, 0.2f}, {-0.9f, 0.9f, -0.9f}}, 16384, depth);
+    for (const auto& p : probes) {
+      EXPECT_NEAR(p.radiance_sh[0], l00, kSigmas * p.radiance_sh_stderr[0] + 2e-3 * l00) << depth;
+      EXPECT_LT(p.radiance_sh_stderr[0], 0.002 * l00);
+    }
+  }
+}
+
+TEST(RadianceCache, AUniformSkyIsExactAndAGroundPlaneReflectsRhoPiL) {
+  // No surface: nothing to cache, the sky comes straight in.
+  Scene sky;
+  sky.sky = glm::vec3(1.0f, 2.0f, 0.25f);
+  for (const auto& p : bakeWithCache(sky, {{0, 0, 0}}, 256, 1))
+    for (int ch = 0; ch < 3; ++ch)
+      EXPECT_NEAR(p.radiance_sh[size_t(ch)], 2 * std::sqrt(kPi) * sky.sky[ch], 1e-5 * 2 * std::sqrt(kPi) * sky.sky[ch]);
+  // A wide plane under the sky: seen from above it reflects rho L, which the cache holds as
+  // "rest" (a constant sky is not sampled as a light).
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.5f)));
+  const float h = 1e3f;
+  s.addTriangle({-h, 0, -h}, {-h, 0, h}, {h, 0, h}, 0);
+  s.addTriangle({-h, 0, -h}, {h, 0, h}, {h, 0, -h}, 0);
+  s.sky = glm::vec3(1.0f);
+  for (uint32_t depth : {0u, 1u}) {
+    const auto p = bakeWithCache(s, {{0, 1, 0}}, 8192, depth)[0];
+    const auto down = irradianceFromRadianceSh(p.radiance_sh, 0, -1, 0);
+    const double se = double(p.stats.irradiance_error) * kPi;
+    EXPECT_NEAR(down[0], 0.5 * kPi, kSigmas * se + 2e-3 * kPi) << depth;
+  }
+}
+
+TEST(RadianceCache, AnEmissiveQuadIsSeenExactlyAsWithoutIt) {
+  // A 1 x 1 emitter of radiance 2 at 1 m above the probe, nothing else: E(+y) = 2 x its
+  // projected solid angle; the cache holds nothing (no surface reflects).
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f), glm::vec3(2.0f)));
+  s.addTriangle({-0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {0.5f, 1, -0.5f}, 0);
+  s.addTriangle({-0.5f, 1, -0.5f}, {-0.5f, 1, 0.5f}, {0.5f, 1, 0.5f}, 0);
+  const double exact = 2 * testing::rectangleProjectedSolidAngle(1, 1, 1);
+  for (uint32_t depth : {0u, 1u}) {
+    const auto p = bakeWithCache(s, {{0, 0, 0}}, 4096, depth)[0];
+    const auto up = irradianceFromRadianceSh(p.radiance_sh, 0, 1, 0);
+    // L2 of a small quad overhead: the band limit is part of the expectation; compare with
+    // the bake without the cache instead, at its standard error.
+    BakeSettings b;
+    b.samples = 4096;
+    b.target_error = 0;
+    b.seed = 3;
+    std::unique_ptr<RayTracer> tracer;
+    ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+    Reporter quiet(Reporter::Mode::kQuiet);
+    std::vector<ProbeBake> plain;
+    ASSERT_TRUE(bakeProbes(s, *tracer, {{0, 0, 0}}, b, quiet, &plain, nullptr).isOk());
+    const auto up_plain = irradianceFromRadianceSh(plain[0].radiance_sh, 0, 1, 0);
+    EXPECT_NEAR(up[0], up_plain[0], 1e-5 * exact) << depth;
+    EXPECT_GT(exact, 0);
+  }
+}
+
+}  // namespace
+}  // namespace probebake
