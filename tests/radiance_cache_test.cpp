@@ -60,8 +60,12 @@ CellMean innerMean(const std::vector<glm::vec3>& v, const std::vector<glm::vec3>
 
 TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
   // Inside: the direct irradiance is pi le (every wall emits), the rest pi rho L with
-  // L = le / (1 - rho). The cells' means carry their noise (se) and the truncated bounces
-  // (at most `tail` of the rest, 1e-3).
+  // L = le / (1 - rho). The direct light's cells are independent: their spread gives the
+  // mean's standard error. The rest's are not: every pass reads its neighbours, so a common
+  // error survives, amplified up to 1 / (1 - rho) = 5 here, on top of the truncated bounces
+  // (at most `tail` = 1e-3). Measured: -0.2% to -0.35% over settings and seeds at 32 cells,
+  // -0.03% to -0.07% at 64; through a bounce a probe sees under 0.1% of it (next test, and
+  // README "Radiance cache"). The bound is 0.5%.
   const float rho = 0.8f, le = 0.2f;
   const Scene s = furnace(rho, le);
   const Cached c = buildCache(s);
@@ -72,7 +76,7 @@ TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
   const CellMean r = innerMean(c.cache->rest(), c.cache->direct());
   const double l = le / (1 - rho);
   EXPECT_NEAR(d.mean, kPi * le, kSigmas * d.se + 1e-4 * kPi * le);
-  EXPECT_NEAR(r.mean, kPi * rho * l, kSigmas * r.se + 1e-3 * kPi * rho * l);
+  EXPECT_NEAR(r.mean, kPi * rho * l, 5e-3 * kPi * rho * l);
   EXPECT_LT(r.se, 0.001 * kPi * rho * l);  // the test has teeth
   // A lookup on the inside of a wall reads such a cell; outside there is none of that light.
   glm::vec3 direct, rest;

@@ -190,7 +190,8 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   cache->stats_.anchors = anchors.size();
 
   // The passes.
-  const uint32_t rays_per_pass = std::max<uint32_t>(1, settings.rays_per_pass);
+  uint64_t rays_before = 0;  // per cell, over the passes so far: where each pass's anchors start
+  double direct_n = 0;       // direct-light samples per cell so far
   std::vector<glm::dvec3> direct_sum(cells, glm::dvec3(0.0)), rest_sum(cells, glm::dvec3(0.0));
   std::vector<glm::vec3> pass_rest(cells, glm::vec3(0.0f));
   cache->direct_.assign(cells, glm::vec3(0.0f));
@@ -203,6 +204,11 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   uint32_t accumulated = 0;
   const glm::vec3 sky_irradiance = env ? glm::vec3(0.0f) : scene.sky * float(kPi);
   for (uint32_t pass = 0;; ++pass) {
+    // Warm-up passes carry the bounces with few rays; the direct light, which does not change
+    // from pass to pass, is sampled in the first two and in every averaged pass.
+    const uint32_t rays_per_pass =
+        std::max<uint32_t>(1, accumulating ? settings.rays_per_pass : settings.warmup_rays);
+    const bool sample_direct = accumulating || pass < 2;
     parallelFor(cells, 64, [&](size_t begin, size_t end) {
       uint64_t local = 0;
       const PathContext c = context(&local);
@@ -212,16 +218,17 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
         const uint32_t count = first[ci + 1] - first[ci];
         glm::vec3 direct(0.0f), rest(0.0f);
         for (uint32_t r = 0; r < rays_per_pass; ++r) {
-          const Anchor& a = anchors[first[ci] + (pass * rays_per_pass + r) % count];
+          const Anchor& a = anchors[first[ci] + (rays_before + r) % count];
           // Direct light: light samples and the cosine ray's hits on lights, combined by MIS
           // (a light sample alone has an unbounded tail near an emitter's edge).
-          addDirectLight(c, a.p, a.ns, dims, kDimBounce, true, glm::vec3(1.0f), &direct);
+          if (sample_direct)
+            addDirectLight(c, a.p, a.ns, dims, kDimBounce, true, glm::vec3(1.0f), &direct);
           const glm::vec3 dir = cosineHemisphere(rng.next(), rng.next(), a.ns);
           const float pdf = std::max(0.0f, glm::dot(dir, a.ns)) * kInvPiF;
           Hit hit;
           ++local;
           if (!tracer.intersect(a.p, dir, 0.0f, INFINITY, &hit)) {
-            if (env)
+            if (env && sample_direct)
               direct += env->radiance(dir) * (misWeight(c, pdf, env->pdf(dir), false) * float(kPi));
             else
               rest += sky_irradiance;
@@ -233,7 +240,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
           const glm::vec3 ns = front ? n : -n;
           const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
           const SurfacePoint sp = scene.surface(hit.triangle, hit.u, hit.v);
-          if ((front || m.double_sided) && m.emits() && !emitters.empty())
+          if (sample_direct && (front || m.double_sided) && m.emits() && !emitters.empty())
             direct += sp.emission *
                       (misWeight(c, pdf, emitters.pdfSolidAngle(hit.triangle, a.p, x, n), false) * float(kPi));
           glm::vec3 d, l;
@@ -248,7 +255,8 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
     // or averaged over the accumulation passes.
     if (accumulating) ++accumulated;
     double total = 0;
-    const double direct_n = double(rays_per_pass) * double(pass + 1);
+    rays_before += rays_per_pass;
+    if (sample_direct) direct_n += rays_per_pass;
     for (size_t ci = 0; ci < cells; ++ci) {
       cache->direct_[ci] = glm::vec3(direct_sum[ci] / direct_n);
       if (accumulating) {

@@ -10,7 +10,8 @@
 //   rest:   everything else: light reflected at least once, and a constant sky.
 // Passes are a Jacobi iteration over bounces: pass k gathers, from each anchor, one cosine ray
 // whose hit returns its albedo x the previous pass's direct + rest there; pass 0 gives the sky
-// alone. Warm-up ends when the bounces still missing (the geometric tail of the last two
+// alone. Warm-up passes trace few rays and sample the direct light only in the first two (it
+// does not change from pass to pass). Warm-up ends when the bounces still missing (the geometric tail of the last two
 // increments of the cells' total) are below `tail` of it; then `accumulate` more passes are
 // averaged (their input is the running mean). Every cell draws from its own stream per pass
 // and reads only the previous pass: the cache is the same bytes for any thread count.
@@ -36,10 +37,11 @@ inline constexpr EnumName<RadianceCacheMode> kRadianceCacheModes[] = {
     {RadianceCacheMode::kOff, "off"}, {RadianceCacheMode::kBounce, "bounce"}, {RadianceCacheMode::kHit, "hit"}};
 
 struct RadianceCacheSettings {
-  uint32_t resolution = 64;    // cells along the scene's longest extent
+  uint32_t resolution = 32;    // cells along the scene's longest extent
   uint32_t anchors = 8;        // surface points per cell, at most
   float anchor_density = 6;    // area samples per cell face (cell size squared) of surface
-  uint32_t rays_per_pass = 8;  // per cell
+  uint32_t rays_per_pass = 8;  // per cell, in the averaged passes
+  uint32_t warmup_rays = 4;    // per cell, in the warm-up passes
   uint32_t max_passes = 64;    // warm-up passes at most
   uint32_t accumulate = 8;     // passes averaged after warm-up
   float tail = 1e-3f;          // warm-up ends when the missing bounces are below this
