@@ -127,8 +127,9 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
       ->check(CLI::Range(0u, 64u));
   app.add_option("--radiance-cache", cl->radiance_cache,
                  "a cache of surface irradiance shared by every probe's paths (README \"Radiance "
-                 "cache\"): off (full paths), bounce (paths end one bounce after the probe's first "
-                 "hit), hit (at the first hit: fastest, the cache's blur unfiltered)")
+                 "cache\"): auto (bounce when it costs no more rays than the probes' paths), off "
+                 "(full paths), bounce (paths end one bounce after the probe's first hit), hit (at the "
+                 "first hit: fastest, the cache's blur unfiltered)")
       ->default_val(cl->radiance_cache)
       ->check(CLI::IsMember(namesOf(kRadianceCacheModes)));
   app.add_option("--cache-resolution", s.cache.resolution,

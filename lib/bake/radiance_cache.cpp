@@ -96,20 +96,10 @@ bool RadianceCache::lookup(const glm::vec3& x, const glm::vec3& ns, glm::vec3* d
   return true;
 }
 
-Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
-                            const RadianceCacheSettings& settings,
-                            std::unique_ptr<RadianceCache>* out) {
-  std::unique_ptr<RadianceCache> cache(new RadianceCache());
-  const float cell = scene.scale() / float(std::max<uint32_t>(1, settings.resolution));
-  cache->inv_cell_ = 1.0f / cell;
-  // Off the round numbers walls sit at, so a wall does not lie on a cell boundary and split
-  // into two layers by rounding.
-  cache->origin_ = scene.bounds.min - glm::vec3(0.5371f * cell);
-  cache->stats_.cell_size = cell;
+namespace {
 
-  // Area samples over every triangle that reflects light, both sides.
-  std::vector<double> cdf;
-  std::vector<uint32_t> tris;
+// Area of the triangles that reflect light, in scene units squared.
+double reflectingArea(const Scene& scene, std::vector<double>* cdf, std::vector<uint32_t>* tris) {
   double area = 0;
   for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
     const Material& m = scene.materials[scene.triangle_material[t]];
@@ -119,9 +109,38 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
                                                          scene.vertices[tri.z] - scene.vertices[tri.x])));
     if (!(a > 0)) continue;
     area += a;
-    cdf.push_back(area);
-    tris.push_back(t);
+    if (cdf) cdf->push_back(area);
+    if (tris) tris->push_back(t);
   }
+  return area;
+}
+
+float cellSize(const Scene& scene, const RadianceCacheSettings& settings) {
+  return scene.scale() / float(std::max<uint32_t>(1, settings.resolution));
+}
+
+}  // namespace
+
+uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings) {
+  const double cell = cellSize(scene, settings);
+  return uint64_t(std::min(1e18, 2 * reflectingArea(scene, nullptr, nullptr) / (cell * cell) * 280));
+}
+
+Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
+                            const RadianceCacheSettings& settings,
+                            std::unique_ptr<RadianceCache>* out) {
+  std::unique_ptr<RadianceCache> cache(new RadianceCache());
+  const float cell = cellSize(scene, settings);
+  cache->inv_cell_ = 1.0f / cell;
+  // Off the round numbers walls sit at, so a wall does not lie on a cell boundary and split
+  // into two layers by rounding.
+  cache->origin_ = scene.bounds.min - glm::vec3(0.5371f * cell);
+  cache->stats_.cell_size = cell;
+
+  // Area samples over every triangle that reflects light, both sides.
+  std::vector<double> cdf;
+  std::vector<uint32_t> tris;
+  const double area = reflectingArea(scene, &cdf, &tris);
   if (tris.empty()) {
     *out = std::move(cache);
     return Status::ok();

@@ -31,10 +31,15 @@
 
 namespace probebake {
 
-// Where the probes' paths read the cache (BakeSettings::cache_depth 0 or 1).
-enum class RadianceCacheMode { kOff, kBounce, kHit };
+// Where the probes' paths read the cache (BakeSettings::cache_depth 0 or 1); auto: bounce
+// when the cache is expected to cost no more rays than the probes' expected paths
+// (radianceCacheWorthIt), else off.
+enum class RadianceCacheMode { kAuto, kOff, kBounce, kHit };
 inline constexpr EnumName<RadianceCacheMode> kRadianceCacheModes[] = {
-    {RadianceCacheMode::kOff, "off"}, {RadianceCacheMode::kBounce, "bounce"}, {RadianceCacheMode::kHit, "hit"}};
+    {RadianceCacheMode::kAuto, "auto"},
+    {RadianceCacheMode::kOff, "off"},
+    {RadianceCacheMode::kBounce, "bounce"},
+    {RadianceCacheMode::kHit, "hit"}};
 
 struct RadianceCacheSettings {
   uint32_t resolution = 32;    // cells along the scene's longest extent
@@ -53,6 +58,14 @@ struct RadianceCacheStats {
   float cell_size = 0;      // scene units
   float tail_estimate = 0;  // the estimated missing fraction when warm-up ended
 };
+
+// The rays a cache over `scene` is expected to trace (its cells, about two per cell face of
+// reflecting surface, each ~280 rays over a typical schedule), against the rays of `paths`
+// paths per probe (~4 rays each, ending one bounce after the first hit): worth it when no more.
+uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings);
+inline bool radianceCacheWorthIt(uint64_t cache_rays, uint64_t probes, uint64_t paths) {
+  return cache_rays <= probes * paths * 4;
+}
 
 class RadianceCache {
  public:

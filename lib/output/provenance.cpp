@@ -72,7 +72,7 @@ std::string sceneHash(const Scene& s) {
 }
 
 std::string settingsText(const PipelineSettings& settings, const Placement& placed,
-                         const Scene& scene) {
+                         const Scene& scene, RadianceCacheMode cache_used) {
   const BakeSettings& b = settings.bake;
   const PrioritySettings& pr = settings.priority;
   const bool validity = settings.placement.validity && placed.mode != PlacementMode::kPositions;
@@ -103,15 +103,15 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "; exact punctual at the probe\n"
     << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
     << formatFloat(scene.sky.z) << "\n";
-  if (settings.radiance_cache != RadianceCacheMode::kOff)  // named only when used
-    t << "radiance_cache=" << nameOf(kRadianceCacheModes, settings.radiance_cache) << "\n"
+  if (cache_used != RadianceCacheMode::kOff)  // named only when used
+    t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n"
       << "cache_resolution=" << settings.cache.resolution << "\n";
   return t.str();
 }
 
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
-                               const Scene& scene) {
-  const std::string text = settingsText(settings, placed, scene);
+                               const Scene& scene, RadianceCacheMode cache_used) {
+  const std::string text = settingsText(settings, placed, scene, cache_used);
   Fnv1a settings_hash;
   settings_hash.add(text.data(), text.size());
   return "tool=probebake " PROBEBAKE_VERSION "\n"

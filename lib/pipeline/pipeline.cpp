@@ -160,21 +160,36 @@ Status bakeStage(const PipelineSettings& settings, const Scene& scene, const Ray
                  const Cells& cells, Reporter& reporter, ProbeSet* probes, PipelineResult* result) {
   BakeSettings b = probeBakeSettings(settings);
   std::unique_ptr<RadianceCache> cache;
-  if (settings.radiance_cache != RadianceCacheMode::kOff) {
+  RadianceCacheMode mode = settings.radiance_cache;
+  if (mode == RadianceCacheMode::kAuto) {
+    const uint64_t expected = expectedCacheRays(scene, settings.cache);
+    // Adaptive probes trace several batches past their minimum (the default bake of the
+    // bundled Cornell box: 5x on average); 4x is taken as their expected count.
+    const uint64_t paths =
+        b.target_error > 0 ? std::min<uint64_t>(4 * uint64_t(b.min_samples), b.max_samples) : b.samples;
+    mode = settings.feedback_passes == 0 && radianceCacheWorthIt(expected, probes->size(), paths)
+               ? RadianceCacheMode::kBounce
+               : RadianceCacheMode::kOff;
+    if (mode == RadianceCacheMode::kOff)
+      reporter.stage("radiance cache: off (auto: ~" + std::to_string(expected) +
+                     " rays expected, more than " + std::to_string(paths) +
+                     " paths per probe trace)");
+  }
+  if (mode != RadianceCacheMode::kOff) {
     const auto start = Clock::now();
     RadianceCacheSettings cs = settings.cache;
     cs.seed = b.seed;
     PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, b, cs, &cache));
     const RadianceCacheStats& st = cache->stats();
     result->cache = st;
-    result->cache_mode = settings.radiance_cache;
+    result->cache_mode = mode;
     result->cache_seconds = secondsSince(start);
     result->rays += st.rays;
     reporter.stage("radiance cache: " + std::to_string(st.cells) + " cells, " +
                    std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays in " +
                    std::to_string(result->cache_seconds).substr(0, 5) + " s");
     b.cache = cache.get();
-    b.cache_depth = settings.radiance_cache == RadianceCacheMode::kHit ? 0 : 1;
+    b.cache_depth = mode == RadianceCacheMode::kHit ? 0 : 1;
   }
   reporter.stage("bake: " + std::to_string(probes->size()) + " probes, " +
                  (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
@@ -280,7 +295,7 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
     reporter.stage("dering: " + std::to_string(windowed) + " of " +
                    std::to_string(file->radiance_sh.size()) + " probes windowed");
   }
-  file->metadata = provenanceMetadata(settings, result->placed, scene);
+  file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode);
   if (settings.evaluate_points > 0) {
     // What an engine shows with this very file, against exact irradiance (evaluate verb).
     result->end_to_end_settings.points = settings.evaluate_points;

@@ -126,7 +126,8 @@ Status validateSettings(const PipelineSettings& s) {
                                "reference probe file; turn the target off"};
   if (s.end_to_end_target > 0 && s.feedback_passes > 0)
     return {ErrorCode::kUsage, "an end-to-end target does not combine with probe feedback passes"};
-  if (s.radiance_cache != RadianceCacheMode::kOff && s.feedback_passes > 0)
+  if ((s.radiance_cache == RadianceCacheMode::kBounce || s.radiance_cache == RadianceCacheMode::kHit) &&
+      s.feedback_passes > 0)
     return {ErrorCode::kUsage, "a radiance cache does not combine with probe feedback passes"};
 
   PB_RETURN_IF_ERROR(checkInput("scene", s.scene_path));

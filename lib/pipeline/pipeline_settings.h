@@ -73,10 +73,11 @@ struct PipelineSettings {
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes
   // K + 1 passes of one-segment paths, each reading the previous pass's probes.
   uint32_t feedback_passes = 0;
-  // Radiance cache (lib/bake/radiance_cache.h) shared by the probes' paths: off, `bounce`
+  // Radiance cache (lib/bake/radiance_cache.h) shared by the probes' paths: auto (bounce when
+  // it is expected to cost no more rays than the probes' paths), off, `bounce`
   // (paths end at their second vertex, one cosine bounce after the probe's first hit) or
   // `hit` (at the first hit, direct light included).
-  RadianceCacheMode radiance_cache = RadianceCacheMode::kOff;
+  RadianceCacheMode radiance_cache = RadianceCacheMode::kAuto;
   RadianceCacheSettings cache;
 
   bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
