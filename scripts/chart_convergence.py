@@ -4,7 +4,7 @@
 
   scripts/chart_convergence.py [--probebake BIN] [--out docs/convergence]
 
-Probes: 27 points in free air above the blocks. Reference: the unbiased MIS estimator at
+Probes: 27 points in free air above the blocks. Reference: the unbiased MIS estimator (no radiance cache) at
 2^18 paths per probe (its own standard error is printed). Each estimator is baked at
 16 ... 16384 paths per probe with a fixed count; error = RMS over probes, 6 axis normals and
 3 channels (and over --seeds seeds) of E - E_ref, relative to the mean reference irradiance;
@@ -25,11 +25,12 @@ from probe_irradiance import AXES, axis_irradiance
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 METHODS = [
-    ("plain MC", ["--estimator", "plain"]),
-    ("low-discrepancy", ["--estimator", "ld"]),
-    ("LD + NEE", ["--estimator", "nee"]),
-    ("LD + NEE + MIS", ["--estimator", "mis"]),
+    ("plain MC", ["--estimator", "plain", "--radiance-cache", "off"]),
+    ("low-discrepancy", ["--estimator", "ld", "--radiance-cache", "off"]),
+    ("LD + NEE", ["--estimator", "nee", "--radiance-cache", "off"]),
+    ("LD + NEE + MIS", ["--estimator", "mis", "--radiance-cache", "off"]),
     ("MIS + probe feedback (3 passes)", ["--estimator", "mis", "--feedback-passes", "3"]),
+    ("MIS + radiance cache (bounce)", ["--estimator", "mis", "--radiance-cache", "bounce"]),
 ]
 
 
@@ -56,7 +57,7 @@ def main():
         pos = os.path.join(tmp, "pos.json")
         json.dump(pts, open(pos, "w"))
         _, ref = bake(a.probebake, scene, pos, os.path.join(tmp, "ref.bin"),
-                      ["--samples", str(a.reference_samples)])
+                      ["--samples", str(a.reference_samples), "--radiance-cache", "off"])
         mean_ref = sum(sum(p) for p in ref) / (len(ref) * len(ref[0]))
         rows = []
         for name, args in METHODS:
