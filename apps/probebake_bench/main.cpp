@@ -17,6 +17,7 @@
 #include <cstdio>
 
 #include "bake/bake.h"
+#include "bake/radiance_cache.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
 
@@ -39,6 +40,11 @@ int main(int argc, char** argv) {
   app.add_option("--samples", bake.samples, "paths per probe")->default_val(bake.samples);
   app.add_option("--spacing", grid.spacing, "grid spacing (default: extent / 8)");
   app.add_option("--repeat", repeat, "repetitions; the best is kept")->default_val(repeat);
+  bool with_cache = false;
+  app.add_flag("--radiance-cache", with_cache,
+               "bake with the radiance cache after one bounce (its build's rays and time count)");
+  bool fixed = false;
+  app.add_flag("--fixed", fixed, "exactly --samples paths per probe (default: the noise target)");
   bool cells_bench = false;
   std::vector<size_t> sizes = {10000, 100000, 1000000};
   app.add_flag("--cells", cells_bench,
@@ -46,6 +52,7 @@ int main(int argc, char** argv) {
   app.add_option("--sizes", sizes, "probe counts for --cells")->default_val(sizes);
   CLI11_PARSE(app, argc, argv);
   if (cells_bench) return runCellsBench(sizes);
+  if (fixed) bake.target_error = 0;
   if (scene_path.empty()) {
     std::fprintf(stderr, "error: a scene is required (or --cells)\n");
     return 64;
@@ -73,7 +80,16 @@ int main(int argc, char** argv) {
       std::vector<ProbeBake> out;
       uint64_t rays = 0;
       auto t0 = Clock::now();
-      (void)bakeProbes(scene, *tracer, probes, bake, quiet, &out, &rays);
+      std::unique_ptr<RadianceCache> cache;
+      BakeSettings b = bake;
+      if (with_cache) {
+        (void)RadianceCache::build(scene, *tracer, bake, RadianceCacheSettings{}, &cache);
+        b.cache = cache.get();
+        rays += cache->stats().rays;
+      }
+      uint64_t probe_rays = 0;
+      (void)bakeProbes(scene, *tracer, probes, b, quiet, &out, &probe_rays);
+      rays += probe_rays;
       const double bake_s = std::chrono::duration<double>(Clock::now() - t0).count();
       best_bake = std::max(best_bake, double(rays) / bake_s);
       // The same number of rays as the bake traced, spread over the same probes.
