@@ -53,6 +53,8 @@ int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter
       {"paths_per_probe", {{"min", d.paths_min}, {"max", d.paths_max}}},
       {"end_to_end_paths_max", d.extra_paths},
       {"visibility_rays", d.visibility_rays},
+      {"radiance_cache", {{"mode", nameOf(kRadianceCacheModes, d.radiance_cache)},
+                          {"expected_rays", d.cache_rays}}},
       {"calibration", {{"probes", d.calibration_probes}, {"paths_per_probe", d.calibration_paths},
                        {"rays_per_path", d.rays_per_path}, {"rays_per_second", d.rays_per_second}}},
       {"rays", {{"min", d.rays_min}, {"max", d.rays_max}}},

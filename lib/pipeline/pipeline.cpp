@@ -156,25 +156,30 @@ Status checkFinalSet(const PipelineSettings& settings, const Inputs& in, const P
   return Status::ok();
 }
 
+// The cache mode a bake uses: auto resolved by its expected rays (*expected) against the
+// probes' expected paths (*paths per probe).
+RadianceCacheMode resolveCacheMode(const PipelineSettings& settings, const Scene& scene,
+                                   size_t probes, const BakeSettings& b, uint64_t* expected,
+                                   uint64_t* paths) {
+  *expected = expectedCacheRays(scene, settings.cache);
+  // Adaptive probes trace several batches past their minimum (the default bake of the
+  // bundled Cornell box: 5x on average); 4x is taken as their expected count.
+  *paths = b.target_error > 0 ? std::min<uint64_t>(4 * uint64_t(b.min_samples), b.max_samples) : b.samples;
+  if (settings.radiance_cache != RadianceCacheMode::kAuto) return settings.radiance_cache;
+  return settings.feedback_passes == 0 && radianceCacheWorthIt(*expected, probes, *paths)
+             ? RadianceCacheMode::kBounce
+             : RadianceCacheMode::kOff;
+}
+
 Status bakeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                  const Cells& cells, Reporter& reporter, ProbeSet* probes, PipelineResult* result) {
   BakeSettings b = probeBakeSettings(settings);
   std::unique_ptr<RadianceCache> cache;
-  RadianceCacheMode mode = settings.radiance_cache;
-  if (mode == RadianceCacheMode::kAuto) {
-    const uint64_t expected = expectedCacheRays(scene, settings.cache);
-    // Adaptive probes trace several batches past their minimum (the default bake of the
-    // bundled Cornell box: 5x on average); 4x is taken as their expected count.
-    const uint64_t paths =
-        b.target_error > 0 ? std::min<uint64_t>(4 * uint64_t(b.min_samples), b.max_samples) : b.samples;
-    mode = settings.feedback_passes == 0 && radianceCacheWorthIt(expected, probes->size(), paths)
-               ? RadianceCacheMode::kBounce
-               : RadianceCacheMode::kOff;
-    if (mode == RadianceCacheMode::kOff)
-      reporter.stage("radiance cache: off (auto: ~" + std::to_string(expected) +
-                     " rays expected, more than " + std::to_string(paths) +
-                     " paths per probe trace)");
-  }
+  uint64_t expected = 0, paths = 0;
+  const RadianceCacheMode mode = resolveCacheMode(settings, scene, probes->size(), b, &expected, &paths);
+  if (settings.radiance_cache == RadianceCacheMode::kAuto && mode == RadianceCacheMode::kOff)
+    reporter.stage("radiance cache: off (auto: ~" + std::to_string(expected) +
+                   " rays expected, more than " + std::to_string(paths) + " paths per probe trace)");
   if (mode != RadianceCacheMode::kOff) {
     const auto start = Clock::now();
     RadianceCacheSettings cs = settings.cache;
@@ -429,6 +434,15 @@ Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out)
   };
   estimate(out->paths_min, &out->rays_min, &out->seconds_min);
   estimate(out->paths_max, &out->rays_max, &out->seconds_max);
+  // A radiance cache adds its own rays; the paths are calibrated in full (an overestimate
+  // when they will end in the cache).
+  uint64_t expected_paths = 0;
+  out->radiance_cache = resolveCacheMode(settings, scene, probes.size(), probeBakeSettings(settings),
+                                         &out->cache_rays, &expected_paths);
+  if (out->radiance_cache == RadianceCacheMode::kOff) out->cache_rays = 0;
+  const double cache_seconds = double(out->cache_rays) / std::max(1.0, out->rays_per_second);
+  for (uint64_t* r : {&out->rays_min, &out->rays_max}) *r += out->cache_rays;
+  for (double* t : {&out->seconds_min, &out->seconds_max}) *t += cache_seconds;
   return Status::ok();
 }
 

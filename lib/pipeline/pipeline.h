@@ -37,6 +37,8 @@ struct DryRun {
   double rays_per_path = 0, seconds_per_path = 0, rays_per_second = 0;
   uint64_t rays_min = 0, rays_max = 0;
   double seconds_min = 0, seconds_max = 0;
+  RadianceCacheMode radiance_cache = RadianceCacheMode::kOff;  // what the bake would use
+  uint64_t cache_rays = 0;                                     // its expected rays (in rays_*)
 };
 Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out);
 
