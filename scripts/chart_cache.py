@@ -24,7 +24,7 @@ import subprocess
 import sys
 import tempfile
 
-from chart_util import pyplot, write_csv
+from chart_util import add_reference_args, pyplot, reference_missing, save_chart, write_csv
 from compare_reference import cases
 from probe_irradiance import AXES, axis_irradiance
 
@@ -75,14 +75,11 @@ def interpolate(points, target):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--reference", default=os.environ.get(
-        "PROBEBAKE_REFERENCE_DIR", os.path.join(ROOT, "..", "shared", "reference")))
-    ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
+    add_reference_args(ap)
     ap.add_argument("--divisions", type=int, default=10)
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "radiance_cache"))
     a = ap.parse_args()
-    if not os.path.isdir(a.reference):
-        print("no reference folder at %s: skipped" % a.reference)
+    if reference_missing(a):
         return 77
     rows, cycles_seconds, probes_baked = [], 0.0, 0
     with tempfile.TemporaryDirectory() as tmp:
@@ -155,11 +152,7 @@ def main():
     ax.set_xlabel("bake time, s (2 threads; %d probes over %d reference scenes)" % (probes_baked, len({r["case"] for r in rows})))
     ax.set_ylabel("RMS error against Cycles, % of the point's peak")
     ax.set_title("Radiance cache: error against time at the reference points")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(a.out + ".png")
-    print("wrote %s.csv and %s.png" % (a.out, a.out))
+    save_chart(fig, [ax], a.out)
     return 0
 
 

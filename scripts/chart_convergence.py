@@ -19,7 +19,7 @@ import re
 import subprocess
 import tempfile
 
-from chart_util import pyplot, write_csv
+from chart_util import pyplot, save_chart, write_csv
 from probe_irradiance import AXES, axis_irradiance
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -87,11 +87,7 @@ def main():
     ax.set_xlabel("bake time, 27 probes, 2 threads (s)")
     ax.set_ylabel("RMS irradiance error (% of mean)")
     ax.set_title("Cornell box: error against time (labels: paths per probe)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(a.out + ".png")
-    print("wrote %s.csv and %s.png" % (a.out, a.out))
+    save_chart(fig, [ax], a.out)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import os
 import subprocess
 import tempfile
 
-from chart_util import pyplot
+from chart_util import pyplot, save_chart
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -69,11 +69,7 @@ def main():
     ax.set_xlabel("x (m): lit room < 0 < dark room")
     ax.set_ylabel("irradiance, % of the lit room")
     ax.set_title("Two rooms, probes 0.5 m apart: light leaking through the wall")
-    ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(a.out + ".png")
-    print("wrote %s.csv and %s.png" % (a.out, a.out))
+    save_chart(fig, [ax], a.out)
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ import subprocess
 import sys
 import tempfile
 
-from chart_util import write_csv
+from chart_util import add_reference_args, reference_missing, write_csv
 from probe_irradiance import axis_irradiance
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -59,9 +59,7 @@ def cases(reference):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--reference", default=os.environ.get(
-        "PROBEBAKE_REFERENCE_DIR", os.path.join(ROOT, "..", "shared", "reference")))
-    ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
+    add_reference_args(ap)
     ap.add_argument("--samples", type=int, default=None, help="default: probebake's default")
     ap.add_argument("--csv", default=None)
     ap.add_argument("--exact", action="store_true",
@@ -70,8 +68,7 @@ def main():
                          "(L2 plus the bands 4 and 6 it stores) reaches")
     ap.add_argument("extra", nargs="*", help="extra probebake arguments (after --)")
     a = ap.parse_args()
-    if not os.path.isdir(a.reference):
-        print("no reference folder at %s: skipped" % a.reference)
+    if reference_missing(a):
         return 77
     rows = []
     with tempfile.TemporaryDirectory() as tmp:

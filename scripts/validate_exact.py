@@ -19,18 +19,16 @@ import subprocess
 import sys
 import tempfile
 
-from compare_reference import cases, ROOT, AXES
+from chart_util import add_reference_args, reference_missing
+from compare_reference import cases, AXES
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--reference", default=os.environ.get(
-        "PROBEBAKE_REFERENCE_DIR", os.path.join(ROOT, "..", "shared", "reference")))
-    ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
+    add_reference_args(ap)
     ap.add_argument("--samples", type=int, default=65536)
     a = ap.parse_args()
-    if not os.path.isdir(a.reference):
-        print("no reference folder at %s: skipped" % a.reference)
+    if reference_missing(a):
         return 77
     print("| case | points | RMS err/peak | max err/peak | max z | our se/peak | Cycles se/peak |")
     print("|---|---:|---:|---:|---:|---:|---:|")

@@ -123,7 +123,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     ++*c.rays;
     if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
       if (c.env) {
-        const float w = c.settings.nextEvent() ? misWeight(c, dir_pdf, c.env->pdf(dir), false) : 1.0f;
+        const float w = environmentHitWeight(c, dir_pdf, dir);
         const glm::vec3 l = c.env->radiance(dir) * w;
         radiance += throughput * l;
         if (depth == 0) *first_emission = l;  // surfaces get it by their own env sampling
@@ -138,9 +138,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     const bool front = glm::dot(n, dir) < 0.0f;
     const SurfacePoint sp = c.scene.surface(hit.triangle, hit.u, hit.v);
     if ((front || m.double_sided) && m.emits()) {
-      float w = 1.0f;
-      if (c.light_sampling)
-        w = misWeight(c, dir_pdf, c.emitters.pdfSolidAngle(hit.triangle, origin, x, n), false);
+      const float w = emitterHitWeight(c, dir_pdf, hit.triangle, origin, x, n);
       radiance += throughput * sp.emission * w;
       if (depth == 0) *first_emission = sp.emission * w;
     }
@@ -150,10 +148,10 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     const glm::vec3 p = x + offsetAt(c, x) * ns;
     const glm::vec3 f = sp.albedo * kInvPiF;  // Lambertian BRDF
     const bool reflects = f.x > 0 || f.y > 0 || f.z > 0;
-    if (c.cache && depth == c.settings.cache_depth) {
+    if (c.settings.cache && depth == c.settings.cache_depth) {
       glm::vec3 direct, rest;
       if (!reflects) break;
-      if (c.cache->lookup(x, ns, &direct, &rest)) {
+      if (c.settings.cache->lookup(x, ns, &direct, &rest)) {
         radiance += throughput * f * (direct + rest);
         break;
       }
@@ -353,8 +351,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                                 env.get(),
                                 feedback.get(),
                                 settings.probe_feedback,
-                                &hint,
-                                settings.cache};
+                                &hint};
           (*out)[i] = bakeOne(ctx, positions[i], i);
           rays += local_rays;
           reporter.progress(++done, positions.size(), rays.load());

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/sampling.h"
+
 namespace probebake {
 
 EmitterTable::EmitterTable(const Scene& scene) : scene_(scene) {
@@ -40,10 +42,7 @@ EmitterTable::EmitterTable(const Scene& scene) : scene_(scene) {
 }
 
 EmitterTable::Sample EmitterTable::sample(float u0, float u1, float u2) const {
-  const size_t k = std::min<size_t>(
-      size_t(std::upper_bound(cdf_.begin(), cdf_.end(), double(u0)) - cdf_.begin()),
-      cdf_.size() - 1);
-  const uint32_t tri = triangles_[k];
+  const uint32_t tri = triangles_[pickFromCdf(cdf_, double(u0))];
   const auto& t = scene_.triangles[tri];
   const float su = std::sqrt(u1);
   const float b0 = 1.0f - su, b1 = u2 * su;

@@ -8,28 +8,6 @@
 
 namespace probebake {
 
-float SampleDims::operator()(uint32_t dim) const {
-  static const RdSequence kR3(3), kR4(4);
-  if (!ld_ || dim >= kDimBounce) return rng_.next();
-  return dim < kDimProbeEnv ? kR3.value(k_, dim, shifts_[dim])
-                            : kR4.value(k_, dim - kDimProbeEnv, shifts_[dim]);
-}
-
-float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
-  if (!c.settings.mis()) return is_light_sample ? 1.0f : 0.0f;
-  return powerHeuristic(pdf, other);
-}
-
-float offsetAt(const PathContext& c, const glm::vec3& p) {
-  return 1e-5f * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) + c.offset_floor;
-}
-
-bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance) {
-  ++*c.rays;
-  const float far = std::isinf(distance) ? INFINITY : distance * (1.0f - 1e-4f);
-  return !c.tracer.occluded(from, dir, 0.0f, far);
-}
-
 glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDims& u,
                         uint32_t dim, glm::vec3* dir, float* pdf) {
   *pdf = 0;

@@ -5,6 +5,8 @@
 // Lambertian surface point.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <glm/glm.hpp>
@@ -18,8 +20,6 @@
 
 namespace probebake {
 
-class RadianceCache;
-
 struct PathContext {
   const Scene& scene;
   const RayTracer& tracer;
@@ -32,7 +32,6 @@ struct PathContext {
   const ProbeInterpolator* feedback;  // probe feedback mode (may hold no file in pass 0)
   bool feedback_mode;
   int32_t* feedback_hint;
-  const RadianceCache* cache;  // null: full paths
 };
 
 // The random numbers of one probe sample, by dimension. With low-discrepancy sampling on,
@@ -51,7 +50,12 @@ class SampleDims {
  public:
   SampleDims(bool low_discrepancy, const float* shifts, uint64_t k, Rng& rng)
       : ld_(low_discrepancy), shifts_(shifts), k_(k), rng_(rng) {}
-  float operator()(uint32_t dim) const;
+  float operator()(uint32_t dim) const {
+    static const RdSequence kR3(3), kR4(4);
+    if (!ld_ || dim >= kDimBounce) return rng_.next();
+    return dim < kDimProbeEnv ? kR3.value(k_, dim, shifts_[dim])
+                              : kR4.value(k_, dim - kDimProbeEnv, shifts_[dim]);
+  }
 
  private:
   bool ld_;
@@ -62,17 +66,40 @@ class SampleDims {
 
 // MIS weight of a strategy with density `pdf` against one of density `other`: the power
 // heuristic, or (mis off) all weight to light sampling.
-float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample);
+inline float misWeight(const PathContext& c, float pdf, float other, bool is_light_sample) {
+  if (!c.settings.mis()) return is_light_sample ? 1.0f : 0.0f;
+  return powerHeuristic(pdf, other);
+}
+
+// The MIS weight of a BSDF- or sphere-sampled ray (density dir_pdf, from `origin`) that hits
+// emitting `triangle` (normal n) at x, against the emitter sample there; 1 when lights are
+// not sampled.
+inline float emitterHitWeight(const PathContext& c, float dir_pdf, uint32_t triangle,
+                              const glm::vec3& origin, const glm::vec3& x, const glm::vec3& n) {
+  return c.light_sampling ? misWeight(c, dir_pdf, c.emitters.pdfSolidAngle(triangle, origin, x, n), false)
+                          : 1.0f;
+}
+
+// The same for a ray that escapes along `dir` to the environment map (c.env set).
+inline float environmentHitWeight(const PathContext& c, float dir_pdf, const glm::vec3& dir) {
+  return c.settings.nextEvent() ? misWeight(c, dir_pdf, c.env->pdf(dir), false) : 1.0f;
+}
 
 inline bool emitsTowards(const Material& m, const glm::vec3& normal, const glm::vec3& dir_out) {
   return m.double_sided || glm::dot(normal, dir_out) > 0.0f;
 }
 
 // Ray offset: a few float ulps of the point's coordinates, at least the floor.
-float offsetAt(const PathContext& c, const glm::vec3& p);
+inline float offsetAt(const PathContext& c, const glm::vec3& p) {
+  return 1e-5f * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) + c.offset_floor;
+}
 
 // Unoccluded from `from` along unit `dir` up to `distance` (infinite: to the sky)? Counts a ray.
-bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance);
+inline bool visible(const PathContext& c, const glm::vec3& from, const glm::vec3& dir, float distance) {
+  ++*c.rays;
+  const float far = std::isinf(distance) ? INFINITY : distance * (1.0f - 1e-4f);
+  return !c.tracer.occluded(from, dir, 0.0f, far);
+}
 
 // One emitter sample seen from `x`: emitted radiance / pdf, the direction in *dir and the
 // solid-angle pdf in *pdf (0 when the sample is occluded or faces away). The caller applies

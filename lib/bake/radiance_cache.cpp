@@ -16,7 +16,6 @@ constexpr uint64_t kEmpty = ~uint64_t(0);
 constexpr float kInvPiF = float(kInvPi);
 constexpr uint32_t kAxisBits = 19;
 constexpr int64_t kAxisMax = (int64_t(1) << kAxisBits) - 1;
-constexpr uint64_t kMaxAreaSamples = uint64_t(1) << 21;
 
 // One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
 // that face, so the axis directions (walls, floors) sit in the middle of a bin.
@@ -38,8 +37,6 @@ struct Anchor {
   glm::vec3 p;   // offset off the surface along ns
   glm::vec3 ns;  // the side's unit normal
 };
-
-float luminance3(const glm::vec3& v) { return luminance(v.x, v.y, v.z); }
 
 }  // namespace
 
@@ -78,6 +75,11 @@ bool RadianceCache::lookup(const glm::vec3& x, const glm::vec3& ns, glm::vec3* d
   if (keys_.empty()) return false;
   const uint64_t k = key(x, ns);
   int64_t cell = find(k);
+  if (cell >= 0) {
+    *direct = direct_[size_t(cell)];
+    *rest = rest_[size_t(cell)];
+    return true;
+  }
   // A point whose own cell drew no anchor (a sliver of surface) reads a neighbour with the
   // same normal bin, in a fixed order.
   constexpr uint64_t kAxisMask = uint64_t(kAxisMax);
@@ -147,7 +149,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   }
   const uint64_t samples = std::clamp<uint64_t>(
       uint64_t(std::ceil(double(settings.anchor_density) * area / (double(cell) * cell))), 1,
-      kMaxAreaSamples);
+      kRadianceCacheMaxAreaSamples);
   const EmitterTable emitters(scene);
   std::unique_ptr<EnvironmentSampler> env;
   if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
@@ -155,7 +157,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   light_settings.estimator = Estimator::kMis;  // the cache always samples lights, with MIS
   const auto context = [&](uint64_t* rays) {
     return PathContext{scene, tracer, emitters, 1e-7f * scene.scale(), light_settings,
-                       !emitters.empty(), rays, env.get(), nullptr, false, nullptr, nullptr};
+                       !emitters.empty(), rays, env.get(), nullptr, false, nullptr};
   };
 
   struct Keyed {
@@ -171,9 +173,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
     for (size_t i = begin; i != end; ++i) {
       Rng rng(mix64(settings.seed ^ 0x5ca1ab1eULL), i);
       const double target = double(rng.next()) * area;
-      const size_t k = std::min<size_t>(size_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin()),
-                                        tris.size() - 1);
-      const uint32_t t = tris[k];
+      const uint32_t t = tris[pickFromCdf(cdf, target)];
       float u = rng.next(), v = rng.next();
       if (u + v > 1.0f) {
         u = 1.0f - u;
@@ -248,7 +248,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
           ++local;
           if (!tracer.intersect(a.p, dir, 0.0f, INFINITY, &hit)) {
             if (env && sample_direct)
-              direct += env->radiance(dir) * (misWeight(c, pdf, env->pdf(dir), false) * float(kPi));
+              direct += env->radiance(dir) * (environmentHitWeight(c, pdf, dir) * float(kPi));
             else
               rest += sky_irradiance;
             continue;
@@ -259,9 +259,8 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
           const glm::vec3 ns = front ? n : -n;
           const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
           const SurfacePoint sp = scene.surface(hit.triangle, hit.u, hit.v);
-          if (sample_direct && (front || m.double_sided) && m.emits() && !emitters.empty())
-            direct += sp.emission *
-                      (misWeight(c, pdf, emitters.pdfSolidAngle(hit.triangle, a.p, x, n), false) * float(kPi));
+          if (sample_direct && (front || m.double_sided) && m.emits())
+            direct += sp.emission * (emitterHitWeight(c, pdf, hit.triangle, a.p, x, n) * float(kPi));
           glm::vec3 d, l;
           if (cache->lookup(x, ns, &d, &l)) rest += sp.albedo * (d + l);
         }
@@ -284,7 +283,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
       } else {
         cache->rest_[ci] = pass_rest[ci];
       }
-      total += double(luminance3(pass_rest[ci]));
+      total += double(luminance(pass_rest[ci].x, pass_rest[ci].y, pass_rest[ci].z));
     }
     if (accumulating) {
       if (accumulated >= settings.accumulate) break;

@@ -53,6 +53,11 @@ struct RadianceCacheSettings {
   uint64_t seed = 0;
 };
 
+// The area samples a cache draws at most (both sides of each become an anchor candidate): its
+// build's peak memory is 2 x this x (key, index, anchor) = 80 bytes a sample.
+inline constexpr uint64_t kRadianceCacheMaxAreaSamples = uint64_t(1) << 21;
+inline constexpr uint64_t kRadianceCacheBuildBytes = kRadianceCacheMaxAreaSamples * 80;
+
 struct RadianceCacheStats {
   uint64_t cells = 0, anchors = 0, passes = 0, rays = 0;
   float cell_size = 0;      // scene units

@@ -65,6 +65,11 @@ float RdSequence::value(uint64_t k, uint32_t j, float shift) const {
   return std::min(float(v), 0.99999994f);
 }
 
+size_t pickFromCdf(const std::vector<double>& cdf, double u) {
+  return std::min<size_t>(size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
+                          cdf.size() - 1);
+}
+
 glm::vec3 uniformSphere(float u1, float u2) {
   const float z = 1.0f - 2.0f * u1;
   const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));

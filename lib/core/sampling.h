@@ -4,6 +4,7 @@
 // (seed, stable probe id), so results do not depend on thread count or scheduling.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -48,6 +49,10 @@ class RdSequence {
  private:
   std::vector<double> alpha_;
 };
+
+// The index i of the first entry of non-decreasing `cdf` above u (u in the cdf's own units),
+// by binary search; u at or beyond the last entry picks the last. Deterministic, O(log n).
+size_t pickFromCdf(const std::vector<double>& cdf, double u);
 
 // Uniform direction on the unit sphere from (u1, u2) in [0,1)^2. pdf = 1 / (4 pi).
 glm::vec3 uniformSphere(float u1, float u2);

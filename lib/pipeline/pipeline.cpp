@@ -112,8 +112,7 @@ uint64_t estimatedBakeBytes(const PipelineSettings& settings, size_t probes, siz
   const uint64_t texels = uint64_t(settings.visibility_resolution) *
                           settings.visibility_resolution;
   const uint64_t per_probe = 2304 + texels * 36;
-  // The radiance cache's build peaks at its 2^21 area samples: 2 sides x (key, index, anchor).
-  const uint64_t cache = settings.radiance_cache != RadianceCacheMode::kOff ? uint64_t(2 << 21) * 40 : 0;
+  const uint64_t cache = settings.radiance_cache != RadianceCacheMode::kOff ? kRadianceCacheBuildBytes : 0;
   return (uint64_t(160) << 20) + uint64_t(triangles) * 300 + uint64_t(probes) * per_probe + cache;
 }
 
