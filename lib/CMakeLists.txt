@@ -57,6 +57,7 @@ add_library(probebake_lib STATIC
   output/scene_view.cpp
   # pipeline/: settings, their validation, and the stages in order
   pipeline/pipeline.cpp
+  pipeline/plan_file.cpp
   pipeline/pipeline_settings.cpp
 )
 add_library(probebake::lib ALIAS probebake_lib)

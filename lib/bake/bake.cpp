@@ -352,7 +352,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                                 feedback.get(),
                                 settings.probe_feedback,
                                 &hint};
-          (*out)[i] = bakeOne(ctx, positions[i], i);
+          (*out)[i] = bakeOne(ctx, positions[i], settings.first_probe_id + i);
           rays += local_rays;
           reporter.progress(++done, positions.size(), rays.load());
         }

@@ -40,6 +40,9 @@ struct BakeSettings {
   uint32_t min_samples = 256;
   uint32_t max_samples = 16384;
   uint64_t seed = 0;
+  // Probe i of a bake draws random stream first_probe_id + i: a shard's slice of a probe set
+  // draws exactly what the whole set's bake draws for the same probes.
+  uint64_t first_probe_id = 0;
   uint32_t max_bounces = 64;  // hard cap; Russian roulette ends most paths far earlier
   uint32_t roulette_depth = 3;
   Estimator estimator = Estimator::kMis;

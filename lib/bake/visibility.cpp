@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "bake/visibility.h"
 
+#include <algorithm>
+#include <cstring>
 
 #include "core/parallel.h"
 #include "probebake/octahedral.h"
@@ -38,6 +40,41 @@ Visibility computeDepthMoments(const RayTracer& tracer, const std::vector<glm::v
                           }
                       }
                     });
+  return vis;
+}
+
+DepthMomentCache::Key DepthMomentCache::keyOf(const glm::vec3& p) {
+  Key k;
+  std::memcpy(k.data(), &p.x, sizeof(float));
+  std::memcpy(k.data() + 1, &p.y, sizeof(float));
+  std::memcpy(k.data() + 2, &p.z, sizeof(float));
+  return k;
+}
+
+void DepthMomentCache::add(const std::vector<glm::vec3>& positions, const float* maps) {
+  const size_t n = floatsPerMap();
+  for (size_t i = 0; i < positions.size(); ++i) {
+    if (!index_.emplace(keyOf(positions[i]), maps_.size() / std::max<size_t>(1, n)).second) continue;
+    maps_.insert(maps_.end(), maps + i * n, maps + (i + 1) * n);
+  }
+}
+
+Visibility DepthMomentCache::of(const std::vector<glm::vec3>& positions) {
+  std::vector<glm::vec3> missing;
+  for (const auto& p : positions)
+    if (!index_.count(keyOf(p))) missing.push_back(p);
+  if (!missing.empty()) {
+    const Visibility traced = computeDepthMoments(tracer_, missing, resolution_, max_distance_);
+    add(missing, traced.moments.data());
+  }
+  const size_t n = floatsPerMap();
+  Visibility vis;
+  vis.resolution = resolution_;
+  vis.moments.resize(positions.size() * n);
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const float* map = maps_.data() + index_.at(keyOf(positions[i])) * n;
+    std::copy(map, map + n, vis.moments.begin() + std::ptrdiff_t(i * n));
+  }
   return vis;
 }
 

@@ -5,6 +5,9 @@
 // without ray tracing, whether a point lies behind a wall from a probe (Chebyshev test).
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "bake/ray_tracer.h"
@@ -21,5 +24,36 @@ inline float visibilityDistance(const Scene& scene) { return 4.0f * scene.scale(
 // escape count as `max_distance`. Deterministic (fixed directions), parallel over probes.
 Visibility computeDepthMoments(const RayTracer& tracer, const std::vector<glm::vec3>& positions,
                                uint32_t resolution, float max_distance);
+
+// Depth moments by probe position, each map traced once: target rounds, probe priority and
+// the file ask for the same probes' maps round after round, and a sharded bake's merge starts
+// from the maps its shards traced. A map depends on its position alone, so a cached map is
+// the map the tracer would give.
+class DepthMomentCache {
+ public:
+  DepthMomentCache(const RayTracer& tracer, uint32_t resolution, float max_distance)
+      : tracer_(tracer), resolution_(resolution), max_distance_(max_distance) {}
+  uint32_t resolution() const { return resolution_; }
+  size_t floatsPerMap() const { return size_t(resolution_) * resolution_ * 2; }
+  // Maps traced elsewhere (a shard's): floatsPerMap() floats per position, in order.
+  void add(const std::vector<glm::vec3>& positions, const float* maps);
+  // The maps of `positions` in order, tracing those not cached yet.
+  Visibility of(const std::vector<glm::vec3>& positions);
+
+ private:
+  using Key = std::array<uint32_t, 3>;  // the position's bits
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      return size_t((uint64_t(k[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(k[1]) * 0xC2B2AE3D27D4EB4Full) ^
+                    (uint64_t(k[2]) * 0x165667B19E3779F9ull));
+    }
+  };
+  static Key keyOf(const glm::vec3& p);
+  const RayTracer& tracer_;
+  uint32_t resolution_;
+  float max_distance_;
+  std::unordered_map<Key, size_t, KeyHash> index_;  // position -> map number in maps_
+  std::vector<float> maps_;
+};
 
 }  // namespace probebake

@@ -19,7 +19,9 @@ constexpr uint64_t kRoundSeed = 0x7A26E7ull;  // apart from the final evaluation
 Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes,
                       const TargetSettings& settings, ProbeFile* file) {
   Visibility moments;
-  if (settings.visibility_resolution > 0)
+  if (settings.visibility_resolution > 0 && settings.moment_cache)
+    moments = settings.moment_cache->of(probes.positions);
+  else if (settings.visibility_resolution > 0)
     moments = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
                                   visibilityDistance(scene));
   PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(),

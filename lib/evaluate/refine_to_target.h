@@ -11,6 +11,7 @@
 #include "bake/bake.h"
 #include "bake/ray_tracer.h"
 #include "bake/sh_order.h"
+#include "bake/visibility.h"
 #include "core/progress.h"
 #include "core/status.h"
 #include "evaluate/end_to_end.h"
@@ -27,6 +28,7 @@ struct TargetSettings {
   uint32_t visibility_resolution = 0;  // depth maps as the file will have them
   ShOrderMode sh_order = ShOrderMode::kAuto;
   double sh_order_error = 0.01;
+  DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
 };
 
 struct TargetRound {

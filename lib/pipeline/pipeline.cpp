@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "pipeline/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -15,6 +17,7 @@
 #include "import/environment.h"
 #include "import/positions_file.h"
 #include "output/provenance.h"
+#include "pipeline/plan_file.h"
 #include "output/scene_view.h"
 #include "placement/evaluation.h"
 #include "placement/priority.h"
@@ -61,6 +64,17 @@ Status importScene(const PipelineSettings& settings, Reporter& reporter, Scene* 
   return Status::ok();
 }
 
+// The report's view of result->placed.
+void describePlacement(PipelineResult* result) {
+  const Placement& placed = result->placed;
+  result->placement = placementModeName(placed.mode);
+  result->candidates = placed.probes.size();
+  result->relocated = placed.count(ProbeStatus::kRelocated);
+  result->dropped.clear();
+  for (const auto& p : placed.probes)
+    if (!p.kept()) result->dropped.push_back(p.candidate);
+}
+
 Status placeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                   const std::vector<glm::vec3>& positions, Reporter& reporter, PipelineResult* result,
                   ProbeSet* probes) {
@@ -72,11 +86,7 @@ Status placeStage(const PipelineSettings& settings, const Scene& scene, const Ra
     reporter.warning(std::move(w));
   }
   *probes = keptProbes(placed);
-  result->placement = placementModeName(placed.mode);
-  result->candidates = placed.probes.size();
-  result->relocated = placed.count(ProbeStatus::kRelocated);
-  for (const auto& p : placed.probes)
-    if (!p.kept()) result->dropped.push_back(p.candidate);
+  describePlacement(result);
   if (placed.mode != PlacementMode::kPositions)
     reporter.stage("validity: " + std::to_string(result->candidates) + " candidates, " +
                    std::to_string(result->relocated) + " relocated out of geometry, " +
@@ -170,32 +180,52 @@ RadianceCacheMode resolveCacheMode(const PipelineSettings& settings, const Scene
              : RadianceCacheMode::kOff;
 }
 
-Status bakeStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                 const Cells& cells, Reporter& reporter, ProbeSet* probes, PipelineResult* result) {
-  BakeSettings b = probeBakeSettings(settings);
-  std::unique_ptr<RadianceCache> cache;
+// The radiance cache the probes' paths share, when the bake uses one (*cache stays null
+// otherwise). `probes` is the whole set's count, so every shard of a plan decides alike.
+Status cacheStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                  size_t probes, Reporter& reporter, std::unique_ptr<RadianceCache>* cache,
+                  BakedSlice* slice) {
+  const BakeSettings b = probeBakeSettings(settings);
   uint64_t expected = 0, paths = 0;
-  const RadianceCacheMode mode = resolveCacheMode(settings, scene, probes->size(), b, &expected, &paths);
+  const RadianceCacheMode mode = resolveCacheMode(settings, scene, probes, b, &expected, &paths);
   if (settings.radiance_cache == RadianceCacheMode::kAuto && mode == RadianceCacheMode::kOff)
     reporter.stage("radiance cache: off (auto: ~" + std::to_string(expected) +
                    " rays expected, more than " + std::to_string(paths) + " paths per probe trace)");
-  if (mode != RadianceCacheMode::kOff) {
-    const auto start = Clock::now();
-    RadianceCacheSettings cs = settings.cache;
-    cs.seed = b.seed;
-    PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, b, cs, &cache));
-    const RadianceCacheStats& st = cache->stats();
-    result->cache = st;
-    result->cache_mode = mode;
-    result->cache_seconds = secondsSince(start);
-    result->rays += st.rays;
-    reporter.stage("radiance cache: " + std::to_string(st.cells) + " cells, " +
-                   std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays in " +
-                   std::to_string(result->cache_seconds).substr(0, 5) + " s");
-    b.cache = cache.get();
-    b.cache_depth = mode == RadianceCacheMode::kHit ? 0 : 1;
+  slice->cache_mode = mode;
+  if (mode == RadianceCacheMode::kOff) return Status::ok();
+  const auto start = Clock::now();
+  RadianceCacheSettings cs = settings.cache;
+  cs.seed = b.seed;
+  PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, b, cs, cache));
+  slice->cache = (*cache)->stats();
+  slice->cache_seconds = secondsSince(start);
+  const RadianceCacheStats& st = slice->cache;
+  reporter.stage("radiance cache: " + std::to_string(st.cells) + " cells, " +
+                 std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays in " +
+                 std::to_string(slice->cache_seconds).substr(0, 5) + " s");
+  return Status::ok();
+}
+
+// Probes [slice->begin, slice->end) of `positions`, baked (with the shared cache, or none),
+// and their depth maps. Feedback passes read every probe: only a slice of all of them.
+Status sliceStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                  const std::vector<glm::vec3>& positions, const Cells& cells,
+                  const RadianceCache* cache, Reporter& reporter, BakedSlice* slice) {
+  const auto start = Clock::now();
+  BakeSettings b = probeBakeSettings(settings);
+  b.first_probe_id = slice->begin;
+  if (cache) {
+    b.cache = cache;
+    b.cache_depth = slice->cache_mode == RadianceCacheMode::kHit ? 0 : 1;
   }
-  reporter.stage("bake: " + std::to_string(probes->size()) + " probes, " +
+  const std::vector<glm::vec3> mine(positions.begin() + std::ptrdiff_t(slice->begin),
+                                    positions.begin() + std::ptrdiff_t(slice->end));
+  reporter.stage("bake: " + std::to_string(mine.size()) + " probes" +
+                 (mine.size() < positions.size()
+                      ? " (" + std::to_string(slice->begin) + ".." + std::to_string(slice->end) +
+                            " of " + std::to_string(positions.size()) + ")"
+                      : std::string()) +
+                 ", " +
                  (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
                                            std::to_string(b.max_samples) +
                                            " samples to a relative error of " +
@@ -203,31 +233,36 @@ Status bakeStage(const PipelineSettings& settings, const Scene& scene, const Ray
                                      : std::to_string(b.samples) + " samples"));
   uint64_t rays = 0;
   const Status s = settings.feedback_passes > 0
-                       ? bakeProbesWithFeedback(scene, tracer, probes->positions, cells, b,
-                                                settings.feedback_passes, reporter, &probes->baked, &rays)
-                       : bakeProbes(scene, tracer, probes->positions, b, reporter, &probes->baked, &rays);
-  result->rays += rays;
+                       ? bakeProbesWithFeedback(scene, tracer, mine, cells, b,
+                                                settings.feedback_passes, reporter, &slice->baked, &rays)
+                       : bakeProbes(scene, tracer, mine, b, reporter, &slice->baked, &rays);
+  slice->rays += rays;
   if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
-  return s;
+  slice->visibility_resolution = settings.visibility_resolution;
+  if (settings.visibility_resolution > 0) {
+    Visibility v = computeDepthMoments(tracer, mine, settings.visibility_resolution,
+                                       visibilityDistance(scene));
+    slice->moments = std::move(v.moments);
+  }
+  slice->seconds = secondsSince(start);
+  return Status::ok();
 }
 
 // Probe priority, with the held-out error of the set before it (the final set is evaluated
 // in finishFile, with the file's own depth moments).
 Status priorityStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                     const HeldOut& held_out, Reporter& reporter, ProbeSet* probes, Cells* cells,
-                     PipelineResult* result) {
+                     const HeldOut& held_out, DepthMomentCache& moment_cache, Reporter& reporter,
+                     ProbeSet* probes, Cells* cells, PipelineResult* result) {
   if (!held_out.empty()) {
     const bool vis = settings.visibility_resolution > 0;
-    const Visibility moments = vis ? computeDepthMoments(tracer, probes->positions,
-                                                         settings.visibility_resolution,
-                                                         visibilityDistance(scene))
-                                   : Visibility{};
+    const Visibility moments = vis ? moment_cache.of(probes->positions) : Visibility{};
     PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes->positions, probes->radianceSh(),
                                        vis ? &moments : nullptr, &result->evaluation_before));
   }
   PriorityResult pr;
   PB_RETURN_IF_ERROR(prioritize(scene, tracer, probeBakeSettings(settings), settings.priority,
-                                settings.visibility_resolution, reporter, probes, &pr));
+                                settings.visibility_resolution, reporter, probes, &pr,
+                                &moment_cache));
   recordPriority(pr.pruned, &result->placed, probes);
   result->rays += pr.rays;
   result->pruned = pr.pruned.size();
@@ -241,7 +276,8 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
 
 // The end-to-end target: measurement rounds that add probes where the error misses it.
 Status targetStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                   Reporter& reporter, ProbeSet* probes, Cells* cells, PipelineResult* result) {
+                   DepthMomentCache& moment_cache, Reporter& reporter, ProbeSet* probes,
+                   Cells* cells, PipelineResult* result) {
   if (!(settings.end_to_end_target > 0)) return Status::ok();
   TargetSettings t;
   t.target = settings.end_to_end_target;
@@ -249,6 +285,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.visibility_resolution = settings.visibility_resolution;
   t.sh_order = settings.sh_order;
   t.sh_order_error = settings.sh_order_error;
+  t.moment_cache = &moment_cache;
   PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, probeBakeSettings(settings), t, reporter, probes,
                                     cells, &result->target_rounds));
   recordPriority({}, &result->placed, probes);
@@ -273,15 +310,14 @@ void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Re
 
 // Depth moments, the held-out evaluation with them, the ringing window, provenance.
 Status finishFile(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                  const ProbeSet& probes, const HeldOut& held_out, Reporter& reporter,
-                  ProbeFile* file, PipelineResult* result) {
+                  const ProbeSet& probes, const HeldOut& held_out, DepthMomentCache& moment_cache,
+                  Reporter& reporter, ProbeFile* file, PipelineResult* result) {
   file->sh_half = settings.sh_half;
   assignShOrders(settings, probes, reporter, file, result);
   if (settings.visibility_resolution > 0) {
     reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
                    "^2 texels per probe");
-    file->visibility = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
-                                           visibilityDistance(scene));
+    file->visibility = moment_cache.of(probes.positions);
   }
   if (!held_out.empty()) {
     PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes.positions, probes.radianceSh(),
@@ -332,6 +368,179 @@ Status placeScene(const PipelineSettings& settings, Reporter& reporter, Pipeline
   return placeStage(settings, p->scene, *p->tracer, p->in.positions, reporter, result, &p->probes);
 }
 
+// Plan: the memory check and the cells of the placed probes (placement itself is
+// placeScene's). Cells first: a set the interpolation cannot use fails before the bake.
+Status planStage(const PipelineSettings& settings, Placed& p, Reporter& reporter,
+                 PipelineResult* result, BakePlan* plan) {
+  PB_RETURN_IF_ERROR(memoryStage(settings, p.scene, p.probes, result));
+  PB_RETURN_IF_ERROR(cellStage(probeSource(settings, result->placed), p.probes, reporter,
+                               &plan->cells, &plan->cell_report));
+  if (!settings.prioritized()) PB_RETURN_IF_ERROR(checkFinalSet(settings, p.in, p.probes));
+  plan->placed = result->placed;
+  plan->placed.warnings.clear();
+  plan->memory_estimate = result->memory_estimate;
+  return Status::ok();
+}
+
+// The probes of a plan, and its placement and cells, into the result (a merge starts here).
+void startFromPlan(const BakePlan& plan, ProbeSet* probes, PipelineResult* result) {
+  result->placed = plan.placed;
+  describePlacement(result);
+  result->cells = plan.cell_report;
+  result->memory_estimate = plan.memory_estimate;
+  *probes = keptProbes(plan.placed);
+}
+
+// Merge: the slices' probes, then every stage that reads the whole set (held-out bakes,
+// priority, target rounds, SH orders, depth maps of added probes, deringing, evaluation) and
+// the scene view.
+Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
+                  std::vector<BakedSlice> slices, Clock::time_point start, Reporter& reporter,
+                  BakeOutputs* out, PipelineResult* result) {
+  const Scene& scene = p.scene;
+  const RayTracer& tracer = *p.tracer;
+  ProbeSet& probes = p.probes;
+  DepthMomentCache moments(tracer, settings.visibility_resolution, visibilityDistance(scene));
+  probes.baked.clear();
+  probes.baked.reserve(probes.size());
+  double bake_seconds = 0;
+  for (BakedSlice& slice : slices) {
+    const std::vector<glm::vec3> at(probes.positions.begin() + std::ptrdiff_t(slice.begin),
+                                    probes.positions.begin() + std::ptrdiff_t(slice.end));
+    if (settings.visibility_resolution > 0) moments.add(at, slice.moments.data());
+    for (auto& b : slice.baked) probes.baked.push_back(std::move(b));
+    result->rays += slice.rays;
+    bake_seconds += slice.seconds;
+  }
+  if (!slices.empty()) {
+    result->cache_mode = slices[0].cache_mode;
+    result->cache = slices[0].cache;
+    result->cache_seconds = slices[0].cache_seconds;
+    if (result->cache_mode != RadianceCacheMode::kOff) result->rays += slices[0].cache.rays;
+  }
+  const auto merge_start = Clock::now();
+  HeldOut held_out;
+  PB_RETURN_IF_ERROR(
+      bakeHeldOut(scene, tracer, settings.bake, settings.evaluate_points, &held_out));
+  if (settings.prioritized()) {
+    PB_RETURN_IF_ERROR(priorityStage(settings, scene, tracer, held_out, moments, reporter, &probes,
+                                     &cells, result));
+    PB_RETURN_IF_ERROR(checkFinalSet(settings, p.in, probes));
+  }
+  PB_RETURN_IF_ERROR(targetStage(settings, scene, tracer, moments, reporter, &probes, &cells, result));
+  result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
+
+  out->file = probeFileFrom(probes, result->placed, std::move(cells));
+  PB_RETURN_IF_ERROR(
+      finishFile(settings, scene, tracer, probes, held_out, moments, reporter, &out->file, result));
+  if (!settings.debug_dir.empty()) {
+    reporter.stage("view: rendering the scene with interpolated probe lighting");
+    out->view = sceneView(scene, tracer, out->file, 480, 360,
+                          {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                           {"probebake:settings", out->file.metadata}},
+                          settings.view == ViewFrom::kSceneCamera);
+  }
+  out->reference = std::move(p.in.reference);
+  result->probes = probes.size();
+  result->counts = scene.counts;
+  result->materials = scene.materials.size() - 1;  // without the glTF default material
+  result->lights = scene.lights.size();
+  result->total_seconds = secondsSince(start);
+  return Status::ok();
+}
+
+// The plan's identity: its options and its inputs' bytes.
+Status planIdentity(const PipelineSettings& settings, BakePlan* plan) {
+  plan->args = settings.plan_args;
+  plan->settings_id = planSettingsId(settings.plan_args);
+  std::vector<std::string> inputs = {settings.scene_path, settings.positions_path, settings.env_path,
+                                     settings.reference_path};
+  inputs.insert(inputs.end(), settings.plan_inputs.begin(), settings.plan_inputs.end());
+  return hashInputFiles(inputs, &plan->inputs_id);
+}
+
+std::string shardPath(const std::string& dir, uint32_t index) {
+  return (std::filesystem::path(dir) / ("shard." + std::to_string(index) + ".bin")).string();
+}
+
+// How many slices a checkpointed bake writes: about 2048 probes each, at most 256.
+uint32_t checkpointShards(size_t probes) {
+  return uint32_t(std::clamp<size_t>((probes + 2047) / 2048, 1, 256));
+}
+
+// A checkpointed one-machine bake (settings.checkpoint_dir): the plan and each slice are
+// written there as they finish, and a bake of the same options and inputs started again
+// takes up the plan and the slices it finds.
+Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter& reporter,
+                          PipelineResult* result, BakePlan* plan, std::vector<BakedSlice>* slices) {
+  const std::string plan_path = (std::filesystem::path(settings.checkpoint_dir) / "plan.pbp").string();
+  BakePlan identity;
+  PB_RETURN_IF_ERROR(planIdentity(settings, &identity));
+  BakePlan found;
+  const bool reuse = std::filesystem::exists(plan_path) && readPlan(plan_path, &found).isOk() &&
+                     found.settings_id == identity.settings_id &&
+                     found.inputs_id == identity.inputs_id;
+  if (reuse) {
+    *plan = std::move(found);
+    reporter.stage("checkpoint: " + plan_path + " taken up (placement and cells)");
+    PB_RETURN_IF_ERROR(readInputs(settings, &p.in));
+    PB_RETURN_IF_ERROR(importScene(settings, reporter, &p.scene));
+    PB_RETURN_IF_ERROR(RayTracer::build(p.scene, &p.tracer));
+    startFromPlan(*plan, &p.probes, result);
+  } else {
+    PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &p));
+    *plan = std::move(identity);
+    PB_RETURN_IF_ERROR(planStage(settings, p, reporter, result, plan));
+    sealPlan(plan);
+    const std::vector<uint8_t> bytes = encodePlan(*plan);
+    PB_RETURN_IF_ERROR(writeAtomically(plan_path, [&](const std::string& tmp) {
+      return writeTemporary(tmp, plan_path, bytes);
+    }));
+  }
+  const uint32_t count = checkpointShards(p.probes.size());
+  std::unique_ptr<RadianceCache> cache;
+  BakedSlice shared;
+  bool cache_built = false;
+  size_t reused = 0;
+  for (uint32_t i = 0; i < count; ++i) {
+    const std::string path = shardPath(settings.checkpoint_dir, i);
+    BakedSlice slice;
+    if (std::filesystem::exists(path) && readShard(path, &slice).isOk() &&
+        slice.plan_id == plan->plan_id && slice.settings_id == plan->settings_id &&
+        slice.index == i && slice.count == count) {
+      slices->push_back(std::move(slice));
+      ++reused;
+      continue;
+    }
+    if (!cache_built) {
+      PB_RETURN_IF_ERROR(cacheStage(settings, p.scene, *p.tracer, p.probes.size(), reporter, &cache, &shared));
+      cache_built = true;
+    }
+    slice = BakedSlice{};
+    slice.plan_id = plan->plan_id;
+    slice.settings_id = plan->settings_id;
+    slice.index = i;
+    slice.count = count;
+    slice.begin = shardBegin(p.probes.size(), i, count);
+    slice.end = shardBegin(p.probes.size(), i + 1, count);
+    slice.cache_mode = shared.cache_mode;
+    slice.cache = shared.cache;
+    slice.cache_seconds = shared.cache_seconds;
+    PB_RETURN_IF_ERROR(sliceStage(settings, p.scene, *p.tracer, p.probes.positions, plan->cells,
+                                  cache.get(), reporter, &slice));
+    const std::vector<uint8_t> bytes = encodeShard(slice);
+    PB_RETURN_IF_ERROR(writeAtomically(path, [&](const std::string& tmp) {
+      return writeTemporary(tmp, path, bytes);
+    }));
+    slices->push_back(std::move(slice));
+  }
+  reporter.stage("checkpoint: " + std::to_string(reused) + " of " + std::to_string(count) +
+                 " slices taken up from " + settings.checkpoint_dir);
+  // The cache is counted once (its stats ride on every slice).
+  for (size_t i = 1; i < slices->size(); ++i) (*slices)[i].cache_seconds = 0;
+  return Status::ok();
+}
+
 }  // namespace
 
 Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, BakeOutputs* out,
@@ -340,47 +549,120 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   const auto start = Clock::now();
   const ThreadLimit limit(settings.threads);
   Placed placed;
+  BakePlan plan;
+  std::vector<BakedSlice> slices;
+  if (!settings.checkpoint_dir.empty()) {
+    PB_RETURN_IF_ERROR(checkpointedSlices(settings, placed, reporter, result, &plan, &slices));
+  } else {
+    PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
+    PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan));
+    BakedSlice all;
+    all.end = placed.probes.size();
+    std::unique_ptr<RadianceCache> cache;
+    PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.size(),
+                                  reporter, &cache, &all));
+    PB_RETURN_IF_ERROR(sliceStage(settings, placed.scene, *placed.tracer, placed.probes.positions,
+                                  plan.cells, cache.get(), reporter, &all));
+    slices.push_back(std::move(all));
+  }
+  result->cells = plan.cell_report;
+  return mergeStage(settings, placed, std::move(plan.cells), std::move(slices), start, reporter, out,
+                    result);
+}
+
+Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* plan,
+                PipelineResult* result) {
+  *result = PipelineResult{};
+  PB_RETURN_IF_ERROR(validateSettings(settings));
+  if (settings.feedback_passes > 0)
+    return {ErrorCode::kUsage, "probe feedback passes read every probe at once: a sharded bake "
+                               "cannot use them"};
+  const ThreadLimit limit(settings.threads);
+  Placed placed;
+  *plan = BakePlan{};
+  PB_RETURN_IF_ERROR(planIdentity(settings, plan));
   PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
-  Inputs& in = placed.in;
-  const Scene& scene = placed.scene;
-  const std::unique_ptr<RayTracer>& tracer = placed.tracer;
-  ProbeSet& probes = placed.probes;
-  PB_RETURN_IF_ERROR(memoryStage(settings, scene, probes, result));
-  // Cells first: a probe set the interpolation cannot use fails before the expensive bake.
-  Cells cells;
-  PB_RETURN_IF_ERROR(cellStage(probeSource(settings, result->placed), probes, reporter, &cells,
-                               &result->cells));
-  if (!settings.prioritized()) PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
-
-  const auto bake_start = Clock::now();
-  PB_RETURN_IF_ERROR(bakeStage(settings, scene, *tracer, cells, reporter, &probes, result));
-  HeldOut held_out;
-  PB_RETURN_IF_ERROR(
-      bakeHeldOut(scene, *tracer, settings.bake, settings.evaluate_points, &held_out));
-  if (settings.prioritized()) {
-    PB_RETURN_IF_ERROR(priorityStage(settings, scene, *tracer, held_out, reporter, &probes, &cells, result));
-    PB_RETURN_IF_ERROR(checkFinalSet(settings, in, probes));
-  }
-  PB_RETURN_IF_ERROR(targetStage(settings, scene, *tracer, reporter, &probes, &cells, result));
-  result->bake_seconds = secondsSince(bake_start);
-
-  out->file = probeFileFrom(probes, result->placed, std::move(cells));
-  PB_RETURN_IF_ERROR(
-      finishFile(settings, scene, *tracer, probes, held_out, reporter, &out->file, result));
-  if (!settings.debug_dir.empty()) {
-    reporter.stage("view: rendering the scene with interpolated probe lighting");
-    out->view = sceneView(scene, *tracer, out->file, 480, 360,
-                          {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
-                           {"probebake:settings", out->file.metadata}},
-                          settings.view == ViewFrom::kSceneCamera);
-  }
-  out->reference = std::move(in.reference);
-  result->probes = probes.size();
-  result->counts = scene.counts;
-  result->materials = scene.materials.size() - 1;  // without the glTF default material
-  result->lights = scene.lights.size();
-  result->total_seconds = secondsSince(start);
+  PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, plan));
+  plan->cwd = std::filesystem::current_path().string();
+  sealPlan(plan);
   return Status::ok();
+}
+
+Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_t index,
+                 uint32_t count, Reporter& reporter, BakedSlice* slice) {
+  *slice = BakedSlice{};
+  const ThreadLimit limit(settings.threads);
+  Scene scene;
+  PB_RETURN_IF_ERROR(importScene(settings, reporter, &scene));
+  std::unique_ptr<RayTracer> tracer;
+  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+  const ProbeSet probes = keptProbes(plan.placed);
+  slice->plan_id = plan.plan_id;
+  slice->settings_id = plan.settings_id;
+  slice->index = index;
+  slice->count = count;
+  slice->begin = shardBegin(probes.size(), index, count);
+  slice->end = shardBegin(probes.size(), index + 1, count);
+  std::unique_ptr<RadianceCache> cache;
+  PB_RETURN_IF_ERROR(cacheStage(settings, scene, *tracer, probes.size(), reporter, &cache, slice));
+  return sliceStage(settings, scene, *tracer, probes.positions, plan.cells, cache.get(), reporter, slice);
+}
+
+Status checkShards(const std::string& plan_path, const BakePlan& plan,
+                   const std::vector<std::string>& paths, const std::vector<BakedSlice>& shards) {
+  if (shards.empty()) return {ErrorCode::kUsage, plan_path + ": no shard files to merge"};
+  const uint32_t count = shards[0].count;
+  std::vector<size_t> seen(count, SIZE_MAX);
+  const size_t probes = plan.probes();
+  for (size_t k = 0; k < shards.size(); ++k) {
+    const BakedSlice& s = shards[k];
+    if (s.settings_id != plan.settings_id)
+      return {ErrorCode::kBadInput, paths[k] + ": baked with other settings than " + plan_path};
+    if (s.plan_id != plan.plan_id)
+      return {ErrorCode::kBadInput, paths[k] + ": from another plan than " + plan_path +
+                                        " (another scene, placement or cells)"};
+    if (s.count != count)
+      return {ErrorCode::kBadInput, paths[k] + ": a shard of " + std::to_string(s.count) +
+                                        ", but " + paths[0] + " is a shard of " + std::to_string(count)};
+    if (s.begin != shardBegin(probes, s.index, count) || s.end != shardBegin(probes, s.index + 1, count))
+      return {ErrorCode::kBadInput, paths[k] + ": its probes are not shard " + std::to_string(s.index) +
+                                        " of " + std::to_string(count) + " of " + plan_path};
+    if (seen[s.index] != SIZE_MAX)
+      return {ErrorCode::kBadInput, paths[k] + ": shard " + std::to_string(s.index) + " of " +
+                                        std::to_string(count) + " again (also " + paths[seen[s.index]] + ")"};
+    seen[s.index] = k;
+  }
+  for (uint32_t i = 0; i < count; ++i)
+    if (seen[i] == SIZE_MAX)
+      return {ErrorCode::kBadInput, plan_path + ": shard " + std::to_string(i) + " of " +
+                                        std::to_string(count) + " is missing"};
+  return Status::ok();
+}
+
+Status mergeShards(const PipelineSettings& settings, const std::string& plan_path, BakePlan plan,
+                   const std::vector<std::string>& shard_paths, Reporter& reporter,
+                   PipelineResult* result) {
+  *result = PipelineResult{};
+  const auto start = Clock::now();
+  PB_RETURN_IF_ERROR(validateSettings(settings));
+  std::vector<BakedSlice> shards(shard_paths.size());
+  for (size_t k = 0; k < shard_paths.size(); ++k) PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k]));
+  PB_RETURN_IF_ERROR(checkShards(plan_path, plan, shard_paths, shards));
+  std::sort(shards.begin(), shards.end(),
+            [](const BakedSlice& a, const BakedSlice& b) { return a.index < b.index; });
+  for (size_t i = 1; i < shards.size(); ++i) shards[i].cache_seconds = 0;
+  reporter.stage("merge: " + std::to_string(shards.size()) + " shards of " +
+                 std::to_string(plan.probes()) + " probes");
+  const ThreadLimit limit(settings.threads);
+  Placed placed;
+  PB_RETURN_IF_ERROR(readInputs(settings, &placed.in));
+  PB_RETURN_IF_ERROR(importScene(settings, reporter, &placed.scene));
+  PB_RETURN_IF_ERROR(RayTracer::build(placed.scene, &placed.tracer));
+  startFromPlan(plan, &placed.probes, result);
+  BakeOutputs out;
+  PB_RETURN_IF_ERROR(mergeStage(settings, placed, std::move(plan.cells), std::move(shards), start,
+                                reporter, &out, result));
+  return writeOutputs(settings, std::move(out), reporter, result);
 }
 
 Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out) {

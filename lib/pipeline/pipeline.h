@@ -12,6 +12,7 @@
 #include "output/outputs.h"
 #include "pipeline/pipeline_result.h"
 #include "pipeline/pipeline_settings.h"
+#include "pipeline/plan_file.h"
 
 namespace probebake {
 
@@ -22,6 +23,27 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
 // Validates the settings, bakes, and writes the outputs atomically: either every output is
 // replaced, or none is touched.
 Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result);
+
+// A sharded bake (README "Sharded bakes"), the one-machine bake in three steps that may run
+// on different machines and give the same probe file:
+//  - planBake: import, placement and cells, once; settings.plan_args and plan_inputs give
+//    the plan its identity.
+//  - bakeShard: shard `index` of `count` of the plan's probes (the radiance cache, the paths,
+//    their depth maps); settings are the plan's.
+//  - mergeShards: checks that the shards are the plan's, all of them and each once, then runs
+//    what reads the whole set (held-out bakes, priority, target rounds, SH orders, depth maps
+//    of added probes, deringing, evaluation) and writes the outputs.
+Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* plan,
+                PipelineResult* result);
+Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_t index,
+                 uint32_t count, Reporter& reporter, BakedSlice* slice);
+// Each refusal (kBadInput) names the shard file: other settings, another plan, another split,
+// twice the same shard; or the plan when a shard is missing.
+Status checkShards(const std::string& plan_path, const BakePlan& plan,
+                   const std::vector<std::string>& paths, const std::vector<BakedSlice>& shards);
+Status mergeShards(const PipelineSettings& settings, const std::string& plan_path, BakePlan plan,
+                   const std::vector<std::string>& shard_paths, Reporter& reporter,
+                   PipelineResult* result);
 
 // `--dry-run`: what a bake of these settings would take, from the placement alone plus a
 // short calibration bake of a few of its probes on this machine. Writes nothing.

@@ -79,6 +79,13 @@ struct PipelineSettings {
   // `hit` (at the first hit, direct light included).
   RadianceCacheMode radiance_cache = RadianceCacheMode::kAuto;
   RadianceCacheSettings cache;
+  // A checkpointed bake (README "Sharded bakes"): the plan and the baked slices are written to
+  // this folder as they finish, and the same bake started again takes them up. Empty: none.
+  std::string checkpoint_dir;
+  // A plan's identity (sharded bakes and checkpoints): the bake's options as given, and input
+  // files beyond the scene, positions, environment and reference (a --config file).
+  std::vector<std::string> plan_args;
+  std::vector<std::string> plan_inputs;
 
   bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
 };

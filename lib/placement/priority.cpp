@@ -123,14 +123,16 @@ Status leaveOneOut(const std::vector<glm::vec3>& positions, const std::vector<Sh
 
 Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                   const PrioritySettings& settings, uint32_t visibility_resolution,
-                  Reporter& reporter, ProbeSet* probes, PriorityResult* result) {
+                  Reporter& reporter, ProbeSet* probes, PriorityResult* result,
+                  DepthMomentCache* moment_cache) {
   *result = PriorityResult{};
   const double floor = irradianceDifferenceFloor(probes->radianceSh());
   const bool vis = visibility_resolution > 0;
   auto momentsOf = [&] {
-    return vis ? computeDepthMoments(tracer, probes->positions, visibility_resolution,
-                                     visibilityDistance(scene))
-               : Visibility{};
+    if (!vis) return Visibility{};
+    if (moment_cache) return moment_cache->of(probes->positions);
+    return computeDepthMoments(tracer, probes->positions, visibility_resolution,
+                               visibilityDistance(scene));
   };
 
   // Prune: leave-one-out through the tetrahedral interpolation of each probe's star (the

@@ -12,6 +12,7 @@
 
 #include "bake/bake.h"
 #include "bake/ray_tracer.h"
+#include "bake/visibility.h"
 #include "core/progress.h"
 #include "core/status.h"
 #include "import/scene.h"
@@ -50,6 +51,7 @@ struct PriorityResult {
 // `visibility_resolution` (0: barycentric weights only).
 Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                   const PrioritySettings& settings, uint32_t visibility_resolution,
-                  Reporter& reporter, ProbeSet* probes, PriorityResult* result);
+                  Reporter& reporter, ProbeSet* probes, PriorityResult* result,
+                  DepthMomentCache* moment_cache = nullptr);
 
 }  // namespace probebake

@@ -1,0 +1,372 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "pipeline/plan_file.h"
+
+#include <cstring>
+#include <fstream>
+#include <type_traits>
+
+#include "core/atomic_file.h"
+#include "probebake/crc32c.h"
+
+namespace probebake {
+namespace {
+
+constexpr char kPlanMagic[8] = {'P', 'B', 'P', 'L', 'A', 'N', '\r', '\n'};
+constexpr char kShardMagic[8] = {'P', 'B', 'S', 'H', 'A', 'R', 'D', '\n'};
+constexpr uint32_t kFormat = 1;
+constexpr const char* kTool = "probebake " PROBEBAKE_VERSION;
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  template <class T>
+  void putVector(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    put(uint64_t(v.size()));
+    const auto* p = reinterpret_cast<const uint8_t*>(v.data());
+    bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
+  }
+  void putString(const std::string& s) {
+    put(uint64_t(s.size()));
+    bytes_.insert(bytes_.end(), s.begin(), s.end());
+  }
+  // The checksum over everything before it, last.
+  std::vector<uint8_t> finish() {
+    put(crc32c(bytes_.data(), bytes_.size()));
+    return std::move(bytes_);
+  }
+  std::vector<uint8_t>& bytes() { return bytes_; }
+
+ private:
+  std::vector<uint8_t> bytes_;
+};
+
+// Reads until the first fault; ok() says whether every read was inside the bytes.
+class Reader {
+ public:
+  Reader(const uint8_t* data, size_t size) : data_(data), size_(size) {}
+  template <class T>
+  T get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    T v{};
+    if (!take(sizeof(T))) return v;
+    std::memcpy(&v, data_ + at_ - sizeof(T), sizeof(T));
+    return v;
+  }
+  template <class T>
+  void getVector(std::vector<T>* v) {
+    const uint64_t n = get<uint64_t>();
+    if (!ok_ || n > (size_ - at_) / sizeof(T)) {
+      ok_ = false;
+      return;
+    }
+    v->resize(size_t(n));
+    std::memcpy(v->data(), data_ + at_, size_t(n) * sizeof(T));
+    at_ += size_t(n) * sizeof(T);
+  }
+  std::string getString() {
+    std::vector<char> chars;
+    getVector(&chars);
+    return std::string(chars.begin(), chars.end());
+  }
+  bool ok() const { return ok_; }
+  bool atEnd() const { return at_ == size_; }
+
+ private:
+  bool take(size_t n) {
+    if (!ok_ || n > size_ - at_) return ok_ = false;
+    at_ += n;
+    return true;
+  }
+  const uint8_t* data_;
+  size_t size_, at_ = 0;
+  bool ok_ = true;
+};
+
+void putHeader(Writer& w, const char (&magic)[8]) {
+  for (char c : magic) w.put(c);
+  w.put(kFormat);
+  w.putString(kTool);
+}
+
+// The magic, the format, the checksum and the build: the faults a file can have before its
+// contents are read.
+Status checkHeader(const std::string& path, const std::vector<uint8_t>& bytes,
+                   const char (&magic)[8], const char* kind, Reader* r) {
+  if (bytes.size() < 8 + 4 + 4 || std::memcmp(bytes.data(), magic, 8) != 0)
+    return {ErrorCode::kBadInput, path + ": not a probebake " + std::string(kind) + " file"};
+  uint32_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 4, 4);
+  if (crc32c(bytes.data(), bytes.size() - 4) != stored)
+    return {ErrorCode::kBadInput,
+            path + ": the " + std::string(kind) + " file is truncated or corrupt (checksum mismatch)"};
+  for (int i = 0; i < 8; ++i) r->get<char>();
+  const uint32_t format = r->get<uint32_t>();
+  const std::string tool = r->getString();
+  if (format != kFormat || tool != kTool)
+    return {ErrorCode::kBadInput, path + ": written by " + tool + ", not by this " + kTool +
+                                      ": re-run it with this build"};
+  return Status::ok();
+}
+
+void putPlacement(Writer& w, const Placement& p) {
+  w.put(uint8_t(p.mode));
+  w.put(p.spacing);
+  w.put(uint64_t(p.probes.size()));
+  for (const PlacedProbe& q : p.probes) {
+    w.put(q.candidate);
+    w.put(q.position);
+    w.put(q.spacing);
+    w.put(uint8_t(q.source));
+    w.put(uint8_t(q.status));
+    w.put(q.backface_share);
+    w.put(q.origin);
+  }
+}
+
+void getPlacement(Reader& r, Placement* p) {
+  p->mode = PlacementMode(r.get<uint8_t>());
+  p->spacing = r.get<float>();
+  const uint64_t n = r.get<uint64_t>();
+  p->probes.clear();
+  for (uint64_t i = 0; i < n && r.ok(); ++i) {
+    PlacedProbe q;
+    q.candidate = r.get<glm::vec3>();
+    q.position = r.get<glm::vec3>();
+    q.spacing = r.get<float>();
+    q.source = ProbeSource(r.get<uint8_t>());
+    q.status = ProbeStatus(r.get<uint8_t>());
+    q.backface_share = r.get<float>();
+    q.origin = r.get<uint32_t>();
+    p->probes.push_back(q);
+  }
+}
+
+void putCells(Writer& w, const Cells& c, const CellReport& report) {
+  w.put(c.dimension);
+  w.putVector(c.vertices);
+  w.putVector(c.neighbours);
+  w.putVector(c.hull.vertices);
+  w.putVector(c.hull.neighbours);
+  w.putVector(c.hull.inner);
+  w.putVector(c.hull.normals);
+  w.put(report.dimension);
+  w.put(report.slivers);
+  w.put(report.unused_probes);
+}
+
+void getCells(Reader& r, Cells* c, CellReport* report) {
+  c->dimension = r.get<uint32_t>();
+  r.getVector(&c->vertices);
+  r.getVector(&c->neighbours);
+  r.getVector(&c->hull.vertices);
+  r.getVector(&c->hull.neighbours);
+  r.getVector(&c->hull.inner);
+  r.getVector(&c->hull.normals);
+  report->dimension = r.get<uint32_t>();
+  report->slivers = r.get<uint64_t>();
+  report->unused_probes = r.get<uint64_t>();
+}
+
+// The plan's contents after its header and ids: what plan_id covers.
+void putPlanBody(Writer& w, const BakePlan& plan) {
+  w.putString(plan.cwd);
+  w.put(uint64_t(plan.args.size()));
+  for (const auto& a : plan.args) w.putString(a);
+  putPlacement(w, plan.placed);
+  putCells(w, plan.cells, plan.cell_report);
+  w.put(plan.memory_estimate);
+}
+
+}  // namespace
+
+size_t BakePlan::probes() const {
+  size_t n = 0;
+  for (const auto& p : placed.probes) n += p.kept();
+  return n;
+}
+
+uint64_t hashBytes(const void* data, size_t size, uint64_t h) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 0x100000001B3ull;
+  return h;
+}
+
+uint64_t planSettingsId(const std::vector<std::string>& args) {
+  uint64_t h = hashBytes(kTool, std::strlen(kTool));
+  for (const auto& a : args) {
+    const uint64_t n = a.size();
+    h = hashBytes(&n, sizeof n, h);
+    h = hashBytes(a.data(), a.size(), h);
+  }
+  return h;
+}
+
+Status hashInputFiles(const std::vector<std::string>& paths, uint64_t* id) {
+  uint64_t h = hashBytes("inputs", 6);
+  std::vector<char> buffer(1 << 20);
+  for (const auto& path : paths) {
+    h = hashBytes(path.empty() ? "-" : "+", 1, h);
+    if (path.empty()) continue;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return {ErrorCode::kIo, path + ": cannot open to hash its bytes"};
+    while (in) {
+      in.read(buffer.data(), std::streamsize(buffer.size()));
+      h = hashBytes(buffer.data(), size_t(in.gcount()), h);
+    }
+    if (in.bad()) return {ErrorCode::kIo, path + ": read failed while hashing its bytes"};
+  }
+  *id = h;
+  return Status::ok();
+}
+
+void sealPlan(BakePlan* plan) {
+  plan->tool = kTool;
+  Writer w;
+  w.put(plan->settings_id);
+  w.put(plan->inputs_id);
+  putPlanBody(w, *plan);
+  plan->plan_id = hashBytes(w.bytes().data(), w.bytes().size());
+}
+
+std::vector<uint8_t> encodePlan(const BakePlan& plan) {
+  Writer w;
+  putHeader(w, kPlanMagic);
+  w.put(plan.settings_id);
+  w.put(plan.inputs_id);
+  w.put(plan.plan_id);
+  putPlanBody(w, plan);
+  return w.finish();
+}
+
+Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, BakePlan* plan) {
+  *plan = BakePlan{};
+  Reader r(bytes.data(), bytes.size() - std::min<size_t>(4, bytes.size()));
+  PB_RETURN_IF_ERROR(checkHeader(path, bytes, kPlanMagic, "plan", &r));
+  plan->tool = kTool;
+  plan->settings_id = r.get<uint64_t>();
+  plan->inputs_id = r.get<uint64_t>();
+  plan->plan_id = r.get<uint64_t>();
+  plan->cwd = r.getString();
+  const uint64_t args = r.get<uint64_t>();
+  for (uint64_t i = 0; i < args && r.ok(); ++i) plan->args.push_back(r.getString());
+  getPlacement(r, &plan->placed);
+  getCells(r, &plan->cells, &plan->cell_report);
+  plan->memory_estimate = r.get<uint64_t>();
+  if (!r.ok() || !r.atEnd())
+    return {ErrorCode::kBadInput, path + ": the plan file's contents do not parse"};
+  const uint64_t stored = plan->plan_id;
+  sealPlan(plan);
+  if (plan->plan_id != stored)
+    return {ErrorCode::kBadInput, path + ": the plan file's id does not match its contents"};
+  return Status::ok();
+}
+
+std::vector<uint8_t> encodeShard(const BakedSlice& s) {
+  Writer w;
+  putHeader(w, kShardMagic);
+  w.put(s.plan_id);
+  w.put(s.settings_id);
+  w.put(s.index);
+  w.put(s.count);
+  w.put(s.begin);
+  w.put(s.end);
+  w.put(uint8_t(s.cache_mode));
+  w.put(s.cache.cells);
+  w.put(s.cache.anchors);
+  w.put(s.cache.passes);
+  w.put(s.cache.rays);
+  w.put(s.cache.cell_size);
+  w.put(s.cache.tail_estimate);
+  w.put(s.cache_seconds);
+  w.put(s.seconds);
+  w.put(s.rays);
+  w.put(uint64_t(s.baked.size()));
+  for (const ProbeBake& b : s.baked) {
+    w.put(b.radiance_sh);
+    w.put(b.radiance_sh_stderr);
+    w.put(b.reflected_sh);
+    w.put(b.stats);
+    w.putVector(b.irradiance);
+    w.putVector(b.irradiance_stderr);
+    w.put(b.high);
+    w.put(b.high_stderr);
+  }
+  w.put(s.visibility_resolution);
+  w.putVector(s.moments);
+  return w.finish();
+}
+
+Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* s) {
+  *s = BakedSlice{};
+  Reader r(bytes.data(), bytes.size() - std::min<size_t>(4, bytes.size()));
+  PB_RETURN_IF_ERROR(checkHeader(path, bytes, kShardMagic, "shard", &r));
+  s->plan_id = r.get<uint64_t>();
+  s->settings_id = r.get<uint64_t>();
+  s->index = r.get<uint32_t>();
+  s->count = r.get<uint32_t>();
+  s->begin = r.get<uint64_t>();
+  s->end = r.get<uint64_t>();
+  s->cache_mode = RadianceCacheMode(r.get<uint8_t>());
+  s->cache.cells = r.get<uint64_t>();
+  s->cache.anchors = r.get<uint64_t>();
+  s->cache.passes = r.get<uint64_t>();
+  s->cache.rays = r.get<uint64_t>();
+  s->cache.cell_size = r.get<float>();
+  s->cache.tail_estimate = r.get<float>();
+  s->cache_seconds = r.get<double>();
+  s->seconds = r.get<double>();
+  s->rays = r.get<uint64_t>();
+  const uint64_t n = r.get<uint64_t>();
+  if (!r.ok() || s->end < s->begin || n != s->end - s->begin ||
+      n > bytes.size() / (3 * sizeof(ShRgb)))
+    return {ErrorCode::kBadInput, path + ": the shard file's contents do not parse"};
+  s->baked.resize(size_t(n));
+  for (ProbeBake& b : s->baked) {
+    b.radiance_sh = r.get<ShRgb>();
+    b.radiance_sh_stderr = r.get<ShRgb>();
+    b.reflected_sh = r.get<ShRgb>();
+    b.stats = r.get<ProbeStats>();
+    r.getVector(&b.irradiance);
+    r.getVector(&b.irradiance_stderr);
+    b.high = r.get<ShHighRgb>();
+    b.high_stderr = r.get<ShHighRgb>();
+    if (!r.ok()) break;
+  }
+  s->visibility_resolution = r.get<uint32_t>();
+  r.getVector(&s->moments);
+  if (!r.ok() || !r.atEnd() || s->index >= s->count ||
+      s->moments.size() != size_t(n) * s->visibility_resolution * s->visibility_resolution * 2)
+    return {ErrorCode::kBadInput, path + ": the shard file's contents do not parse"};
+  return Status::ok();
+}
+
+namespace {
+std::string notOfKind(const char (&magic)[8], const char* kind, const uint8_t* head, size_t n) {
+  if (n >= 8 && std::memcmp(head, magic, 8) == 0) return "";
+  return std::string("not a probebake ") + kind + " file";
+}
+}  // namespace
+
+Status readPlan(const std::string& path, BakePlan* plan) {
+  std::vector<uint8_t> bytes;
+  PB_RETURN_IF_ERROR(readFile(path, &bytes, 8, [](const uint8_t* h, size_t n) {
+    return notOfKind(kPlanMagic, "plan", h, n);
+  }));
+  return decodePlan(path, bytes, plan);
+}
+
+Status readShard(const std::string& path, BakedSlice* shard) {
+  std::vector<uint8_t> bytes;
+  PB_RETURN_IF_ERROR(readFile(path, &bytes, 8, [](const uint8_t* h, size_t n) {
+    return notOfKind(kShardMagic, "shard", h, n);
+  }));
+  return decodeShard(path, bytes, shard);
+}
+
+}  // namespace probebake

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The working files of a sharded bake (README "Sharded bakes"). A plan holds what placement
+// and cells decided, once; a shard holds one slice of the plan's probes, baked, with their
+// depth maps. They are probebake's own files between its verbs, not for engines: a shard is
+// merged only into the plan it came from, baked by the same build with the same options, and
+// each file ends in a CRC-32C of its bytes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bake/bake.h"
+#include "bake/radiance_cache.h"
+#include "cells/tetrahedralize.h"
+#include "core/status.h"
+#include "placement/placement.h"
+#include "probebake/probe_file.h"
+
+namespace probebake {
+
+struct BakePlan {
+  std::string tool;           // the build that wrote it ("probebake <version>")
+  uint64_t settings_id = 0;   // the build and the bake's options (planSettingsId)
+  uint64_t inputs_id = 0;     // the bytes of the scene, positions and environment files
+  uint64_t plan_id = 0;       // all of the above, the placement and the cells
+  std::string cwd;            // where the plan ran: relative paths in `args` start there
+  std::vector<std::string> args;  // the bake's options, as given
+  Placement placed;           // warnings are not kept: the plan printed them
+  Cells cells;
+  CellReport cell_report;
+  uint64_t memory_estimate = 0;
+  size_t probes() const;      // kept candidates: the probes the shards bake
+};
+
+// One slice [begin, end) of a plan's probes, baked.
+struct BakedSlice {
+  uint64_t plan_id = 0, settings_id = 0;
+  uint32_t index = 0, count = 1;  // shard index of count
+  uint64_t begin = 0, end = 0;
+  RadianceCacheMode cache_mode = RadianceCacheMode::kOff;
+  RadianceCacheStats cache;
+  double cache_seconds = 0, seconds = 0;
+  uint64_t rays = 0;
+  std::vector<ProbeBake> baked;   // end - begin
+  uint32_t visibility_resolution = 0;
+  std::vector<float> moments;     // the depth maps of the slice's probes (Visibility layout)
+};
+
+// The probes of shard `index` of `count` over `probes`: [probes * index / count, ...).
+inline uint64_t shardBegin(uint64_t probes, uint32_t index, uint32_t count) {
+  return probes * index / count;
+}
+
+uint64_t hashBytes(const void* data, size_t size, uint64_t h = 0xCBF29CE484222325ull);
+uint64_t planSettingsId(const std::vector<std::string>& args);
+// The inputs' bytes (files that do not exist hash as absent); kIo when one cannot be read.
+Status hashInputFiles(const std::vector<std::string>& paths, uint64_t* id);
+// Sets plan->plan_id from the rest of the plan.
+void sealPlan(BakePlan* plan);
+
+std::vector<uint8_t> encodePlan(const BakePlan& plan);
+std::vector<uint8_t> encodeShard(const BakedSlice& shard);
+// Errors (kBadInput) name `path`: not a plan / shard, truncated, corrupt, another build.
+Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, BakePlan* plan);
+Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* shard);
+Status readPlan(const std::string& path, BakePlan* plan);
+Status readShard(const std::string& path, BakedSlice* shard);
+
+}  // namespace probebake
