@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_executable(probebake probebake/main.cpp probebake/bake_options.cpp probebake/info.cpp probebake/sample.cpp
-  probebake/compare.cpp probebake/evaluate.cpp probebake/export.cpp)
+  probebake/compare.cpp probebake/evaluate.cpp probebake/export.cpp probebake/shards.cpp)
 target_link_libraries(probebake PRIVATE probebake::lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(probebake PRIVATE ${PROBEBAKE_WARNINGS})
 install(TARGETS probebake RUNTIME DESTINATION bin)

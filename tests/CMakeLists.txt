@@ -59,6 +59,11 @@ add_test(NAME probe_set_stability
 add_test(NAME kill_during_write
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 
+# Sharded bakes: plan + shards + merge equal the one-machine bake for any N; merge refusals;
+# a killed shard and a killed checkpointed bake resumed.
+add_test(NAME sharded_bake
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shard_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
 # Optional: real public scenes from the team's shared folder (absent in clones elsewhere).
 # Skips (exit 77) unless PROBEBAKE_SHARED_DIR or a sibling "shared" folder exists.
 # Every JSON document the CLI writes against docs/schemas.

@@ -169,6 +169,9 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "L2 may leave before band 4 is stored")
       ->default_val(s.sh_order_error)
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--checkpoint", s.checkpoint_dir,
+                 "write the plan and each baked slice to this folder as they finish; the same "
+                 "bake started again takes them up (README \"Sharded bakes\")");
   app.add_option("--report", s.report_path,
                  "write a JSON report: scene counts, warnings, per-probe samples and error");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");

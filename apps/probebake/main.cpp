@@ -33,7 +33,10 @@ constexpr const char* kAbout =
     "  probebake sample probes.bin --at x,y,z [--normal nx,ny,nz] [--json]\n"
     "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n"
     "  probebake evaluate probes.bin scene.gltf [--points FILE] [--json F] [--csv F]\n"
-    "  probebake export probes.bin --to unity|godot|json -o OUT\n";
+    "  probebake export probes.bin --to unity|godot|json -o OUT\n"
+    "  probebake plan scene.gltf -o plan.pbp [options]   (a sharded bake: README)\n"
+    "  probebake bake-shard plan.pbp --shard I/N -o shard.I.bin\n"
+    "  probebake merge plan.pbp shard.*.bin -o probes.bin\n";
 
 // --dry-run: the estimate as one JSON document on stdout (docs/schemas/dryrun.schema.json).
 int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter& reporter) {
@@ -76,6 +79,9 @@ int run(int argc, char** argv) {
   if (verb == "compare") return runCompareVerb(argc - 1, argv + 1);
   if (verb == "evaluate") return runEvaluateVerb(argc - 1, argv + 1);
   if (verb == "export") return runExportVerb(argc - 1, argv + 1);
+  if (verb == "plan") return runPlanVerb(argc - 1, argv + 1);
+  if (verb == "bake-shard") return runBakeShardVerb(argc - 1, argv + 1);
+  if (verb == "merge") return runMergeVerb(argc - 1, argv + 1);
 
   CLI::App app{kAbout, "probebake"};
   app.set_version_flag("--version", "probebake " PROBEBAKE_VERSION);
@@ -84,6 +90,9 @@ int run(int argc, char** argv) {
   if (const auto stop = parseCommandLine(app, argc, argv, "")) return *stop;
   std::string error;
   if (!finishBakeOptions(&cl, &error)) return usageError("", error);
+  cl.settings.plan_args = planArgs(argc, argv);
+  if (!app.get_option("--config")->empty())
+    cl.settings.plan_inputs.push_back(app.get_option("--config")->as<std::string>());
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   cl.settings.bake.cancel = &g_interrupted;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "probebake/probe_file.h"
 
@@ -17,5 +18,11 @@ int runSampleVerb(int argc, char** argv);
 int runCompareVerb(int argc, char** argv);
 int runEvaluateVerb(int argc, char** argv);
 int runExportVerb(int argc, char** argv);
+int runPlanVerb(int argc, char** argv);
+int runBakeShardVerb(int argc, char** argv);
+int runMergeVerb(int argc, char** argv);
+
+// A bake's options minus those that say where it writes or how it talks: a plan's identity.
+std::vector<std::string> planArgs(int argc, char** argv);
 
 }  // namespace probebake

@@ -452,7 +452,11 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
 // The plan's identity: its options and its inputs' bytes.
 Status planIdentity(const PipelineSettings& settings, BakePlan* plan) {
   plan->args = settings.plan_args;
-  plan->settings_id = planSettingsId(settings.plan_args);
+  // The scene is an input, not a setting: a plan of other scene bytes is another plan.
+  std::vector<std::string> options = settings.plan_args;
+  const auto scene = std::find(options.begin(), options.end(), settings.scene_path);
+  if (scene != options.end()) options.erase(scene);
+  plan->settings_id = planSettingsId(options);
   std::vector<std::string> inputs = {settings.scene_path, settings.positions_path, settings.env_path,
                                      settings.reference_path};
   inputs.insert(inputs.end(), settings.plan_inputs.begin(), settings.plan_inputs.end());
@@ -473,6 +477,10 @@ uint32_t checkpointShards(size_t probes) {
 // takes up the plan and the slices it finds.
 Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter& reporter,
                           PipelineResult* result, BakePlan* plan, std::vector<BakedSlice>* slices) {
+  std::error_code ec;
+  std::filesystem::create_directories(settings.checkpoint_dir, ec);
+  if (ec || !std::filesystem::is_directory(settings.checkpoint_dir))
+    return {ErrorCode::kIo, settings.checkpoint_dir + ": cannot create the checkpoint folder"};
   const std::string plan_path = (std::filesystem::path(settings.checkpoint_dir) / "plan.pbp").string();
   BakePlan identity;
   PB_RETURN_IF_ERROR(planIdentity(settings, &identity));

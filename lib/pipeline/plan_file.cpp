@@ -283,8 +283,6 @@ std::vector<uint8_t> encodeShard(const BakedSlice& s) {
   w.put(s.cache.rays);
   w.put(s.cache.cell_size);
   w.put(s.cache.tail_estimate);
-  w.put(s.cache_seconds);
-  w.put(s.seconds);
   w.put(s.rays);
   w.put(uint64_t(s.baked.size()));
   for (const ProbeBake& b : s.baked) {
@@ -319,8 +317,6 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
   s->cache.rays = r.get<uint64_t>();
   s->cache.cell_size = r.get<float>();
   s->cache.tail_estimate = r.get<float>();
-  s->cache_seconds = r.get<double>();
-  s->seconds = r.get<double>();
   s->rays = r.get<uint64_t>();
   const uint64_t n = r.get<uint64_t>();
   if (!r.ok() || s->end < s->begin || n != s->end - s->begin ||

@@ -40,7 +40,7 @@ struct BakedSlice {
   uint64_t begin = 0, end = 0;
   RadianceCacheMode cache_mode = RadianceCacheMode::kOff;
   RadianceCacheStats cache;
-  double cache_seconds = 0, seconds = 0;
+  double cache_seconds = 0, seconds = 0;  // this run's (not in the file: its bytes are the same on any run)
   uint64_t rays = 0;
   std::vector<ProbeBake> baked;   // end - begin
   uint32_t visibility_resolution = 0;

@@ -1,0 +1,225 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The sharded bake's verbs (README "Sharded bakes"): `plan` places the probes and builds the
+// cells once, `bake-shard` bakes one slice of them, `merge` checks and assembles the slices
+// into the probe file a one-machine bake of the same options writes, byte for byte.
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "bake_options.h"
+#include "cli_util.h"
+#include "core/atomic_file.h"
+#include "exit_codes.h"
+#include "pipeline/pipeline.h"
+#include "verbs.h"
+
+namespace probebake {
+namespace {
+
+namespace fs = std::filesystem;
+
+int fail(const Status& s) {
+  std::fprintf(stderr, "error: %s\n", s.message().c_str());
+  return exitCodeFor(s.code());
+}
+
+Status writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  return writeAtomically(path, [&](const std::string& tmp) { return writeTemporary(tmp, path, bytes); });
+}
+
+// The plan's settings, as its options gave them: parsed where the plan ran (so a relative
+// --config is found), with relative input paths then made absolute from there.
+Status settingsFromPlan(const std::string& plan_path, const BakePlan& plan, PipelineSettings* out) {
+  std::vector<std::string> args = {"probebake"};
+  args.insert(args.end(), plan.args.begin(), plan.args.end());
+  args.insert(args.end(), {"-o", "plan-output"});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  CLI::App app{"", "probebake"};
+  BakeCommandLine cl;
+  addBakeOptions(app, &cl);
+  const fs::path here = fs::current_path();
+  std::error_code ec;
+  fs::current_path(plan.cwd, ec);
+  if (ec) return {ErrorCode::kIo, plan_path + ": cannot enter the folder it was made in, " + plan.cwd};
+  std::string error;
+  try {
+    app.parse(int(argv.size()), argv.data());
+    if (!finishBakeOptions(&cl, &error)) error = error.empty() ? "bad options" : error;
+  } catch (const CLI::ParseError& e) {
+    error = e.what();
+  }
+  std::string config;
+  if (error.empty() && !app.get_option("--config")->empty())
+    config = app.get_option("--config")->as<std::string>();
+  fs::current_path(here, ec);
+  if (!error.empty()) return {ErrorCode::kBadInput, plan_path + ": its options no longer parse: " + error};
+  PipelineSettings& s = cl.settings;
+  for (std::string* p : {&s.scene_path, &s.positions_path, &s.env_path, &s.reference_path})
+    if (!p->empty() && fs::path(*p).is_relative()) *p = (fs::path(plan.cwd) / *p).lexically_normal().string();
+  if (!config.empty())
+    s.plan_inputs.push_back(fs::path(config).is_relative() ? (fs::path(plan.cwd) / config).string() : config);
+  s.output_path.clear();
+  s.plan_args = plan.args;
+  *out = s;
+  return Status::ok();
+}
+
+// The inputs must be the bytes the plan was made from.
+Status checkInputs(const std::string& plan_path, const BakePlan& plan, const PipelineSettings& s) {
+  std::vector<std::string> inputs = {s.scene_path, s.positions_path, s.env_path, s.reference_path};
+  inputs.insert(inputs.end(), s.plan_inputs.begin(), s.plan_inputs.end());
+  uint64_t id = 0;
+  PB_RETURN_IF_ERROR(hashInputFiles(inputs, &id));
+  if (id != plan.inputs_id)
+    return {ErrorCode::kBadInput, s.scene_path + ": the scene or its inputs changed since " +
+                                      plan_path + " was made: make the plan again"};
+  return Status::ok();
+}
+
+// --shard I/N, I from 0.
+bool parseShard(const std::string& text, uint32_t* index, uint32_t* count) {
+  unsigned long i = 0, n = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%lu%c%lu%c", &i, &slash, &n, &extra) != 3 || slash != '/') return false;
+  if (n == 0 || n > 100000 || i >= n) return false;
+  *index = uint32_t(i);
+  *count = uint32_t(n);
+  return true;
+}
+
+struct RunOptions {
+  int threads = 0;
+  bool quiet = false, verbose = false;
+};
+
+void addRunOptions(CLI::App& app, RunOptions* r) {
+  app.add_option("--threads", r->threads, "worker threads (0: all cores); never changes output")
+      ->default_val(0)->check(CLI::Range(0, 4096));
+  app.add_flag("-q,--quiet", r->quiet, "print nothing but errors");
+  app.add_flag("-v,--verbose", r->verbose, "stage lines carry the seconds since the start");
+}
+
+Status loadPlan(const std::string& path, BakePlan* plan, PipelineSettings* settings) {
+  PB_RETURN_IF_ERROR(readPlan(path, plan));
+  PB_RETURN_IF_ERROR(settingsFromPlan(path, *plan, settings));
+  return checkInputs(path, *plan, *settings);
+}
+
+}  // namespace
+
+// The options that name where a run writes or how it talks, not what it bakes: they are no
+// part of a plan's identity.
+std::vector<std::string> planArgs(int argc, char** argv) {
+  static const std::set<std::string> with_value = {"-o", "--output", "--threads", "--progress",
+                                                   "--checkpoint", "--debug-dir", "--report"};
+  static const std::set<std::string> flags = {"-q", "--quiet", "-v", "--verbose", "--png"};
+  std::vector<std::string> out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::string name = a.substr(0, a.find('='));
+    if (flags.count(a)) continue;
+    if (with_value.count(name)) {
+      if (name == a) ++i;  // the value is the next argument
+      continue;
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
+int runPlanVerb(int argc, char** argv) {
+  CLI::App app{"Place the probes and build their cells once, for a sharded bake: every bake "
+               "option is the plan's (probebake --help), the outputs are merge's.",
+               "probebake plan"};
+  BakeCommandLine cl;
+  addBakeOptions(app, &cl);
+  if (const auto stop = parseCommandLine(app, argc, argv, "plan")) return *stop;
+  std::string error;
+  if (!finishBakeOptions(&cl, &error)) return usageError("plan", error);
+  PipelineSettings& s = cl.settings;
+  if (!s.debug_dir.empty() || !s.report_path.empty() || s.png || !s.checkpoint_dir.empty() || cl.dry_run)
+    return usageError("plan", "--debug-dir, --report, --png and --checkpoint are merge's options, "
+                              "and --dry-run the bake's");
+  if (s.output_path == kStdout) return usageError("plan", "the plan cannot go to stdout");
+  s.plan_args = planArgs(argc, argv);
+  if (!app.get_option("--config")->empty())
+    s.plan_inputs.push_back(app.get_option("--config")->as<std::string>());
+  Reporter reporter(reporterMode(cl), cl.verbose);
+  BakePlan plan;
+  PipelineResult result;
+  Status st = planBake(s, reporter, &plan, &result);
+  if (st.isOk()) st = writeBytes(s.output_path, encodePlan(plan));
+  if (!st.isOk()) return fail(st);
+  reporter.stage("plan: " + std::to_string(plan.probes()) + " probes, " +
+                 std::to_string(plan.cells.vertices.size()) + " cells; wrote " + s.output_path);
+  return kExitOk;
+}
+
+int runBakeShardVerb(int argc, char** argv) {
+  CLI::App app{"Bake one slice of a plan's probes (probebake plan).", "probebake bake-shard"};
+  std::string plan_path, shard, output;
+  RunOptions run;
+  app.add_option("plan", plan_path, "the plan (probebake plan)")->required();
+  app.add_option("--shard", shard, "I/N: slice I of N, I from 0 (a Slurm array's task id)")->required();
+  app.add_option("-o,--output", output, "shard file to write")->required();
+  addRunOptions(app, &run);
+  if (const auto stop = parseCommandLine(app, argc, argv, "bake-shard")) return *stop;
+  uint32_t index = 0, count = 1;
+  if (!parseShard(shard, &index, &count))
+    return usageError("bake-shard", "--shard '" + shard + "': expected I/N with 0 <= I < N");
+  BakePlan plan;
+  PipelineSettings s;
+  Status st = loadPlan(plan_path, &plan, &s);
+  if (!st.isOk()) return fail(st);
+  s.threads = run.threads;
+  Reporter reporter(Reporter::modeForStderr(run.quiet), run.verbose);
+  BakedSlice slice;
+  st = bakeShard(s, plan, index, count, reporter, &slice);
+  if (st.isOk()) st = writeBytes(output, encodeShard(slice));
+  if (!st.isOk()) return fail(st);
+  reporter.stage("shard " + std::to_string(index) + "/" + std::to_string(count) + ": " +
+                 std::to_string(slice.end - slice.begin) + " probes; wrote " + output);
+  return kExitOk;
+}
+
+int runMergeVerb(int argc, char** argv) {
+  CLI::App app{"Assemble a plan's shards into the probe file (the bytes a one-machine bake of "
+               "the same options writes).",
+               "probebake merge"};
+  std::string plan_path;
+  std::vector<std::string> shards;
+  PipelineSettings outputs;
+  bool png = false;
+  RunOptions run;
+  app.add_option("plan", plan_path, "the plan (probebake plan)")->required();
+  app.add_option("shards", shards, "every shard of the plan, each once")->required();
+  app.add_option("-o,--output", outputs.output_path, "probe file to write")->required();
+  app.add_option("--debug-dir", outputs.debug_dir, "write the EXR debug images here");
+  app.add_option("--report", outputs.report_path, "write the JSON report");
+  app.add_flag("--png", png, "also tone-mapped PNG previews beside the debug EXRs");
+  addRunOptions(app, &run);
+  if (const auto stop = parseCommandLine(app, argc, argv, "merge")) return *stop;
+  BakePlan plan;
+  PipelineSettings s;
+  Status st = loadPlan(plan_path, &plan, &s);
+  if (!st.isOk()) return fail(st);
+  s.output_path = outputs.output_path;
+  s.debug_dir = outputs.debug_dir;
+  s.report_path = outputs.report_path;
+  s.png = png;
+  s.threads = run.threads;
+  Reporter reporter(Reporter::modeForStderr(run.quiet), run.verbose);
+  PipelineResult result;
+  st = mergeShards(s, plan_path, std::move(plan), shards, reporter, &result);
+  if (!st.isOk()) return fail(st);
+  std::string wrote;
+  for (const auto& w : result.written) wrote += " " + w;
+  reporter.stage("merged " + std::to_string(result.probes) + " probes; wrote" + wrote);
+  return kExitOk;
+}
+
+}  // namespace probebake

@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: AGPL-3.0-or-later
+# Sharded bakes (README "Sharded bakes"): plan + N shards + merge give the one-machine bake's
+# bytes for any N and thread count; merge refuses, with one line naming the file, a missing,
+# duplicated, foreign, differently set, differently split or corrupt shard; a killed shard is
+# re-run alone, and a killed checkpointed bake resumes from its finished slices.
+# Usage: shard_test.sh path/to/probebake path/to/source
+. "$(dirname "$0")/lib.sh" "$@"
+cd "$T" || exit 1
+
+# The one-machine bake, then the sharded one, for each case: options, shard counts.
+sharded_matches() {
+  local name=$1 scene=$2 counts=$3; shift 3
+  "$PB" -q "$SRC/scenes/$scene" -o "$name.one.bin" "$@" || { fail "$name: one-machine bake"; return; }
+  "$PB" plan -q "$SRC/scenes/$scene" -o "$name.pbp" "$@" || { fail "$name: plan"; return; }
+  for n in $counts; do
+    rm -f "$name".shard.*
+    for ((i = 0; i < n; ++i)); do
+      "$PB" bake-shard -q "$name.pbp" --shard "$i/$n" -o "$name.shard.$i" --threads $((1 + i % 2)) ||
+        fail "$name: shard $i/$n"
+    done
+    "$PB" merge -q "$name.pbp" "$name".shard.* -o "$name.merged.$n.bin" || { fail "$name: merge of $n"; continue; }
+    cmp -s "$name.one.bin" "$name.merged.$n.bin" || fail "$name: $n shards differ from the one-machine bake"
+  done
+}
+# The default bake (target rounds, SH orders, depth maps, the radiance cache when auto picks it).
+sharded_matches cornell_default cornell_box.gltf "1 3 7"
+# Probe priority (prune and refine run in the merge), a point light, the cache forced on.
+sharded_matches rooms_priority two_rooms.gltf "2 5" --quality draft --prune-error 0.05 --refine-error 0.1 --evaluate 32
+sharded_matches point_cache point_light_room.gltf "4" --quality draft --radiance-cache bounce --sh-order 2
+
+# Refusals: exit 65, one line on stderr naming the file, no output, an earlier output intact.
+P=cornell_default
+"$PB" plan -q "$SRC/scenes/cornell_box.gltf" -o other_seed.pbp --seed 9
+"$PB" bake-shard -q other_seed.pbp --shard 1/3 -o other_seed.1 || fail "shard of the other seed's plan"
+"$PB" plan -q "$SRC/scenes/two_rooms.gltf" -o other_scene.pbp
+"$PB" bake-shard -q other_scene.pbp --shard 1/3 -o other_scene.1 || fail "shard of the other scene's plan"
+rm -f $P.shard.*
+for i in 0 1 2; do "$PB" bake-shard -q $P.pbp --shard $i/3 -o $P.shard.$i; done
+"$PB" bake-shard -q $P.pbp --shard 1/2 -o split2.1
+head -c 4000 $P.shard.1 > truncated.1
+cp $P.shard.1 flipped.1 && printf '\x55' | dd of=flipped.1 bs=1 seek=3000 conv=notrunc status=none
+echo "earlier" > merged.bin
+refuses() {
+  local what=$1 names=$2; shift 2
+  "$PB" merge "$P.pbp" "$@" -o merged.bin 2>err.txt
+  local code=$?
+  [ $code -eq 65 ] || fail "$what: exit $code, not 65"
+  [ "$(wc -l < err.txt)" -eq 1 ] || fail "$what: $(wc -l < err.txt) lines on stderr"
+  grep -q -- "$names" err.txt || fail "$what: the error does not name $names: $(cat err.txt)"
+  [ "$(cat merged.bin)" = "earlier" ] || fail "$what: the earlier output changed"
+  echo "  $what: $(cat err.txt)"
+}
+refuses "missing shard" "shard 1 of 3 is missing" $P.shard.0 $P.shard.2
+refuses "duplicated shard" "$P.shard.2: shard 2 of 3 again" $P.shard.0 $P.shard.1 $P.shard.2 $P.shard.2
+refuses "another plan" "other_scene.1: from another plan" $P.shard.0 other_scene.1 $P.shard.2
+refuses "other settings" "other_seed.1: baked with other settings" $P.shard.0 other_seed.1 $P.shard.2
+refuses "another split" "split2.1: a shard of 2" $P.shard.0 split2.1 $P.shard.2
+refuses "truncated shard" "truncated.1: the shard file is truncated or corrupt" $P.shard.0 truncated.1 $P.shard.2
+refuses "flipped byte" "flipped.1: the shard file is truncated or corrupt" $P.shard.0 flipped.1 $P.shard.2
+refuses "not a shard" "$P.pbp: not a probebake shard file" $P.shard.0 $P.pbp $P.shard.2
+ls -a | grep -q '\.merged.bin.tmp' && fail "a refused merge left a temporary"
+
+# A plan whose scene changed is refused by the shard; plan options that cannot be sharded.
+cp "$SRC/scenes/cornell_box.gltf" moved.gltf
+"$PB" plan -q moved.gltf -o moved.pbp --quality draft || fail "plan of a copy"
+sed -i 's/"name"/"name" /' moved.gltf
+"$PB" bake-shard moved.pbp --shard 0/2 -o moved.0 2>err.txt
+[ $? -eq 65 ] && grep -q "moved.gltf: the scene or its inputs changed" err.txt || fail "changed scene: $(cat err.txt)"
+"$PB" plan "$SRC/scenes/cornell_box.gltf" -o fb.pbp --feedback-passes 1 2>err.txt
+[ $? -eq 64 ] && [ ! -e fb.pbp ] || fail "plan with feedback passes: $(cat err.txt)"
+"$PB" plan "$SRC/scenes/cornell_box.gltf" -o dd.pbp --debug-dir dbg 2>err.txt
+[ $? -eq 64 ] && [ ! -e dd.pbp ] || fail "plan with --debug-dir: $(cat err.txt)"
+"$PB" bake-shard $P.pbp --shard 3/3 -o bad 2>err.txt
+[ $? -eq 64 ] || fail "--shard 3/3 accepted"
+
+# A killed shard is re-run alone: no shard file after the kill, the same bytes after the re-run.
+"$PB" bake-shard -q $P.pbp --shard 0/3 -o killed.0 &
+pid=$!
+sleep 0.3
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+[ -e killed.0 ] && ! cmp -s killed.0 $P.shard.0 && fail "a killed shard left a partial file"
+"$PB" bake-shard -q $P.pbp --shard 0/3 -o killed.0 && cmp -s killed.0 $P.shard.0 ||
+  fail "the re-run shard differs"
+
+# A checkpointed bake equals the plain one; killed after its first slice, it resumes from the
+# slices it wrote and still gives the same bytes.
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o ck.bin --checkpoint ck || fail "checkpointed bake"
+cmp -s ck.bin $P.one.bin || fail "the checkpointed bake differs from the plain one"
+resumed=0
+for attempt in 1 2 3; do
+  rm -rf ck2
+  "$PB" -q "$SRC/scenes/cornell_box.gltf" -o ck2.bin --checkpoint ck2 &
+  pid=$!
+  while kill -0 $pid 2>/dev/null; do
+    [ -e ck2/shard.0.bin ] && { kill -9 $pid; break; }
+    sleep 0.01
+  done
+  wait $pid 2>/dev/null
+  [ -e ck2.bin ] && continue  # finished before the kill: try again
+  "$PB" "$SRC/scenes/cornell_box.gltf" -o ck2.bin --checkpoint ck2 2>err.txt || fail "resume"
+  grep -q "checkpoint: ck2/plan.pbp taken up" err.txt || fail "the resume did not take up the plan"
+  taken=$(sed -n 's/.*checkpoint: \([0-9]*\) of \([0-9]*\) slices taken up.*/\1/p' err.txt)
+  [ "${taken:-0}" -ge 1 ] || fail "the resume took up no slice: $(grep checkpoint err.txt)"
+  cmp -s ck2.bin $P.one.bin || fail "the resumed bake differs"
+  echo "  killed after the first slice, resumed: $(grep 'slices taken up' err.txt | sed 's/^probebake: //')"
+  resumed=1
+  break
+done
+[ $resumed -eq 1 ] || fail "never caught the checkpointed bake between slices"
+# Other options in the same folder: the old checkpoint is not taken up.
+"$PB" "$SRC/scenes/cornell_box.gltf" -o ck3.bin --checkpoint ck --quality draft 2>err.txt || fail "draft in ck"
+grep -q "taken up (placement" err.txt && fail "a checkpoint of other options was taken up"
+finish shard_test
