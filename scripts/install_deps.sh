@@ -9,6 +9,7 @@ packages=(
   libembree-dev libtinygltf-dev libopenimageio-dev libopenexr-dev libtet1.5-dev
   libglm-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev openimageio-tools clang libclang-rt-14-dev
+  slurm-wlm munge  # the Slurm test's single-node cluster (tests/slurm_test.sh)
 )
 
 missing=()

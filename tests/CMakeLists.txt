@@ -27,6 +27,7 @@ add_executable(probebake_tests
   gltf_import_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp
+  plan_file_test.cpp
   radiance_cache_test.cpp
   placement_test.cpp
   priority_test.cpp
@@ -63,6 +64,12 @@ add_test(NAME kill_during_write
 # a killed shard and a killed checkpointed bake resumed.
 add_test(NAME sharded_bake
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shard_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
+# A real single-node Slurm (installed when missing, started on localhost): a 4-shard job array
+# and its merge job equal the one-machine bake. Skips (77) only where Slurm cannot start.
+add_test(NAME slurm_single_node
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_single_node PROPERTIES SKIP_RETURN_CODE 77)
 
 # Optional: real public scenes from the team's shared folder (absent in clones elsewhere).
 # Skips (exit 77) unless PROBEBAKE_SHARED_DIR or a sibling "shared" folder exists.

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// Plan and shard files (lib/pipeline/plan_file.h): what is written reads back the same, and
+// every truncation and every flipped byte is refused with an error naming the file, never a
+// crash or a silently different plan.
+#include <gtest/gtest.h>
+
+#include "pipeline/plan_file.h"
+
+namespace probebake {
+namespace {
+
+BakePlan smallPlan() {
+  BakePlan p;
+  p.settings_id = 11;
+  p.inputs_id = 22;
+  p.cwd = "/somewhere";
+  p.args = {"scene.gltf", "--seed", "3"};
+  p.placed.mode = PlacementMode::kGrid;
+  p.placed.spacing = 0.5f;
+  for (int i = 0; i < 5; ++i) {
+    PlacedProbe q;
+    q.candidate = q.position = glm::vec3(float(i), 0.5f * float(i), 1.0f);
+    q.status = i == 2 ? ProbeStatus::kInside : ProbeStatus::kValid;
+    q.origin = uint32_t(i);
+    p.placed.probes.push_back(q);
+  }
+  p.cells.vertices = {{0, 1, 3, 4}};
+  p.cells.neighbours = {{-1, -1, -1, -1}};
+  p.cell_report.dimension = 3;
+  p.memory_estimate = 1234;
+  sealPlan(&p);
+  return p;
+}
+
+BakedSlice smallSlice(const BakePlan& plan) {
+  BakedSlice s;
+  s.plan_id = plan.plan_id;
+  s.settings_id = plan.settings_id;
+  s.index = 1;
+  s.count = 2;
+  s.begin = 2;
+  s.end = 4;
+  s.cache_mode = RadianceCacheMode::kBounce;
+  s.cache.cells = 7;
+  s.rays = 99;
+  for (int i = 0; i < 2; ++i) {
+    ProbeBake b;
+    b.radiance_sh[3] = float(i + 1);
+    b.stats.samples = 64;
+    b.irradiance = {glm::vec3(1.0f, 2.0f, 3.0f)};
+    b.irradiance_stderr = {glm::vec3(0.1f)};
+    b.high[5] = 0.25f;
+    s.baked.push_back(b);
+  }
+  s.visibility_resolution = 2;
+  s.moments.assign(2 * 2 * 2 * 2, 0.75f);
+  return s;
+}
+
+TEST(PlanFile, RoundTrips) {
+  const BakePlan p = smallPlan();
+  BakePlan back;
+  ASSERT_TRUE(decodePlan("p.pbp", encodePlan(p), &back).isOk());
+  EXPECT_EQ(back.plan_id, p.plan_id);
+  EXPECT_EQ(back.args, p.args);
+  EXPECT_EQ(back.probes(), 4u);
+  EXPECT_EQ(back.placed.probes[3].position, p.placed.probes[3].position);
+  EXPECT_EQ(back.cells.vertices, p.cells.vertices);
+  EXPECT_EQ(back.memory_estimate, 1234u);
+  const BakedSlice s = smallSlice(p);
+  BakedSlice sb;
+  ASSERT_TRUE(decodeShard("s.bin", encodeShard(s), &sb).isOk());
+  EXPECT_EQ(sb.baked[1].radiance_sh, s.baked[1].radiance_sh);
+  EXPECT_EQ(sb.baked[0].irradiance, s.baked[0].irradiance);
+  EXPECT_EQ(sb.baked[1].high, s.baked[1].high);
+  EXPECT_EQ(sb.moments, s.moments);
+  EXPECT_EQ(sb.cache_mode, RadianceCacheMode::kBounce);
+  // The same slice encodes to the same bytes (no times or addresses in the file).
+  EXPECT_EQ(encodeShard(s), encodeShard(sb));
+}
+
+TEST(PlanFile, PlanIdCoversTheProbesAndSettings) {
+  BakePlan a = smallPlan(), b = smallPlan(), c = smallPlan();
+  b.placed.probes[1].position.x += 1e-3f;
+  sealPlan(&b);
+  c.settings_id = 12;
+  sealPlan(&c);
+  EXPECT_NE(a.plan_id, b.plan_id);
+  EXPECT_NE(a.plan_id, c.plan_id);
+}
+
+TEST(PlanFile, EveryTruncationAndFlippedByteIsRefused) {
+  const BakePlan p = smallPlan();
+  for (const auto& bytes : {encodePlan(p), encodeShard(smallSlice(p))}) {
+    const bool is_plan = bytes[2] == 'P';
+    for (size_t n = 0; n < bytes.size(); ++n) {
+      const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(n));
+      BakePlan plan;
+      BakedSlice shard;
+      const Status s = is_plan ? decodePlan("f", cut, &plan) : decodeShard("f", cut, &shard);
+      ASSERT_FALSE(s.isOk()) << n;
+      EXPECT_EQ(s.message().rfind("f: ", 0), 0u) << s.message();
+    }
+    for (size_t i = 0; i < bytes.size(); ++i) {
+      std::vector<uint8_t> flipped = bytes;
+      flipped[i] ^= 0x20;
+      BakePlan plan;
+      BakedSlice shard;
+      const Status s = is_plan ? decodePlan("f", flipped, &plan) : decodeShard("f", flipped, &shard);
+      ASSERT_FALSE(s.isOk()) << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace probebake
