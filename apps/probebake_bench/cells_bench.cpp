@@ -15,7 +15,7 @@ namespace probebake {
 
 int runCellsBench(const std::vector<size_t>& sizes) {
   using Clock = std::chrono::steady_clock;
-  std::printf("probes   kind    build_s  child_peak_MiB  tetrahedra  coherent_ns/query  cold_ns/query  "
+  std::printf("probes   kind    build_s  raw_tetgen_s  build/raw  child_peak_MiB  tetrahedra  coherent_ns/query  cold_ns/query  "
               "cold_steps  grid_build_s  grid_cold_ns/query  grid_cold_steps\n");
   for (size_t n : sizes) {
     for (int kind = 0; kind < 2; ++kind) {  // 0: uniform random, 1: jittered grid
@@ -40,6 +40,11 @@ int runCellsBench(const std::vector<size_t>& sizes) {
         std::printf("%zu: %s\n", n, s.message().c_str());
         continue;
       }
+      // TetGen alone on the same points, in this process, right after (same machine state).
+      size_t raw_tets = 0;
+      const auto t_raw = Clock::now();
+      if (!rawTetgen(p, &raw_tets).isOk()) std::printf("%zu: raw TetGen failed\n", n);
+      const double raw = std::chrono::duration<double>(Clock::now() - t_raw).count();
       rusage ru{};
       getrusage(RUSAGE_CHILDREN, &ru);  // peak of any TetGen child so far (KiB)
       ProbeFile f;
@@ -78,8 +83,9 @@ int runCellsBench(const std::vector<size_t>& sizes) {
       interp.buildHintGrid();
       const double grid_build = std::chrono::duration<double>(Clock::now() - t1).count();
       const double grid_ns = cold(100000, &grid_steps);
-      std::printf("%7zu  %-6s  %7.2f  %14.0f  %10zu  %17.0f  %13.0f  %10.0f  %12.3f  %18.0f  %15.2f%s\n",
-                  p.size(), kind == 0 ? "random" : "grid", build, double(ru.ru_maxrss) / 1024.0,
+      std::printf("%7zu  %-6s  %7.2f  %12.2f  %9.2f  %14.0f  %10zu  %17.0f  %13.0f  %10.0f  %12.3f  %18.0f  %15.2f%s\n",
+                  p.size(), kind == 0 ? "random" : "grid", build, raw, build / raw,
+                  double(ru.ru_maxrss) / 1024.0,
                   f.cells.vertices.size(), coherent, cold_ns, cold_steps, grid_build, grid_ns,
                   grid_steps, sink < -1 ? " " : "");
     }

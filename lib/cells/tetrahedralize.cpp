@@ -14,12 +14,17 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <limits>
 #include <numeric>
 
 namespace probebake {
 namespace {
 
 using glm::dvec3;
+
+// Quiet, zero-based indices, the neighbour of each tetrahedron across each facet: the Delaunay
+// tetrahedralization of the point set, and its adjacency for free.
+constexpr char kTetgenSwitches[] = "Qzn";
 
 std::string probeName(size_t i) { return "probe " + std::to_string(i); }
 
@@ -62,22 +67,49 @@ Status linkNeighbours(uint32_t dim, Cells* cells) {
   return Status::ok();
 }
 
-bool readAll(int fd, std::vector<int32_t>* out) {
-  std::vector<char> bytes;
-  char buf[65536];
-  for (;;) {
-    const ssize_t got = read(fd, buf, sizeof buf);
-    if (got == 0) break;
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      return false;
+// TetGen's adjacency, checked: each neighbour links back and shares the facet (a bad list
+// would send the run time's cell walk astray).
+Status checkNeighbours(const Cells& cells) {
+  for (size_t c = 0; c < cells.vertices.size(); ++c)
+    for (size_t j = 0; j < 4; ++j) {
+      const int32_t nb = cells.neighbours[c][j];
+      if (nb < 0) continue;
+      int back = 0, shared = 0;
+      for (size_t k = 0; k < 4; ++k) {
+        back += cells.neighbours[size_t(nb)][k] == int32_t(c);
+        for (size_t m = 0; m < 4; ++m) shared += m != j && cells.vertices[c][m] == cells.vertices[size_t(nb)][k];
+      }
+      if (back != 1 || shared != 3)
+        return {ErrorCode::kInternal, "TetGen's adjacency is inconsistent at tetrahedron " + std::to_string(c)};
     }
-    bytes.insert(bytes.end(), buf, buf + got);
-  }
-  if (bytes.size() % 4) return false;
-  out->resize(bytes.size() / 4);
-  if (!bytes.empty()) std::memcpy(out->data(), bytes.data(), bytes.size());
-  return true;
+  return Status::ok();
+}
+
+// Reads the child's answer: an int32 count c, then 8c int32s (or whatever arrives: the caller
+// checks the size), straight into `out`.
+bool readAll(int fd, std::vector<int32_t>* out) {
+  auto readInto = [&](char* to, size_t size) -> ssize_t {
+    size_t got = 0;
+    while (got < size) {
+      const ssize_t r = read(fd, to + got, size - got);
+      if (r == 0) break;
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        return -1;
+      }
+      got += size_t(r);
+    }
+    return ssize_t(got);
+  };
+  int32_t count = 0;
+  if (readInto(reinterpret_cast<char*>(&count), sizeof count) != ssize_t(sizeof count) || count < 0)
+    return false;
+  out->resize(1 + size_t(count) * 8);
+  (*out)[0] = count;
+  const size_t want = size_t(count) * 8 * sizeof(int32_t);
+  const ssize_t got = readInto(reinterpret_cast<char*>(out->data() + 1), want);
+  char extra;
+  return got == ssize_t(want) && readInto(&extra, 1) == 0;
 }
 
 bool writeAll(int fd, const void* data, size_t size) {
@@ -94,11 +126,90 @@ bool writeAll(int fd, const void* data, size_t size) {
   return true;
 }
 
-// Runs TetGen's Delaunay tetrahedralization of `points` in a child process. On success
-// `tets` holds 4 indices per tetrahedron.
-Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>* tets) {
-  static std::mutex serialise;  // TetGen keeps global state; one call at a time
-  std::lock_guard<std::mutex> lock(serialise);
+// The first probe (in index order) within `tol` of an earlier one, as an error naming both.
+// Probes are binned in voxels of side >= tol (an open-addressing table of packed voxel keys,
+// each with a chain of its probes); a probe is compared with the earlier ones in its voxel and
+// the 26 around it.
+Status checkCoincident(const std::vector<dvec3>& p, const dvec3& lo, const dvec3& hi, double tol) {
+  const size_t n = p.size();
+  // ~1 probe per voxel, and at most 2^20 voxels along an axis (keys pack into 63 bits).
+  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  const double side = std::max({tol, extent / std::cbrt(double(n)), extent / double(1 << 20),
+                                std::numeric_limits<double>::min()});
+  auto voxel = [&](const dvec3& q, int axis) { return int64_t((q[axis] - lo[axis]) / side); };
+  auto pack = [](int64_t x, int64_t y, int64_t z) { return uint64_t(x) << 42 | uint64_t(y) << 21 | uint64_t(z); };
+  size_t slots = 16;
+  while (slots < 2 * n) slots *= 2;
+  constexpr uint64_t kEmpty = ~0ull;
+  std::vector<uint64_t> keys(slots, kEmpty);
+  std::vector<uint32_t> head(slots, kNoIndex), next(n, kNoIndex);
+  auto slotOf = [&](uint64_t key) {
+    size_t h = size_t((key * 0x9E3779B97F4A7C15ull) >> 17) & (slots - 1);
+    while (keys[h] != kEmpty && keys[h] != key) h = (h + 1) & (slots - 1);
+    return h;
+  };
+  for (uint32_t i = 0; i < n; ++i) {
+    const int64_t vx = voxel(p[i], 0), vy = voxel(p[i], 1), vz = voxel(p[i], 2);
+    uint32_t first = kNoIndex;
+    for (int64_t dz = -1; dz <= 1; ++dz)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dx = -1; dx <= 1; ++dx) {
+          if (vx + dx < 0 || vy + dy < 0 || vz + dz < 0) continue;
+          const size_t h = slotOf(pack(vx + dx, vy + dy, vz + dz));
+          if (keys[h] == kEmpty) continue;
+          for (uint32_t j = head[h]; j != kNoIndex; j = next[j])
+            if (glm::length(p[j] - p[i]) <= tol) first = std::min(first, j);
+        }
+    if (first != kNoIndex)
+      return {ErrorCode::kBadInput,
+              probeName(first) + " and " + probeName(i) +
+                  " coincide (closer than 1e-6 of the probe set's extent); remove one"};
+    const size_t h = slotOf(pack(vx, vy, vz));
+    keys[h] = pack(vx, vy, vz);
+    next[i] = head[h];
+    head[h] = i;
+  }
+  return Status::ok();
+}
+
+// TetGen's Delaunay tetrahedralization of `points` in a child process (a crash or a kill of
+// TetGen cannot take the baker with it). start() forks the child and returns, so the caller
+// can work while it runs; finish() reads its answer: 4 indices per tetrahedron, then (switch
+// n) the 4 neighbours of each, neighbour j across the facet opposite corner j, -1 on the hull.
+// A child not finished is killed when the object goes.
+class TetgenChild {
+ public:
+  ~TetgenChild() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      reap();
+    }
+    if (fd_ >= 0) close(fd_);
+  }
+  Status start(const std::vector<dvec3>& points);
+  Status finish(std::vector<int32_t>* tets);
+
+ private:
+  int reap() {
+    int wstatus = 0;
+    while (waitpid(pid_, &wstatus, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    return wstatus;
+  }
+  static std::mutex& serialise() {  // TetGen keeps global state; one call at a time
+    static std::mutex m;
+    return m;
+  }
+  std::unique_lock<std::mutex> lock_{serialise(), std::defer_lock};
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  size_t points_ = 0;
+};
+
+Status TetgenChild::start(const std::vector<dvec3>& points) {
+  lock_.lock();
+  points_ = points.size();
   int fds[2];
   if (pipe(fds) != 0) return {ErrorCode::kInternal, "TetGen: cannot create a pipe"};
   const pid_t parent = getpid();
@@ -124,12 +235,14 @@ Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>*
       in.pointlist = new REAL[points.size() * 3];
       for (size_t i = 0; i < points.size(); ++i)
         for (int k = 0; k < 3; ++k) in.pointlist[3 * i + size_t(k)] = points[i][k];
-      char switches[] = "Qz";  // quiet, zero-based indices; Delaunay of the point set
+      char switches[sizeof kTetgenSwitches];
+      std::memcpy(switches, kTetgenSwitches, sizeof switches);
       tetrahedralize(switches, &in, &out);
       const int32_t count = out.numberoftetrahedra;
-      if (out.numberofcorners != 4 ||
+      if (out.numberofcorners != 4 || !out.neighborlist ||
           !writeAll(fds[1], &count, sizeof count) ||
-          !writeAll(fds[1], out.tetrahedronlist, size_t(count) * 4 * sizeof(int)))
+          !writeAll(fds[1], out.tetrahedronlist, size_t(count) * 4 * sizeof(int)) ||
+          !writeAll(fds[1], out.neighborlist, size_t(count) * 4 * sizeof(int)))
         code = 2;
     } catch (...) {
       code = 3;  // TetGen throws an int on errors it detects
@@ -138,23 +251,35 @@ Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>*
     _exit(code);
   }
   close(fds[1]);
+  pid_ = pid;
+  fd_ = fds[0];
+  return Status::ok();
+}
+
+Status TetgenChild::finish(std::vector<int32_t>* tets) {
   std::vector<int32_t> data;
-  const bool read_ok = readAll(fds[0], &data);
-  close(fds[0]);
-  int wstatus = 0;
-  while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
-  }
+  const bool read_ok = readAll(fd_, &data);
+  close(fd_);
+  fd_ = -1;
+  const int wstatus = reap();
   if (WIFSIGNALED(wstatus))
     return {ErrorCode::kInternal, "TetGen crashed (signal " + std::to_string(WTERMSIG(wstatus)) +
                                       ", " + strsignal(WTERMSIG(wstatus)) + ") on " +
-                                      std::to_string(points.size()) + " probes"};
+                                      std::to_string(points_) + " probes"};
   if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || !read_ok || data.empty() ||
-      data.size() != 1 + size_t(std::max(0, data[0])) * 4)
-    return {ErrorCode::kInternal, "TetGen failed on " + std::to_string(points.size()) +
+      data.size() != 1 + size_t(std::max(0, data[0])) * 8)
+    return {ErrorCode::kInternal, "TetGen failed on " + std::to_string(points_) +
                                       " probes (exit " + std::to_string(WEXITSTATUS(wstatus)) +
                                       ")"};
-  tets->assign(data.begin() + 1, data.end());
+  data.erase(data.begin());
+  *tets = std::move(data);
   return Status::ok();
+}
+
+Status runTetgenIsolated(const std::vector<dvec3>& points, std::vector<int32_t>* tets) {
+  TetgenChild child;
+  PB_RETURN_IF_ERROR(child.start(points));
+  return child.finish(tets);
 }
 
 // Coplanar probes: a 2-D Delaunay triangulation, obtained from TetGen by lifting. The points
@@ -187,7 +312,7 @@ Status buildTriangles(const std::vector<dvec3>& p, const dvec3& origin, const dv
   std::vector<int32_t> tets;
   PB_RETURN_IF_ERROR(runTetgenIsolated(lifted, &tets));
   std::vector<char> used(n, 0);
-  for (size_t t = 0; t * 4 < tets.size(); ++t) {
+  for (size_t t = 0; t * 8 < tets.size(); ++t) {
     std::array<uint32_t, 4> v{};
     int apexes = 0, k = 0;
     bool upper = false;
@@ -307,20 +432,9 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
   const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
   const double tol = kDegenerateTolerance * extent;
 
-  // Coincident probes (exact or within tol): TetGen would renumber or crash on them.
-  std::vector<uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    return p[a].x != p[b].x ? p[a].x < p[b].x : (p[a].y != p[b].y ? p[a].y < p[b].y : a < b);
-  });
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = i + 1; j < n && p[order[j]].x - p[order[i]].x <= tol; ++j)
-      if (glm::length(p[order[j]] - p[order[i]]) <= tol) {
-        const auto a = std::min(order[i], order[j]), b = std::max(order[i], order[j]);
-        return {ErrorCode::kBadInput,
-                probeName(a) + " and " + probeName(b) +
-                    " coincide (closer than 1e-6 of the probe set's extent); remove one"};
-      }
+  // Coincident probes (exact or within tol): TetGen would renumber or crash on them. Each
+  // probe is compared with the earlier ones in its voxel of side tol and the 26 around it
+  // (linear in the probes, where a sweep along x is quadratic on a grid's planes).
 
   if (n == 1) {
     report->dimension = cells->dimension = 0;
@@ -342,6 +456,7 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
     if (d > line_dist) line_dist = d, ic = i;
   }
   if (line_dist <= tol) {
+    PB_RETURN_IF_ERROR(checkCoincident(p, lo, hi, tol));
     // Collinear: a chain of segments in order along the line.
     std::vector<uint32_t> chain(n);
     std::iota(chain.begin(), chain.end(), 0u);
@@ -356,15 +471,27 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
   const dvec3 normal = glm::normalize(glm::cross(p[ib] - a, p[ic] - a));
   double plane_dist = 0;
   for (size_t i = 0; i < n; ++i) plane_dist = std::max(plane_dist, std::abs(glm::dot(p[i] - a, normal)));
-  if (plane_dist <= tol) return buildTriangles(p, a, axis, normal, extent, cells, report);
+  if (plane_dist <= tol) {
+    PB_RETURN_IF_ERROR(checkCoincident(p, lo, hi, tol));
+    return buildTriangles(p, a, axis, normal, extent, cells, report);
+  }
 
+  // TetGen runs in its child while this process checks for coincident probes (on which TetGen
+  // would renumber or crash: the child is killed then).
   std::vector<int32_t> tets;
-  PB_RETURN_IF_ERROR(runTetgenIsolated(p, &tets));
+  {
+    TetgenChild child;
+    PB_RETURN_IF_ERROR(child.start(p));
+    PB_RETURN_IF_ERROR(checkCoincident(p, lo, hi, tol));
+    PB_RETURN_IF_ERROR(child.finish(&tets));
+  }
   report->dimension = cells->dimension = 3;
+  cells->vertices.reserve(tets.size() / 8);
+  cells->neighbours.reserve(tets.size() / 8);
   std::vector<char> used(n, 0);
   double mean_edge = extent / std::cbrt(double(n));
   const double regular = mean_edge * mean_edge * mean_edge / (6.0 * std::sqrt(2.0));
-  for (size_t t = 0; t * 4 < tets.size(); ++t) {
+  for (size_t t = 0; t * 8 < tets.size(); ++t) {
     std::array<uint32_t, 4> v;
     for (int k = 0; k < 4; ++k) {
       const int32_t idx = tets[t * 4 + size_t(k)];
@@ -374,19 +501,46 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
       v[size_t(k)] = uint32_t(idx);
       used[size_t(idx)] = 1;
     }
+    std::array<int32_t, 4> nb;
+    for (int k = 0; k < 4; ++k) {
+      nb[size_t(k)] = tets[tets.size() / 2 + t * 4 + size_t(k)];
+      if (nb[size_t(k)] < -1 || nb[size_t(k)] >= int32_t(tets.size() / 8))
+        return {ErrorCode::kInternal, "TetGen returned neighbour " + std::to_string(nb[size_t(k)]) +
+                                          " of tetrahedron " + std::to_string(t)};
+    }
     double vol = glm::dot(p[v[1]] - p[v[0]], glm::cross(p[v[2]] - p[v[0]], p[v[3]] - p[v[0]])) / 6.0;
     if (vol < 0) {
       std::swap(v[2], v[3]);
+      std::swap(nb[2], nb[3]);
       vol = -vol;
     }
+    cells->neighbours.push_back(nb);
     if (!(vol > 0))
       return {ErrorCode::kInternal, "TetGen returned a flat tetrahedron (" + std::to_string(t) + ")"};
     if (vol < 1e-6 * regular) ++report->slivers;
     cells->vertices.push_back(v);
   }
   for (char u : used) report->unused_probes += u ? 0 : 1;
-  PB_RETURN_IF_ERROR(linkNeighbours(3, cells));
+  PB_RETURN_IF_ERROR(checkNeighbours(*cells));
   return buildHull(p, cells);
+}
+
+Status rawTetgen(const std::vector<glm::vec3>& positions, size_t* tetrahedra) {
+  tetgenio in, out;
+  in.firstnumber = 0;
+  in.numberofpoints = int(positions.size());
+  in.pointlist = new REAL[positions.size() * 3];
+  for (size_t i = 0; i < positions.size(); ++i)
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + size_t(k)] = positions[i][k];
+  char switches[sizeof kTetgenSwitches];
+  std::memcpy(switches, kTetgenSwitches, sizeof switches);
+  try {
+    tetrahedralize(switches, &in, &out);
+  } catch (...) {
+    return {ErrorCode::kInternal, "TetGen failed"};
+  }
+  *tetrahedra = size_t(out.numberoftetrahedra);
+  return Status::ok();
 }
 
 }  // namespace probebake

@@ -32,4 +32,8 @@ constexpr double kDegenerateTolerance = 1e-6;
 
 Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellReport* report);
 
+// TetGen alone on `positions`, in this process, with the switches buildCells gives it (no
+// checks, no child, no hull): the baseline `probebake_bench --cells` compares buildCells with.
+Status rawTetgen(const std::vector<glm::vec3>& positions, size_t* tetrahedra);
+
 }  // namespace probebake
