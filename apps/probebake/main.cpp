@@ -47,6 +47,9 @@ int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter
     std::fprintf(stderr, "error: %s\n", s.message().c_str());
     return exitCodeFor(s.code());
   }
+  nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+  for (const auto& [name, bytes] : d.memory_stages)
+    stages.push_back({{"name", name}, {"estimate_bytes", bytes}});
   const nlohmann::ordered_json j = {
       {"schema", "probebake.dryrun/1"},
       {"placement", d.placement},
@@ -66,7 +69,8 @@ int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter
                   {"available_bytes", d.memory_available == UINT64_MAX
                                           ? nlohmann::ordered_json()
                                           : nlohmann::ordered_json(d.memory_available)},
-                  {"fits", d.memory_estimate <= d.memory_available}}}};
+                  {"fits", d.memory_estimate <= d.memory_available},
+                  {"stages", stages}}}};
   std::printf("%s\n", j.dump(1).c_str());
   return kExitOk;
 }

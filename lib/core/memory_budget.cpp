@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -63,6 +64,27 @@ Status checkMemory(const std::string& what, uint64_t needed, uint64_t available,
   return {ErrorCode::kNoMemory, "out of memory: " + what + " needs an estimated " +
                                     formatBytes(needed) + ", " + formatBytes(available) +
                                     " is available; " + advice};
+}
+
+uint64_t peakResidentBytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::strtoull(line.c_str() + 6, nullptr, 10)) * 1024;
+  return 0;
+}
+
+uint64_t peakChildResidentBytes() {
+  rusage ru{};
+  if (getrusage(RUSAGE_CHILDREN, &ru) != 0) return 0;
+  return uint64_t(ru.ru_maxrss) * 1024;
+}
+
+bool resetPeakResident() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return bool(out);
 }
 
 }  // namespace probebake

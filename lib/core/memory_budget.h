@@ -20,6 +20,14 @@ uint64_t availableMemoryBytes();
 Status checkMemory(const std::string& what, uint64_t needed, uint64_t available,
                    const std::string& advice);
 
+// This process's peak resident memory since the last resetPeakResident() (VmHWM), and the
+// largest peak of any child it waited for (TetGen's); 0 where the system does not say.
+uint64_t peakResidentBytes();
+uint64_t peakChildResidentBytes();
+// Starts a new peak at the current resident size (/proc/self/clear_refs), so each stage's peak
+// is its own; false where the kernel does not allow it (the peak then runs on).
+bool resetPeakResident();
+
 // "1.23 GB" (10^9 bytes), "456 MB" below one GB.
 std::string formatBytes(uint64_t bytes);
 

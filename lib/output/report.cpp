@@ -91,6 +91,14 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                {"seconds", r.bake_seconds},
                {"total_seconds", r.total_seconds},
                {"memory_estimate_bytes", r.memory_estimate}};
+  nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+  uint64_t peak = 0;
+  for (const StageRecord& st : r.stages.records) {
+    stages.push_back({{"name", st.name}, {"seconds", st.seconds}, {"peak_bytes", st.peak_bytes}});
+    peak = std::max(peak, st.peak_bytes);
+  }
+  j["bake"]["peak_bytes"] = peak;
+  j["bake"]["stages"] = stages;
   if (r.cache_mode != RadianceCacheMode::kOff)
     j["bake"]["radiance_cache"] = {{"mode", nameOf(kRadianceCacheModes, r.cache_mode)},
                                    {"resolution", settings.cache.resolution},

@@ -126,6 +126,17 @@ uint64_t estimatedBakeBytes(const PipelineSettings& settings, size_t probes, siz
   return (uint64_t(160) << 20) + uint64_t(triangles) * 300 + uint64_t(probes) * per_probe + cache;
 }
 
+// The peaks of the stages that hold the most, for --dry-run. The scene and its BVH: 160 MB of
+// process and ~300 B a triangle. TetGen's child: measured 54 MiB at 10k probes, 144 at 100k,
+// 1047 at 1M (probebake_bench --cells): ~50 MB + ~1.05 KB a probe, over the parent's pages.
+std::vector<std::pair<std::string, uint64_t>> stageMemoryEstimates(const PipelineSettings& settings,
+                                                                   size_t probes, size_t triangles) {
+  const uint64_t scene = (uint64_t(160) << 20) + uint64_t(triangles) * 300;
+  return {{"import and ray tracer", scene},
+          {"cells (TetGen's child)", (uint64_t(50) << 20) + uint64_t(probes) * 1075},
+          {"bake to probe file", estimatedBakeBytes(settings, probes, triangles)}};
+}
+
 Status memoryStage(const PipelineSettings& settings, const Scene& scene, const ProbeSet& probes,
                    PipelineResult* result) {
   result->memory_estimate = estimatedBakeBytes(settings, probes.size(), scene.triangles.size());
@@ -351,6 +362,16 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
   return Status::ok();
 }
 
+// Closes a stage in the log: its time and peak since the last mark, then a fresh peak.
+void markStage(PipelineResult* result, const std::string& name) {
+  StageLog& log = result->stages;
+  uint64_t peak = peakResidentBytes();
+  if (name == "cells") peak = std::max(peak, peakChildResidentBytes());
+  log.records.push_back({name, secondsSince(log.since), peak});
+  resetPeakResident();
+  log.since = Clock::now();
+}
+
 // What every bake starts from: the inputs, the imported scene, its ray tracer and the placed
 // probes (a bake and a dry run alike).
 struct Placed {
@@ -362,10 +383,15 @@ struct Placed {
 
 Status placeScene(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result,
                   Placed* p) {
+  resetPeakResident();
   PB_RETURN_IF_ERROR(readInputs(settings, &p->in));
   PB_RETURN_IF_ERROR(importScene(settings, reporter, &p->scene));
+  markStage(result, "import");
   PB_RETURN_IF_ERROR(RayTracer::build(p->scene, &p->tracer));
-  return placeStage(settings, p->scene, *p->tracer, p->in.positions, reporter, result, &p->probes);
+  markStage(result, "ray tracer");
+  PB_RETURN_IF_ERROR(placeStage(settings, p->scene, *p->tracer, p->in.positions, reporter, result, &p->probes));
+  markStage(result, "placement");
+  return Status::ok();
 }
 
 // Plan: the memory check and the cells of the placed probes (placement itself is
@@ -375,6 +401,7 @@ Status planStage(const PipelineSettings& settings, Placed& p, Reporter& reporter
   PB_RETURN_IF_ERROR(memoryStage(settings, p.scene, p.probes, result));
   PB_RETURN_IF_ERROR(cellStage(probeSource(settings, result->placed), p.probes, reporter,
                                &plan->cells, &plan->cell_report));
+  markStage(result, "cells");
   if (!settings.prioritized()) PB_RETURN_IF_ERROR(checkFinalSet(settings, p.in, p.probes));
   plan->placed = result->placed;
   plan->placed.warnings.clear();
@@ -419,6 +446,7 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
     if (result->cache_mode != RadianceCacheMode::kOff) result->rays += slices[0].cache.rays;
   }
   const auto merge_start = Clock::now();
+  markStage(result, "slices in");
   HeldOut held_out;
   PB_RETURN_IF_ERROR(
       bakeHeldOut(scene, tracer, settings.bake, settings.evaluate_points, &held_out));
@@ -428,17 +456,20 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
     PB_RETURN_IF_ERROR(checkFinalSet(settings, p.in, probes));
   }
   PB_RETURN_IF_ERROR(targetStage(settings, scene, tracer, moments, reporter, &probes, &cells, result));
+  markStage(result, "priority and target rounds");
   result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
 
   out->file = probeFileFrom(probes, result->placed, std::move(cells));
   PB_RETURN_IF_ERROR(
       finishFile(settings, scene, tracer, probes, held_out, moments, reporter, &out->file, result));
+  markStage(result, "probe file");
   if (!settings.debug_dir.empty()) {
     reporter.stage("view: rendering the scene with interpolated probe lighting");
     out->view = sceneView(scene, tracer, out->file, 480, 360,
                           {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
                            {"probebake:settings", out->file.metadata}},
                           settings.view == ViewFrom::kSceneCamera);
+    markStage(result, "scene view");
   }
   out->reference = std::move(p.in.reference);
   result->probes = probes.size();
@@ -561,6 +592,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   std::vector<BakedSlice> slices;
   if (!settings.checkpoint_dir.empty()) {
     PB_RETURN_IF_ERROR(checkpointedSlices(settings, placed, reporter, result, &plan, &slices));
+    markStage(result, "bake and depth maps (checkpointed slices)");
   } else {
     PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
     PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan));
@@ -569,8 +601,10 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     std::unique_ptr<RadianceCache> cache;
     PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.size(),
                                   reporter, &cache, &all));
+    markStage(result, "radiance cache");
     PB_RETURN_IF_ERROR(sliceStage(settings, placed.scene, *placed.tracer, placed.probes.positions,
                                   plan.cells, cache.get(), reporter, &all));
+    markStage(result, "bake and depth maps");
     slices.push_back(std::move(all));
   }
   result->cells = plan.cell_report;
@@ -668,6 +702,7 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
   PB_RETURN_IF_ERROR(RayTracer::build(placed.scene, &placed.tracer));
   startFromPlan(plan, &placed.probes, result);
   BakeOutputs out;
+  markStage(result, "import");
   PB_RETURN_IF_ERROR(mergeStage(settings, placed, std::move(plan.cells), std::move(shards), start,
                                 reporter, &out, result));
   return writeOutputs(settings, std::move(out), reporter, result);
@@ -689,6 +724,7 @@ Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out)
   out->triangles = scene.triangles.size();
   out->memory_estimate = estimatedBakeBytes(settings, probes.size(), scene.triangles.size());
   out->memory_available = availableMemoryBytes();
+  out->memory_stages = stageMemoryEstimates(settings, probes.size(), scene.triangles.size());
   BakeSettings b = probeBakeSettings(settings);
   out->paths_min = b.target_error > 0 ? b.min_samples : b.samples;
   out->paths_max = b.target_error > 0 ? b.max_samples : b.samples;

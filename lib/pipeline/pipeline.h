@@ -51,6 +51,8 @@ struct DryRun {
   std::string placement;
   size_t candidates = 0, probes = 0, triangles = 0;
   uint64_t memory_estimate = 0, memory_available = 0;  // bytes (available: UINT64_MAX unknown)
+  // The peak of each stage, estimated (the largest is memory_estimate).
+  std::vector<std::pair<std::string, uint64_t>> memory_stages;
   uint32_t paths_min = 0, paths_max = 0;  // per probe: the noise target's range, or --samples
   uint64_t extra_paths = 0;               // the end-to-end target's measurement rounds, at most
   uint64_t visibility_rays = 0;           // depth maps: resolution^2 x 4 a probe

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,6 +19,18 @@
 #include "placement/placement.h"
 
 namespace probebake {
+
+// Each stage's wall time and its own peak resident memory (the peak is reset between stages;
+// the cells' is TetGen's child when larger), in run order.
+struct StageRecord {
+  std::string name;
+  double seconds = 0;
+  uint64_t peak_bytes = 0;
+};
+struct StageLog {
+  std::vector<StageRecord> records;
+  std::chrono::steady_clock::time_point since = std::chrono::steady_clock::now();
+};
 
 struct PipelineResult {
   size_t probes = 0;
@@ -42,6 +55,7 @@ struct PipelineResult {
   std::array<size_t, 3> sh_orders{};  // probes stored at order 2, 4 and 6
   std::vector<TargetRound> target_rounds;  // the end-to-end target's measurement rounds
   std::vector<std::string> written;  // final paths, in write order
+  StageLog stages;
 };
 
 }  // namespace probebake
