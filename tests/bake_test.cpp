@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "bake/bake.h"
+#include "bake/lights.h"
+#include "core/sampling.h"
 #include "core/parallel.h"
 #include "import/gltf_import.h"
 #include "probebake/constants.h"
@@ -196,6 +198,67 @@ TEST(Bake, EmissiveQuadMatchesSolidAngleAndFormFactorWithAndWithoutLightSampling
     // Error bars small enough that the test has teeth (plain MC hits the quad 6% of the time).
     EXPECT_LT(p.radiance_sh_stderr[0], (nee ? 0.005 : 0.04) * l00) << "nee " << nee;
   }
+}
+
+// Many lights: a 4 x 4 grid of closed 2 x 2 x 2 m rooms with black walls, each lit by its own
+// 0.5 x 0.5 m ceiling panel of radiance 10 (32 emissive triangles: the spatial light table).
+// A probe 1 m under its room's panel sees that panel alone: L00 and the +y coefficient are the
+// solid-angle and form-factor closed forms, and the spatial table must get there with error
+// bars several times smaller than power alone would (15 of 16 samples wasted on dark rooms).
+Scene manyRooms() {
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f)));
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f), glm::vec3(10.0f)));
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const float x0 = 2.0f * float(i), z0 = 2.0f * float(j);
+      testing::addBox(&s, {x0, 0, z0}, {x0 + 2, 2, z0 + 2}, 0, true);
+      const float cx = x0 + 1, cz = z0 + 1, y = 1.99f, h = 0.25f;
+      s.addTriangle({cx - h, y, cz - h}, {cx + h, y, cz - h}, {cx + h, y, cz + h}, 1);
+      s.addTriangle({cx - h, y, cz - h}, {cx + h, y, cz + h}, {cx - h, y, cz + h}, 1);
+    }
+  return s;
+}
+
+TEST(Bake, ManyRoomsEachLitByItsPanelMatchTheClosedForm) {
+  const std::vector<glm::vec3> at = {{1, 0.99f, 1}, {5, 0.99f, 3}, {7, 0.99f, 7}};
+  const Baked b = bake(manyRooms(), at, 4096, 5);
+  EXPECT_TRUE(EmitterTable(b.scene, *b.tracer).spatial());
+  const double a = 0.5, h = 1.0, le = 10.0;
+  const double l00 = le * 0.282094791773878 * testing::rectangleSolidAngle(a, a, h);
+  const double l1y = le * 0.488602511902919921 * testing::rectangleProjectedSolidAngle(a, a, h);
+  for (size_t i = 0; i < at.size(); ++i) {
+    const auto& p = b.probes[i];
+    EXPECT_NEAR(p.radiance_sh[0], l00, kSigmas * p.radiance_sh_stderr[0]) << "probe " << i;
+    EXPECT_NEAR(p.radiance_sh[3], l1y, kSigmas * p.radiance_sh_stderr[3]) << "probe " << i;
+    // With power alone, 1 light sample in 16 finds the room's panel; with the grid, most do.
+    EXPECT_LT(p.radiance_sh_stderr[0], 0.01 * l00) << "probe " << i;
+  }
+}
+
+TEST(Bake, SpatialLightTableDensityIsTheDensityItSamples) {
+  Scene s = manyRooms();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  const EmitterTable table(s, *tracer);
+  ASSERT_TRUE(table.spatial());
+  Rng rng = probeStream(3, 0);
+  for (int k = 0; k < 2000; ++k) {
+    const glm::vec3 from(8 * rng.next(), 0.1f + 1.8f * rng.next(), 8 * rng.next());
+    const EmitterTable::Sample e = table.sample(from, rng.next(), rng.next(), rng.next());
+    const glm::vec3 d = e.point - from;
+    const glm::vec3& n = s.normals[e.triangle];
+    const float d2 = glm::dot(d, d), cos_y = std::abs(glm::dot(n, d)) / std::sqrt(d2);
+    ASSERT_GT(e.pdf_area, 0.0f);
+    EXPECT_NEAR(table.pdfSolidAngle(e.triangle, from, e.point, n), e.pdf_area * d2 / cos_y,
+                1e-4f * e.pdf_area * d2 / cos_y);
+  }
+  // Every emitter keeps a non-zero density from everywhere (the power share's floor).
+  for (uint32_t t = 0; t < s.triangles.size(); ++t)
+    if (s.materials[s.triangle_material[t]].emission.x > 0)
+      EXPECT_GT(table.pdfSolidAngle(t, {1, 1, 1}, s.vertices[s.triangles[t].x] * 0.5f +
+                                                     s.vertices[s.triangles[t].y] * 0.5f,
+                                    s.normals[t]), 0.0f);
 }
 
 TEST(Bake, LightSamplingReducesNoiseOnASmallEmitter) {

@@ -18,6 +18,7 @@
 
 #include "bake/bake.h"
 #include "bake/radiance_cache.h"
+#include "core/memory_budget.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
 
@@ -50,7 +51,18 @@ int main(int argc, char** argv) {
   app.add_flag("--cells", cells_bench,
                "instead: tetrahedralization time/memory and query cost for --sizes probes");
   app.add_option("--sizes", sizes, "probe counts for --cells")->default_val(sizes);
+  std::string embree_quality = "auto";
+  int compact = -1;
+  app.add_option("--embree", embree_quality, "BVH build quality: auto, low, medium, high")
+      ->check(CLI::IsMember({"auto", "low", "medium", "high"}));
+  app.add_option("--compact", compact, "compact BVH nodes: -1 auto, 0 off, 1 on")->check(CLI::Range(-1, 1));
   CLI11_PARSE(app, argc, argv);
+  BvhOptions bvh;
+  bvh.quality = embree_quality == "low"      ? BvhOptions::Quality::kLow
+                : embree_quality == "medium" ? BvhOptions::Quality::kMedium
+                : embree_quality == "high"   ? BvhOptions::Quality::kHigh
+                                             : BvhOptions::Quality::kAuto;
+  bvh.compact = compact;
   if (cells_bench) return runCellsBench(sizes);
   if (fixed) bake.target_error = 0;
   if (scene_path.empty()) {
@@ -64,13 +76,17 @@ int main(int argc, char** argv) {
   std::vector<glm::vec3> probes;
   if (s.isOk()) s = placeGrid(scene.bounds, grid, &probes, nullptr);
   std::unique_ptr<RayTracer> tracer;
-  if (s.isOk()) s = RayTracer::build(scene, &tracer);
+  const auto build_start = Clock::now();
+  if (s.isOk()) s = RayTracer::build(scene, &tracer, bvh);
+  const double build_seconds = std::chrono::duration<double>(Clock::now() - build_start).count();
+  const double peak_gb = double(peakResidentBytes()) * 1e-9;
   if (!s.isOk()) {
     std::fprintf(stderr, "error: %s\n", s.message().c_str());
     return 65;
   }
-  std::printf("scene %s: %zu triangles, %zu probes, %u samples/probe\n", scene_path.c_str(),
-              scene.triangles.size(), probes.size(), bake.samples);
+  std::printf("scene %s: %zu triangles, %zu probes, %u samples/probe; BVH (%s, compact %d) built "
+              "in %.2f s, peak %.2f GB\n", scene_path.c_str(), scene.triangles.size(), probes.size(),
+              bake.samples, embree_quality.c_str(), compact, build_seconds, peak_gb);
   std::printf("threads  bake_Mrays/s  raw_embree_Mrays/s  bake/raw  bake_speedup_vs_1\n");
   double one_thread_rate = 0;
   for (int t : threads) {

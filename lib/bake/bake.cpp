@@ -323,7 +323,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       return {ErrorCode::kBadInput, "probe " + std::to_string(i) + " has a non-finite position"};
   }
-  const EmitterTable emitters(scene);
+  const EmitterTable emitters(scene, tracer);
   std::unique_ptr<EnvironmentSampler> env;
   if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
   std::unique_ptr<ProbeInterpolator> feedback;

@@ -12,7 +12,7 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDi
                         uint32_t dim, glm::vec3* dir, float* pdf) {
   *pdf = 0;
   const float u0 = u(dim), u1 = u(dim + 1), u2 = u(dim + 2);
-  const EmitterTable::Sample s = c.emitters.sample(u0, u1, u2);
+  const EmitterTable::Sample s = c.emitters.sample(x, u0, u1, u2);
   const glm::vec3 d = s.point - x;
   const float dist = glm::length(d);
   if (!(dist > 0)) return glm::vec3(0.0f);

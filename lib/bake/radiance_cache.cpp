@@ -150,7 +150,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   const uint64_t samples = std::clamp<uint64_t>(
       uint64_t(std::ceil(double(settings.anchor_density) * area / (double(cell) * cell))), 1,
       kRadianceCacheMaxAreaSamples);
-  const EmitterTable emitters(scene);
+  const EmitterTable emitters(scene, tracer);
   std::unique_ptr<EnvironmentSampler> env;
   if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
   BakeSettings light_settings = bake;

@@ -99,12 +99,19 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+// Above this many triangles the BVH is built at kLargeSceneQuality (and compact when
+// kLargeSceneCompact): set from probebake_bench --embree on the 10M-triangle hall.
+constexpr size_t kLargeSceneTriangles = 2000000;
+constexpr BvhOptions::Quality kLargeSceneQuality = BvhOptions::Quality::kHigh;
+constexpr bool kLargeSceneCompact = false;
+
 }  // namespace
 
 RayTracer::RayTracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RayTracer::~RayTracer() = default;
 
-Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
+Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
+                        const BvhOptions& options) {
   auto impl = std::make_unique<Impl>();
   // Embree's "verbose=0" keeps it silent; the error callback keeps the first error.
   impl->device = rtcNewDevice("verbose=0");
@@ -113,7 +120,14 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out) {
                                       std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
   rtcSetDeviceErrorFunction(impl->device, &onEmbreeError, impl.get());
   impl->scene = rtcNewScene(impl->device);
-  rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
+  const bool large = scene.triangles.size() > kLargeSceneTriangles;
+  BvhOptions::Quality q = options.quality;
+  if (q == BvhOptions::Quality::kAuto) q = large ? kLargeSceneQuality : BvhOptions::Quality::kHigh;
+  rtcSetSceneBuildQuality(impl->scene, q == BvhOptions::Quality::kHigh     ? RTC_BUILD_QUALITY_HIGH
+                                       : q == BvhOptions::Quality::kMedium ? RTC_BUILD_QUALITY_MEDIUM
+                                                                           : RTC_BUILD_QUALITY_LOW);
+  if (options.compact > 0 || (options.compact < 0 && large && kLargeSceneCompact))
+    rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_COMPACT);
   impl->source = &scene;
   for (uint32_t t = 0; t < scene.triangles.size(); ++t)
     impl->triangle[scene.materials[scene.triangle_material[t]].cutout() ? 1 : 0].push_back(t);

@@ -17,12 +17,22 @@ struct Hit {
   float u = 0, v = 0;  // barycentrics: p = (1 - u - v) a + u b + v c
 };
 
+// Embree's BVH build (README "Scale"): its quality (high: spatial splits, the fastest rays
+// and the slowest build) and compact nodes (less memory, a little slower). Auto picks by the
+// triangle count, as measured with probebake_bench --embree on the generated 10M-triangle hall.
+struct BvhOptions {
+  enum class Quality { kAuto, kLow, kMedium, kHigh };
+  Quality quality = Quality::kAuto;
+  int compact = -1;  // -1: auto, 0: off, 1: on
+};
+
 class RayTracer {
  public:
   // Builds the BVH over scene.triangles. The scene must outlive the tracer. Triangles with an
   // alpha MASK or BLEND material are tested in an Embree filter: a hit whose coverage fails
   // is skipped by every query, so rays pass through cut-out texels.
-  static Status build(const Scene& scene, std::unique_ptr<RayTracer>* out);
+  static Status build(const Scene& scene, std::unique_ptr<RayTracer>* out,
+                      const BvhOptions& options = {});
   ~RayTracer();
   RayTracer(const RayTracer&) = delete;
   RayTracer& operator=(const RayTracer&) = delete;
