@@ -27,6 +27,8 @@ def main():
     add_probebake_arg(ap)
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "scale"))
     ap.add_argument("--runs", default="rooms:10000,rooms:100000,rooms:1000000,dense:10000")
+    ap.add_argument("--reuse", action="store_true",
+                    help="take the report of a run that already has one (its total_seconds as the time)")
     args = ap.parse_args()
     if not os.path.exists(os.path.join(args.out, "dense.gltf")):
         subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_scale_scenes.py"),
@@ -40,12 +42,16 @@ def main():
         cmd = [args.probebake, os.path.join(args.out, scene + ".gltf"), "-o",
                os.path.join(args.out, name + ".bin"), "--spacing", f"{spacing:.4f}",
                "--max-probes", "20000000", "--report", report, "-q"]
-        print("$", " ".join(cmd), flush=True)
-        start = time.time()
-        subprocess.run(cmd, check=True)
-        wall = time.time() - start
+        reused = args.reuse and os.path.exists(report)
+        if not reused:
+            print("$", " ".join(cmd), flush=True)
+            start = time.time()
+            subprocess.run(cmd, check=True)
+            wall = time.time() - start
         with open(report) as f:
             j = json.load(f)
+        if reused:
+            wall = j["bake"]["total_seconds"]
         b = j["bake"]
         probes = j["probes"]["count"]
         size = os.path.getsize(os.path.join(args.out, name + ".bin"))

@@ -71,6 +71,8 @@ sed -i 's/"name"/"name" /' moved.gltf
 [ $? -eq 64 ] && [ ! -e fb.pbp ] || fail "plan with feedback passes: $(cat err.txt)"
 "$PB" plan "$SRC/scenes/cornell_box.gltf" -o dd.pbp --debug-dir dbg 2>err.txt
 [ $? -eq 64 ] && [ ! -e dd.pbp ] || fail "plan with --debug-dir: $(cat err.txt)"
+"$PB" "$SRC/scenes/cornell_box.gltf" -o fb.bin --checkpoint fbck --feedback-passes 1 2>err.txt
+[ $? -eq 64 ] && [ ! -e fb.bin ] || fail "checkpoint with feedback passes: $(cat err.txt)"
 "$PB" bake-shard $P.pbp --shard 3/3 -o bad 2>err.txt
 [ $? -eq 64 ] || fail "--shard 3/3 accepted"
 

@@ -129,6 +129,9 @@ Status validateSettings(const PipelineSettings& s) {
   if ((s.radiance_cache == RadianceCacheMode::kBounce || s.radiance_cache == RadianceCacheMode::kHit) &&
       s.feedback_passes > 0)
     return {ErrorCode::kUsage, "a radiance cache does not combine with probe feedback passes"};
+  if (!s.checkpoint_dir.empty() && s.feedback_passes > 0)
+    return {ErrorCode::kUsage, "probe feedback passes read every probe at once: a checkpointed "
+                               "bake, which bakes slices, cannot use them"};
 
   PB_RETURN_IF_ERROR(checkInput("scene", s.scene_path));
   PB_RETURN_IF_ERROR(checkInput("positions file", s.positions_path));
