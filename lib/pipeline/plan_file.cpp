@@ -28,6 +28,7 @@ class Writer {
   void putVector(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     put(uint64_t(v.size()));
+    if (v.empty()) return;
     const auto* p = reinterpret_cast<const uint8_t*>(v.data());
     bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
   }
@@ -66,7 +67,7 @@ class Reader {
       return;
     }
     v->resize(size_t(n));
-    std::memcpy(v->data(), data_ + at_, size_t(n) * sizeof(T));
+    if (n > 0) std::memcpy(v->data(), data_ + at_, size_t(n) * sizeof(T));
     at_ += size_t(n) * sizeof(T);
   }
   std::string getString() {
