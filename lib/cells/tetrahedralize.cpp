@@ -26,6 +26,20 @@ using glm::dvec3;
 // tetrahedralization of the point set, and its adjacency for free.
 constexpr char kTetgenSwitches[] = "Qzn";
 
+// TetGen on `points` (any 3-vector type) with kTetgenSwitches; throws what TetGen throws.
+template <class Points>
+void runTetgen(const Points& points, tetgenio* out) {
+  tetgenio in;
+  in.firstnumber = 0;
+  in.numberofpoints = int(points.size());
+  in.pointlist = new REAL[points.size() * 3];
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + size_t(k)] = points[i][k];
+  char switches[sizeof kTetgenSwitches];
+  std::memcpy(switches, kTetgenSwitches, sizeof switches);
+  tetrahedralize(switches, &in, out);
+}
+
 std::string probeName(size_t i) { return "probe " + std::to_string(i); }
 
 // Computes adjacency: neighbours[c][j] = the cell sharing the facet opposite vertex j.
@@ -229,15 +243,8 @@ Status TetgenChild::start(const std::vector<dvec3>& points) {
     if (devnull >= 0) dup2(devnull, STDOUT_FILENO);
     int code = 0;
     try {
-      tetgenio in, out;
-      in.firstnumber = 0;
-      in.numberofpoints = int(points.size());
-      in.pointlist = new REAL[points.size() * 3];
-      for (size_t i = 0; i < points.size(); ++i)
-        for (int k = 0; k < 3; ++k) in.pointlist[3 * i + size_t(k)] = points[i][k];
-      char switches[sizeof kTetgenSwitches];
-      std::memcpy(switches, kTetgenSwitches, sizeof switches);
-      tetrahedralize(switches, &in, &out);
+      tetgenio out;
+      runTetgen(points, &out);
       const int32_t count = out.numberoftetrahedra;
       if (out.numberofcorners != 4 || !out.neighborlist ||
           !writeAll(fds[1], &count, sizeof count) ||
@@ -526,16 +533,9 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
 }
 
 Status rawTetgen(const std::vector<glm::vec3>& positions, size_t* tetrahedra) {
-  tetgenio in, out;
-  in.firstnumber = 0;
-  in.numberofpoints = int(positions.size());
-  in.pointlist = new REAL[positions.size() * 3];
-  for (size_t i = 0; i < positions.size(); ++i)
-    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + size_t(k)] = positions[i][k];
-  char switches[sizeof kTetgenSwitches];
-  std::memcpy(switches, kTetgenSwitches, sizeof switches);
+  tetgenio out;
   try {
-    tetrahedralize(switches, &in, &out);
+    runTetgen(positions, &out);
   } catch (...) {
     return {ErrorCode::kInternal, "TetGen failed"};
   }
