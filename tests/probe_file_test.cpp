@@ -235,7 +235,7 @@ TEST(ProbeFileHighBands, OrdersAndBandsRoundTripAndTheL2PartIsUnchanged) {
   EXPECT_EQ(r.file.sh_order, f.sh_order);
   EXPECT_EQ(r.file.sh_high, f.sh_high);
   EXPECT_EQ(r.file.radiance_sh, smallFile().radiance_sh);  // what an L2-only reader uses
-  EXPECT_EQ(r.file.version_minor, 1);
+  EXPECT_EQ(r.file.version_minor, kProbeFileVersionMinor);
   // 5 order bytes padded to 8, then 27 + 66 + 27 floats: the chunk grows the file by that
   // (16-aligned) plus one table entry.
   const auto plain = encode(smallFile());
@@ -267,6 +267,76 @@ TEST(ProbeFileHighBands, TheEncoderRefusesABadOrder) {
   f = fileWithHighBands();
   f.sh_high.pop_back();
   EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+}
+
+// Depth maps in chunk VIS1: float16 multiples of a power-of-two scale, only some probes with
+// a map, in probe order.
+ProbeFile fileWithCompactMaps() {
+  ProbeFile f = smallFile();
+  Visibility& v = f.visibility;
+  v.resolution = 2;
+  v.half = true;
+  v.scale = 8.0f;
+  v.map_of = {0, kNoVisibilityMap, 1, kNoVisibilityMap, 2};
+  for (int k = 0; k < 3 * 8; ++k) v.moments.push_back(v.scale * float(k + 1) / 32.0f);
+  return f;
+}
+
+TEST(ProbeFileVisibility, CompactMapsRoundTripExactlyAndCostTwoBytesPerValue) {
+  const ProbeFile f = fileWithCompactMaps();
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.file.visibility.half);
+  EXPECT_EQ(r.file.visibility.scale, 8.0f);
+  EXPECT_EQ(r.file.visibility.map_of, f.visibility.map_of);
+  EXPECT_EQ(r.file.visibility.moments, f.visibility.moments);
+  EXPECT_EQ(encode(r.file), bytes);
+  EXPECT_EQ(f.visibility.chunkBytes(5), 12u + 5 * 4 + 24 * 2);
+  EXPECT_EQ(r.file.visibility.mapOf(1), nullptr);
+  EXPECT_EQ(r.file.visibility.mapOf(4), r.file.visibility.moments.data() + 16);
+  // (mean, deviation) reads as mean square deviation^2 + mean^2.
+  const auto ms = r.file.visibility.meanAndSquare(r.file.visibility.mapOf(0), 1);
+  EXPECT_DOUBLE_EQ(ms[1], 1.0 * 1.0 + 0.75 * 0.75);
+}
+
+TEST(ProbeFileVisibility, EveryTruncationAndBitFlipOfCompactMapsIsRefused) {
+  const auto bytes = encode(fileWithCompactMaps());
+  for (size_t n = 0; n < bytes.size(); ++n)
+    EXPECT_FALSE(decodeProbeFile(bytes.data(), n).ok) << "truncated to " << n;
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto copy = bytes;
+    copy[i] ^= 0x04;
+    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
+  }
+}
+
+TEST(ProbeFileVisibility, TheEncoderRefusesMapsOutOfOrderOrAScaleNotAPowerOfTwo) {
+  std::string error;
+  ProbeFile f = fileWithCompactMaps();
+  f.visibility.map_of = {1, kNoVisibilityMap, 0, kNoVisibilityMap, 2};
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  EXPECT_NE(error.find("maps in probe order"), std::string::npos) << error;
+  f = fileWithCompactMaps();
+  f.visibility.map_of[4] = kNoVisibilityMap;  // map 2 stored, never read
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  f = fileWithCompactMaps();
+  f.visibility.scale = 6.0f;
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  EXPECT_NE(error.find("power of two"), std::string::npos) << error;
+  // Both encodings in one file: the reader refuses it by name.
+  f = fileWithCompactMaps();
+  RawChunk vis0{"VIS0", false, {}};
+  const float one = 1.0f;
+  vis0.data = {2, 0, 0, 0};
+  for (int k = 0; k < 5 * 8; ++k)
+    vis0.data.insert(vis0.data.end(), reinterpret_cast<const uint8_t*>(&one),
+                     reinterpret_cast<const uint8_t*>(&one) + 4);
+  f.extra_chunks.push_back(vis0);
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("VIS0 and VIS1"), std::string::npos) << r.error;
 }
 
 // SPEC.md §7: the worked example's bytes, read from the SPEC itself, decode to the values the

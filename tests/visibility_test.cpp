@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <fstream>
+#include <random>
 
+#include "bake/ray_tracer.h"
+#include "bake/visibility.h"
 #include "import/gltf_import.h"
 #include "pipeline/pipeline.h"
 #include "probebake/constants.h"
@@ -101,6 +104,60 @@ TEST_F(TwoRooms, VisibilityWeightsAreContinuousAsAPointCrossesTheWall) {
   };
   const double coarse = worstJump(1e-3f), fine = worstJump(1e-4f);
   EXPECT_LT(fine, 0.3 * coarse + 1e-9) << "coarse " << coarse << " fine " << fine;
+}
+
+// The file's maps are compact (chunk VIS1): float16, and only for the probes whose cells the
+// wall cuts. A probe without a map must be one whose map would not have changed its weight:
+// at random points in the cells (not the lattice the choice samples), b x (1 - visibility)
+// through its full map stays near the bound the choice keeps at its samples.
+TEST_F(TwoRooms, CompactMapsAreKeptWhereTheyChangeAWeightAndOnlyThere) {
+  const Visibility& vis = file_->visibility;
+  ASSERT_TRUE(vis.half);
+  const size_t n = file_->positions.size();
+  ASSERT_EQ(vis.map_of.size(), n);
+  size_t beside_wall = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (std::abs(file_->positions[i][0]) < 0.3f) {
+      ++beside_wall;
+      EXPECT_NE(vis.map_of[i], kNoVisibilityMap) << "probe " << i << " next to the wall";
+    }
+  EXPECT_GT(beside_wall, 0u);
+  EXPECT_LT(vis.maps(), n) << "some probe's cells see no wall";
+
+  Scene scene;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  ASSERT_TRUE(importGltf(testing::sourcePath("scenes/two_rooms.gltf"), {}, quiet, &scene).isOk());
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  std::vector<glm::vec3> at;
+  for (const auto& p : file_->positions) at.push_back({p[0], p[1], p[2]});
+  // Every map, rounded as the file rounds them: a 2-D cell set keeps them all.
+  Cells flat;
+  flat.dimension = 2;
+  const Visibility all = compactVisibility(
+      computeDepthMoments(*tracer, at, vis.resolution, visibilityDistance(scene)), file_->positions, flat);
+  ASSERT_EQ(all.maps(), n);
+  for (size_t i = 0; i < n; ++i)
+    if (vis.map_of[i] != kNoVisibilityMap)  // the kept maps are the full maps
+      ASSERT_TRUE(std::equal(all.mapOf(i), all.mapOf(i) + all.floatsPerMap(), vis.mapOf(i)));
+  ProbeInterpolator geometric(*file_);
+  geometric.setVisibility(false);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  double worst = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const glm::vec3 lo = scene.bounds.min, ext = scene.bounds.extent();
+    const std::array<float, 3> p = {lo.x + u(rng) * ext.x, lo.y + u(rng) * ext.y, lo.z + u(rng) * ext.z};
+    const CellWeights w = geometric.locate(p);
+    for (uint32_t j = 0; j < w.count; ++j) {
+      if (vis.map_of[w.probes[j]] != kNoVisibilityMap) continue;
+      const float v = depthMapVisibility(all, all.mapOf(w.probes[j]), file_->positions[w.probes[j]], p);
+      worst = std::max(worst, double(w.weights[j]) * (1.0 - v));
+    }
+  }
+  EXPECT_LT(worst, 4 * kVisibilityMapNeed) << "a dropped map mattered";
+  std::printf("dropped maps: worst b x (1 - visibility) %.4f at 20000 random points; %zu of %zu maps kept\n",
+              worst, vis.maps(), n);
 }
 
 }  // namespace

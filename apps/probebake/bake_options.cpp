@@ -155,6 +155,12 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                                   "time ignore probes behind walls; 0 = none (default: the "
                                   "preset's)")
                        ->check(CLI::Range(0u, 64u));
+  app.add_option("--visibility-encoding", cl->visibility_encoding,
+                 "how the file stores the depth maps: compact (float16, only the probes whose "
+                 "cells something occludes; file 1.2, chunk VIS1) or full (float32, every probe; "
+                 "chunk VIS0, for readers of file 1.1)")
+      ->default_val(cl->visibility_encoding)
+      ->check(CLI::IsMember(namesOf(kVisibilityEncodings)));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
@@ -225,6 +231,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kViewFroms, cl->view, &s.view);
   parseName(kEstimators, cl->estimator, &s.bake.estimator);
   parseName(kRadianceCacheModes, cl->radiance_cache, &s.radiance_cache);
+  parseName(kVisibilityEncodings, cl->visibility_encoding, &s.visibility_encoding);
   parseName(kShOrderModes, cl->sh_order, &s.sh_order);
   float rgb[3];
   const bool ok = parseTriple(cl->sky, rgb);

@@ -16,7 +16,7 @@ import numpy as np
 
 MAGIC = b"\x89PRB\r\n\x1a\n"
 CONVENTIONS = bytes([1, 2, 1, 1, 1, 1, 1])  # header bytes 24..30 (SPEC §2)
-KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"SHX0", b"META"}
+KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"VIS1", b"SHX0", b"META"}
 A_L2 = np.array([math.pi] + [2 * math.pi / 3] * 3 + [math.pi / 4] * 5)
 A4, A6 = -math.pi / 24, math.pi / 64
 INSIDE_TOLERANCE = 1e-9
@@ -66,7 +66,8 @@ class ProbeFile:
         self.neighbours = None   # (M, 4) int32
         self.hull = None         # dict: vertices (H,3), neighbours (H,3), inner (H,), normals (N,3)
         self.visibility_resolution = 0
-        self.moments = None      # (N, R, R, 2) float32
+        self.moments = None      # (M, R, R, 2): mean and mean square of each stored map
+        self.map_of = None       # (N,) uint32 map of each probe (0xFFFFFFFF: none), VIS1 only
         self.sh_order = None     # (N,) uint8, or None for an all-L2 file
         self.sh_high = None      # (N, 22, 3) float32: band 4 (9) then band 6 (13)
         self.metadata = ""
@@ -204,6 +205,26 @@ def decode(data, verify=True):
         f.moments = np.frombuffer(vis, "<f4", 2 * n * r * r, 4).reshape(n, r, r, 2)
         if np.any(~np.isfinite(f.moments)) or np.any(f.moments < 0):
             fail("chunk VIS0: a moment is negative or not finite")
+    if b"VIS1" in chunks:
+        if b"VIS0" in chunks:
+            fail("chunks VIS0 and VIS1: both present, expected one")
+        vis = body(b"VIS1")
+        if len(vis) < 12:
+            fail("chunk VIS1: shorter than its 12-byte head")
+        r, scale, m = struct.unpack_from("<IfI", vis, 0)
+        mant, _ = math.frexp(scale) if math.isfinite(scale) and scale > 0 else (0, 0)
+        if not 1 <= r <= 64 or mant != 0.5 or m > n or len(vis) != 12 + 4 * n + 4 * m * r * r:
+            fail("chunk VIS1: resolution %d, scale %g, %d maps, length %d" % (r, scale, m, len(vis)))
+        f.map_of = np.frombuffer(vis, "<u4", n, 12).copy()
+        used = f.map_of[f.map_of != 0xFFFFFFFF]
+        if not np.array_equal(used, np.arange(m, dtype=np.uint32)):
+            fail("chunk VIS1: the maps are not read once each in probe order")
+        halves = np.frombuffer(vis, "<f2", 2 * m * r * r, 12 + 4 * n).astype(np.float64)
+        if np.any(~np.isfinite(halves)) or np.any(halves < 0):
+            fail("chunk VIS1: a value is negative or not finite")
+        mean, dev = (halves * scale).reshape(m, r, r, 2).transpose(3, 0, 1, 2)
+        f.visibility_resolution = r
+        f.moments = np.stack([mean, dev * dev + mean * mean], axis=-1)
     if b"SHX0" in chunks:
         shx = body(b"SHX0")
         orders_end = (n + 3) // 4 * 4
@@ -397,6 +418,9 @@ class Interpolator:
     def visibility_of(self, probe, p):
         """Chebyshev visibility of point p from a probe (SPEC §6.5)."""
         r = self.f.visibility_resolution
+        index = probe if self.f.map_of is None else int(self.f.map_of[probe])
+        if index == 0xFFFFFFFF:
+            return np.float32(1)
         pf = np.asarray(p, np.float32).astype(np.float64)
         d = pf - self.f.positions[probe].astype(np.float64)
         dist = math.sqrt(float(d @ d))
@@ -408,7 +432,7 @@ class Interpolator:
         x0, y0 = int(fx), int(fy)
         x1, y1 = min(x0 + 1, r - 1), min(y0 + 1, r - 1)
         ax, ay = fx - x0, fy - y0
-        mm = self.f.moments[probe].astype(np.float64)
+        mm = self.f.moments[index].astype(np.float64)
         v = (1 - ay) * ((1 - ax) * mm[y0, x0] + ax * mm[y0, x1]) + ay * ((1 - ax) * mm[y1, x0] + ax * mm[y1, x1])
         mean, mean2 = v
         if dist <= mean:

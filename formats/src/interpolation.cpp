@@ -134,10 +134,10 @@ bool ProbeInterpolator::locateOuter(int32_t start, const V& p, bool exhaustive,
   return true;
 }
 
-float ProbeInterpolator::visibilityOf(uint32_t probe, const std::array<float, 3>& pf) const {
-  const uint32_t r = file_.visibility.resolution;
-  if (r == 0) return 1.0f;
-  const auto& q = file_.positions[probe];
+float depthMapVisibility(const Visibility& vis, const float* m, const std::array<float, 3>& q,
+                         const std::array<float, 3>& pf) {
+  if (m == nullptr) return 1.0f;
+  const uint32_t r = vis.resolution;
   const double dx = pf[0] - q[0], dy = pf[1] - q[1], dz = pf[2] - q[2];
   const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
   if (!(dist > 0)) return 1.0f;
@@ -148,20 +148,23 @@ float ProbeInterpolator::visibilityOf(uint32_t probe, const std::array<float, 3>
   const uint32_t x0 = uint32_t(fx), y0 = uint32_t(fy);
   const uint32_t x1 = std::min(x0 + 1, r - 1), y1 = std::min(y0 + 1, r - 1);
   const double ax = fx - x0, ay = fy - y0;
-  const float* m = file_.visibility.moments.data() + size_t(probe) * r * r * 2;
-  auto at = [&](uint32_t x, uint32_t y, int k) { return double(m[(size_t(y) * r + x) * 2 + size_t(k)]); };
-  double mean = 0, mean2 = 0;
-  for (int k = 0; k < 2; ++k) {
-    const double v = (1 - ay) * ((1 - ax) * at(x0, y0, k) + ax * at(x1, y0, k)) +
-                     ay * ((1 - ax) * at(x0, y1, k) + ax * at(x1, y1, k));
-    (k == 0 ? mean : mean2) = v;
-  }
+  auto at = [&](uint32_t x, uint32_t y) { return vis.meanAndSquare(m, size_t(y) * r + x); };
+  const auto m00 = at(x0, y0), m10 = at(x1, y0), m01 = at(x0, y1), m11 = at(x1, y1);
+  double mv[2];
+  for (int k = 0; k < 2; ++k)
+    mv[k] = (1 - ay) * ((1 - ax) * m00[size_t(k)] + ax * m10[size_t(k)]) +
+            ay * ((1 - ax) * m01[size_t(k)] + ax * m11[size_t(k)]);
+  const double mean = mv[0], mean2 = mv[1];
   if (dist <= mean) return 1.0f;
   // A variance floor keeps a perfectly flat wall from turning the test into a step.
   const double var = std::max(mean2 - mean * mean, 1e-4 * mean * mean + 1e-12);
   const double t = dist - mean;
   const double cheb = var / (var + t * t);
   return float(cheb * cheb * cheb);
+}
+
+float ProbeInterpolator::visibilityOf(uint32_t probe, const std::array<float, 3>& pf) const {
+  return depthMapVisibility(file_.visibility, file_.visibility.mapOf(probe), file_.positions[probe], pf);
 }
 
 void ProbeInterpolator::applyVisibility(CellWeights* w, const std::array<double, 3>& p) const {

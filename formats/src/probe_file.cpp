@@ -37,6 +37,7 @@ constexpr uint32_t kChunkStats = fourcc("PST0");
 constexpr uint32_t kChunkCells = fourcc("CEL0");
 constexpr uint32_t kChunkMetadata = fourcc("META");
 constexpr uint32_t kChunkVisibility = fourcc("VIS0");
+constexpr uint32_t kChunkVisibilityHalf = fourcc("VIS1");
 constexpr uint32_t kChunkHull = fourcc("HUL0");
 constexpr uint32_t kChunkShHigh = fourcc("SHX0");
 constexpr uint32_t kMaxVisibilityResolution = 64;
@@ -162,6 +163,67 @@ std::string chunkTypeName(uint32_t type) {
     s += c;
   }
   return s;
+}
+
+bool isPowerOfTwo(float s) {
+  int e = 0;
+  return std::isfinite(s) && s > 0 && std::frexp(s, &e) == 0.5f;
+}
+
+// VIS1's map index: each probe's map in probe order (0, 1, 2, ... among the probes that have
+// one, kNoVisibilityMap for the rest) and every map used. Empty map_of: one map per probe.
+std::string checkMapIndex(const std::vector<uint32_t>& map_of, size_t probes, size_t maps) {
+  if (map_of.empty()) return maps == probes ? "" : "visibility maps do not match the probes";
+  if (map_of.size() != probes) return "visibility map index does not match the probes";
+  uint32_t next = 0;
+  for (size_t i = 0; i < probes; ++i) {
+    if (map_of[i] == kNoVisibilityMap) continue;
+    if (map_of[i] != next)
+      return "probe " + std::to_string(i) + " reads map " + std::to_string(map_of[i]) +
+             ", expected " + std::to_string(next) + " (maps in probe order)";
+    ++next;
+  }
+  if (next != maps)
+    return std::to_string(maps) + " maps stored but " + std::to_string(next) + " read";
+  return "";
+}
+
+// Chunk VIS1 into f->visibility; the error, or "" when it is valid.
+std::string readVisibilityHalf(const uint8_t* data, const ChunkEntry& c, uint64_t probe_count,
+                               ProbeFile* f) {
+  const std::string where = "chunk VIS1 at offset " + std::to_string(c.offset);
+  if (c.length < 12) return where + ": shorter than its 12-byte head";
+  const uint8_t* p = data + c.offset;
+  const uint32_t res = getU32(p), maps = getU32(p + 8);
+  const float scale = getF32(p + 4);
+  if (res == 0 || res > kMaxVisibilityResolution)
+    return where + ": resolution " + std::to_string(res) + " (expected 1.." +
+           std::to_string(kMaxVisibilityResolution) + ")";
+  if (!isPowerOfTwo(scale)) return where + ": scale is not a positive power of two";
+  if (maps > probe_count) return where + ": " + std::to_string(maps) + " maps for " +
+                                 std::to_string(probe_count) + " probes";
+  const uint64_t halves = uint64_t(maps) * res * res * 2;
+  const uint64_t want = 12 + probe_count * 4 + halves * 2;
+  if (c.length != want)
+    return where + ": length " + std::to_string(c.length) + ", expected " + std::to_string(want);
+  Visibility& v = f->visibility;
+  v = Visibility{};
+  v.resolution = res;
+  v.half = true;
+  v.scale = scale;
+  v.map_of.resize(size_t(probe_count));
+  for (uint64_t i = 0; i < probe_count; ++i) v.map_of[size_t(i)] = getU32(p + 12 + i * 4);
+  if (const std::string e = checkMapIndex(v.map_of, size_t(probe_count), maps); !e.empty())
+    return where + ": " + e;
+  v.moments.resize(size_t(halves));
+  const uint8_t* h = p + 12 + probe_count * 4;
+  for (uint64_t i = 0; i < halves; ++i) {
+    const float x = halfToFloat(getU16(h + i * 2));
+    if (!std::isfinite(x) || x < 0)
+      return where + ": value " + std::to_string(i) + " is negative or not finite";
+    v.moments[size_t(i)] = x * scale;
+  }
+  return "";
 }
 
 // Chunk SHX0 into f->sh_order and f->sh_high; the error, or "" when it is valid.
@@ -292,13 +354,27 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
     }
   }
   if (f.visibility.resolution > 0) {
-    const uint64_t r = f.visibility.resolution;
-    if (r > kMaxVisibilityResolution || f.visibility.moments.size() != n * r * r * 2)
-      return fail("visibility moments do not match the probes and resolution");
-    Payload c{kChunkVisibility, 0, {}};
-    c.data.u32(f.visibility.resolution);
-    for (float v : f.visibility.moments) c.data.f32(v);
-    chunks.push_back(std::move(c));
+    const Visibility& v = f.visibility;
+    if (v.resolution > kMaxVisibilityResolution || v.moments.size() % v.floatsPerMap() != 0)
+      return fail("visibility moments do not match the resolution");
+    if (!v.half) {
+      if (v.moments.size() != n * v.floatsPerMap() || !v.map_of.empty())
+        return fail("visibility chunk VIS0 needs one map per probe");
+      Payload c{kChunkVisibility, 0, {}};
+      c.data.u32(v.resolution);
+      for (float x : v.moments) c.data.f32(x);
+      chunks.push_back(std::move(c));
+    } else {
+      if (const std::string e = checkMapIndex(v.map_of, n, v.maps()); !e.empty()) return fail(e);
+      if (!isPowerOfTwo(v.scale)) return fail("visibility scale is not a power of two");
+      Payload c{kChunkVisibilityHalf, 0, {}};
+      c.data.u32(v.resolution);
+      c.data.f32(v.scale);
+      c.data.u32(uint32_t(v.maps()));
+      for (size_t i = 0; i < n; ++i) c.data.u32(v.map_of.empty() ? uint32_t(i) : v.map_of[i]);
+      for (float x : v.moments) c.data.u16(floatToHalf(x / v.scale));
+      chunks.push_back(std::move(c));
+    }
   }
   for (const auto& extra : f.extra_chunks) {
     if (extra.type.size() != 4) return fail("extra chunk type '" + extra.type + "' is not 4 characters");
@@ -433,7 +509,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     cursor = alignUp(end);
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
                           c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
-                          c.type == kChunkVisibility || c.type == kChunkHull || c.type == kChunkCells ||
+                          c.type == kChunkVisibility || c.type == kChunkVisibilityHalf || c.type == kChunkHull || c.type == kChunkCells ||
                           c.type == kChunkShHigh ||
                           c.type == kChunkMetadata;
     if (!is_known) {
@@ -603,6 +679,11 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
         return fail(where + ": moment " + std::to_string(i) + " is negative or not finite");
       f.visibility.moments[size_t(i)] = v;
     }
+  }
+  if (auto vis = known.find(kChunkVisibilityHalf); vis != known.end()) {
+    if (known.count(kChunkVisibility)) return fail("chunks VIS0 and VIS1: both present, expected one");
+    if (const std::string e = readVisibilityHalf(data, vis->second, probe_count, &f); !e.empty())
+      return fail(e);
   }
   if (auto high = known.find(kChunkShHigh); high != known.end())
     if (const std::string e = readShHigh(data, high->second, probe_count, &f); !e.empty()) return fail(e);

@@ -2,9 +2,11 @@
 #include "bake/visibility.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "core/parallel.h"
+#include "probebake/interpolation.h"
 #include "probebake/octahedral.h"
 
 namespace probebake {
@@ -41,6 +43,146 @@ Visibility computeDepthMoments(const RayTracer& tracer, const std::vector<glm::v
                       }
                     });
   return vis;
+}
+
+namespace {
+
+using P3 = std::array<float, 3>;
+
+// For each probe, the cells it is a vertex of: (cell << 1) | outer, in compressed rows.
+struct Incidence {
+  std::vector<uint32_t> begin;  // probes + 1
+  std::vector<uint32_t> cells;
+};
+
+Incidence incidenceOf(const Cells& cells, size_t probes) {
+  Incidence inc;
+  inc.begin.assign(probes + 1, 0);
+  for (const auto& t : cells.vertices)
+    for (uint32_t v : t) ++inc.begin[v + 1];
+  for (const auto& f : cells.hull.vertices)
+    for (uint32_t v : f) ++inc.begin[v + 1];
+  for (size_t i = 0; i < probes; ++i) inc.begin[i + 1] += inc.begin[i];
+  inc.cells.resize(inc.begin[probes]);
+  std::vector<uint32_t> fill(inc.begin.begin(), inc.begin.end() - 1);
+  for (size_t c = 0; c < cells.vertices.size(); ++c)
+    for (uint32_t v : cells.vertices[c]) inc.cells[fill[v]++] = uint32_t(c) << 1;
+  for (size_t c = 0; c < cells.hull.vertices.size(); ++c)
+    for (uint32_t v : cells.hull.vertices[c]) inc.cells[fill[v]++] = uint32_t(c) << 1 | 1u;
+  return inc;
+}
+
+// The sample points of one cell around probe slot `j` of `corners` (count corners): the
+// lattice of step 1/4, where the probe's weight is 1/4, 1/2 or 3/4. Calls f(point, weight).
+template <typename F>
+void latticeAround(const P3* corners, int count, int j, F&& f) {
+  int a[4] = {0, 0, 0, 0};
+  for (a[0] = 0; a[0] <= 4; ++a[0])
+    for (a[1] = 0; a[1] <= 4 - a[0]; ++a[1])
+      for (a[2] = 0; a[2] <= 4 - a[0] - a[1]; ++a[2]) {
+        a[3] = 4 - a[0] - a[1] - a[2];
+        if (count == 3 && a[3] != 0) continue;
+        if (a[j] == 0 || a[j] == 4) continue;
+        P3 p{0, 0, 0};
+        for (int k = 0; k < count; ++k)
+          for (int d = 0; d < 3; ++d) p[size_t(d)] += 0.25f * float(a[k]) * corners[k][size_t(d)];
+        f(p, 0.25 * a[j]);
+      }
+}
+
+float distance(const P3& a, const P3& b) {
+  const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+// Whether probe i's map changes its weight at some sample of its cells (compactVisibility).
+bool mapMatters(const Visibility& vis, const float* map, size_t i,
+                const std::vector<P3>& positions, const Cells& cells, const Incidence& inc) {
+  const P3& q = positions[i];
+  // The cells' sample points, collected once per probe.
+  thread_local std::vector<std::pair<P3, float>> samples;
+  samples.clear();
+  float reach = 0;
+  auto add = [&](const P3& p, double b) {
+    samples.push_back({p, float(b)});
+    reach = std::max(reach, distance(p, q));
+  };
+  for (uint32_t k = inc.begin[i]; k < inc.begin[i + 1]; ++k) {
+    const uint32_t c = inc.cells[k] >> 1;
+    P3 corners[4];
+    int j = 0;
+    if ((inc.cells[k] & 1u) == 0) {
+      for (int s = 0; s < 4; ++s) {
+        corners[s] = positions[cells.vertices[c][size_t(s)]];
+        if (cells.vertices[c][size_t(s)] == i) j = s;
+      }
+      latticeAround(corners, 4, j, add);
+      continue;
+    }
+    const auto& f = cells.hull.vertices[c];
+    float edge = 0;
+    for (int s = 0; s < 3; ++s) {
+      edge = std::max(edge, distance(positions[f[size_t(s)]], positions[f[size_t((s + 1) % 3)]]));
+      if (f[size_t(s)] == i) j = s;
+    }
+    for (float t : {0.25f, 0.5f, 1.0f}) {
+      for (int s = 0; s < 3; ++s)
+        for (int d = 0; d < 3; ++d)
+          corners[s][size_t(d)] = positions[f[size_t(s)]][size_t(d)] +
+                                  t * edge * cells.hull.normals[f[size_t(s)]][size_t(d)];
+      latticeAround(corners, 3, j, add);
+    }
+  }
+  // Nothing nearer than the farthest sample in any direction: visible at every sample.
+  float nearest = 1e30f;
+  for (size_t t = 0; t < vis.floatsPerMap() / 2; ++t) nearest = std::min(nearest, map[t * 2]);
+  if (reach <= nearest) return false;
+  for (const auto& [p, b] : samples)
+    if (b * (1.0 - depthMapVisibility(vis, map, q, p)) > kVisibilityMapNeed) return true;
+  return false;
+}
+
+}  // namespace
+
+Visibility compactVisibility(Visibility dense, const std::vector<P3>& positions, const Cells& cells) {
+  if (dense.resolution == 0 || dense.half) return dense;
+  const size_t n = positions.size(), per = dense.floatsPerMap();
+  float far = 0;
+  for (size_t t = 0; t < dense.moments.size(); t += 2) far = std::max(far, dense.moments[t]);
+  int e = 0;
+  std::frexp(std::max(far, 1e-6f), &e);
+  dense.scale = std::ldexp(1.0f, e);  // a power of two above every mean
+  dense.half = true;
+  const float scale = dense.scale;
+  auto round = [&](double v) { return halfToFloat(floatToHalf(float(v / scale))) * scale; };
+  parallelFor(dense.moments.size() / 2, 4096, [&](size_t begin, size_t end) {
+    for (size_t t = begin; t != end; ++t) {
+      const double mean = dense.moments[t * 2], square = dense.moments[t * 2 + 1];
+      dense.moments[t * 2] = round(mean);
+      dense.moments[t * 2 + 1] = round(std::sqrt(std::max(0.0, square - mean * mean)));
+    }
+  });
+  std::vector<uint8_t> need(n, 1);
+  if (cells.dimension == 3) {
+    const Incidence inc = incidenceOf(cells, n);
+    parallelFor(n, 64, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i != end; ++i)
+        need[i] = mapMatters(dense, dense.moments.data() + i * per, i, positions, cells, inc);
+    });
+  }
+  dense.map_of.assign(n, kNoVisibilityMap);
+  uint32_t kept = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!need[i]) continue;
+    if (kept != i)
+      std::copy(dense.moments.begin() + std::ptrdiff_t(i * per),
+                dense.moments.begin() + std::ptrdiff_t((i + 1) * per),
+                dense.moments.begin() + std::ptrdiff_t(size_t(kept) * per));
+    dense.map_of[i] = kept++;
+  }
+  dense.moments.resize(size_t(kept) * per);
+  dense.moments.shrink_to_fit();
+  return dense;
 }
 
 DepthMomentCache::Key DepthMomentCache::keyOf(const glm::vec3& p) {

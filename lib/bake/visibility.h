@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// Per-probe depth moments for visibility-aware interpolation (formats/ Visibility, chunk VIS0):
+// Per-probe depth moments for visibility-aware interpolation (formats/ Visibility):
 // from each probe, rays through every texel of an octahedral map record the distance to the
 // first surface; the map keeps the mean and mean square per texel, so the run time can tell,
 // without ray tracing, whether a point lies behind a wall from a probe (Chebyshev test).
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bake/ray_tracer.h"
+#include "core/enum_names.h"
 #include "import/scene.h"
 #include "probebake/probe_file.h"
 
@@ -24,6 +25,23 @@ inline float visibilityDistance(const Scene& scene) { return 4.0f * scene.scale(
 // escape count as `max_distance`. Deterministic (fixed directions), parallel over probes.
 Visibility computeDepthMoments(const RayTracer& tracer, const std::vector<glm::vec3>& positions,
                                uint32_t resolution, float max_distance);
+
+// The file's maps (chunk VIS1): `dense` (one float map of mean and mean square per probe,
+// as computed above) rounded to float16 mean and deviation, and kept only for the probes
+// whose maps change their weights somewhere in their cells. A probe's map is dropped when,
+// at every sample of its cells (the barycentric lattice of step 1/4 in each tetrahedron and
+// in each outer cell swept out to one facet edge beyond the hull) where its weight b is at
+// least 1/4, b x (1 - its visibility) stays below kVisibilityMapNeed. Cells of dimension
+// below 3 keep every map (a point off their plane or line can be anywhere). Deterministic.
+inline constexpr double kVisibilityMapNeed = 0.005;
+
+// How the file stores the maps: compact (chunk VIS1, above) or full (chunk VIS0, float32,
+// every probe: what a reader of file version 1.1 understands).
+enum class VisibilityEncoding { kCompact, kFull };
+inline constexpr EnumName<VisibilityEncoding> kVisibilityEncodings[] = {
+    {VisibilityEncoding::kCompact, "compact"}, {VisibilityEncoding::kFull, "full"}};
+Visibility compactVisibility(Visibility dense, const std::vector<std::array<float, 3>>& positions,
+                             const Cells& cells);
 
 // Depth moments by probe position, each map traced once: target rounds, probe priority and
 // the file ask for the same probes' maps round after round, and a sharded bake's merge starts

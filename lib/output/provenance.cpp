@@ -95,6 +95,7 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "prune_error=" << formatFloat(pr.prune_error) << "\n"
     << "refine_error=" << formatFloat(pr.refine_error) << "\n"
     << "visibility_resolution=" << settings.visibility_resolution << "\n"
+    << "visibility_encoding=" << nameOf(kVisibilityEncodings, settings.visibility_encoding) << "\n"
     << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
     << "seed=" << b.seed << "\n"
     << "max_bounces=" << b.max_bounces << "\n"

@@ -326,9 +326,16 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
   file->sh_half = settings.sh_half;
   assignShOrders(settings, probes, reporter, file, result);
   if (settings.visibility_resolution > 0) {
-    reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
-                   "^2 texels per probe");
     file->visibility = moment_cache.of(probes.positions);
+    std::string kept = "every probe, float32";
+    if (settings.visibility_encoding == VisibilityEncoding::kCompact) {
+      file->visibility = compactVisibility(std::move(file->visibility), file->positions, file->cells);
+      kept = std::to_string(file->visibility.maps()) + " of " + std::to_string(probes.size()) +
+             " probes need one, float16";
+    }
+    result->visibility_maps = file->visibility.maps();
+    reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
+                   "^2 texels per map, " + kept);
   }
   if (!held_out.empty()) {
     PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes.positions, probes.radianceSh(),

@@ -9,6 +9,7 @@
 #include "bake/bake.h"
 #include "bake/radiance_cache.h"
 #include "bake/sh_order.h"
+#include "bake/visibility.h"
 #include "core/enum_names.h"
 #include "core/status.h"
 #include "import/gltf_import.h"
@@ -70,6 +71,7 @@ struct PipelineSettings {
   uint32_t end_to_end_rounds = 4;
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
+  VisibilityEncoding visibility_encoding = VisibilityEncoding::kCompact;
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes
   // K + 1 passes of one-segment paths, each reading the previous pass's probes.
   uint32_t feedback_passes = 0;

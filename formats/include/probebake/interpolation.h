@@ -30,6 +30,11 @@ struct CellWeights {
 std::array<float, 3> probeIrradiance(const ProbeFile& file, uint32_t probe, float nx, float ny,
                                      float nz);
 
+// The Chebyshev visibility (SPEC §6.5) of point p from a probe at q through its depth map
+// `map` (vis.mapOf(probe)); 1 when the probe has no map.
+float depthMapVisibility(const Visibility& vis, const float* map, const std::array<float, 3>& q,
+                         const std::array<float, 3>& p);
+
 class ProbeInterpolator {
  public:
   // The file must outlive the interpolator and must have passed decodeProbeFile.

@@ -17,7 +17,7 @@
 namespace probebake {
 
 constexpr uint16_t kProbeFileVersionMajor = 1;
-constexpr uint16_t kProbeFileVersionMinor = 1;  // 1.1: optional chunk SHX0 (bands 4, 6)
+constexpr uint16_t kProbeFileVersionMinor = 2;  // 1.1: optional chunk SHX0 (bands 4, 6); 1.2: VIS1
 
 // Deringing window applied to the stored SH (header byte; SPEC.md).
 enum class ShWindow : uint8_t {
@@ -68,13 +68,40 @@ struct Cells {
   HullCells hull;  // 3-D sets only; empty otherwise
 };
 
-// Per-probe depth moments for visibility-aware interpolation (chunk VIS0, optional): for each
-// probe a resolution x resolution octahedral map (probebake/octahedral.h) of the mean and
-// mean square distance (metres) to the first surface in each texel's directions. Empty when
-// resolution is 0.
+// Per-probe depth moments for visibility-aware interpolation (optional): octahedral maps
+// (probebake/octahedral.h) of resolution x resolution texels of the distance (metres) to the
+// first surface in each texel's directions. Empty when resolution is 0. Two encodings:
+// - chunk VIS0 (`half` false): every probe has a map, texels hold [mean, mean square] as
+//   float32; `map_of` is empty and probe i reads map i;
+// - chunk VIS1 (`half` true, v1.2): only the probes whose cells something occludes have a
+//   map (`map_of[i]`, or kNoVisibilityMap: the probe is visible everywhere it is weighted),
+//   texels hold [mean, standard deviation] as float16 multiples of `scale`, a power of two.
+//   In memory the values are already rounded to what the file holds.
+constexpr uint32_t kNoVisibilityMap = 0xFFFFFFFFu;
 struct Visibility {
   uint32_t resolution = 0;
-  std::vector<float> moments;  // [probe][texel row][texel column][mean, mean^2]
+  std::vector<float> moments;  // [map][texel row][texel column][mean, mean^2 or deviation]
+  bool half = false;
+  float scale = 0;                // VIS1: metres per unit of the stored halves
+  std::vector<uint32_t> map_of;   // VIS1: per probe, its map or kNoVisibilityMap
+  size_t floatsPerMap() const { return size_t(resolution) * resolution * 2; }
+  size_t maps() const { return resolution ? moments.size() / floatsPerMap() : 0; }
+  // The bytes its chunk holds for `probes` probes (VIS0 or VIS1), 0 without maps.
+  size_t chunkBytes(size_t probes) const {
+    if (resolution == 0) return 0;
+    return half ? 12 + 4 * probes + moments.size() * 2 : 4 + moments.size() * 4;
+  }
+  // Probe i's map (2 floats per texel), or nullptr when it has none.
+  const float* mapOf(size_t probe) const {
+    if (resolution == 0) return nullptr;
+    if (map_of.empty()) return moments.data() + probe * floatsPerMap();
+    return map_of[probe] == kNoVisibilityMap ? nullptr : moments.data() + map_of[probe] * floatsPerMap();
+  }
+  // Texel t of a map as (mean, mean square), whichever the encoding.
+  std::array<double, 2> meanAndSquare(const float* map, size_t texel) const {
+    const double m = map[texel * 2], second = map[texel * 2 + 1];
+    return {m, half ? second * second + m * m : second};
+  }
 };
 
 // A chunk the encoder writes verbatim after the known ones (extensions, tests of forward
