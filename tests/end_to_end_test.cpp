@@ -132,22 +132,42 @@ TEST(ExactIrradiance, AskingForItLeavesTheShBytesUnchanged) {
   }
 }
 
-TEST(ShOrder, AUniformSkyAndAFurnaceNeedOnlyL2) {
+TEST(ShOrder, AUniformSkyAndAFurnaceNeedOnlyBandZeroAndTheChoicePicksIt) {
   Scene sky;
   sky.sky = glm::vec3(1.0f);
   Scene furnace;
   furnace.materials.push_back(Material::lambert(glm::vec3(0.5f), glm::vec3(0.5f)));
   testing::addBox(&furnace, {-1, -1, -1}, {1, 1, 1}, 0, true);
   for (const Scene* s : {&sky, &furnace}) {
-    const auto b = bakeWithNormals(*s, {{0, 0, 0}, {0.3f, -0.2f, 0.5f}}, 1024, Estimator::kMis, 0);
+    const auto b = bakeWithNormals(*s, {{0, 0, 0}, {0.3f, -0.2f, 0.5f}}, 16384, Estimator::kMis, 0);
     for (const auto& p : b) {
       const ShOrderErrors e = shOrderErrors(p, evaluationNormals());
-      EXPECT_LT(e.l2, 0.01);
-      EXPECT_EQ(chooseShOrder(p, evaluationNormals(), ShOrderMode::kAuto, 0.01), kShOrderL2);
+      std::printf("%s: bands 1-2 change E by %.4f of the peak\n", s == &sky ? "sky" : "furnace", e.l0);
+      // Bands 1-2 hold only noise here: 0.03-0.05% of the peak for the sky, 0.55-0.96% for
+      // the furnace at 16384 paths (its bounces are noisy); so the test's target is 2%.
+      EXPECT_LT(e.l0, 0.02);
+      EXPECT_EQ(chooseShOrder(p, evaluationNormals(), ShOrderMode::kAuto, 0.02), kShOrderL0);
+      EXPECT_EQ(chooseShOrder(p, evaluationNormals(), ShOrderMode::kL2, 0.01), kShOrderL2);
       // Band 0 alone: the sky is constant, so L1 and L2 carry nothing beyond float noise.
       for (int i = 3; i < kShFloats; ++i) EXPECT_NEAR(p.radiance_sh[size_t(i)], 0.0f, 0.05f * p.radiance_sh[0]);
     }
   }
+}
+
+TEST(ShOrder, ASkyAboveABlackFloorNeedsBandOneAndNoMore) {
+  // Uniform sky L over a black half-space: E(n) = pi L (1 + n_y) / 2 exactly, linear in n, so
+  // bands 0-1 hold it (the step's even bands above 0 are zero; its odd bands above 1 have A_l = 0).
+  Scene s;
+  s.sky = glm::vec3(1.0f);
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f), glm::vec3(0.0f)));
+  s.addTriangle({-1e4f, -0.5f, -1e4f}, {1e4f, -0.5f, 1e4f}, {1e4f, -0.5f, -1e4f}, 0);
+  s.addTriangle({-1e4f, -0.5f, -1e4f}, {-1e4f, -0.5f, 1e4f}, {1e4f, -0.5f, 1e4f}, 0);
+  const auto b = bakeWithNormals(s, {{0, 0, 0}}, 4096, Estimator::kMis, 0);
+  const ShOrderErrors e = shOrderErrors(b[0], evaluationNormals());
+  EXPECT_GT(e.l0, 0.4);   // E runs from 0 (down) to pi L (up): band 0 alone is 50% off
+  EXPECT_LT(e.l1, 0.01);
+  EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.01), kShOrderL1);
+  std::printf("black floor under a sky: L0 %.4f, L1 %.4f, L2 %.4f of the peak\n", e.l0, e.l1, e.l2);
 }
 
 TEST(ShOrder, APointLightIsApproachedBandByBandAndGetsBandSix) {

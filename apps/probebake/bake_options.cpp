@@ -167,7 +167,8 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
   app.add_option("--sh-order", cl->sh_order,
                  "per-probe SH order: auto (bands 4 and 6 only where L2 misses the probe's exact "
-                 "irradiance by more than --sh-order-error), or 2, 4, 6 for every probe")
+                 "irradiance by more than --sh-order-error; probes that need only bands 0 or 0-1 "
+                 "marked 0 or 1), or 2, 4, 6 for every probe")
       ->default_val(cl->sh_order)
       ->check(CLI::IsMember(namesOf(kShOrderModes)));
   app.add_option("--sh-order-error", s.sh_order_error,

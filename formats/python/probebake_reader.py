@@ -229,9 +229,9 @@ def decode(data, verify=True):
         shx = body(b"SHX0")
         orders_end = (n + 3) // 4 * 4
         f.sh_order = np.frombuffer(shx, "u1", n, 0).copy()
-        if not set(np.unique(f.sh_order)) <= {2, 4, 6}:
-            fail("chunk SHX0: an SH order is not 2, 4 or 6")
-        count = {2: 0, 4: 27, 6: 66}
+        if not set(np.unique(f.sh_order)) <= {0, 1, 2, 4, 6}:
+            fail("chunk SHX0: an SH order is not 0, 1, 2, 4 or 6")
+        count = {0: 0, 1: 0, 2: 0, 4: 27, 6: 66}
         floats = sum(count[int(o)] for o in f.sh_order)
         if len(shx) != orders_end + 4 * floats:
             fail("chunk SHX0: length %d, expected %d" % (len(shx), orders_end + 4 * floats))

@@ -241,9 +241,9 @@ std::string readShHigh(const uint8_t* data, const ChunkEntry& c, uint64_t probe_
   uint64_t floats = 0;
   for (uint64_t i = 0; i < probe_count; ++i) {
     const uint8_t o = data[c.offset + i];
-    if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
+    if (!isShOrder(o))
       return where + ": probe " + std::to_string(i) + " has SH order " + std::to_string(o) +
-                  " (expected 2, 4 or 6)";
+                  " (expected 0, 1, 2, 4 or 6)";
     f->sh_order[size_t(i)] = o;
     floats += uint64_t(highFloats(o));
   }
@@ -339,9 +339,8 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
       return fail("SH orders or higher bands do not match the probes");
     bool any = false;
     for (uint8_t o : f.sh_order) {
-      if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
-        return fail("SH order " + std::to_string(o) + " (expected 2, 4 or 6)");
-      any = any || o > kShOrderL2;
+      if (!isShOrder(o)) return fail("SH order " + std::to_string(o) + " (expected 0, 1, 2, 4 or 6)");
+      any = any || o != kShOrderL2;
     }
     if (any) {
       Payload c{kChunkShHigh, 0, {}};

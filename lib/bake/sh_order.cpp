@@ -21,7 +21,7 @@ void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3
     (*orders)[i] = chooseShOrder(baked[i], normals, mode, target);
     (*high)[i] = baked[i].high;
     truncateHighBands((*orders)[i], &(*high)[i]);
-    any = any || (*orders)[i] > kShOrderL2;
+    any = any || (*orders)[i] != kShOrderL2;
   }
   if (!any) {
     orders->clear();
@@ -43,6 +43,11 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
   for (size_t k = 0; k < normals.size(); ++k) {
     const glm::vec3& n = normals[k];
     const auto l2 = irradianceFromRadianceSh(b.radiance_sh, n.x, n.y, n.z);
+    ShRgb low = b.radiance_sh;
+    for (int i = 3; i < kShFloats; ++i) low[size_t(i)] = 0;  // band 0
+    const auto l0 = irradianceFromRadianceSh(low, n.x, n.y, n.z);
+    for (int i = 3; i < 12; ++i) low[size_t(i)] = b.radiance_sh[size_t(i)];  // + band 1
+    const auto l1 = irradianceFromRadianceSh(low, n.x, n.y, n.z);
     const auto y = shHighBasis(n.x, n.y, n.z);
     double band4[3] = {}, band6[3] = {}, var4[3] = {}, var6[3] = {};
     for (int i = 0; i < kShHighCoefficients; ++i) {
@@ -56,6 +61,8 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
     }
     for (int c = 0; c < 3; ++c) {
       const double exact = b.irradiance[k][c];
+      e.l0 = std::max(e.l0, std::abs(l0[size_t(c)] - l2[size_t(c)]) / peak);
+      e.l1 = std::max(e.l1, std::abs(l1[size_t(c)] - l2[size_t(c)]) / peak);
       e.l2 = std::max(e.l2, std::abs(l2[size_t(c)] - exact) / peak);
       e.band4 = std::max(e.band4, std::abs(l2[size_t(c)] + band4[c] - exact) / peak);
       e.band6 = std::max(e.band6, std::abs(l2[size_t(c)] + band4[c] + band6[c] - exact) / peak);
@@ -75,8 +82,14 @@ uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals,
     case ShOrderMode::kAuto: break;
   }
   const ShOrderErrors e = shOrderErrors(b, normals);
-  if (e.l2 <= target) return kShOrderL2;
-  if (!(e.band4 < e.l2 - 2 * e.noise4)) return kShOrderL2;  // band 4 does not pay for its noise
+  // Where L2 is the choice, the bands it can drop: those that change its irradiance by less
+  // than the target. Judged against L2, not the exact estimate, whose noise would otherwise
+  // count against every lower order (a noisy band 2 changes more than the target: it stays).
+  auto lowest = [&] {
+    return e.l0 <= target ? kShOrderL0 : e.l1 <= target ? kShOrderL1 : kShOrderL2;
+  };
+  if (e.l2 <= target) return lowest();
+  if (!(e.band4 < e.l2 - 2 * e.noise4)) return lowest();  // band 4 does not pay for its noise
   if (e.band4 <= target) return kShOrder4;
   return e.band6 < e.band4 - 2 * e.noise6 ? kShOrder6 : kShOrder4;
 }

@@ -16,12 +16,14 @@
 namespace probebake {
 
 enum class ShOrderMode { kL2, kBand4, kBand6, kAuto };
+// (auto may also mark a probe 0 or 1: bands 0, or 0-1, are enough; see probebake/sh_high.h.)
 inline constexpr EnumName<ShOrderMode> kShOrderModes[] = {{ShOrderMode::kL2, "2"},
                                                           {ShOrderMode::kBand4, "4"},
                                                           {ShOrderMode::kBand6, "6"},
                                                           {ShOrderMode::kAuto, "auto"}};
 
 struct ShOrderErrors {
+  double l0 = 0, l1 = 0;  // max |E_L2 - E| / peak with bands 0, and 0-1, alone: what they drop
   double l2 = 0, band4 = 0, band6 = 0;          // max |E - E_exact| / peak over normals, RGB
   double noise4 = 0, noise6 = 0;                // the band's irradiance standard error / peak
 };
@@ -32,8 +34,8 @@ double peakIrradiance(const std::vector<glm::vec3>& irradiance);
 // The errors of one probe baked with irradiance normals and high bands.
 ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals);
 
-// auto: the lowest order within `target` (of the probe's peak), else the best one whose bands
-// pay for their noise; a fixed mode returns its order.
+// auto: the lowest order within `target` (of the probe's peak: 0, 1, 2, 4 or 6), else the best
+// one whose bands pay for their noise; a fixed mode returns its order.
 uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals, ShOrderMode mode,
                       double target);
 

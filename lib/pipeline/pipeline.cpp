@@ -309,14 +309,16 @@ void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Re
                     ProbeFile* file, PipelineResult* result) {
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
              &file->sh_order, &file->sh_high);
-  result->sh_orders = {probes.size(), 0, 0};
+  result->sh_orders = {0, 0, probes.size(), 0, 0};
   if (!file->sh_order.empty()) {
-    result->sh_orders = {0, 0, 0};
-    for (uint8_t o : file->sh_order) ++result->sh_orders[o / 2 - 1];
+    result->sh_orders = {};
+    for (uint8_t o : file->sh_order) ++result->sh_orders[o <= kShOrderL2 ? o : o / 2 + 1];
   }
-  reporter.stage("sh order: " + std::to_string(result->sh_orders[0]) + " L2, " +
-                 std::to_string(result->sh_orders[1]) + " + band 4, " +
-                 std::to_string(result->sh_orders[2]) + " + bands 4 and 6");
+  reporter.stage("sh order: " + std::to_string(result->sh_orders[0]) + " L0, " +
+                 std::to_string(result->sh_orders[1]) + " L1, " +
+                 std::to_string(result->sh_orders[2]) + " L2, " +
+                 std::to_string(result->sh_orders[3]) + " + band 4, " +
+                 std::to_string(result->sh_orders[4]) + " + bands 4 and 6");
 }
 
 // Depth moments, the held-out evaluation with them, the ringing window, provenance.

@@ -14,8 +14,11 @@
 
 namespace probebake {
 
-// Per probe the highest band stored: 2 (L2 only), 4 (bands 0-2 and 4) or 6 (0-2, 4 and 6).
-constexpr uint8_t kShOrderL2 = 2, kShOrder4 = 4, kShOrder6 = 6;
+// Per probe the bands it needs: 0 or 1 (bands 0, or 0-1, hold its irradiance within the
+// bake's SH-order target: an engine that stores fewer bands may drop the rest; SHR0 still holds
+// the L2 fit), 2 (L2), 4 (bands 0-2 and 4 stored) or 6 (0-2, 4 and 6 stored).
+constexpr uint8_t kShOrderL0 = 0, kShOrderL1 = 1, kShOrderL2 = 2, kShOrder4 = 4, kShOrder6 = 6;
+constexpr bool isShOrder(uint8_t o) { return o <= kShOrderL2 || o == kShOrder4 || o == kShOrder6; }
 constexpr int kShBand4Coefficients = 9, kShBand6Coefficients = 13;
 constexpr int kShHighCoefficients = kShBand4Coefficients + kShBand6Coefficients;  // 22
 constexpr int kShHighFloats = kShHighCoefficients * kShChannels;                  // 66
