@@ -61,5 +61,33 @@ TEST(Dering, NonNegativeProbesAreLeftUntouched) {
   EXPECT_EQ(sh, copy);
 }
 
+// A delta's bands 4 and 6: L_lm = Y_lm(l). Through band 6 a sun's irradiance still rings
+// below zero behind it; one window over all bands removes it from both readings, the L2 part
+// alone and the full encoding, and keeps the peak.
+TEST(Dering, TheHigherBandsAreWindowedWithTheL2PartAndBothReadingsAreNonNegative) {
+  const float d[3] = {0.36f, 0.48f, 0.8f};
+  ShRgb sh = deltaLight(d[0], d[1], d[2]);
+  ShHighRgb high{};
+  const auto y = shHighBasis(d[0], d[1], d[2]);
+  for (int k = 0; k < kShHighCoefficients; ++k)
+    for (int c = 0; c < 3; ++c) high[size_t(k * 3 + c)] = float(y[size_t(k)]);
+  const double before = minimumIrradiance(sh, 0, &high);
+  EXPECT_LT(before, -0.005) << "band 6 of a delta rings";
+  const double peak_before = irradianceFromRadianceSh(sh, d[0], d[1], d[2])[0] +
+                             irradianceFromHighBands(high, d[0], d[1], d[2])[0];
+  EXPECT_NEAR(peak_before, 1.0, 0.05);  // max(0, cos 0) = 1, approached by band 6
+  const float s = deringToNonNegative(&sh, &high);
+  EXPECT_GT(s, 0.0f);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_GE(minimumIrradiance(sh, c), -1e-6);
+    EXPECT_GE(minimumIrradiance(sh, c, &high), -1e-6);
+  }
+  // Band 6 is windowed by exp(-42 s), band 4 by exp(-20 s): the same s as bands 1 and 2.
+  EXPECT_NEAR(high[size_t(kShBand4Coefficients * 3)], y[size_t(kShBand4Coefficients)] * std::exp(-42.0 * s), 1e-6);
+  EXPECT_NEAR(high[0], y[0] * std::exp(-20.0 * s), 1e-6);
+  EXPECT_GT(irradianceFromRadianceSh(sh, d[0], d[1], d[2])[0] +
+                irradianceFromHighBands(high, d[0], d[1], d[2])[0], 0.8f);
+}
+
 }  // namespace
 }  // namespace probebake

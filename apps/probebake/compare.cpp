@@ -3,7 +3,8 @@
 // codes (OpenImageIO idiff: 0 match, 1 warning, 2 failure, 3 not comparable, 4 read error).
 //
 // The difference of probe p is irradianceDifference (probebake/irradiance_difference.h) of b
-// against the reference a: max over the 6 axis normals and 3 channels of |E_b - E_a|, over
+// against the reference a, each through its file's full encoding (L2, plus the bands 4 and 6
+// it stores): max over the 6 axis normals and 3 channels of |E_b - E_a|, over
 // a's peak axis irradiance, floored at 5% of the median peak of a's probes -- the measure
 // probe priority and the held-out evaluation use, so thresholds mean the same in any scene's
 // units and near-black probes do not dominate.
@@ -88,9 +89,14 @@ int runCompareVerb(int argc, char** argv) {
     }
   std::vector<std::pair<double, size_t>> diffs;
   size_t over_fail = 0, over_warn = 0, over_hard = 0;
-  const double floor = irradianceDifferenceFloor(fa.radiance_sh);
+  std::vector<AxisIrradiance> ea, eb;
+  for (uint32_t i = 0; i < fa.positions.size(); ++i) {
+    ea.push_back(axisIrradiance(fa, i));
+    eb.push_back(axisIrradiance(fb, i));
+  }
+  const double floor = irradianceDifferenceFloor(ea);
   for (size_t i = 0; i < fa.positions.size(); ++i) {
-    const double d = irradianceDifference(fb.radiance_sh[i], fa.radiance_sh[i], floor);
+    const double d = irradianceDifference(eb[i], ea[i], floor);
     over_fail += d > fail;
     over_warn += d > warn;
     over_hard += d > hard_fail;

@@ -25,10 +25,37 @@ const std::vector<std::array<double, 3>>& searchDirections() {
   return dirs;
 }
 
-double irradiance(const ShRgb& sh, int c, const std::array<double, 3>& n) {
+// The basis at the search directions: 9 L2 then 22 band-4/6 values per direction, times each
+// coefficient's A_l, so that E at a direction is one dot product.
+constexpr int kBasisStride = kShCoefficients + kShHighCoefficients;
+const std::vector<double>& searchBasis() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t;
+    for (const auto& n : searchDirections()) {
+      const auto y = shBasis<double>(n[0], n[1], n[2]);
+      for (int i = 0; i < kShCoefficients; ++i) t.push_back(kShCosineLobe[shBand(i)] * y[size_t(i)]);
+      const auto yh = shHighBasis(n[0], n[1], n[2]);
+      for (int k = 0; k < kShHighCoefficients; ++k)
+        t.push_back((k < kShBand4Coefficients ? kShCosineLobe4 : kShCosineLobe6) * yh[size_t(k)]);
+    }
+    return t;
+  }();
+  return table;
+}
+
+// Bands 4 and 6 as (band, coefficient) pairs, for the window.
+constexpr int bandOfHigh(int k) { return k < kShBand4Coefficients ? 4 : 6; }
+
+double irradiance(const ShRgb& sh, const ShHighRgb* high, int c, const std::array<double, 3>& n) {
   const auto y = shBasis<double>(n[0], n[1], n[2]);
   double e = 0;
   for (int i = 0; i < kShCoefficients; ++i) e += kShCosineLobe[shBand(i)] * y[size_t(i)] * sh[size_t(i * 3 + c)];
+  if (high) {
+    const auto yh = shHighBasis(n[0], n[1], n[2]);
+    for (int k = 0; k < kShHighCoefficients; ++k)
+      e += (bandOfHigh(k) == 4 ? kShCosineLobe4 : kShCosineLobe6) * yh[size_t(k)] *
+           (*high)[size_t(k * 3 + c)];
+  }
   return e;
 }
 
@@ -40,15 +67,46 @@ ShRgb windowed(const ShRgb& sh, double s) {
   return out;
 }
 
+ShHighRgb windowedHigh(const ShHighRgb& high, double s) {
+  ShHighRgb out = high;
+  for (int k = 0; k < kShHighCoefficients; ++k) {
+    const double l = bandOfHigh(k), w = std::exp(-s * l * (l + 1));
+    for (int c = 0; c < 3; ++c) out[size_t(k * 3 + c)] = float(high[size_t(k * 3 + c)] * w);
+  }
+  return out;
+}
+
+bool anyNonZero(const ShHighRgb& high) {
+  for (float v : high)
+    if (v != 0.0f) return true;
+  return false;
+}
+
 }  // namespace
 
-double minimumIrradiance(const ShRgb& sh, int c) {
+double minimumIrradiance(const ShRgb& sh, int c, const ShHighRgb* high, double enough) {
   const auto& dirs = searchDirections();
   // The 4 best starting points, then projected gradient descent with a numerical gradient.
-  std::vector<std::pair<double, size_t>> best;
-  for (size_t i = 0; i < dirs.size(); ++i) best.push_back({irradiance(sh, c, dirs[i]), i});
+  thread_local std::vector<std::pair<double, size_t>> best;
+  best.clear();
+  double largest = 0;
+  const auto& basis = searchBasis();
+  for (size_t i = 0; i < dirs.size(); ++i) {
+    const double* b = basis.data() + i * kBasisStride;
+    double e = 0;
+    for (int k = 0; k < kShCoefficients; ++k) e += b[k] * sh[size_t(k * 3 + c)];
+    if (high)
+      for (int k = 0; k < kShHighCoefficients; ++k) e += b[kShCoefficients + k] * (*high)[size_t(k * 3 + c)];
+    if (e < enough) return e;  // the caller needs no more
+    best.push_back({e, i});
+    largest = std::max(largest, std::abs(e));
+  }
   std::partial_sort(best.begin(), best.begin() + 4, best.end());
   double lowest = best[0].first;
+  // Between the directions (about 4 degrees apart) a function of bands up to 6 dips below its
+  // sampled values by at most ~2% of its largest magnitude: a minimum well above that is
+  // positive, and the descent would only refine it.
+  if (lowest > 0.05 * largest) return lowest;
   for (int k = 0; k < 4; ++k) {
     std::array<double, 3> n = dirs[best[size_t(k)].second];
     double e = best[size_t(k)].first, step = 0.05;
@@ -58,7 +116,7 @@ double minimumIrradiance(const ShRgb& sh, int c) {
       for (int a = 0; a < 3; ++a) {
         auto p = n;
         p[size_t(a)] += h;
-        g[size_t(a)] = (irradiance(sh, c, p) - e) / h;  // E extended off the sphere
+        g[size_t(a)] = (irradiance(sh, high, c, p) - e) / h;  // E extended off the sphere
       }
       const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
       for (int a = 0; a < 3; ++a) g[size_t(a)] -= gn * n[size_t(a)];  // tangent part
@@ -68,7 +126,7 @@ double minimumIrradiance(const ShRgb& sh, int c) {
       for (int a = 0; a < 3; ++a) m[size_t(a)] = n[size_t(a)] - step * g[size_t(a)] / glen;
       const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
       for (auto& v : m) v /= len;
-      const double em = irradiance(sh, c, m);
+      const double em = irradiance(sh, high, c, m);
       if (em < e) {
         n = m;
         e = em;
@@ -82,24 +140,31 @@ double minimumIrradiance(const ShRgb& sh, int c) {
   return lowest;
 }
 
-float deringToNonNegative(ShRgb* sh) {
+float deringToNonNegative(ShRgb* sh, ShHighRgb* high) {
   for (int c = 0; c < 3; ++c) (*sh)[size_t(c)] = std::max(0.0f, (*sh)[size_t(c)]);
-  auto ok = [&](const ShRgb& s) {
+  if (high && !anyNonZero(*high)) high = nullptr;
+  auto ok = [&](double s) {
+    const ShRgb w = windowed(*sh, s);
+    const ShHighRgb wh = high ? windowedHigh(*high, s) : ShHighRgb{};
     double l00 = 0;
-    for (int c = 0; c < 3; ++c) l00 = std::max(l00, double(s[size_t(c)]));
-    for (int c = 0; c < 3; ++c)
-      // Tolerance: float rounding of the stored coefficients.
-      if (minimumIrradiance(s, c) < -1e-6 * (kPi * 0.2820948 * l00 + 1e-30)) return false;
+    for (int c = 0; c < 3; ++c) l00 = std::max(l00, double(w[size_t(c)]));
+    // Tolerance: float rounding of the stored coefficients.
+    const double tolerance = -1e-6 * (kPi * 0.2820948 * l00 + 1e-30);
+    for (int c = 0; c < 3; ++c) {
+      if (minimumIrradiance(w, c, nullptr, tolerance) < tolerance) return false;
+      if (high && minimumIrradiance(w, c, &wh, tolerance) < tolerance) return false;
+    }
     return true;
   };
-  if (ok(*sh)) return 0.0f;
+  if (ok(0)) return 0.0f;
   double lo = 0, hi = 1;
-  while (!ok(windowed(*sh, hi)) && hi < 64) hi *= 2;
-  for (int it = 0; it < 40; ++it) {
+  while (!ok(hi) && hi < 64) hi *= 2;
+  for (int it = 0; it < 24; ++it) {  // s to 2^-24 of its bracket
     const double mid = 0.5 * (lo + hi);
-    (ok(windowed(*sh, mid)) ? hi : lo) = mid;
+    (ok(mid) ? hi : lo) = mid;
   }
   *sh = windowed(*sh, hi);
+  if (high) *high = windowedHigh(*high, hi);
   return float(hi);
 }
 

@@ -347,11 +347,13 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
   }
   if (settings.dering) {
     file->window = ShWindow::kPerProbeGaussian;
+    parallelFor(file->radiance_sh.size(), 16, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i != end; ++i)
+        file->stats[i].window = deringToNonNegative(
+            &file->radiance_sh[i], file->sh_high.empty() ? nullptr : &file->sh_high[i]);
+    });
     size_t windowed = 0;
-    for (size_t i = 0; i < file->radiance_sh.size(); ++i) {
-      file->stats[i].window = deringToNonNegative(&file->radiance_sh[i]);
-      windowed += file->stats[i].window > 0;
-    }
+    for (const auto& st : file->stats) windowed += st.window > 0;
     reporter.stage("dering: " + std::to_string(windowed) + " of " +
                    std::to_string(file->radiance_sh.size()) + " probes windowed");
   }
