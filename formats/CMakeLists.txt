@@ -13,6 +13,7 @@ add_library(probebake_formats
   src/crc32c.cpp
   src/sh.cpp
   src/sh_high.cpp
+  src/punctual.cpp
   src/probe_file.cpp
   src/interpolation.cpp
   src/irradiance_difference.cpp

@@ -170,6 +170,47 @@ TEST(ShOrder, ASkyAboveABlackFloorNeedsBandOneAndNoMore) {
   std::printf("black floor under a sky: L0 %.4f, L1 %.4f, L2 %.4f of the peak\n", e.l0, e.l1, e.l2);
 }
 
+// With its lobe stored (chunk PNC0), a punctual light reads exactly at every normal through
+// any order: E_perp max(0, n . l), where L2 alone misses by 9.375% of E_perp at 90 degrees.
+TEST(ShOrder, AStoredPunctualLobeMakesAPointLightExactAtEveryOrder) {
+  Scene s;
+  PunctualLight l;
+  l.position = {0.3f, 1.0f, -0.2f};
+  l.intensity = glm::vec3(2.0f, 1.0f, 0.5f);
+  s.lights.push_back(l);
+  const auto b = bakeWithNormals(s, {{0, 0, 0}}, 16, Estimator::kMis, 0);
+  ASSERT_EQ(b[0].lobes.size(), 1u);
+  const glm::vec3 wl = glm::normalize(l.position);
+  const float d2 = glm::dot(l.position, l.position);
+  for (uint8_t order : {kShOrderL2, kShOrder4, kShOrder6}) {
+    ProbeFile f;
+    f.radiance_sh = {b[0].radiance_sh};
+    f.sh_order = {order};
+    f.sh_high = {b[0].high};
+    truncateHighBands(order, &f.sh_high[0]);
+    f.lobe_begin = {0, 1};
+    f.lobes = b[0].lobes;
+    ProbeFile bare = f;
+    bare.lobe_begin.clear();
+    bare.lobes.clear();
+    double worst = 0, worst_bare = 0;
+    for (const glm::vec3& n : evaluationNormals()) {
+      const auto e = probeIrradiance(f, 0, n.x, n.y, n.z);
+      const auto e0 = probeIrradiance(bare, 0, n.x, n.y, n.z);
+      for (int c = 0; c < 3; ++c) {
+        const double exact = l.intensity[c] / d2 * std::max(0.0f, glm::dot(n, wl));
+        worst = std::max(worst, std::abs(e[size_t(c)] - exact) / (2.0 / d2));
+        worst_bare = std::max(worst_bare, std::abs(e0[size_t(c)] - exact) / (2.0 / d2));
+      }
+    }
+    EXPECT_LT(worst, 1e-5) << "order " << int(order);
+    EXPECT_GT(worst_bare, 0.01) << "order " << int(order) << ": the bands alone ring";
+  }
+  // The choice sees the lobe: nothing is left for bands 4 and 6 to fix, and L0 is enough.
+  EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.01, true), kShOrderL0);
+  EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.01, false), kShOrder6);
+}
+
 TEST(ShOrder, APointLightIsApproachedBandByBandAndGetsBandSix) {
   // E_perp = 1 from +Y, no noise. The worst of the 26 normals is the one at 90 degrees, where
   // the exact E is 0: sum_l A_l (2l+1)/(4pi) P_l(0) = 0.09375 (L2), 0.05859 (+4), 0.04272 (+6).

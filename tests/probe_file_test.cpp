@@ -339,6 +339,47 @@ TEST(ProbeFileVisibility, TheEncoderRefusesMapsOutOfOrderOrAScaleNotAPowerOfTwo)
   EXPECT_NE(r.error.find("VIS0 and VIS1"), std::string::npos) << r.error;
 }
 
+// Exact punctual lights beside the SH (chunk PNC0): probe 0 sees two, probe 3 one.
+ProbeFile fileWithLobes() {
+  ProbeFile f = smallFile();
+  f.lobe_begin = {0, 2, 2, 2, 3, 3};
+  f.lobes = {{{0, 1, 0}, {1, 2, 3}}, {{0.6f, 0, 0.8f}, {0.5f, 0.5f, 0}}, {{0, 0, -1}, {4, 4, 4}}};
+  return f;
+}
+
+TEST(ProbeFilePunctual, LobesRoundTripAndEveryTruncationAndBitFlipIsRefused) {
+  const ProbeFile f = fileWithLobes();
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.lobe_begin, f.lobe_begin);
+  ASSERT_EQ(r.file.lobes.size(), 3u);
+  EXPECT_EQ(r.file.lobes[1].direction, f.lobes[1].direction);
+  EXPECT_EQ(r.file.lobes[2].illuminance, f.lobes[2].illuminance);
+  EXPECT_EQ(r.file.radiance_sh, f.radiance_sh);  // what an L2 reader reads
+  EXPECT_EQ(encode(r.file), bytes);
+  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(decodeProbeFile(bytes.data(), n).ok) << n;
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto copy = bytes;
+    copy[i] ^= 0x08;
+    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
+  }
+}
+
+TEST(ProbeFilePunctual, TheEncoderRefusesABrokenIndexAndLobesWithAWindow) {
+  std::string error;
+  ProbeFile f = fileWithLobes();
+  f.lobe_begin[2] = 1;  // ends before it begins
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  f = fileWithLobes();
+  f.lobe_begin.pop_back();
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  f = fileWithLobes();
+  f.window = ShWindow::kPerProbeGaussian;
+  EXPECT_TRUE(encodeProbeFile(f, &error).empty());
+  EXPECT_NE(error.find("window"), std::string::npos) << error;
+}
+
 // SPEC.md §7: the worked example's bytes, read from the SPEC itself, decode to the values the
 // SPEC states, and the writer still produces them byte for byte.
 TEST(ProbeFile, TheSpecsWorkedExampleDecodesAsTheSpecSays) {

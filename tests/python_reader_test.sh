@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: AGPL-3.0-or-later
 # formats/python/probebake_reader.py against the C++ reader: every chunk of real bakes (L2 and
-# bands 4/6, float32 and float16 SH, tetrahedra with visibility and the hull, a 2-D set) read
+# bands 4/6, float32 and float16 SH, exact punctual lobes, tetrahedra with visibility and the hull, a 2-D set) read
 # the same as `probebake info --json --probes`, and its interpolation gives `probebake sample`'s
 # weights and irradiance at random points inside and outside the hull. Skips (77) without numpy.
 # Usage: python_reader_test.sh path/to/probebake path/to/source
@@ -15,7 +15,9 @@ PY=${PROBEBAKE_PYTHON:-/usr/bin/python3}
 echo '[[0,0.5,0],[1,0.5,0],[0,0.5,1],[1,0.5,1],[0.5,0.5,0.4]]' >"$T/flat.json"
 "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/flat.bin" --samples 16 --positions "$T/flat.json" ||
   fail "2-D bake"
-for f in auto half flat; do
+"$PB" -q "$SRC/scenes/point_light_room.gltf" -o "$T/lobes.bin" --samples 16 --grid-divisions 5 ||
+  fail "bake with exact punctual lobes"
+for f in auto half flat lobes; do
   "$PB" info --json --probes "$T/$f.bin" >"$T/$f.info.json" || fail "info $f"
   PYTHONPATH="$SRC/formats/python" "$PY" - "$PB" "$T/$f.bin" "$T/$f.info.json" <<'PY' || fail "python reader on $f.bin"
 import json, subprocess, sys
@@ -29,6 +31,7 @@ n = len(f.positions)
 assert n == info["probe_count"], (n, info["probe_count"])
 assert len(f.cells) == info["cells"]["count"] and f.dimension == info["cells"]["dimension"]
 assert f.metadata == info["metadata"]
+assert not path.endswith("lobes.bin") or (f.lobes is not None and len(f.lobes) > 0), "no lobes read"
 assert (f.sh_half and info["sh_storage"] == "float16") or (not f.sh_half and info["sh_storage"] == "float32")
 for p, q in zip(range(n), info["probes"]):
     assert np.array_equal(f.positions[p], np.float32(q["position"])), p

@@ -18,6 +18,7 @@ struct BakeCommandLine {
   std::string placement = "auto", view = "camera", estimator = "mis", sky = "0,0,0";
   std::string radiance_cache = "auto";
   std::string visibility_encoding = "compact";
+  std::string punctual = "exact";
   size_t max_probes = PlacementSettings{}.grid.max_probes;
   bool no_validity = false, quiet = false, verbose = false, dry_run = false;
   std::string progress = "auto";

@@ -16,9 +16,10 @@ import numpy as np
 
 MAGIC = b"\x89PRB\r\n\x1a\n"
 CONVENTIONS = bytes([1, 2, 1, 1, 1, 1, 1])  # header bytes 24..30 (SPEC §2)
-KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"VIS1", b"SHX0", b"META"}
+KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"VIS1", b"SHX0", b"PNC0", b"META"}
 A_L2 = np.array([math.pi] + [2 * math.pi / 3] * 3 + [math.pi / 4] * 5)
 A4, A6 = -math.pi / 24, math.pi / 64
+A_L2_BANDS = (math.pi, 2 * math.pi / 3, math.pi / 4)
 INSIDE_TOLERANCE = 1e-9
 
 
@@ -70,6 +71,8 @@ class ProbeFile:
         self.map_of = None       # (N,) uint32 map of each probe (0xFFFFFFFF: none), VIS1 only
         self.sh_order = None     # (N,) uint8, or None for an all-L2 file
         self.sh_high = None      # (N, 22, 3) float32: band 4 (9) then band 6 (13)
+        self.lobe_begin = None   # (N + 1,) uint32: probe i's lobes are [begin[i], begin[i + 1])
+        self.lobes = None        # (T, 6) float32: direction x, y, z, then illuminance R, G, B
         self.metadata = ""
         self.skipped = []
 
@@ -225,6 +228,22 @@ def decode(data, verify=True):
         mean, dev = (halves * scale).reshape(m, r, r, 2).transpose(3, 0, 1, 2)
         f.visibility_resolution = r
         f.moments = np.stack([mean, dev * dev + mean * mean], axis=-1)
+    if b"PNC0" in chunks:
+        pnc = body(b"PNC0")
+        if len(pnc) < 4:
+            fail("chunk PNC0: shorter than its 4-byte count")
+        (t,) = struct.unpack_from("<I", pnc, 0)
+        if len(pnc) != 4 + 4 * (n + 1) + 24 * t:
+            fail("chunk PNC0: length %d for %d lobes" % (len(pnc), t))
+        f.lobe_begin = np.frombuffer(pnc, "<u4", n + 1, 4).copy()
+        f.lobes = np.frombuffer(pnc, "<f4", 6 * t, 4 + 4 * (n + 1)).reshape(t, 6)
+        if f.lobe_begin[0] != 0 or f.lobe_begin[-1] != t or np.any(np.diff(f.lobe_begin.astype(np.int64)) < 0):
+            fail("chunk PNC0: the lobe index does not span the lobes")
+        if t and data[31] != 0:
+            fail("chunk PNC0: punctual lobes with a window")
+        lengths = np.sum(f.lobes[:, :3].astype(np.float64) ** 2, axis=1)
+        if np.any(np.abs(lengths - 1) >= 1e-4) or np.any(~np.isfinite(f.lobes[:, 3:])) or np.any(f.lobes[:, 3:] < 0):
+            fail("chunk PNC0: a lobe's direction is not unit or its illuminance is negative or not finite")
     if b"SHX0" in chunks:
         shx = body(b"SHX0")
         orders_end = (n + 3) // 4 * 4
@@ -294,8 +313,30 @@ def irradiance_from_sh(sh, high, n):
     return e
 
 
+def punctual_residual(f, probe, n):
+    """What probe's stored bands miss of its exact punctual lights at normal n (chunk PNC0)."""
+    out = np.zeros(3)
+    if f.lobes is None:
+        return out
+    order = 2 if f.sh_order is None else max(2, int(f.sh_order[probe]))
+    n = np.asarray(n, np.float64)
+    for lobe in f.lobes[f.lobe_begin[probe]:f.lobe_begin[probe + 1]].astype(np.float64):
+        t = float(lobe[:3] @ n)
+        p = [1.0, t]
+        for b in range(1, 6):
+            p.append(((2 * b + 1) * t * p[b] - b * p[b - 1]) / (b + 1))
+        band = sum(A_L2_BANDS[b] * (2 * b + 1) / (4 * math.pi) * p[b] for b in range(3))
+        if order >= 4:
+            band += A4 * 9 / (4 * math.pi) * p[4]
+        if order >= 6:
+            band += A6 * 13 / (4 * math.pi) * p[6]
+        out += (max(0.0, t) - band) * lobe[3:]
+    return out
+
+
 def probe_irradiance(f, probe, n):
-    return irradiance_from_sh(f.sh[probe], None if f.sh_high is None else f.sh_high[probe], n)
+    e = irradiance_from_sh(f.sh[probe], None if f.sh_high is None else f.sh_high[probe], n)
+    return e + punctual_residual(f, probe, n)
 
 
 # ---- run-time interpolation (SPEC §6) -------------------------------------------------------
@@ -451,7 +492,12 @@ class Interpolator:
 
     def irradiance(self, point, normal):
         sh, high = self.sh_at(point)
-        return irradiance_from_sh(sh, high, normal)
+        e = irradiance_from_sh(sh, high, normal)
+        if self.f.lobes is not None:
+            probes, w, _ = self.weights(point)
+            for j, wj in zip(probes, w):
+                e = e + float(wj) * punctual_residual(self.f, int(j), normal)
+        return e
 
 
 if __name__ == "__main__":

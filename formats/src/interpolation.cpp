@@ -358,7 +358,21 @@ std::array<float, 3> probeIrradiance(const ProbeFile& file, uint32_t probe, floa
     const auto h = irradianceFromHighBands(file.sh_high[probe], nx, ny, nz);
     for (int c = 0; c < 3; ++c) e[size_t(c)] += h[size_t(c)];
   }
+  const auto r = punctualResidualOf(file, probe, nx, ny, nz);
+  for (int c = 0; c < 3; ++c) e[size_t(c)] = float(double(e[size_t(c)]) + r[size_t(c)]);
   return e;
+}
+
+std::array<double, 3> punctualResidualOf(const ProbeFile& file, uint32_t probe, double nx,
+                                         double ny, double nz) {
+  std::array<double, 3> out{0, 0, 0};
+  if (file.lobes.empty()) return out;
+  const int order = file.sh_order.empty() ? kShOrderL2 : std::max<int>(kShOrderL2, file.sh_order[probe]);
+  for (uint32_t k = file.lobe_begin[probe]; k < file.lobe_begin[probe + 1]; ++k) {
+    const auto r = punctualResidual(file.lobes[k], order, nx, ny, nz);
+    for (int c = 0; c < 3; ++c) out[size_t(c)] += r[size_t(c)];
+  }
+  return out;
 }
 
 ShHighRgb ProbeInterpolator::interpolateHigh(const CellWeights& w) const {
@@ -376,6 +390,14 @@ std::array<float, 3> ProbeInterpolator::irradiance(const CellWeights& w,
   if (file_.sh_high.size() == file_.positions.size()) {
     const auto h = irradianceFromHighBands(interpolateHigh(w), n[0], n[1], n[2]);
     for (int c = 0; c < 3; ++c) e[size_t(c)] += h[size_t(c)];
+  }
+  if (!file_.lobes.empty()) {
+    double r[3] = {0, 0, 0};
+    for (uint32_t j = 0; j < w.count; ++j) {
+      const auto rj = punctualResidualOf(file_, w.probes[j], n[0], n[1], n[2]);
+      for (int c = 0; c < 3; ++c) r[c] += double(w.weights[j]) * rj[size_t(c)];
+    }
+    for (int c = 0; c < 3; ++c) e[size_t(c)] = float(double(e[size_t(c)]) + r[c]);
   }
   return e;
 }

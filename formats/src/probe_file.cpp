@@ -40,6 +40,7 @@ constexpr uint32_t kChunkVisibility = fourcc("VIS0");
 constexpr uint32_t kChunkVisibilityHalf = fourcc("VIS1");
 constexpr uint32_t kChunkHull = fourcc("HUL0");
 constexpr uint32_t kChunkShHigh = fourcc("SHX0");
+constexpr uint32_t kChunkPunctual = fourcc("PNC0");
 constexpr uint32_t kMaxVisibilityResolution = 64;
 
 // Convention bytes at header offset 24 (SPEC.md §2). Every v1 file states them; a reader that
@@ -185,6 +186,51 @@ std::string checkMapIndex(const std::vector<uint32_t>& map_of, size_t probes, si
   }
   if (next != maps)
     return std::to_string(maps) + " maps stored but " + std::to_string(next) + " read";
+  return "";
+}
+
+// The punctual lobes' invariants (chunk PNC0); "" when they hold. The writer checks the
+// structure only: values beyond float range (from a scene's inputs) are written, and refused
+// by the reader, as non-finite SH are.
+std::string checkLobes(const ProbeFile& f, size_t probes, bool values) {
+  if (f.lobe_begin.size() != probes + 1) return "punctual lobe index does not match the probes";
+  if (f.lobe_begin[0] != 0 || f.lobe_begin[probes] != f.lobes.size())
+    return "punctual lobe index does not span the lobes";
+  for (size_t i = 0; i < probes; ++i)
+    if (f.lobe_begin[i + 1] < f.lobe_begin[i])
+      return "probe " + std::to_string(i) + "'s punctual lobes end before they begin";
+  if (!f.lobes.empty() && f.window != ShWindow::kNone)
+    return "punctual lobes with a window (the window would not apply to them)";
+  for (size_t k = 0; values && k < f.lobes.size(); ++k) {
+    const auto& d = f.lobes[k].direction;
+    const double len = double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
+    if (!(std::abs(len - 1.0) < 1e-4)) return "punctual lobe " + std::to_string(k) + ": direction is not unit";
+    for (float e : f.lobes[k].illuminance)
+      if (!std::isfinite(e) || e < 0)
+        return "punctual lobe " + std::to_string(k) + ": illuminance is negative or not finite";
+  }
+  return "";
+}
+
+// Chunk PNC0 into f->lobe_begin and f->lobes; the error, or "" when it is valid.
+std::string readPunctual(const uint8_t* data, const ChunkEntry& c, uint64_t probe_count, ProbeFile* f) {
+  const std::string where = "chunk PNC0 at offset " + std::to_string(c.offset);
+  if (c.length < 4) return where + ": shorter than its 4-byte count";
+  const uint8_t* p = data + c.offset;
+  const uint64_t count = getU32(p);
+  const uint64_t want = 4 + 4 * (probe_count + 1) + 24 * count;
+  if (c.length != want)
+    return where + ": length " + std::to_string(c.length) + ", expected " + std::to_string(want);
+  f->lobe_begin.resize(size_t(probe_count + 1));
+  for (uint64_t i = 0; i <= probe_count; ++i) f->lobe_begin[size_t(i)] = getU32(p + 4 + 4 * i);
+  f->lobes.resize(size_t(count));
+  const uint8_t* l = p + 4 + 4 * (probe_count + 1);
+  for (uint64_t k = 0; k < count; ++k)
+    for (int j = 0; j < 3; ++j) {
+      f->lobes[size_t(k)].direction[size_t(j)] = getF32(l + 24 * k + 4 * j);
+      f->lobes[size_t(k)].illuminance[size_t(j)] = getF32(l + 24 * k + 12 + 4 * j);
+    }
+  if (const std::string e = checkLobes(*f, size_t(probe_count), true); !e.empty()) return where + ": " + e;
   return "";
 }
 
@@ -375,6 +421,19 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
       chunks.push_back(std::move(c));
     }
   }
+  if (!f.lobe_begin.empty() || !f.lobes.empty()) {
+    if (const std::string e = checkLobes(f, n, false); !e.empty()) return fail(e);
+    if (!f.lobes.empty()) {
+      Payload c{kChunkPunctual, 0, {}};
+      c.data.u32(uint32_t(f.lobes.size()));
+      for (uint32_t b : f.lobe_begin) c.data.u32(b);
+      for (const auto& l : f.lobes) {
+        for (float v : l.direction) c.data.f32(v);
+        for (float v : l.illuminance) c.data.f32(v);
+      }
+      chunks.push_back(std::move(c));
+    }
+  }
   for (const auto& extra : f.extra_chunks) {
     if (extra.type.size() != 4) return fail("extra chunk type '" + extra.type + "' is not 4 characters");
     Payload c{uint32_t(uint8_t(extra.type[0])) | uint32_t(uint8_t(extra.type[1])) << 8 |
@@ -509,7 +568,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
                           c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
                           c.type == kChunkVisibility || c.type == kChunkVisibilityHalf || c.type == kChunkHull || c.type == kChunkCells ||
-                          c.type == kChunkShHigh ||
+                          c.type == kChunkShHigh || c.type == kChunkPunctual ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -684,6 +743,8 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     if (const std::string e = readVisibilityHalf(data, vis->second, probe_count, &f); !e.empty())
       return fail(e);
   }
+  if (auto pnc = known.find(kChunkPunctual); pnc != known.end())
+    if (const std::string e = readPunctual(data, pnc->second, probe_count, &f); !e.empty()) return fail(e);
   if (auto high = known.find(kChunkShHigh); high != known.end())
     if (const std::string e = readShHigh(data, high->second, probe_count, &f); !e.empty()) return fail(e);
   if (auto meta = known.find(kChunkMetadata); meta != known.end()) {

@@ -84,6 +84,9 @@ struct ProbeBake {
   std::vector<glm::vec3> irradiance, irradiance_stderr;
   // Bands 4 and 6 (BakeSettings::high_bands; zero otherwise) and their standard errors.
   ShHighRgb high{}, high_stderr{};
+  // The punctual lights the probe sees, exactly: their part of the SH above is their full
+  // projection; a file may store these beside it (chunk PNC0, probebake/punctual.h).
+  std::vector<PunctualLobe> lobes;
 };
 
 // Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.

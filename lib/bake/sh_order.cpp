@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "probebake/punctual.h"
+
 namespace probebake {
 
 void truncateHighBands(uint8_t order, ShHighRgb* high) {
@@ -12,13 +14,13 @@ void truncateHighBands(uint8_t order, ShHighRgb* high) {
 }
 
 void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
-                ShOrderMode mode, double target, std::vector<uint8_t>* orders,
+                ShOrderMode mode, double target, bool with_lobes, std::vector<uint8_t>* orders,
                 std::vector<ShHighRgb>* high) {
   orders->assign(baked.size(), kShOrderL2);
   high->assign(baked.size(), ShHighRgb{});
   bool any = false;
   for (size_t i = 0; i < baked.size(); ++i) {
-    (*orders)[i] = chooseShOrder(baked[i], normals, mode, target);
+    (*orders)[i] = chooseShOrder(baked[i], normals, mode, target, with_lobes);
     (*high)[i] = baked[i].high;
     truncateHighBands((*orders)[i], &(*high)[i]);
     any = any || (*orders)[i] != kShOrderL2;
@@ -29,25 +31,50 @@ void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3
   }
 }
 
+void punctualLobesOf(const std::vector<ProbeBake>& baked, ProbeFile* file) {
+  file->lobe_begin.assign(1, 0);
+  file->lobes.clear();
+  for (const ProbeBake& b : baked) {
+    file->lobes.insert(file->lobes.end(), b.lobes.begin(), b.lobes.end());
+    file->lobe_begin.push_back(uint32_t(file->lobes.size()));
+  }
+  if (file->lobes.empty()) file->lobe_begin.clear();
+}
+
 double peakIrradiance(const std::vector<glm::vec3>& irradiance) {
   double peak = 0;
   for (const auto& v : irradiance) peak = std::max<double>(peak, std::max({v.x, v.y, v.z}));
   return peak;
 }
 
-ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals) {
+ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals, bool with_lobes) {
   ShOrderErrors e;
   if (b.irradiance.size() != normals.size() || normals.empty()) return e;
   const double peak = peakIrradiance(b.irradiance);
   if (!(peak > 0)) return e;
   for (size_t k = 0; k < normals.size(); ++k) {
     const glm::vec3& n = normals[k];
-    const auto l2 = irradianceFromRadianceSh(b.radiance_sh, n.x, n.y, n.z);
+    // With exact punctual lobes, each order's reading adds what its bands miss of them.
+    auto lobes = [&](int order) {
+      std::array<double, 3> r{0, 0, 0};
+      if (!with_lobes) return r;
+      for (const auto& l : b.lobes) {
+        const auto d = punctualResidual(l, order, n.x, n.y, n.z);
+        for (int c = 0; c < 3; ++c) r[size_t(c)] += d[size_t(c)];
+      }
+      return r;
+    };
+    auto plus = [](std::array<float, 3> e, const std::array<double, 3>& r) {
+      for (int c = 0; c < 3; ++c) e[size_t(c)] = float(double(e[size_t(c)]) + r[size_t(c)]);
+      return e;
+    };
+    const auto r2 = lobes(kShOrderL2), r4 = lobes(kShOrder4), r6 = lobes(kShOrder6);
+    const auto l2 = plus(irradianceFromRadianceSh(b.radiance_sh, n.x, n.y, n.z), r2);
     ShRgb low = b.radiance_sh;
     for (int i = 3; i < kShFloats; ++i) low[size_t(i)] = 0;  // band 0
-    const auto l0 = irradianceFromRadianceSh(low, n.x, n.y, n.z);
+    const auto l0 = plus(irradianceFromRadianceSh(low, n.x, n.y, n.z), lobes(kShOrderL0));
     for (int i = 3; i < 12; ++i) low[size_t(i)] = b.radiance_sh[size_t(i)];  // + band 1
-    const auto l1 = irradianceFromRadianceSh(low, n.x, n.y, n.z);
+    const auto l1 = plus(irradianceFromRadianceSh(low, n.x, n.y, n.z), lobes(kShOrderL1));
     const auto y = shHighBasis(n.x, n.y, n.z);
     double band4[3] = {}, band6[3] = {}, var4[3] = {}, var6[3] = {};
     for (int i = 0; i < kShHighCoefficients; ++i) {
@@ -64,8 +91,9 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
       e.l0 = std::max(e.l0, std::abs(l0[size_t(c)] - l2[size_t(c)]) / peak);
       e.l1 = std::max(e.l1, std::abs(l1[size_t(c)] - l2[size_t(c)]) / peak);
       e.l2 = std::max(e.l2, std::abs(l2[size_t(c)] - exact) / peak);
-      e.band4 = std::max(e.band4, std::abs(l2[size_t(c)] + band4[c] - exact) / peak);
-      e.band6 = std::max(e.band6, std::abs(l2[size_t(c)] + band4[c] + band6[c] - exact) / peak);
+      const double l2_bare = l2[size_t(c)] - r2[size_t(c)];
+      e.band4 = std::max(e.band4, std::abs(l2_bare + band4[c] + r4[size_t(c)] - exact) / peak);
+      e.band6 = std::max(e.band6, std::abs(l2_bare + band4[c] + band6[c] + r6[size_t(c)] - exact) / peak);
       e.noise4 = std::max(e.noise4, std::sqrt(var4[c]) / peak);
       e.noise6 = std::max(e.noise6, std::sqrt(var6[c]) / peak);
     }
@@ -74,14 +102,14 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
 }
 
 uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals, ShOrderMode mode,
-                      double target) {
+                      double target, bool with_lobes) {
   switch (mode) {
     case ShOrderMode::kL2: return kShOrderL2;
     case ShOrderMode::kBand4: return kShOrder4;
     case ShOrderMode::kBand6: return kShOrder6;
     case ShOrderMode::kAuto: break;
   }
-  const ShOrderErrors e = shOrderErrors(b, normals);
+  const ShOrderErrors e = shOrderErrors(b, normals, with_lobes);
   // Where L2 is the choice, the bands it can drop: those that change its irradiance by less
   // than the target. Judged against L2, not the exact estimate, whose noise would otherwise
   // count against every lower order (a noisy band 2 changes more than the target: it stays).

@@ -32,18 +32,25 @@ struct ShOrderErrors {
 double peakIrradiance(const std::vector<glm::vec3>& irradiance);
 
 // The errors of one probe baked with irradiance normals and high bands.
-ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals);
+// With `with_lobes`, each order's reading includes the probe's exact punctual lobes (what its
+// bands miss of them), as a reader of a file that stores them (chunk PNC0) sees it.
+ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& normals,
+                            bool with_lobes = false);
 
 // auto: the lowest order within `target` (of the probe's peak: 0, 1, 2, 4 or 6), else the best
 // one whose bands pay for their noise; a fixed mode returns its order.
 uint8_t chooseShOrder(const ProbeBake& b, const std::vector<glm::vec3>& normals, ShOrderMode mode,
-                      double target);
+                      double target, bool with_lobes = false);
 
 // Every probe's order and its truncated bands 4 and 6; both left empty when all are L2 (the
 // file then has no chunk SHX0).
 void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
-                ShOrderMode mode, double target, std::vector<uint8_t>* orders,
+                ShOrderMode mode, double target, bool with_lobes, std::vector<uint8_t>* orders,
                 std::vector<ShHighRgb>* high);
+
+// The probes' exact punctual lobes into file->lobe_begin and file->lobes (both left empty when
+// no probe sees a punctual light).
+void punctualLobesOf(const std::vector<ProbeBake>& baked, ProbeFile* file);
 
 // Zeroes the bands above `order` in b.high.
 void truncateHighBands(uint8_t order, ShHighRgb* high);

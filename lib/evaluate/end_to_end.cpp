@@ -93,15 +93,11 @@ struct LightSites {
   }
 };
 
-// E at the evaluation normals through an encoding: L2 plus (when given) bands 4 and 6.
-std::vector<glm::vec3> irradianceAt(const ShRgb& sh, const ShHighRgb* high) {
+// E at the evaluation normals of probe 0 of `f`, through its full encoding.
+std::vector<glm::vec3> irradianceAt(const ProbeFile& f) {
   std::vector<glm::vec3> e;
   for (const glm::vec3& n : evaluationNormals()) {
-    auto v = irradianceFromRadianceSh(sh, n.x, n.y, n.z);
-    if (high) {
-      const auto h = irradianceFromHighBands(*high, n.x, n.y, n.z);
-      for (int c = 0; c < 3; ++c) v[size_t(c)] += h[size_t(c)];
-    }
+    const auto v = probeIrradiance(f, 0, n.x, n.y, n.z);
     e.push_back({v[0], v[1], v[2]});
   }
   return e;
@@ -155,13 +151,21 @@ PointError measurePoint(const Scene& scene, const RayTracer& tracer, const Probe
   }
   e.spacing = w.count ? float(spacing / w.count) : 0.0f;
   const std::vector<glm::vec3> e_file = irradianceAt(interp, w);
-  // The point's own encoding: L2, or (a file with higher bands) the order the bake would pick.
-  ShHighRgb own_high = direct.high;
-  const bool high = !file.sh_high.empty();
-  if (high)
-    truncateHighBands(chooseShOrder(direct, evaluationNormals(), ShOrderMode::kAuto, kOrderError),
-                      &own_high);
-  const std::vector<glm::vec3> e_l2 = irradianceAt(direct.radiance_sh, high ? &own_high : nullptr);
+  // The point's own encoding, as the file would store a probe there: L2, the order the bake
+  // would pick (a file with higher bands), the exact punctual lobes (a file with them).
+  ProbeFile own;
+  own.radiance_sh = {direct.radiance_sh};
+  const bool lobes = !file.lobes.empty();
+  if (!file.sh_high.empty()) {
+    own.sh_order = {chooseShOrder(direct, evaluationNormals(), ShOrderMode::kAuto, kOrderError, lobes)};
+    own.sh_high = {direct.high};
+    truncateHighBands(own.sh_order[0], &own.sh_high[0]);
+  }
+  if (lobes) {
+    own.lobes = direct.lobes;
+    own.lobe_begin = {0, uint32_t(own.lobes.size())};
+  }
+  const std::vector<glm::vec3> e_l2 = irradianceAt(own);
   const std::vector<glm::vec3> e_vis = any_visible ? irradianceAt(interp, restricted(w, visible)) : e_l2;
   const size_t n = exact.size();
   std::vector<glm::vec3> total(n), representation(n), interpolation(n), leak(n);

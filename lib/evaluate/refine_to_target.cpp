@@ -28,7 +28,8 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
                                         settings.visibility_resolution > 0 ? &moments : nullptr, file));
   for (const auto& b : probes.baked) file->stats.push_back(b.stats);
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
-             &file->sh_order, &file->sh_high);
+             settings.punctual_lobes, &file->sh_order, &file->sh_high);
+  if (settings.punctual_lobes) punctualLobesOf(probes.baked, file);
   return Status::ok();
 }
 

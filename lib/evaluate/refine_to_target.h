@@ -28,6 +28,7 @@ struct TargetSettings {
   uint32_t visibility_resolution = 0;  // depth maps as the file will have them
   ShOrderMode sh_order = ShOrderMode::kAuto;
   double sh_order_error = 0.01;
+  bool punctual_lobes = false;  // the file stores exact punctual lobes (chunk PNC0)
   DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
 };
 

@@ -296,6 +296,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.visibility_resolution = settings.visibility_resolution;
   t.sh_order = settings.sh_order;
   t.sh_order_error = settings.sh_order_error;
+  t.punctual_lobes = settings.storesLobes();
   t.moment_cache = &moment_cache;
   PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, probeBakeSettings(settings), t, reporter, probes,
                                     cells, &result->target_rounds));
@@ -308,7 +309,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
 void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Reporter& reporter,
                     ProbeFile* file, PipelineResult* result) {
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
-             &file->sh_order, &file->sh_high);
+             settings.storesLobes(), &file->sh_order, &file->sh_high);
   result->sh_orders = {0, 0, probes.size(), 0, 0};
   if (!file->sh_order.empty()) {
     result->sh_orders = {};
@@ -327,6 +328,10 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
                   Reporter& reporter, ProbeFile* file, PipelineResult* result) {
   file->sh_half = settings.sh_half;
   assignShOrders(settings, probes, reporter, file, result);
+  if (settings.storesLobes()) {
+    punctualLobesOf(probes.baked, file);
+    result->punctual_lobes = file->lobes.size();
+  }
   if (settings.visibility_resolution > 0) {
     file->visibility = moment_cache.of(probes.positions);
     std::string kept = "every probe, float32";

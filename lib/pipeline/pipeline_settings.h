@@ -70,6 +70,10 @@ struct PipelineSettings {
   double end_to_end_target = 0;
   uint32_t end_to_end_rounds = 4;
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
+  // Store the punctual lights each probe sees exactly beside the SH (chunk PNC0,
+  // probebake/punctual.h). Never with dering (a window would not apply to them).
+  bool punctual_lobes = true;
+  bool storesLobes() const { return punctual_lobes && !dering; }
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
   VisibilityEncoding visibility_encoding = VisibilityEncoding::kCompact;
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes

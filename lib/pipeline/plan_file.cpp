@@ -295,6 +295,7 @@ std::vector<uint8_t> encodeShard(const BakedSlice& s) {
     w.putVector(b.irradiance_stderr);
     w.put(b.high);
     w.put(b.high_stderr);
+    w.putVector(b.lobes);
   }
   w.put(s.visibility_resolution);
   w.putVector(s.moments);
@@ -333,6 +334,7 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
     r.getVector(&b.irradiance_stderr);
     b.high = r.get<ShHighRgb>();
     b.high_stderr = r.get<ShHighRgb>();
+    r.getVector(&b.lobes);
     if (!r.ok()) break;
   }
   s->visibility_resolution = r.get<uint32_t>();

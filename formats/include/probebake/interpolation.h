@@ -26,7 +26,13 @@ struct CellWeights {
   uint32_t steps = 0;   // cells visited by the walk (diagnostics)
 };
 
-// E(n) of one probe through the file's full encoding (L2, plus bands 4 and 6 when stored).
+// What the probe's stored bands miss of its punctual lights at normal n (chunk PNC0,
+// probebake/punctual.h); zero without lobes.
+std::array<double, 3> punctualResidualOf(const ProbeFile& file, uint32_t probe, double nx,
+                                         double ny, double nz);
+
+// E(n) of one probe through the file's full encoding (L2, plus bands 4 and 6 when stored,
+// plus the exact punctual lights when stored).
 std::array<float, 3> probeIrradiance(const ProbeFile& file, uint32_t probe, float nx, float ny,
                                      float nz);
 

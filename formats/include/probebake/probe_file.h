@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "probebake/punctual.h"
 #include "probebake/sh.h"
 #include "probebake/sh_high.h"
 
@@ -127,6 +128,11 @@ struct ProbeFile {
   // are zero.
   std::vector<uint8_t> sh_order;
   std::vector<ShHighRgb> sh_high;
+  // Punctual lights seen from each probe, stored exactly (chunk PNC0, optional;
+  // probebake/punctual.h): probe i's are lobes[lobe_begin[i] .. lobe_begin[i + 1]). Both empty:
+  // none stored. Never with a window (header byte 31 = 1).
+  std::vector<uint32_t> lobe_begin;
+  std::vector<PunctualLobe> lobes;
   Cells cells;
   Visibility visibility;
   // Provenance: UTF-8 "key=value\n" lines (tool version, settings, hashes). Never
