@@ -15,10 +15,12 @@ compared with Cycles' exact irradiance there (`irradiance_6dir_exact`): per axis
 |E - E_Cycles| / the point's largest E_Cycles, RMS and max over every point.
 
 Encodings and their float32 bytes per probe (RGB): L0 12, L1 48, L2 108 (SHR0), L2 + band 4
-216, L2 + bands 4 and 6 372 (SHX0 adds 108 and 264). "auto" reads each probe at the order the
-bake marked (orders 0 and 1 with the bands above dropped, as an engine that stores them would)
-and counts its bytes at that order; "auto (file)" is what probebake's reader shows from the same
-file (orders 0 and 1 keep SHR0's band 2) at its file bytes. Writes OUT.csv and OUT.png.
+216, L2 + bands 4 and 6 372 (SHX0 adds 108 and 264), each alone and with the probe's exact
+punctual lobes (chunk PNC0: 24 bytes a light it sees, 4 of index). "auto" reads each probe at
+the order the bake marked, with its lobes (orders 0 and 1 with the bands above dropped, as an
+engine that stores them would) and counts its bytes at that order; "auto (file)" is what
+probebake's reader shows from the same file (orders 0 and 1 keep SHR0's band 2) at its file
+bytes. Writes OUT.csv and OUT.png.
 """
 import argparse
 import json
@@ -43,8 +45,9 @@ BANDS = {0: 1, 1: 4, 2: 9}  # L2 coefficients kept at orders 0, 1, 2
 HIGH = {4: 9, 6: 22}        # band 4/6 coefficients kept at orders 4, 6
 
 
-def encoded(f, probe, order, keep_l2=False):
-    """E at the 6 axes of a probe read at `order` (bands above it dropped)."""
+def encoded(f, probe, order, lobes, keep_l2=False):
+    """E at the 6 axes of a probe read at `order` (bands above it dropped), plus (lobes) the
+    exact punctual lobes' residual over the bands read."""
     sh = f.sh[probe].astype(np.float64).copy()
     if not keep_l2:
         sh[BANDS.get(order, 9):] = 0
@@ -52,7 +55,15 @@ def encoded(f, probe, order, keep_l2=False):
     if f.sh_high is not None and order in HIGH:
         high = f.sh_high[probe].astype(np.float64).copy()
         high[HIGH[order]:] = 0
-    return {a: pr.irradiance_from_sh(sh, high, np.array(n, np.float64)) for a, n in AXES.items()}
+    own = [] if not lobes or f.lobes is None else f.lobes[f.lobe_begin[probe]:f.lobe_begin[probe + 1]]
+    read = max(order, 2) if keep_l2 else order
+    return {a: pr.irradiance_from_sh(sh, high, np.array(n, np.float64)) +
+            sum((pr.lobe_residual(l, read, n) for l in own), np.zeros(3)) for a, n in AXES.items()}
+
+
+def lobe_bytes(f, probe):
+    """PNC0 bytes of one probe: its lobes and its index entry."""
+    return 0 if f.lobes is None else 4 + 24 * int(f.lobe_begin[probe + 1] - f.lobe_begin[probe])
 
 
 def bake(a, scene, probes, bg, order, out):
@@ -89,10 +100,15 @@ def main():
                 emax = max(max(v) for v in exact.values())
                 order = 2 if auto.sh_order is None else int(auto.sh_order[i])
                 picks[order] += 1
-                reads = {"L%d" % o if o < 4 else "L2 + band 4" if o == 4 else "L2 + bands 4, 6":
-                         (encoded(full, i, o), BYTES[o]) for o in BYTES}
-                reads["auto"] = (encoded(full, i, order), BYTES[order])
-                reads["auto (file)"] = (encoded(full, i, max(order, 2)), BYTES[max(order, 2)])
+                reads = {}
+                for o in BYTES:
+                    name = "L%d" % o if o < 4 else "L2 + band 4" if o == 4 else "L2 + bands 4, 6"
+                    reads[name] = (encoded(full, i, o, False), BYTES[o])
+                    reads[name + " + punctual"] = (encoded(full, i, o, True), BYTES[o] + lobe_bytes(full, i))
+                extra = lobe_bytes(full, i)
+                reads["auto"] = (encoded(full, i, order, True), BYTES[order] + extra)
+                reads["auto (file)"] = (encoded(full, i, order, True, keep_l2=True),
+                                        BYTES[max(order, 2)] + extra)
                 for name, (e, b) in reads.items():
                     d = [(e[ax][c] - exact[ax][c]) / emax if emax > 0 else 0.0
                          for ax in AXES for c in range(3)]
@@ -116,9 +132,12 @@ def main():
         print("no matplotlib: wrote %s.csv only" % a.out)
         return 0
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    fixed = [n for n in summary if not n.startswith("auto")]
+    fixed = [n for n in summary if not n.startswith("auto") and "punctual" not in n]
     ax.plot([summary[n][0] for n in fixed], [100 * summary[n][1] for n in fixed], "o-",
-            label="one order for every probe")
+            label="one order for every probe, SH only")
+    lobed = [n for n in summary if "punctual" in n]
+    ax.plot([summary[n][0] for n in lobed], [100 * summary[n][1] for n in lobed], "s--",
+            label="one order + exact punctual lobes (PNC0)")
     for n in fixed:
         ax.annotate(n, (summary[n][0], 100 * summary[n][1]), fontsize=7, xytext=(4, 4),
                     textcoords="offset points")
@@ -128,7 +147,7 @@ def main():
             label="automatic order (probebake's file)")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("SH bytes per probe (float32 RGB)")
+    ax.set_xlabel("bytes per probe: SH (float32 RGB) + punctual lobes")
     ax.set_ylabel("RMS |E - E_Cycles,exact| / peak, 6 axes (%)")
     ax.set_title("Representation error at %d reference points (%d paths)" %
                  (sum(picks.values()), a.samples), fontsize=9)

@@ -313,24 +313,30 @@ def irradiance_from_sh(sh, high, n):
     return e
 
 
+def lobe_residual(lobe, order, n):
+    """What bands 0..min(order, 2), plus 4 and 6 up to `order`, miss of one lobe (direction,
+    illuminance: a row of PNC0) at normal n (SPEC PNC0)."""
+    lobe = np.asarray(lobe, np.float64)
+    t = float(lobe[:3] @ np.asarray(n, np.float64))
+    p = [1.0, t]
+    for b in range(1, 6):
+        p.append(((2 * b + 1) * t * p[b] - b * p[b - 1]) / (b + 1))
+    band = sum(A_L2_BANDS[b] * (2 * b + 1) / (4 * math.pi) * p[b] for b in range(min(order, 2) + 1))
+    if order >= 4:
+        band += A4 * 9 / (4 * math.pi) * p[4]
+    if order >= 6:
+        band += A6 * 13 / (4 * math.pi) * p[6]
+    return (max(0.0, t) - band) * lobe[3:]
+
+
 def punctual_residual(f, probe, n):
     """What probe's stored bands miss of its exact punctual lights at normal n (chunk PNC0)."""
     out = np.zeros(3)
     if f.lobes is None:
         return out
     order = 2 if f.sh_order is None else max(2, int(f.sh_order[probe]))
-    n = np.asarray(n, np.float64)
-    for lobe in f.lobes[f.lobe_begin[probe]:f.lobe_begin[probe + 1]].astype(np.float64):
-        t = float(lobe[:3] @ n)
-        p = [1.0, t]
-        for b in range(1, 6):
-            p.append(((2 * b + 1) * t * p[b] - b * p[b - 1]) / (b + 1))
-        band = sum(A_L2_BANDS[b] * (2 * b + 1) / (4 * math.pi) * p[b] for b in range(3))
-        if order >= 4:
-            band += A4 * 9 / (4 * math.pi) * p[4]
-        if order >= 6:
-            band += A6 * 13 / (4 * math.pi) * p[6]
-        out += (max(0.0, t) - band) * lobe[3:]
+    for lobe in f.lobes[f.lobe_begin[probe]:f.lobe_begin[probe + 1]]:
+        out += lobe_residual(lobe, order, n)
     return out
 
 
