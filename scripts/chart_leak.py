@@ -5,14 +5,16 @@
   scripts/chart_leak.py [--probebake BIN] [--out docs/leak]
 
 Bakes scenes/two_rooms.gltf (lit room x < 0, dark room x > 0, 2 cm wall at x = 0, probes
-0.5 m apart with planes at x = +-0.25) and samples the run-time interpolation along
+0.5 m apart with planes at x = +-0.25, given as --positions) and samples the run-time interpolation along
 y = 1, z = 0.1 with `probebake sample`: the mean over the 6 axis normals of the irradiance
 (luminance), relative to the lit room at x = -0.6. Curves: no visibility, and depth-moment
 maps of 16 x 16 and 32 x 32 texels. Writes OUT.csv and OUT.png (matplotlib).
 """
 import argparse
 import csv
+import itertools
 import json
+import math
 import os
 import subprocess
 import tempfile
@@ -39,12 +41,24 @@ def main():
     a = ap.parse_args()
     xs = [round(-0.5 + 0.01 * i, 3) for i in range(101)]
     curves = {}
+    scene = os.path.join(ROOT, "scenes", "two_rooms.gltf")
     with tempfile.TemporaryDirectory() as tmp:
+        # Probes at the centres of 0.5 m cells over the bounds (as tests/visibility_test.cpp):
+        # planes at x = +-0.25, so cells straddle the wall (the default grid puts a layer of
+        # probes beside each side of the wall, and no cell would).
+        gltf = json.load(open(scene))  # untransformed nodes: the bounds are the accessors'
+        acc = [gltf["accessors"][p["attributes"]["POSITION"]] for m in gltf["meshes"] for p in m["primitives"]]
+        lo = [min(x["min"][k] for x in acc) for k in range(3)]
+        hi = [max(x["max"][k] for x in acc) for k in range(3)]
+        n = [max(2, math.ceil((hi[k] - lo[k]) / 0.5 - 1e-9)) for k in range(3)]
+        pts = [[lo[k] + (hi[k] - lo[k]) * (c[k] + 0.5) / n[k] for k in range(3)]
+               for c in itertools.product(*(range(m) for m in n))]
+        positions = os.path.join(tmp, "positions.json")
+        json.dump(pts, open(positions, "w"))
         for res in (16, 32):
             path = os.path.join(tmp, "r%d.bin" % res)
-            subprocess.run([a.probebake, "-q", os.path.join(ROOT, "scenes", "two_rooms.gltf"), "-o",
-                            path, "--spacing", "0.5", "--samples", "1024",
-                            "--visibility-resolution", str(res)], check=True)
+            subprocess.run([a.probebake, "-q", scene, "-o", path, "--positions", positions,
+                            "--samples", "1024", "--visibility-resolution", str(res)], check=True)
             if res == 16:
                 lit = level(a.probebake, path, -0.6, ["--no-visibility"])
                 curves["no visibility"] = [level(a.probebake, path, x, ["--no-visibility"]) / lit for x in xs]
