@@ -4,6 +4,7 @@
 #include "verbs.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -36,6 +37,21 @@ bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* size, int
 
 namespace {
 
+// What the file encodes beyond L2: probes per SH order, punctual lobes, depth maps.
+struct EncodingSummary {
+  std::array<size_t, 5> orders{};  // orders 0, 1, 2, 4, 6
+  size_t lobes = 0, maps = 0;
+};
+
+EncodingSummary encodingOf(const ProbeFile& f) {
+  EncodingSummary e;
+  if (f.sh_order.empty()) e.orders[2] = f.positions.size();
+  for (uint8_t o : f.sh_order) ++e.orders[o <= kShOrderL2 ? o : o / 2 + 1];
+  e.lobes = f.lobes.size();
+  e.maps = f.visibility.maps();
+  return e;
+}
+
 int runInfo(const std::string& path, bool json, bool list_probes) {
   DecodeResult r;
   size_t size = 0;
@@ -58,6 +74,14 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
     std::printf("  probes: %zu (SH stored as %s)\n", f.positions.size(),
                 f.sh_half ? "float16" : "float32");
     std::printf("  cells: %zu %s\n", f.cells.vertices.size(), dims[f.cells.dimension]);
+    const EncodingSummary e = encodingOf(f);
+    std::printf("  SH orders: %zu L0, %zu L1, %zu L2, %zu + band 4, %zu + bands 4 and 6; %zu exact "
+                "punctual lights\n", e.orders[0], e.orders[1], e.orders[2], e.orders[3], e.orders[4],
+                e.lobes);
+    if (f.visibility.resolution > 0)
+      std::printf("  visibility: %u x %u depth maps for %zu of %zu probes (%s)\n",
+                  f.visibility.resolution, f.visibility.resolution, e.maps, f.positions.size(),
+                  f.visibility.half ? "float16, VIS1" : "float32, VIS0");
     std::printf("  irradiance error (relative std. error): mean %.4g, worst %.4g\n", mean, worst);
     for (const auto& s : r.skipped_chunks) std::printf("  skipped unknown chunk %s\n", s.c_str());
     std::printf("  metadata:\n");
@@ -95,6 +119,13 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
   j["metadata"] = f.metadata;
   j["skipped_chunks"] = r.skipped_chunks;
   j["sh_storage"] = f.sh_half ? "float16" : "float32";
+  const EncodingSummary e = encodingOf(f);
+  j["sh_orders"] = {{"0", e.orders[0]}, {"1", e.orders[1]}, {"2", e.orders[2]},
+                    {"4", e.orders[3]}, {"6", e.orders[4]}};
+  j["punctual_lobes"] = e.lobes;
+  j["visibility"] = {{"resolution", f.visibility.resolution},
+                     {"maps", e.maps},
+                     {"storage", f.visibility.resolution == 0 ? "none" : f.visibility.half ? "float16" : "float32"}};
   j["bytes"] = size;
   auto& probes = j["probes"] = nlohmann::ordered_json::array();
   for (size_t i = 0; i < f.positions.size(); ++i) {
