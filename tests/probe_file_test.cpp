@@ -339,6 +339,34 @@ TEST(ProbeFileVisibility, TheEncoderRefusesMapsOutOfOrderOrAScaleNotAPowerOfTwo)
   EXPECT_NE(r.error.find("VIS0 and VIS1"), std::string::npos) << r.error;
 }
 
+// Orders 0 and 1 (chunk SHN0) beside bands 4 and 6 (SHX0): SHX0 keeps 1.1's orders (2, 4, 6),
+// so a 1.1 reader still reads the file; SHN0 carries the lower orders.
+TEST(ProbeFileHighBands, NeededOrdersZeroAndOneRoundTripBesideTheStoredBands) {
+  ProbeFile f = fileWithHighBands();  // orders 2, 4, 6, 2, 4
+  f.sh_order[0] = kShOrderL0;
+  f.sh_order[3] = kShOrderL1;
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.sh_order, f.sh_order);
+  EXPECT_EQ(r.file.sh_high, f.sh_high);
+  EXPECT_EQ(encode(r.file), bytes);
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto copy = bytes;
+    copy[i] ^= 0x01;
+    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
+  }
+  // Only lower orders: no SHX0, and the file reads back as L2 bands with those orders.
+  ProbeFile low = smallFile();
+  low.sh_order = {kShOrderL0, kShOrderL2, kShOrderL1, kShOrderL2, kShOrderL2};
+  low.sh_high.assign(5, ShHighRgb{});
+  const auto lb = encode(low);
+  const DecodeResult lr = decodeProbeFile(lb.data(), lb.size());
+  ASSERT_TRUE(lr.ok) << lr.error;
+  EXPECT_EQ(lr.file.sh_order, low.sh_order);
+  EXPECT_EQ(lb.size(), encode(smallFile()).size() + 32 + 16);  // a table entry and 8 padded bytes
+}
+
 // Exact punctual lights beside the SH (chunk PNC0): probe 0 sees two, probe 3 one.
 ProbeFile fileWithLobes() {
   ProbeFile f = smallFile();

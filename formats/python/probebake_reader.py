@@ -16,7 +16,8 @@ import numpy as np
 
 MAGIC = b"\x89PRB\r\n\x1a\n"
 CONVENTIONS = bytes([1, 2, 1, 1, 1, 1, 1])  # header bytes 24..30 (SPEC §2)
-KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"VIS1", b"SHX0", b"PNC0", b"META"}
+KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"VIS1", b"SHX0", b"SHN0", b"PNC0",
+         b"META"}
 A_L2 = np.array([math.pi] + [2 * math.pi / 3] * 3 + [math.pi / 4] * 5)
 A4, A6 = -math.pi / 24, math.pi / 64
 A_L2_BANDS = (math.pi, 2 * math.pi / 3, math.pi / 4)
@@ -248,9 +249,9 @@ def decode(data, verify=True):
         shx = body(b"SHX0")
         orders_end = (n + 3) // 4 * 4
         f.sh_order = np.frombuffer(shx, "u1", n, 0).copy()
-        if not set(np.unique(f.sh_order)) <= {0, 1, 2, 4, 6}:
-            fail("chunk SHX0: an SH order is not 0, 1, 2, 4 or 6")
-        count = {0: 0, 1: 0, 2: 0, 4: 27, 6: 66}
+        if not set(np.unique(f.sh_order)) <= {2, 4, 6}:
+            fail("chunk SHX0: an SH order is not 2, 4 or 6")
+        count = {2: 0, 4: 27, 6: 66}
         floats = sum(count[int(o)] for o in f.sh_order)
         if len(shx) != orders_end + 4 * floats:
             fail("chunk SHX0: length %d, expected %d" % (len(shx), orders_end + 4 * floats))
@@ -262,6 +263,18 @@ def decode(data, verify=True):
             f.sh_high[p].reshape(-1)[:k] = values[at:at + k]
             at += k
         finite(f.sh_high, "SHX0")
+    if b"SHN0" in chunks:
+        shn = body(b"SHN0")
+        if len(shn) != (n + 3) // 4 * 4 or any(shn[n:]):
+            fail("chunk SHN0: length %d for %d probes, or non-zero padding" % (len(shn), n))
+        needed = np.frombuffer(shn, "u1", n, 0).copy()
+        stored = f.sh_order if f.sh_order is not None else np.full(n, 2, np.uint8)
+        ok = np.where(needed < 2, stored == 2, needed == stored)
+        if not set(np.unique(needed)) <= {0, 1, 2, 4, 6} or not np.all(ok):
+            fail("chunk SHN0: a needed SH order does not match the stored one")
+        f.sh_order = needed
+        if f.sh_high is None:
+            f.sh_high = np.zeros((n, 22, 3), np.float32)
     if b"META" in chunks:
         meta = body(b"META")
         if b"\0" in meta:

@@ -41,6 +41,7 @@ constexpr uint32_t kChunkVisibilityHalf = fourcc("VIS1");
 constexpr uint32_t kChunkHull = fourcc("HUL0");
 constexpr uint32_t kChunkShHigh = fourcc("SHX0");
 constexpr uint32_t kChunkPunctual = fourcc("PNC0");
+constexpr uint32_t kChunkShNeeded = fourcc("SHN0");
 constexpr uint32_t kMaxVisibilityResolution = 64;
 
 // Convention bytes at header offset 24 (SPEC.md §2). Every v1 file states them; a reader that
@@ -272,6 +273,29 @@ std::string readVisibilityHalf(const uint8_t* data, const ChunkEntry& c, uint64_
   return "";
 }
 
+// Chunk SHN0 (after SHX0, if any) into f->sh_order: each probe's needed order, 0 or 1 only
+// where SHX0 stores L2; the error, or "" when it is valid.
+std::string readShNeeded(const uint8_t* data, const ChunkEntry& c, uint64_t probe_count, ProbeFile* f) {
+  const std::string where = "chunk SHN0 at offset " + std::to_string(c.offset);
+  const uint64_t want = (probe_count + 3) / 4 * 4;
+  if (c.length != want)
+    return where + ": length " + std::to_string(c.length) + ", expected " + std::to_string(want);
+  if (f->sh_order.empty()) {
+    f->sh_order.assign(size_t(probe_count), kShOrderL2);
+    f->sh_high.assign(size_t(probe_count), ShHighRgb{});
+  }
+  for (uint64_t i = 0; i < probe_count; ++i) {
+    const uint8_t o = data[c.offset + i], stored = f->sh_order[size_t(i)];
+    if (!isShOrder(o) || (o < kShOrderL2 ? stored != kShOrderL2 : o != stored))
+      return where + ": probe " + std::to_string(i) + " needs SH order " + std::to_string(int(o)) +
+             " but stores order " + std::to_string(int(stored));
+    f->sh_order[size_t(i)] = o;
+  }
+  for (uint64_t b = c.offset + probe_count; b < c.offset + want; ++b)
+    if (data[b] != 0) return where + ": non-zero padding";
+  return "";
+}
+
 // Chunk SHX0 into f->sh_order and f->sh_high; the error, or "" when it is valid.
 // Floats SHX0 stores for a probe of SH order `order`.
 int highFloats(uint8_t order) { return shHighCoefficientsOf(order) * kShChannels; }
@@ -287,9 +311,9 @@ std::string readShHigh(const uint8_t* data, const ChunkEntry& c, uint64_t probe_
   uint64_t floats = 0;
   for (uint64_t i = 0; i < probe_count; ++i) {
     const uint8_t o = data[c.offset + i];
-    if (!isShOrder(o))
+    if (o != kShOrderL2 && o != kShOrder4 && o != kShOrder6)
       return where + ": probe " + std::to_string(i) + " has SH order " + std::to_string(o) +
-                  " (expected 0, 1, 2, 4 or 6)";
+                  " (expected 2, 4 or 6)";
     f->sh_order[size_t(i)] = o;
     floats += uint64_t(highFloats(o));
   }
@@ -383,18 +407,25 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
   if (!f.sh_order.empty() || !f.sh_high.empty()) {
     if (f.sh_order.size() != n || f.sh_high.size() != n)
       return fail("SH orders or higher bands do not match the probes");
-    bool any = false;
+    bool high = false, low = false;
     for (uint8_t o : f.sh_order) {
       if (!isShOrder(o)) return fail("SH order " + std::to_string(o) + " (expected 0, 1, 2, 4 or 6)");
-      any = any || o != kShOrderL2;
+      high = high || o > kShOrderL2;
+      low = low || o < kShOrderL2;
     }
-    if (any) {
+    if (high) {  // SHX0 holds the stored bands: orders 0 and 1 store L2 (SHN0 says the rest)
       Payload c{kChunkShHigh, 0, {}};
-      for (uint8_t o : f.sh_order) c.data.u8(o);
+      for (uint8_t o : f.sh_order) c.data.u8(std::max(o, kShOrderL2));
       while (c.data.bytes.size() % 4) c.data.u8(0);
       for (size_t i = 0; i < n; ++i) {
         for (int k = 0; k < highFloats(f.sh_order[i]); ++k) c.data.f32(f.sh_high[i][size_t(k)]);
       }
+      chunks.push_back(std::move(c));
+    }
+    if (low) {
+      Payload c{kChunkShNeeded, 0, {}};
+      for (uint8_t o : f.sh_order) c.data.u8(o);
+      while (c.data.bytes.size() % 4) c.data.u8(0);
       chunks.push_back(std::move(c));
     }
   }
@@ -568,7 +599,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     const bool is_known = c.type == kChunkPositions || c.type == kChunkRadianceSh ||
                           c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
                           c.type == kChunkVisibility || c.type == kChunkVisibilityHalf || c.type == kChunkHull || c.type == kChunkCells ||
-                          c.type == kChunkShHigh || c.type == kChunkPunctual ||
+                          c.type == kChunkShHigh || c.type == kChunkPunctual || c.type == kChunkShNeeded ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -747,6 +778,8 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     if (const std::string e = readPunctual(data, pnc->second, probe_count, &f); !e.empty()) return fail(e);
   if (auto high = known.find(kChunkShHigh); high != known.end())
     if (const std::string e = readShHigh(data, high->second, probe_count, &f); !e.empty()) return fail(e);
+  if (auto needed = known.find(kChunkShNeeded); needed != known.end())
+    if (const std::string e = readShNeeded(data, needed->second, probe_count, &f); !e.empty()) return fail(e);
   if (auto meta = known.find(kChunkMetadata); meta != known.end()) {
     const auto& c = meta->second;
     f.metadata.assign(reinterpret_cast<const char*>(data + c.offset), size_t(c.length));

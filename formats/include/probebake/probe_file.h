@@ -123,9 +123,9 @@ struct ProbeFile {
   // Decoding sets it from what the file holds; values then carry half precision.
   bool sh_half = false;
   std::vector<ProbeStats> stats;
-  // Per-probe SH order and bands 4 and 6 (chunk SHX0, optional; probebake/sh_high.h). Both
-  // empty: every probe is L2. Otherwise sized like positions; bands above a probe's order
-  // are zero.
+  // Per-probe SH order and bands 4 and 6 (chunks SHX0 and SHN0, optional; probebake/sh_high.h).
+  // Both empty: every probe is L2. Otherwise sized like positions; bands above a probe's order
+  // are zero. Orders 0 and 1 (SHN0) store L2 like order 2.
   std::vector<uint8_t> sh_order;
   std::vector<ShHighRgb> sh_high;
   // Punctual lights seen from each probe, stored exactly (chunk PNC0, optional;
