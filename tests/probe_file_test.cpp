@@ -41,6 +41,20 @@ std::vector<uint8_t> encode(const ProbeFile& f) {
   return bytes;
 }
 
+// Every prefix of `bytes` is refused.
+void expectEveryTruncationRefused(const std::vector<uint8_t>& bytes) {
+  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(decodeProbeFile(bytes.data(), n).ok) << "truncated to " << n;
+}
+
+// `bytes` with `mask` flipped at any one byte is refused.
+void expectEveryFlipRefused(const std::vector<uint8_t>& bytes, uint8_t mask) {
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto copy = bytes;
+    copy[i] ^= mask;
+    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
+  }
+}
+
 TEST(Crc32c, MatchesPublishedCheckValue) {
   // The standard check value of CRC-32C over "123456789" (RFC 3720 family).
   EXPECT_EQ(crc32c("123456789", 9), 0xE3069283u);
@@ -251,11 +265,7 @@ TEST(ProbeFileHighBands, AllL2WritesNoChunk) {
 
 TEST(ProbeFileHighBands, EveryBitFlipIsRefused) {
   const auto bytes = encode(fileWithHighBands());
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    auto copy = bytes;
-    copy[i] ^= 0x10;
-    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
-  }
+  expectEveryFlipRefused(bytes, 0x10);
 }
 
 TEST(ProbeFileHighBands, TheEncoderRefusesABadOrder) {
@@ -302,13 +312,8 @@ TEST(ProbeFileVisibility, CompactMapsRoundTripExactlyAndCostTwoBytesPerValue) {
 
 TEST(ProbeFileVisibility, EveryTruncationAndBitFlipOfCompactMapsIsRefused) {
   const auto bytes = encode(fileWithCompactMaps());
-  for (size_t n = 0; n < bytes.size(); ++n)
-    EXPECT_FALSE(decodeProbeFile(bytes.data(), n).ok) << "truncated to " << n;
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    auto copy = bytes;
-    copy[i] ^= 0x04;
-    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
-  }
+  expectEveryTruncationRefused(bytes);
+  expectEveryFlipRefused(bytes, 0x04);
 }
 
 TEST(ProbeFileVisibility, TheEncoderRefusesMapsOutOfOrderOrAScaleNotAPowerOfTwo) {
@@ -351,11 +356,7 @@ TEST(ProbeFileHighBands, NeededOrdersZeroAndOneRoundTripBesideTheStoredBands) {
   EXPECT_EQ(r.file.sh_order, f.sh_order);
   EXPECT_EQ(r.file.sh_high, f.sh_high);
   EXPECT_EQ(encode(r.file), bytes);
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    auto copy = bytes;
-    copy[i] ^= 0x01;
-    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
-  }
+  expectEveryFlipRefused(bytes, 0x01);
   // Only lower orders: no SHX0, and the file reads back as L2 bands with those orders.
   ProbeFile low = smallFile();
   low.sh_order = {kShOrderL0, kShOrderL2, kShOrderL1, kShOrderL2, kShOrderL2};
@@ -386,12 +387,8 @@ TEST(ProbeFilePunctual, LobesRoundTripAndEveryTruncationAndBitFlipIsRefused) {
   EXPECT_EQ(r.file.lobes[2].illuminance, f.lobes[2].illuminance);
   EXPECT_EQ(r.file.radiance_sh, f.radiance_sh);  // what an L2 reader reads
   EXPECT_EQ(encode(r.file), bytes);
-  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(decodeProbeFile(bytes.data(), n).ok) << n;
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    auto copy = bytes;
-    copy[i] ^= 0x08;
-    EXPECT_FALSE(decodeProbeFile(copy.data(), copy.size()).ok) << "flip at byte " << i;
-  }
+  expectEveryTruncationRefused(bytes);
+  expectEveryFlipRefused(bytes, 0x08);
 }
 
 TEST(ProbeFilePunctual, TheEncoderRefusesABrokenIndexAndLobesWithAWindow) {

@@ -166,7 +166,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "chunk PNC0, so a reader of it adds what the bands miss of them: file 1.2) or sh "
                  "(only in the SH); --dering implies sh")
       ->default_val(cl->punctual)
-      ->check(CLI::IsMember({"exact", "sh"}));
+      ->check(CLI::IsMember(namesOf(kPunctualStorages)));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
@@ -239,7 +239,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kEstimators, cl->estimator, &s.bake.estimator);
   parseName(kRadianceCacheModes, cl->radiance_cache, &s.radiance_cache);
   parseName(kVisibilityEncodings, cl->visibility_encoding, &s.visibility_encoding);
-  s.punctual_lobes = cl->punctual == "exact";
+  parseName(kPunctualStorages, cl->punctual, &s.punctual);
   parseName(kShOrderModes, cl->sh_order, &s.sh_order);
   float rgb[3];
   const bool ok = parseTriple(cl->sky, rgb);

@@ -45,8 +45,7 @@ struct EncodingSummary {
 
 EncodingSummary encodingOf(const ProbeFile& f) {
   EncodingSummary e;
-  if (f.sh_order.empty()) e.orders[2] = f.positions.size();
-  for (uint8_t o : f.sh_order) ++e.orders[o <= kShOrderL2 ? o : o / 2 + 1];
+  e.orders = shOrderCounts(f.sh_order, f.positions.size());
   e.lobes = f.lobes.size();
   e.maps = f.visibility.maps();
   return e;

@@ -365,14 +365,11 @@ std::array<float, 3> probeIrradiance(const ProbeFile& file, uint32_t probe, floa
 
 std::array<double, 3> punctualResidualOf(const ProbeFile& file, uint32_t probe, double nx,
                                          double ny, double nz) {
-  std::array<double, 3> out{0, 0, 0};
-  if (file.lobes.empty()) return out;
+  if (file.lobes.empty()) return {0, 0, 0};
   const int order = file.sh_order.empty() ? kShOrderL2 : std::max<int>(kShOrderL2, file.sh_order[probe]);
-  for (uint32_t k = file.lobe_begin[probe]; k < file.lobe_begin[probe + 1]; ++k) {
-    const auto r = punctualResidual(file.lobes[k], order, nx, ny, nz);
-    for (int c = 0; c < 3; ++c) out[size_t(c)] += r[size_t(c)];
-  }
-  return out;
+  const uint32_t begin = file.lobe_begin[probe];
+  return punctualResidual(file.lobes.data() + begin, file.lobe_begin[probe + 1] - begin, order,
+                          nx, ny, nz);
 }
 
 ShHighRgb ProbeInterpolator::interpolateHigh(const CellWeights& w) const {

@@ -23,4 +23,14 @@ std::array<double, 3> punctualResidual(const PunctualLobe& lobe, int stored_orde
   return {k * lobe.illuminance[0], k * lobe.illuminance[1], k * lobe.illuminance[2]};
 }
 
+std::array<double, 3> punctualResidual(const PunctualLobe* lobes, size_t count, int stored_order,
+                                       double nx, double ny, double nz) {
+  std::array<double, 3> out{0, 0, 0};
+  for (size_t k = 0; k < count; ++k) {
+    const auto r = punctualResidual(lobes[k], stored_order, nx, ny, nz);
+    for (int c = 0; c < 3; ++c) out[size_t(c)] += r[size_t(c)];
+  }
+  return out;
+}
+
 }  // namespace probebake

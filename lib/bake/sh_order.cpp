@@ -56,13 +56,7 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
     const glm::vec3& n = normals[k];
     // With exact punctual lobes, each order's reading adds what its bands miss of them.
     auto lobes = [&](int order) {
-      std::array<double, 3> r{0, 0, 0};
-      if (!with_lobes) return r;
-      for (const auto& l : b.lobes) {
-        const auto d = punctualResidual(l, order, n.x, n.y, n.z);
-        for (int c = 0; c < 3; ++c) r[size_t(c)] += d[size_t(c)];
-      }
-      return r;
+      return punctualResidual(b.lobes.data(), with_lobes ? b.lobes.size() : 0, order, n.x, n.y, n.z);
     };
     auto plus = [](std::array<float, 3> e, const std::array<double, 3>& r) {
       for (int c = 0; c < 3; ++c) e[size_t(c)] = float(double(e[size_t(c)]) + r[size_t(c)]);

@@ -97,7 +97,9 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "visibility_resolution=" << settings.visibility_resolution << "\n"
     << "visibility_encoding=" << nameOf(kVisibilityEncodings, settings.visibility_encoding) << "\n"
     << "dering=" << (settings.dering ? "per-probe-gaussian" : "off") << "\n"
-    << "punctual=" << (settings.storesLobes() ? "exact" : "sh") << "\n"
+    << "punctual="
+    << nameOf(kPunctualStorages, settings.storesLobes() ? PunctualStorage::kExact : PunctualStorage::kSh)
+    << "\n"
     << "seed=" << b.seed << "\n"
     << "max_bounces=" << b.max_bounces << "\n"
     << "roulette_depth=" << b.roulette_depth << "\n"

@@ -310,11 +310,7 @@ void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Re
                     ProbeFile* file, PipelineResult* result) {
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
              settings.storesLobes(), &file->sh_order, &file->sh_high);
-  result->sh_orders = {0, 0, probes.size(), 0, 0};
-  if (!file->sh_order.empty()) {
-    result->sh_orders = {};
-    for (uint8_t o : file->sh_order) ++result->sh_orders[o <= kShOrderL2 ? o : o / 2 + 1];
-  }
+  result->sh_orders = shOrderCounts(file->sh_order, probes.size());
   reporter.stage("sh order: " + std::to_string(result->sh_orders[0]) + " L0, " +
                  std::to_string(result->sh_orders[1]) + " L1, " +
                  std::to_string(result->sh_orders[2]) + " L2, " +
@@ -328,10 +324,7 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
                   Reporter& reporter, ProbeFile* file, PipelineResult* result) {
   file->sh_half = settings.sh_half;
   assignShOrders(settings, probes, reporter, file, result);
-  if (settings.storesLobes()) {
-    punctualLobesOf(probes.baked, file);
-    result->punctual_lobes = file->lobes.size();
-  }
+  if (settings.storesLobes()) punctualLobesOf(probes.baked, file);
   if (settings.visibility_resolution > 0) {
     file->visibility = moment_cache.of(probes.positions);
     std::string kept = "every probe, float32";
@@ -340,7 +333,6 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
       kept = std::to_string(file->visibility.maps()) + " of " + std::to_string(probes.size()) +
              " probes need one, float16";
     }
-    result->visibility_maps = file->visibility.maps();
     reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
                    "^2 texels per map, " + kept);
   }

@@ -53,8 +53,6 @@ struct PipelineResult {
   EndToEndResult end_to_end;
   EndToEndSettings end_to_end_settings;
   std::array<size_t, 5> sh_orders{};  // probes marked order 0, 1, 2, 4 and 6
-  size_t punctual_lobes = 0;           // exact punctual lights stored (chunk PNC0)
-  size_t visibility_maps = 0;          // depth maps in the file (compact: only where needed)
   std::vector<TargetRound> target_rounds;  // the end-to-end target's measurement rounds
   std::vector<std::string> written;  // final paths, in write order
   StageLog stages;

@@ -32,6 +32,12 @@ enum class Quality { kDraft, kDefault, kFinal };
 inline constexpr EnumName<Quality> kQualities[] = {
     {Quality::kDraft, "draft"}, {Quality::kDefault, "default"}, {Quality::kFinal, "final"}};
 
+// Punctual lights a probe sees: also stored exactly beside the SH (chunk PNC0,
+// probebake/punctual.h), or only in the SH.
+enum class PunctualStorage { kExact, kSh };
+inline constexpr EnumName<PunctualStorage> kPunctualStorages[] = {{PunctualStorage::kExact, "exact"},
+                                                                  {PunctualStorage::kSh, "sh"}};
+
 struct QualityPreset {
   uint32_t divisions;  // grid cells along the scene's longest axis
   float target_error;  // per-probe relative noise target
@@ -72,8 +78,8 @@ struct PipelineSettings {
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
   // Store the punctual lights each probe sees exactly beside the SH (chunk PNC0,
   // probebake/punctual.h). Never with dering (a window would not apply to them).
-  bool punctual_lobes = true;
-  bool storesLobes() const { return punctual_lobes && !dering; }
+  PunctualStorage punctual = PunctualStorage::kExact;
+  bool storesLobes() const { return punctual == PunctualStorage::kExact && !dering; }
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
   VisibilityEncoding visibility_encoding = VisibilityEncoding::kCompact;
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes

@@ -141,6 +141,11 @@ struct ProbeFile {
   std::vector<RawChunk> extra_chunks;  // encoder only
 };
 
+// The bytes chunk PNC0 holds (0 when the file stores no punctual lobes).
+inline size_t punctualChunkBytes(const ProbeFile& f) {
+  return f.lobes.empty() ? 0 : 4 + 4 * f.lobe_begin.size() + 24 * f.lobes.size();
+}
+
 struct DecodeResult {
   bool ok = false;
   std::string error;  // "chunk SHR0 at offset 96: ..." when !ok

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace probebake {
@@ -27,5 +28,8 @@ struct PunctualLobe {
 // stores 0-2). 0 and 1 (bands 0, or 0-1, alone) serve a reader that keeps fewer bands.
 std::array<double, 3> punctualResidual(const PunctualLobe& lobe, int stored_order, double nx,
                                        double ny, double nz);
+// The sum over `count` lobes (one probe's).
+std::array<double, 3> punctualResidual(const PunctualLobe* lobes, size_t count, int stored_order,
+                                       double nx, double ny, double nz);
 
 }  // namespace probebake

@@ -8,7 +8,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "probebake/sh.h"
 
@@ -19,6 +21,14 @@ namespace probebake {
 // the L2 fit), 2 (L2), 4 (bands 0-2 and 4 stored) or 6 (0-2, 4 and 6 stored).
 constexpr uint8_t kShOrderL0 = 0, kShOrderL1 = 1, kShOrderL2 = 2, kShOrder4 = 4, kShOrder6 = 6;
 constexpr bool isShOrder(uint8_t o) { return o <= kShOrderL2 || o == kShOrder4 || o == kShOrder6; }
+
+// Probes per order 0, 1, 2, 4, 6 of a ProbeFile's sh_order (empty: all `probes` are L2).
+inline std::array<size_t, 5> shOrderCounts(const std::vector<uint8_t>& orders, size_t probes) {
+  std::array<size_t, 5> n{};
+  if (orders.empty()) n[kShOrderL2] = probes;
+  for (uint8_t o : orders) ++n[o <= kShOrderL2 ? o : o / 2 + 1];
+  return n;
+}
 constexpr int kShBand4Coefficients = 9, kShBand6Coefficients = 13;
 constexpr int kShHighCoefficients = kShBand4Coefficients + kShBand6Coefficients;  // 22
 constexpr int kShHighFloats = kShHighCoefficients * kShChannels;                  // 66
