@@ -33,6 +33,7 @@ add_library(probebake_lib STATIC
   bake/dering.cpp
   bake/lights.cpp
   bake/sh_order.cpp
+  bake/shadow_map.cpp
   bake/ray_tracer.cpp
   bake/visibility.cpp
   # placement/: where probes go, validity, the probe set, priority and its evaluation

@@ -22,11 +22,12 @@ import subprocess
 import tempfile
 import time
 
-from chart_util import pyplot, write_csv
+from chart_util import pyplot, save_chart, write_csv
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-SCENES = [("cornell_box.gltf", "0,0,0"), ("two_rooms.gltf", "0,0,0"), ("open_sky.gltf", "1,1,1")]
+SCENES = [("cornell_box.gltf", "0,0,0"), ("two_rooms.gltf", "0,0,0"), ("open_sky.gltf", "1,1,1"),
+          ("sunlit_object.gltf", "0.3,0.35,0.4")]
 SETTINGS = [("preset draft", ["--quality", "draft"]),
             ("preset default", ["--quality", "default"]),
             ("preset final", ["--quality", "final"])]
@@ -118,11 +119,7 @@ def main():
         ax.set_xlabel("bake time (s, 2 threads)")
         ax.set_ylabel("end-to-end error, % of the point's peak")
         ax.set_title(scene)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(a.out + ".png", dpi=110)
-    print("wrote %s.csv and %s.png" % (a.out, a.out))
+    save_chart(fig, axes[0], a.out, legend_size=7, dpi=110)
     return 0
 
 

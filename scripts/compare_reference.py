@@ -57,6 +57,23 @@ def cases(reference):
     return list(out.values())
 
 
+def own_cases():
+    """The references this repository made with the same Cycles tool (tests/reference/
+    NAME.cycles.json, their scenes in scenes/): absolute paths, so they need no reference
+    folder."""
+    out = []
+    folder = os.path.join(ROOT, "tests", "reference")
+    for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+        if not name.endswith(".cycles.json"):
+            continue
+        ref = json.load(open(os.path.join(folder, name)))
+        case = name[:-len(".cycles.json")]
+        out.append((os.path.join(ROOT, "scenes", case + ".gltf"),
+                    os.path.join(folder, case + ".probes.json"), os.path.join(folder, name),
+                    ",".join(str(v) for v in ref["background"]), case))
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     add_reference_args(ap)
@@ -66,18 +83,29 @@ def main():
                     help="compare with Cycles' irradiance_6dir_exact (the true, not band-limited "
                          "irradiance) instead of its L2 projection: what the file's full encoding "
                          "(L2 plus the bands 4 and 6 it stores) reaches")
+    ap.add_argument("--end-to-end", action="store_true",
+                    help="bake each scene without its reference positions (placement as the "
+                         "options say, the default grid unless given) and read the file at the "
+                         "reference points as an engine does (interpolated, with visibility), "
+                         "against Cycles' exact irradiance there: the end-to-end error at points "
+                         "the baker was not given (implies --exact)")
     ap.add_argument("extra", nargs="*", help="extra probebake arguments (after --)")
     a = ap.parse_args()
-    if reference_missing(a):
+    own = own_cases()
+    if not own and reference_missing(a):
         return 77
+    if a.end_to_end:
+        a.exact = True
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for scene, probes, result, bg, case in cases(a.reference):
+        shared = cases(a.reference) if os.path.isdir(a.reference) else []
+        for scene, probes, result, bg, case in shared + own:
             ref = json.load(open(os.path.join(a.reference, result)))
             out = os.path.join(tmp, "p.bin")
             cmd = [a.probebake, "-q", os.path.join(a.reference, scene), "-o", out,
-                   "--positions", os.path.join(a.reference, probes),
-                   "--sky", ",".join([bg] * 3)] + a.extra
+                   "--sky", bg if "," in bg else ",".join([bg] * 3)] + a.extra
+            if not a.end_to_end:
+                cmd += ["--positions", os.path.join(a.reference, probes)]
             if a.samples:
                 cmd += ["--samples", str(a.samples)]
             r = subprocess.run(cmd, capture_output=True, text=True)
@@ -86,8 +114,15 @@ def main():
                 continue
             info = json.loads(subprocess.run([a.probebake, "info", "--json", "--probes", out],
                                              capture_output=True, text=True, check=True).stdout)
-            ours_e = axis_irradiance(a.probebake, out, [p["position"] for p in info["probes"]])
-            for ours, e_axes, theirs in zip(info["probes"], ours_e, ref["probes"]):
+            if a.end_to_end:
+                points = [p.get("position_gltf", p.get("position")) for p in ref["probes"]]
+                ours_e = axis_irradiance(a.probebake, out, points, visibility=True)
+                ours_probes = [{"irradiance_error": float("nan")}] * len(points)
+                print("%s: %d probes" % (case, len(info["probes"])), file=sys.stderr)
+            else:
+                ours_probes = info["probes"]
+                ours_e = axis_irradiance(a.probebake, out, [p["position"] for p in ours_probes])
+            for ours, e_axes, theirs in zip(ours_probes, ours_e, ref["probes"]):
                 key = "irradiance_6dir_exact" if a.exact else "irradiance_6dir_from_sh"
                 ref_e = theirs[key]
                 emax = max(max(v) for v in ref_e.values())

@@ -8,6 +8,8 @@
   furnace_box.gltf  closed cube [-1,1]^3, inward faces, albedo 0.5, emission 1 cd/m^2,
                     double-sided: every probe inside sees radiance Le/(1-albedo) = 2 cd/m^2.
   open_sky.gltf     20 m ground plane (albedo 0.5) with three boxes, meant for --sky r,g,b.
+  sunlit_object.gltf  a block and a low wall on an 8 m floor under a 40-degree sun (3 lux),
+                    meant for --sky r,g,b: sharp shadow edges, the end-to-end reference scene.
   two_rooms.gltf    two closed 2 x 2 x 2 m rooms side by side, split by a 2 cm wall at x = 0;
                     only the left room (x < 0) has a ceiling light: the light-leak test.
 
@@ -231,6 +233,39 @@ def point_light_room():
     b.write("point_light_room.gltf")
 
 
+def sunlit_object():
+    """An 8 x 8 m floor (albedo 0.5) with a 1 x 1.6 x 1 m block turned 20 degrees and a low
+    wall beside it, lit by a sun 40 degrees up (3 lux) and meant for --sky r,g,b: shadows
+    with sharp edges on the floor and the wall, for the end-to-end reference."""
+    b = Builder()
+    ground = b.material("ground", (0.5, 0.5, 0.5))
+    grey = b.material("block", (0.7, 0.65, 0.6))
+    plane = box_quads([-4.0, 0.0, -4.0], [4.0, 0.0, 4.0], inward=False)["+y"]
+    b.node("ground", b.mesh("ground", [(ground, [plane])]))
+    cube = box_quads([-0.5, 0.0, -0.5], [0.5, 1.0, 0.5], inward=False)
+    block = b.mesh("block", [(grey, list(cube.values()))])
+    b.node("block", block, translation=[0.0, 0.0, 0.0], rotation=quat_y(20), scale=[1.0, 1.6, 1.0])
+    b.node("wall", block, translation=[-1.8, 0.0, 0.5], scale=[0.2, 0.8, 2.5])
+    g = b.gltf
+    g.setdefault("extensionsUsed", []).append("KHR_lights_punctual")
+    g["extensions"] = {"KHR_lights_punctual": {"lights": [
+        {"type": "directional", "color": [1.0, 0.95, 0.9], "intensity": 3.0, "name": "sun"}]}}
+    # The light travels along the node's -Z: turned 40 degrees down about X, then 30 about Y,
+    # so it comes from above +z and falls towards -z and -x.
+    el, az = math.radians(40.0) / 2, math.radians(30.0) / 2
+    qx = [-math.sin(el), 0.0, 0.0, math.cos(el)]
+    qy = [0.0, math.sin(az), 0.0, math.cos(az)]
+    q = [qy[3] * qx[0] + qy[0] * qx[3] + qy[1] * qx[2] - qy[2] * qx[1],
+         qy[3] * qx[1] - qy[0] * qx[2] + qy[1] * qx[3] + qy[2] * qx[0],
+         qy[3] * qx[2] + qy[0] * qx[1] - qy[1] * qx[0] + qy[2] * qx[3],
+         qy[3] * qx[3] - qy[0] * qx[0] - qy[1] * qx[1] - qy[2] * qx[2]]
+    n = b.node("sun")
+    g["nodes"][n]["translation"] = [0.0, 5.0, 0.0]
+    g["nodes"][n]["rotation"] = q
+    g["nodes"][n]["extensions"] = {"KHR_lights_punctual": {"light": 0}}
+    b.write("sunlit_object.gltf")
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     cornell()
@@ -238,3 +273,4 @@ if __name__ == "__main__":
     open_sky()
     two_rooms()
     point_light_room()
+    sunlit_object()

@@ -7,13 +7,15 @@ import subprocess
 AXES = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
 
 
-def axis_irradiance(probebake, probe_file, points):
+def axis_irradiance(probebake, probe_file, points, visibility=False):
     """For each point: {axis: [r, g, b]} in lux, the 6 axis normals' irradiance as an engine
-    reconstructs it there (plain barycentric weights: at a probe's own position, that probe)."""
+    reconstructs it there: plain barycentric weights by default (at a probe's own position, that
+    probe), or weighted by the file's depth maps as an engine with visibility reads it."""
     out = []
     for p in points:
-        r = subprocess.run([probebake, "sample", probe_file, "--json", "--no-visibility",
-                            "--at", ",".join(repr(float(v)) for v in p)],
+        r = subprocess.run([probebake, "sample", probe_file, "--json"]
+                           + ([] if visibility else ["--no-visibility"])
+                           + ["--at", ",".join(repr(float(v)) for v in p)],
                            capture_output=True, text=True, check=True)
         e = json.loads(r.stdout)["irradiance"]
         out.append({axis: e[axis]["lux"] for axis in AXES})

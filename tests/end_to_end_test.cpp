@@ -6,12 +6,15 @@
 #include <cmath>
 
 #include "bake/bake.h"
+#include "bake/lights.h"
 #include "core/parallel.h"
 #include "bake/sh_order.h"
+#include "bake/shadow_map.h"
 #include "evaluate/end_to_end.h"
 #include "evaluate/refine_to_target.h"
 #include "probebake/constants.h"
 #include "probebake/interpolation.h"
+#include "probebake/probe_file.h"
 #include "placement/evaluation.h"
 #include "scene_builder.h"
 #include "test_util.h"
@@ -209,6 +212,125 @@ TEST(ShOrder, AStoredPunctualLobeMakesAPointLightExactAtEveryOrder) {
   // The choice sees the lobe: nothing is left for bands 4 and 6 to fix, and L0 is enough.
   EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.01, true), kShOrderL0);
   EXPECT_EQ(chooseShOrder(b[0], evaluationNormals(), ShOrderMode::kAuto, 0.01, false), kShOrder6);
+}
+
+// The probes' file with their lights (PNL0) and, at a resolution > 0, the suns' shadow maps
+// (PSM0), written and read back.
+void fileWithLights(const Scene& s, const std::vector<glm::vec3>& at, const std::vector<ProbeBake>& b,
+                    uint32_t shadow_map_resolution, DecodeResult* read) {
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  ProbeFile f;
+  std::vector<ShRgb> sh;
+  for (const auto& x : b) sh.push_back(x.radiance_sh);
+  ASSERT_TRUE(interpolatableFile(at, sh, nullptr, &f).isOk());
+  for (const auto& x : b) f.stats.push_back(x.stats);
+  punctualLobesOf(s.lights, b, &f);
+  shadowMapsOf(s, *tracer, shadow_map_resolution, &f);
+  std::string error;
+  const std::vector<uint8_t> bytes = encodeProbeFile(f, &error);
+  ASSERT_FALSE(bytes.empty()) << error;
+  *read = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(read->ok) << read->error;
+}
+
+// Chunk PNL0: between probes, a point or spot light is read at the point itself. Four probes
+// 0.8 m apart around a point 0.6 m from the lights: interpolating their lobes misses by far
+// more than 1% of the peak; reading the lights at the point is exact to float rounding (the
+// SH carry only the lights, so nothing else is interpolated). Also through a file's bytes.
+TEST(PunctualAtThePoint, PointAndSpotLightsAreExactBetweenProbes) {
+  Scene s;
+  PunctualLight point;
+  point.position = {0.1f, 0.6f, 0.0f};
+  point.intensity = glm::vec3(2.0f, 1.0f, 0.5f);
+  s.lights.push_back(point);
+  PunctualLight spot;
+  spot.type = PunctualLight::Type::kSpot;
+  spot.position = {-0.2f, 0.5f, 0.3f};
+  spot.direction = glm::normalize(glm::vec3(0.1f, -1.0f, -0.2f));
+  spot.intensity = glm::vec3(1.0f, 3.0f, 1.0f);
+  spot.cos_inner = 0.95f;
+  spot.cos_outer = 0.6f;
+  spot.range = 3.0f;
+  s.lights.push_back(spot);
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f));
+  sun.intensity = glm::vec3(0.5f);
+  s.lights.push_back(sun);
+  const std::vector<glm::vec3> at = {{-0.4f, -0.3f, -0.4f}, {0.4f, -0.3f, -0.4f}, {0.0f, -0.3f, 0.4f},
+                                     {0.0f, 0.5f, 0.0f}};
+  const auto b = bakeWithNormals(s, at, 16, Estimator::kMis, 0);
+  DecodeResult read;
+  ASSERT_NO_FATAL_FAILURE(fileWithLights(s, at, b, 0, &read));
+  ASSERT_EQ(read.file.punctual_sources.size(), 3u);  // the sun too (read at the point, its shadow interpolated)
+  ASSERT_EQ(read.file.lobe_source.size(), read.file.lobes.size());
+  ProbeFile lobes_only = read.file;
+  lobes_only.punctual_sources.clear();
+  lobes_only.lobe_source.clear();
+  const glm::vec3 p(0.05f, 0.0f, -0.05f);
+  double peak = 0, worst = 0, worst_lobes = 0;
+  std::vector<std::array<double, 3>> exact;
+  for (const glm::vec3& n : evaluationNormals()) {
+    std::array<double, 3> e{0, 0, 0};
+    for (const auto& l : s.lights) {
+      glm::vec3 wl;
+      float dist;
+      const glm::vec3 el = punctualIlluminance(l, p, &wl, &dist);
+      for (int c = 0; c < 3; ++c) e[size_t(c)] += el[c] * std::max(0.0f, glm::dot(n, wl));
+    }
+    for (double v : e) peak = std::max(peak, v);
+    exact.push_back(e);
+  }
+  ProbeInterpolator with(read.file), without(lobes_only);
+  const CellWeights w = with.locate({p.x, p.y, p.z});
+  ASSERT_TRUE(w.inside);
+  for (size_t k = 0; k < evaluationNormals().size(); ++k) {
+    const glm::vec3 n = evaluationNormals()[k];
+    const auto e = with.irradiance(w, {n.x, n.y, n.z});
+    const auto e0 = without.irradiance(without.locate({p.x, p.y, p.z}), {n.x, n.y, n.z});
+    for (int c = 0; c < 3; ++c) {
+      worst = std::max(worst, std::abs(e[size_t(c)] - exact[k][size_t(c)]) / peak);
+      worst_lobes = std::max(worst_lobes, std::abs(e0[size_t(c)] - exact[k][size_t(c)]) / peak);
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(worst_lobes, 0.05) << "interpolated lobes should miss a light this close";
+}
+
+// Chunk PSM0: a sun's shadow at the point. A sun straight down, a black quad over x < 0 at
+// y = 1: probes on both sides of the shadow's edge. Interpolated, a point 0.1 m into the light
+// gets only the lit probes' share of the sun; read through the file's shadow map it gets all
+// of it, and a point 0.1 m into the shadow none.
+TEST(PunctualAtThePoint, ASunsShadowIsReadFromItsMapAtThePoint) {
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f)));
+  s.addTriangle({-2, 1, -2}, {0, 1, 2}, {0, 1, -2}, 0);
+  s.addTriangle({-2, 1, -2}, {-2, 1, 2}, {0, 1, 2}, 0);
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = {0, -1, 0};
+  sun.intensity = glm::vec3(2.0f);
+  s.lights.push_back(sun);
+  const std::vector<glm::vec3> at = {{-0.5f, -0.5f, -0.5f}, {0.5f, -0.5f, -0.5f}, {0.02f, -0.5f, 0.5f},
+                                     {0.02f, 0.5f, 0.0f}};
+  const auto b = bakeWithNormals(s, at, 16, Estimator::kMis, 0);
+  ASSERT_EQ(b[0].lobes.size(), 0u);  // in the shadow
+  ASSERT_EQ(b[1].lobes.size(), 1u);
+  DecodeResult read;
+  ASSERT_NO_FATAL_FAILURE(fileWithLights(s, at, b, 256, &read));
+  ASSERT_EQ(read.file.shadow_maps.size(), 1u);
+  ProbeFile no_map = read.file;
+  no_map.shadow_maps.clear();
+  ProbeInterpolator with(read.file), without(no_map);
+  for (const glm::vec3 p : {glm::vec3(0.1f, -0.3f, 0.0f), glm::vec3(-0.1f, -0.3f, 0.0f)}) {
+    const double want = p.x > 0 ? 2.0 : 0.0;  // E(+Y)
+    const CellWeights w = with.locate({p.x, p.y, p.z});
+    ASSERT_TRUE(w.inside);
+    EXPECT_NEAR(with.irradiance(w, {0, 1, 0})[0], want, 1e-5) << p.x;
+    EXPECT_GT(std::abs(without.irradiance(without.locate({p.x, p.y, p.z}), {0, 1, 0})[0] - want), 0.1)
+        << p.x << ": the interpolated shadow should blur here";
+  }
 }
 
 TEST(ShOrder, APointLightIsApproachedBandByBandAndGetsBandSix) {

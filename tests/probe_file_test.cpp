@@ -405,6 +405,71 @@ TEST(ProbeFilePunctual, TheEncoderRefusesABrokenIndexAndLobesWithAWindow) {
   EXPECT_NE(error.find("window"), std::string::npos) << error;
 }
 
+// Chunk PNL0: lobes 0 and 2 name lights (a point and a spot), lobe 1 none (a sun).
+TEST(ProbeFilePunctual, LightsAtThePointRoundTripAndEveryTruncationAndBitFlipIsRefused) {
+  ProbeFile f = fileWithLobes();
+  PunctualSource point;
+  point.position = {0, 3, 0};
+  point.intensity = {10, 10, 8};
+  PunctualSource spot;
+  spot.type = 1;
+  spot.position = {1, 2, -4};
+  spot.intensity = {1, 2, 3};
+  spot.direction = {0, 0, 1};
+  spot.cos_inner = 0.9f;
+  spot.cos_outer = 0.5f;
+  spot.range = 6;
+  PunctualSource sun;
+  sun.type = 2;
+  sun.intensity = {3, 3, 3};
+  sun.direction = {0, -1, 0};
+  f.punctual_sources = {point, spot, sun};
+  f.lobe_source = {0, 2, 1};
+  ShadowMap map;
+  map.source = 2;
+  map.width = 3;
+  map.height = 2;
+  map.origin = {-1, 5, -1};
+  map.u = {2, 0, 0};
+  map.v = {0, 0, 2};
+  map.direction = {0, -1, 0};
+  map.depth = {4.5f, 5.0f, 3.4028235e38f, 1.0f, 0.0f, 2.5f};
+  f.shadow_maps = {map};
+  const auto bytes = encode(f);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.lobe_source, f.lobe_source);
+  ASSERT_EQ(r.file.punctual_sources.size(), 3u);
+  EXPECT_EQ(r.file.punctual_sources[1].position, spot.position);
+  ASSERT_EQ(r.file.shadow_maps.size(), 1u);
+  EXPECT_EQ(r.file.shadow_maps[0].depth, map.depth);
+  EXPECT_EQ(r.file.shadow_maps[0].v, map.v);
+  EXPECT_EQ(r.file.punctual_sources[1].cos_outer, spot.cos_outer);
+  EXPECT_EQ(r.file.punctual_sources[1].range, spot.range);
+  EXPECT_EQ(encode(r.file), bytes);
+  EXPECT_GE(bytes.size(), encode(fileWithLobes()).size() + 2 * 32 + 4 + 3 * 52 + 3 * 4 + 4 + 60 + 6 * 4);
+  expectEveryTruncationRefused(bytes);
+  expectEveryFlipRefused(bytes, 0x08);
+  std::string error;
+  ProbeFile bad = f;
+  bad.lobe_source[1] = 3;  // no light 3
+  EXPECT_TRUE(encodeProbeFile(bad, &error).empty());
+  EXPECT_NE(error.find("names light 3"), std::string::npos) << error;
+  bad = f;
+  bad.lobe_source.pop_back();
+  EXPECT_TRUE(encodeProbeFile(bad, &error).empty());
+  bad = f;
+  bad.punctual_sources[0].type = 3;
+  EXPECT_TRUE(encodeProbeFile(bad, &error).empty());
+  bad = f;
+  bad.shadow_maps[0].source = 0;  // a point light has no map
+  EXPECT_TRUE(encodeProbeFile(bad, &error).empty());
+  EXPECT_NE(error.find("not a directional light"), std::string::npos) << error;
+  bad = f;
+  bad.shadow_maps[0].depth.pop_back();
+  EXPECT_TRUE(encodeProbeFile(bad, &error).empty());
+}
+
 // SPEC.md §7: the worked example's bytes, read from the SPEC itself, decode to the values the
 // SPEC states, and the writer still produces them byte for byte.
 TEST(ProbeFile, TheSpecsWorkedExampleDecodesAsTheSpecSays) {

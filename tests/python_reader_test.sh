@@ -17,7 +17,9 @@ echo '[[0,0.5,0],[1,0.5,0],[0,0.5,1],[1,0.5,1],[0.5,0.5,0.4]]' >"$T/flat.json"
   fail "2-D bake"
 "$PB" -q "$SRC/scenes/point_light_room.gltf" -o "$T/lobes.bin" --samples 16 --grid-divisions 5 ||
   fail "bake with exact punctual lobes"
-for f in auto half flat lobes; do
+"$PB" -q "$SRC/scenes/sunlit_object.gltf" -o "$T/sun.bin" --samples 16 --grid-divisions 6 \
+  --sky 0.3,0.35,0.4 --shadow-map-resolution 64 || fail "bake with a sun's shadow map"
+for f in auto half flat lobes sun; do
   "$PB" info --json --probes "$T/$f.bin" >"$T/$f.info.json" || fail "info $f"
   PYTHONPATH="$SRC/formats/python" "$PY" - "$PB" "$T/$f.bin" "$T/$f.info.json" <<'PY' || fail "python reader on $f.bin"
 import json, subprocess, sys
@@ -32,6 +34,7 @@ assert n == info["probe_count"], (n, info["probe_count"])
 assert len(f.cells) == info["cells"]["count"] and f.dimension == info["cells"]["dimension"]
 assert f.metadata == info["metadata"]
 assert not path.endswith("lobes.bin") or (f.lobes is not None and len(f.lobes) > 0), "no lobes read"
+assert not path.endswith("sun.bin") or len(getattr(f, "shadow_maps", None) or {}) == 1, "no shadow map read"
 assert (f.sh_half and info["sh_storage"] == "float16") or (not f.sh_half and info["sh_storage"] == "float32")
 for p, q in zip(range(n), info["probes"]):
     assert np.array_equal(f.positions[p], np.float32(q["position"])), p

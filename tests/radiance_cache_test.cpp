@@ -158,6 +158,29 @@ TEST(RadianceCache, AUniformSkyIsExactAndAGroundPlaneReflectsRhoPiL) {
   }
 }
 
+TEST(RadianceCache, NoLightComesThroughAThinWall) {
+  // Two closed 2 m rooms split by a 2 cm solid wall at x = 0 (as scenes/two_rooms.gltf), a
+  // ceiling light in the left one only. The floor's and ceiling's cells straddle the wall, and
+  // the wall's inside shares cells and normal bins with its outer faces: before the cache split
+  // cells by what sees what, the dark room's probes read ~0.1 (its light leaked), against
+  // exactly 0. Both depths, probes from the wall to the far side.
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.7f)));
+  s.materials.push_back(Material::lambert(glm::vec3(0.7f), glm::vec3(10.0f)));
+  testing::addBox(&s, {-2, 0, -1}, {2, 2, 1}, 0, true);
+  testing::addBox(&s, {-0.01f, 0, -1}, {0.01f, 2, 1}, 0, false);
+  s.addTriangle({-1.3f, 1.99f, -0.3f}, {-0.7f, 1.99f, 0.3f}, {-0.7f, 1.99f, -0.3f}, 1);
+  s.addTriangle({-1.3f, 1.99f, -0.3f}, {-1.3f, 1.99f, 0.3f}, {-0.7f, 1.99f, 0.3f}, 1);
+  const std::vector<glm::vec3> dark = {{0.05f, 1.0f, 0.0f}, {0.2f, 0.1f, 0.9f}, {0.25f, 1.9f, -0.9f},
+                                       {1.0f, 1.0f, 0.0f}};
+  for (uint32_t depth : {0u, 1u})
+    for (const auto& p : bakeWithCache(s, dark, 1024, depth))
+      EXPECT_EQ(p.radiance_sh[0], 0.0f) << "depth " << depth;
+  // The lit room is lit through the cache as without it (a sanity check that it is used).
+  const auto lit = bakeWithCache(s, {{-1.0f, 1.0f, 0.0f}}, 1024, 1)[0];
+  EXPECT_GT(lit.radiance_sh[0], 0.1f);
+}
+
 TEST(RadianceCache, AnEmissiveQuadIsSeenExactlyAsWithoutIt) {
   // A 1 x 1 emitter of radiance 2 at 1 m above the probe, nothing else: E(+y) = 2 x its
   // projected solid angle; the cache holds nothing (no surface reflects).

@@ -167,6 +167,12 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "(only in the SH); --dering implies sh")
       ->default_val(cl->punctual)
       ->check(CLI::IsMember(namesOf(kPunctualStorages)));
+  app.add_option("--shadow-map-resolution", s.shadow_map_resolution,
+                 "texels along the longer side of each sun's shadow map, stored with the exact "
+                 "punctual lights (chunk PSM0, file 1.3) so a reader takes the sun's shadow at the "
+                 "point from it; 0: none (interpolated between probes)")
+      ->default_val(s.shadow_map_resolution)
+      ->check(CLI::Range(0u, 16384u));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");

@@ -77,6 +77,12 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
     std::printf("  SH orders: %zu L0, %zu L1, %zu L2, %zu + band 4, %zu + bands 4 and 6; %zu exact "
                 "punctual lights\n", e.orders[0], e.orders[1], e.orders[2], e.orders[3], e.orders[4],
                 e.lobes);
+    if (!f.punctual_sources.empty()) {
+      std::printf("  lights read at the point (PNL0): %zu", f.punctual_sources.size());
+      for (const auto& m : f.shadow_maps)
+        std::printf("; light %u's shadow map %u x %u (PSM0)", m.source, m.width, m.height);
+      std::printf("\n");
+    }
     if (f.visibility.resolution > 0)
       std::printf("  visibility: %u x %u depth maps for %zu of %zu probes (%s)\n",
                   f.visibility.resolution, f.visibility.resolution, e.maps, f.positions.size(),

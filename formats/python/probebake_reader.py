@@ -17,7 +17,7 @@ import numpy as np
 MAGIC = b"\x89PRB\r\n\x1a\n"
 CONVENTIONS = bytes([1, 2, 1, 1, 1, 1, 1])  # header bytes 24..30 (SPEC §2)
 KNOWN = {b"POS0", b"SHR0", b"SHH0", b"PST0", b"CEL0", b"HUL0", b"VIS0", b"VIS1", b"SHX0", b"SHN0", b"PNC0",
-         b"META"}
+         b"PNL0", b"PSM0", b"META"}
 A_L2 = np.array([math.pi] + [2 * math.pi / 3] * 3 + [math.pi / 4] * 5)
 A4, A6 = -math.pi / 24, math.pi / 64
 A_L2_BANDS = (math.pi, 2 * math.pi / 3, math.pi / 4)
@@ -74,6 +74,9 @@ class ProbeFile:
         self.sh_high = None      # (N, 22, 3) float32: band 4 (9) then band 6 (13)
         self.lobe_begin = None   # (N + 1,) uint32: probe i's lobes are [begin[i], begin[i + 1])
         self.lobes = None        # (T, 6) float32: direction x, y, z, then illuminance R, G, B
+        self.sources = None      # PNL0: (type, position, intensity, direction, cos_inner, cos_outer, range)
+        self.lobe_source = None  # (T,) uint32: each lobe's light in sources, or 0xFFFFFFFF
+        self.shadow_maps = None  # PSM0: {light: (origin, u, v, direction, depth (H, W))}
         self.metadata = ""
         self.skipped = []
 
@@ -245,6 +248,48 @@ def decode(data, verify=True):
         lengths = np.sum(f.lobes[:, :3].astype(np.float64) ** 2, axis=1)
         if np.any(np.abs(lengths - 1) >= 1e-4) or np.any(~np.isfinite(f.lobes[:, 3:])) or np.any(f.lobes[:, 3:] < 0):
             fail("chunk PNC0: a lobe's direction is not unit or its illuminance is negative or not finite")
+    if b"PNL0" in chunks:
+        pnl = body(b"PNL0")
+        if f.lobes is None:
+            fail("chunk PNL0: without chunk PNC0's lobes")
+        if len(pnl) < 4:
+            fail("chunk PNL0: shorter than its 4-byte count")
+        (k,) = struct.unpack_from("<I", pnl, 0)
+        t = len(f.lobes)
+        if len(pnl) != 4 + 52 * k + 4 * t:
+            fail("chunk PNL0: length %d for %d lights and %d lobes" % (len(pnl), k, t))
+        f.sources = []
+        for i in range(k):
+            v = struct.unpack_from("<I12f", pnl, 4 + 52 * i)
+            typ, pos, inten, dirn, ci, co, rng = v[0], np.array(v[1:4]), np.array(v[4:7]), np.array(v[7:10]), v[10], v[11], v[12]
+            if typ > 2 or not np.all(np.isfinite(v[1:])) or np.any(inten < 0) or not (-1 <= co < ci <= 1) or rng < 0:
+                fail("chunk PNL0: punctual light %d is not valid" % i)
+            f.sources.append((typ, pos.astype(np.float64), inten.astype(np.float64), dirn.astype(np.float64), ci, co, rng))
+        f.lobe_source = np.frombuffer(pnl, "<u4", t, 4 + 52 * k).copy()
+        if np.any((f.lobe_source != 0xFFFFFFFF) & (f.lobe_source >= k)):
+            fail("chunk PNL0: a lobe names a light that is not there")
+    if b"PSM0" in chunks:
+        psm = body(b"PSM0")
+        if f.sources is None:
+            fail("chunk PSM0: without chunk PNL0's lights")
+        (m,) = struct.unpack_from("<I", psm, 0)
+        at, f.shadow_maps = 4, {}
+        for k in range(m):
+            if len(psm) < at + 60:
+                fail("chunk PSM0: map %d runs past the chunk" % k)
+            src, w, h = struct.unpack_from("<3I", psm, at)
+            vec = np.array(struct.unpack_from("<12f", psm, at + 12), np.float64).reshape(4, 3)
+            if not (0 < w <= 16384 and 0 < h <= 16384) or len(psm) < at + 60 + 4 * w * h:
+                fail("chunk PSM0: map %d has a bad size" % k)
+            if src >= len(f.sources) or f.sources[src][0] != 2 or src in f.shadow_maps:
+                fail("chunk PSM0: map %d is not of a directional light of the file" % k)
+            depth = np.frombuffer(psm, "<f4", w * h, at + 60).reshape(h, w).astype(np.float64)
+            if np.any(~np.isfinite(depth)) or np.any(depth < 0) or not np.all(np.isfinite(vec)):
+                fail("chunk PSM0: map %d holds a value that is negative or not finite" % k)
+            f.shadow_maps[src] = (vec[0], vec[1], vec[2], vec[3], depth)
+            at += 60 + 4 * w * h
+        if at != len(psm):
+            fail("chunk PSM0: length %d, expected %d" % (len(psm), at))
     if b"SHX0" in chunks:
         shx = body(b"SHX0")
         orders_end = (n + 3) // 4 * 4
@@ -351,6 +396,43 @@ def punctual_residual(f, probe, n):
     for lobe in f.lobes[f.lobe_begin[probe]:f.lobe_begin[probe + 1]]:
         out += lobe_residual(lobe, order, n)
     return out
+
+
+def shadow_map_visibility(smap, p):
+    """A PSM0 map's visibility at p: percentage-closer, bilinear over four texels (SPEC §6.6)."""
+    origin, u, v, d, depth = smap
+    h, w = depth.shape
+    r = np.asarray(p, np.float64) - origin
+    s, t, z = float(r @ u) / float(u @ u), float(r @ v) / float(v @ v), float(r @ d)
+    if s < 0 or s > 1 or t < 0 or t > 1:
+        return 1.0
+    bias = 2 * math.sqrt(float(u @ u) / (w * w) + float(v @ v) / (h * h))
+    x, y = min(max(s * w - 0.5, 0.0), w - 1.0), min(max(t * h - 0.5, 0.0), h - 1.0)
+    x0, y0 = int(x), int(y)
+    x1, y1 = min(x0 + 1, w - 1), min(y0 + 1, h - 1)
+    fx, fy = x - x0, y - y0
+    lit = lambda i, j: 1.0 if z <= depth[j, i] + bias else 0.0
+    return (1 - fy) * ((1 - fx) * lit(x0, y0) + fx * lit(x1, y0)) + fy * ((1 - fx) * lit(x0, y1) + fx * lit(x1, y1))
+
+
+def source_illuminance(src, p):
+    """E_perp (RGB) of a PNL0 light at p and the unit direction to it (SPEC §6.6)."""
+    typ, pos, inten, dirn, ci, co, rng = src
+    if typ == 2:
+        return inten.copy(), -dirn
+    d = pos - np.asarray(p, np.float64)
+    r2 = float(d @ d)
+    if not r2 > 0:
+        return np.zeros(3), np.array([0.0, 1.0, 0.0])
+    r = math.sqrt(r2)
+    l = d / r
+    fall = 1.0 / r2
+    if rng > 0:
+        fall *= min(max(1.0 - (r / rng) ** 4, 0.0), 1.0)
+    if typ == 1:
+        a = min(max((-(dirn @ l) - co) / max(0.001, ci - co), 0.0), 1.0)
+        fall *= a * a
+    return inten * fall, l
 
 
 def probe_irradiance(f, probe, n):
@@ -516,6 +598,29 @@ class Interpolator:
             probes, w, _ = self.weights(point)
             for j, wj in zip(probes, w):
                 e = e + float(wj) * punctual_residual(self.f, int(j), normal)
+            if getattr(self.f, "lobe_source", None) is not None:
+                n = np.asarray(normal, np.float64)
+                seen = np.zeros(len(self.f.sources))
+                for j, wj in zip(probes, w):
+                    for k in range(self.f.lobe_begin[j], self.f.lobe_begin[j + 1]):
+                        s_k = int(self.f.lobe_source[k])
+                        if s_k == 0xFFFFFFFF:
+                            continue
+                        lobe = self.f.lobes[k].astype(np.float64)
+                        e = e - float(wj) * max(0.0, float(n @ lobe[:3])) * lobe[3:]
+                        seen[s_k] += float(wj)
+                for s_k, src in enumerate(self.f.sources):
+                    el, l = source_illuminance(src, point)
+                    if not np.any(el > 0):
+                        continue
+                    reached = sum(float(wj) for j, wj in zip(probes, w)
+                                  if np.any(source_illuminance(src, self.f.positions[j])[0] > 0))
+                    maps = getattr(self.f, "shadow_maps", None) or {}
+                    if s_k in maps:
+                        share = shadow_map_visibility(maps[s_k], point)
+                    else:
+                        share = min(1.0, seen[s_k] / reached) if reached > 0 else 1.0
+                    e = e + share * max(0.0, float(n @ l)) * el
         return e
 
 

@@ -26,6 +26,9 @@ constexpr double kInsideTolerance = 1e-9;
 
 ProbeInterpolator::ProbeInterpolator(const ProbeFile& file)
     : file_(file), visibility_(file.visibility.resolution > 0) {
+  shadow_map_of_.assign(file.punctual_sources.size(), nullptr);
+  for (const auto& m : file.shadow_maps)
+    if (m.source < shadow_map_of_.size()) shadow_map_of_[m.source] = &m;
   const HullCells& h = file.cells.hull;
   if (file.cells.dimension != 3 || h.vertices.empty()) return;
   outer_of_.assign(file.cells.vertices.size() * 4, -1);
@@ -284,6 +287,7 @@ CellWeights ProbeInterpolator::locate(const std::array<float, 3>& pf, int32_t hi
   if (hint < 0 && !hint_grid_.empty()) hint = hintFor(pf);
   CellWeights w = locateGeometric(pf, hint, exhaustive);
   if (visibility_ && w.cell >= 0) applyVisibility(&w, {pf[0], pf[1], pf[2]});
+  w.point = pf;
   return w;
 }
 
@@ -393,6 +397,47 @@ std::array<float, 3> ProbeInterpolator::irradiance(const CellWeights& w,
     for (uint32_t j = 0; j < w.count; ++j) {
       const auto rj = punctualResidualOf(file_, w.probes[j], n[0], n[1], n[2]);
       for (int c = 0; c < 3; ++c) r[c] += double(w.weights[j]) * rj[size_t(c)];
+    }
+    if (!file_.lobe_source.empty()) {
+      // A lobe that names its light: its own clamped cosine out (what the residual added),
+      // the light at the point in, times the weights' share of the probes that see it.
+      std::vector<double> seen(file_.punctual_sources.size(), 0.0);
+      for (uint32_t j = 0; j < w.count; ++j) {
+        const uint32_t probe = w.probes[j];
+        for (uint32_t k = file_.lobe_begin[probe]; k < file_.lobe_begin[probe + 1]; ++k) {
+          const uint32_t source = file_.lobe_source[k];
+          if (source == kNoPunctualSource) continue;
+          const PunctualLobe& lobe = file_.lobes[k];
+          const double t = n[0] * lobe.direction[0] + n[1] * lobe.direction[1] + n[2] * lobe.direction[2];
+          for (int c = 0; c < 3; ++c)
+            r[c] -= double(w.weights[j]) * std::max(0.0, t) * lobe.illuminance[size_t(c)];
+          seen[source] += double(w.weights[j]);
+        }
+      }
+      // A probe outside a spot's cone or a light's range has no lobe without being in shadow:
+      // the share counts only the probes the light reaches (all of them seeing it when none does).
+      const std::array<double, 3> p{w.point[0], w.point[1], w.point[2]};
+      for (size_t s = 0; s < seen.size(); ++s) {
+        std::array<double, 3> l;
+        const PunctualSource& light = file_.punctual_sources[s];
+        const auto el = punctualIlluminanceAt(light, p, &l);
+        if (el[0] <= 0 && el[1] <= 0 && el[2] <= 0) continue;
+        double share = 1.0;
+        if (const ShadowMap* map = shadow_map_of_[s]) {
+          share = shadowMapVisibility(*map, p);
+        } else {
+          double reached = 0;
+          for (uint32_t j = 0; j < w.count; ++j) {
+            const auto& q = file_.positions[w.probes[j]];
+            std::array<double, 3> lq;
+            const auto eq = punctualIlluminanceAt(light, {q[0], q[1], q[2]}, &lq);
+            if (eq[0] > 0 || eq[1] > 0 || eq[2] > 0) reached += double(w.weights[j]);
+          }
+          if (reached > 0) share = std::min(1.0, seen[s] / reached);
+        }
+        const double t = std::max(0.0, n[0] * l[0] + n[1] * l[1] + n[2] * l[2]);
+        for (int c = 0; c < 3; ++c) r[c] += share * t * el[size_t(c)];
+      }
     }
     for (int c = 0; c < 3; ++c) e[size_t(c)] = float(double(e[size_t(c)]) + r[c]);
   }

@@ -41,6 +41,9 @@ constexpr uint32_t kChunkVisibilityHalf = fourcc("VIS1");
 constexpr uint32_t kChunkHull = fourcc("HUL0");
 constexpr uint32_t kChunkShHigh = fourcc("SHX0");
 constexpr uint32_t kChunkPunctual = fourcc("PNC0");
+constexpr uint32_t kChunkPunctualSources = fourcc("PNL0");
+constexpr uint32_t kChunkShadowMaps = fourcc("PSM0");
+constexpr uint32_t kMaxShadowMapSide = 16384;
 constexpr uint32_t kChunkShNeeded = fourcc("SHN0");
 constexpr uint32_t kMaxVisibilityResolution = 64;
 
@@ -210,6 +213,134 @@ std::string checkLobes(const ProbeFile& f, size_t probes, bool values) {
       if (!std::isfinite(e) || e < 0)
         return "punctual lobe " + std::to_string(k) + ": illuminance is negative or not finite";
   }
+  return "";
+}
+
+// The lobes' lights' invariants (chunk PNL0); "" when they hold.
+std::string checkSources(const ProbeFile& f, bool values) {
+  if (f.lobe_source.empty()) {
+    if (!f.punctual_sources.empty()) return "punctual lights without lobes that name them";
+    return "";
+  }
+  if (f.lobe_source.size() != f.lobes.size()) return "lobe lights do not match the lobes";
+  for (size_t k = 0; k < f.lobe_source.size(); ++k)
+    if (f.lobe_source[k] != kNoPunctualSource && f.lobe_source[k] >= f.punctual_sources.size())
+      return "lobe " + std::to_string(k) + " names light " + std::to_string(f.lobe_source[k]) +
+             " of " + std::to_string(f.punctual_sources.size());
+  for (size_t k = 0; k < f.punctual_sources.size(); ++k) {
+    const PunctualSource& l = f.punctual_sources[k];
+    const std::string at = "punctual light " + std::to_string(k) + ": ";
+    if (l.type > 2)
+      return at + "type " + std::to_string(l.type) + " (expected 0 point, 1 spot or 2 directional)";
+    if (!values) continue;
+    for (int a = 0; a < 3; ++a)
+      if (!std::isfinite(l.position[size_t(a)]) || !std::isfinite(l.direction[size_t(a)]))
+        return at + "position or direction not finite";
+    for (float e : l.intensity)
+      if (!std::isfinite(e) || e < 0) return at + "intensity is negative or not finite";
+    const double len = double(l.direction[0]) * l.direction[0] + double(l.direction[1]) * l.direction[1] +
+                       double(l.direction[2]) * l.direction[2];
+    if (l.type != 0 && !(std::abs(len - 1.0) < 1e-4)) return at + "direction is not unit";
+    if (!(l.cos_outer >= -1.0f && l.cos_inner <= 1.0f && l.cos_outer < l.cos_inner))
+      return at + "spot cone is not -1 <= cos_outer < cos_inner <= 1";
+    if (!(l.range >= 0) || !std::isfinite(l.range)) return at + "range is negative or not finite";
+  }
+  return "";
+}
+
+// The shadow maps' invariants (chunk PSM0); "" when they hold.
+std::string checkShadowMaps(const ProbeFile& f, bool values) {
+  if (!f.shadow_maps.empty() && f.punctual_sources.empty()) return "shadow maps without punctual lights";
+  for (size_t k = 0; k < f.shadow_maps.size(); ++k) {
+    const ShadowMap& m = f.shadow_maps[k];
+    const std::string at = "shadow map " + std::to_string(k) + ": ";
+    if (m.source >= f.punctual_sources.size() || f.punctual_sources[m.source].type != 2)
+      return at + "light " + std::to_string(m.source) + " is not a directional light of the file";
+    for (size_t j = 0; j < k; ++j)
+      if (f.shadow_maps[j].source == m.source) return at + "a second map of light " + std::to_string(m.source);
+    if (m.width == 0 || m.height == 0 || m.width > kMaxShadowMapSide || m.height > kMaxShadowMapSide)
+      return at + "size " + std::to_string(m.width) + " x " + std::to_string(m.height) +
+             " (expected 1 to " + std::to_string(kMaxShadowMapSide) + " a side)";
+    if (m.depth.size() != size_t(m.width) * m.height) return at + "depths do not match its size";
+    if (!values) continue;
+    double len = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(m.origin[size_t(a)]) || !std::isfinite(m.u[size_t(a)]) || !std::isfinite(m.v[size_t(a)]))
+        return at + "origin or axes not finite";
+      len += double(m.direction[size_t(a)]) * m.direction[size_t(a)];
+    }
+    if (!(std::abs(len - 1.0) < 1e-4)) return at + "direction is not unit";
+    for (float d : m.depth)
+      if (!(d >= 0) || std::isinf(d)) return at + "a depth is negative or not finite";
+  }
+  return "";
+}
+
+// Chunk PSM0 into f->shadow_maps (after PNL0).
+std::string readShadowMaps(const uint8_t* data, const ChunkEntry& c, ProbeFile* f) {
+  const std::string where = "chunk PSM0 at offset " + std::to_string(c.offset);
+  if (f->punctual_sources.empty()) return where + ": without chunk PNL0's lights";
+  if (c.length < 4) return where + ": shorter than its 4-byte count";
+  const uint8_t* p = data + c.offset;
+  const uint64_t count = getU32(p);
+  uint64_t at = 4;
+  if (count > f->punctual_sources.size()) return where + ": " + std::to_string(count) + " maps for " +
+                                                 std::to_string(f->punctual_sources.size()) + " lights";
+  f->shadow_maps.resize(size_t(count));
+  for (uint64_t k = 0; k < count; ++k) {
+    if (c.length < at + 60) return where + ": map " + std::to_string(k) + " runs past the chunk";
+    ShadowMap& m = f->shadow_maps[size_t(k)];
+    const uint8_t* q = p + at;
+    m.source = getU32(q);
+    m.width = getU32(q + 4);
+    m.height = getU32(q + 8);
+    for (int a = 0; a < 3; ++a) {
+      m.origin[size_t(a)] = getF32(q + 12 + 4 * a);
+      m.u[size_t(a)] = getF32(q + 24 + 4 * a);
+      m.v[size_t(a)] = getF32(q + 36 + 4 * a);
+      m.direction[size_t(a)] = getF32(q + 48 + 4 * a);
+    }
+    if (m.width > kMaxShadowMapSide || m.height > kMaxShadowMapSide)
+      return where + ": map " + std::to_string(k) + " of " + std::to_string(m.width) + " x " +
+             std::to_string(m.height) + " texels (at most " + std::to_string(kMaxShadowMapSide) + " a side)";
+    const uint64_t texels = uint64_t(m.width) * m.height;
+    if (c.length < at + 60 + 4 * texels) return where + ": map " + std::to_string(k) + " runs past the chunk";
+    m.depth.resize(size_t(texels));
+    for (uint64_t i = 0; i < texels; ++i) m.depth[size_t(i)] = getF32(q + 60 + 4 * i);
+    at += 60 + 4 * texels;
+  }
+  if (at != c.length) return where + ": length " + std::to_string(c.length) + ", expected " + std::to_string(at);
+  if (const std::string e = checkShadowMaps(*f, true); !e.empty()) return where + ": " + e;
+  return "";
+}
+
+// Chunk PNL0 into f->punctual_sources and f->lobe_source (after PNC0).
+std::string readPunctualSources(const uint8_t* data, const ChunkEntry& c, ProbeFile* f) {
+  const std::string where = "chunk PNL0 at offset " + std::to_string(c.offset);
+  if (f->lobes.empty()) return where + ": without chunk PNC0's lobes";
+  if (c.length < 4) return where + ": shorter than its 4-byte count";
+  const uint8_t* p = data + c.offset;
+  const uint64_t count = getU32(p);
+  const uint64_t want = 4 + 52 * count + 4 * uint64_t(f->lobes.size());
+  if (c.length != want)
+    return where + ": length " + std::to_string(c.length) + ", expected " + std::to_string(want);
+  f->punctual_sources.resize(size_t(count));
+  for (uint64_t k = 0; k < count; ++k) {
+    const uint8_t* q = p + 4 + 52 * k;
+    PunctualSource& l = f->punctual_sources[size_t(k)];
+    l.type = getU32(q);
+    for (int a = 0; a < 3; ++a) {
+      l.position[size_t(a)] = getF32(q + 4 + 4 * a);
+      l.intensity[size_t(a)] = getF32(q + 16 + 4 * a);
+      l.direction[size_t(a)] = getF32(q + 28 + 4 * a);
+    }
+    l.cos_inner = getF32(q + 40);
+    l.cos_outer = getF32(q + 44);
+    l.range = getF32(q + 48);
+  }
+  f->lobe_source.resize(f->lobes.size());
+  for (size_t k = 0; k < f->lobes.size(); ++k) f->lobe_source[k] = getU32(p + 4 + 52 * count + 4 * k);
+  if (const std::string e = checkSources(*f, true); !e.empty()) return where + ": " + e;
   return "";
 }
 
@@ -465,6 +596,36 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
       chunks.push_back(std::move(c));
     }
   }
+  if (const std::string e = checkSources(f, false); !e.empty()) return fail(e);
+  if (!f.lobe_source.empty()) {
+    Payload c{kChunkPunctualSources, 0, {}};
+    c.data.u32(uint32_t(f.punctual_sources.size()));
+    for (const auto& l : f.punctual_sources) {
+      c.data.u32(l.type);
+      for (float v : l.position) c.data.f32(v);
+      for (float v : l.intensity) c.data.f32(v);
+      for (float v : l.direction) c.data.f32(v);
+      c.data.f32(l.cos_inner);
+      c.data.f32(l.cos_outer);
+      c.data.f32(l.range);
+    }
+    for (uint32_t k : f.lobe_source) c.data.u32(k);
+    chunks.push_back(std::move(c));
+  }
+  if (const std::string e = checkShadowMaps(f, false); !e.empty()) return fail(e);
+  if (!f.shadow_maps.empty()) {
+    Payload c{kChunkShadowMaps, 0, {}};
+    c.data.u32(uint32_t(f.shadow_maps.size()));
+    for (const auto& m : f.shadow_maps) {
+      c.data.u32(m.source);
+      c.data.u32(m.width);
+      c.data.u32(m.height);
+      for (const auto* v : {&m.origin, &m.u, &m.v, &m.direction})
+        for (float x : *v) c.data.f32(x);
+      for (float d : m.depth) c.data.f32(d);
+    }
+    chunks.push_back(std::move(c));
+  }
   for (const auto& extra : f.extra_chunks) {
     if (extra.type.size() != 4) return fail("extra chunk type '" + extra.type + "' is not 4 characters");
     Payload c{uint32_t(uint8_t(extra.type[0])) | uint32_t(uint8_t(extra.type[1])) << 8 |
@@ -600,6 +761,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
                           c.type == kChunkRadianceShHalf || c.type == kChunkStats ||
                           c.type == kChunkVisibility || c.type == kChunkVisibilityHalf || c.type == kChunkHull || c.type == kChunkCells ||
                           c.type == kChunkShHigh || c.type == kChunkPunctual || c.type == kChunkShNeeded ||
+                          c.type == kChunkPunctualSources || c.type == kChunkShadowMaps ||
                           c.type == kChunkMetadata;
     if (!is_known) {
       if (c.flags & kChunkRequired)
@@ -776,6 +938,10 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
   }
   if (auto pnc = known.find(kChunkPunctual); pnc != known.end())
     if (const std::string e = readPunctual(data, pnc->second, probe_count, &f); !e.empty()) return fail(e);
+  if (auto pnl = known.find(kChunkPunctualSources); pnl != known.end())
+    if (const std::string e = readPunctualSources(data, pnl->second, &f); !e.empty()) return fail(e);
+  if (auto psm = known.find(kChunkShadowMaps); psm != known.end())
+    if (const std::string e = readShadowMaps(data, psm->second, &f); !e.empty()) return fail(e);
   if (auto high = known.find(kChunkShHigh); high != known.end())
     if (const std::string e = readShHigh(data, high->second, probe_count, &f); !e.empty()) return fail(e);
   if (auto needed = known.find(kChunkShNeeded); needed != known.end())

@@ -198,12 +198,15 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   double exact[kShFloats] = {}, exact_high[kShHighFloats] = {};
   std::vector<glm::vec3> exact_irradiance(tally.normals().size(), glm::vec3(0.0f));
   std::vector<PunctualLobe> lobes;
-  for (const auto& light : c.scene.lights) {
+  std::vector<uint32_t> lobe_lights;
+  for (uint32_t li = 0; li < c.scene.lights.size(); ++li) {
+    const PunctualLight& light = c.scene.lights[li];
     glm::vec3 wl;
     float dist;
     const glm::vec3 e = punctualIlluminance(light, position, &wl, &dist);
     if ((e.x > 0 || e.y > 0 || e.z > 0) && visible(c, position, wl, dist)) {
       lobes.push_back({{wl.x, wl.y, wl.z}, {e.x, e.y, e.z}});
+      lobe_lights.push_back(li);
       const auto y = shBasis<double>(wl.x, wl.y, wl.z);
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) exact[i * 3 + ch] += double(e[ch]) * y[i];
@@ -312,6 +315,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   double worst_se, largest_e;
   out.stats.samples = n;
   out.lobes = std::move(lobes);
+  out.lobe_lights = std::move(lobe_lights);
   out.stats.irradiance_error = float(relativeError(n, &worst_se, &largest_e));
   return out;
 }

@@ -87,6 +87,7 @@ struct ProbeBake {
   // The punctual lights the probe sees, exactly: their part of the SH above is their full
   // projection; a file may store these beside it (chunk PNC0, probebake/punctual.h).
   std::vector<PunctualLobe> lobes;
+  std::vector<uint32_t> lobe_lights;  // each lobe's index in Scene::lights
 };
 
 // Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.

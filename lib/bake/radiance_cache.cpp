@@ -16,6 +16,8 @@ constexpr uint64_t kEmpty = ~uint64_t(0);
 constexpr float kInvPiF = float(kInvPi);
 constexpr uint32_t kAxisBits = 19;
 constexpr int64_t kAxisMax = (int64_t(1) << kAxisBits) - 1;
+constexpr float kRepresentativeLift = 1e-3f;  // of a cell: the groups' visibility rays start off the surface
+constexpr float kCoplanar = 0.05f;  // of a cell: a lookup this far off its group's plane checks it sees it
 
 // One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
 // that face, so the axis directions (walls, floors) sit in the middle of a bin.
@@ -33,10 +35,6 @@ uint64_t packKey(int64_t ix, int64_t iy, int64_t iz, uint32_t bin) {
          (uint64_t(iz) << 6) | bin;
 }
 
-struct Anchor {
-  glm::vec3 p;   // offset off the surface along ns
-  glm::vec3 ns;  // the side's unit normal
-};
 
 }  // namespace
 
@@ -56,6 +54,7 @@ void RadianceCache::index() {
   table_cell_.assign(capacity, 0);
   mask_ = capacity - 1;
   for (size_t i = 0; i < keys_.size(); ++i) {
+    if (groups_[i] == 0) continue;  // a key's later groups: found through its first cell
     uint64_t slot = mix64(keys_[i]) & mask_;
     while (table_[slot] != kEmpty) slot = (slot + 1) & mask_;
     table_[slot] = keys_[i];
@@ -70,12 +69,51 @@ int64_t RadianceCache::find(uint64_t key) const {
   }
 }
 
+namespace {
+
+// Whether two surface points see each other, each lifted off its surface by `lift` (so a
+// segment along a floor does not graze it).
+bool mutuallyVisible(const RayTracer& tracer, const RadianceCache::Anchor& a,
+                     const RadianceCache::Anchor& b, float lift) {
+  const glm::vec3 p = a.p + lift * a.ns, q = b.p + lift * b.ns;
+  const glm::vec3 d = q - p;
+  const float len = glm::length(d);
+  if (!(len > 0)) return true;
+  Hit hit;
+  return !tracer.intersect(p, d / len, 0.0f, len, &hit);
+}
+
+}  // namespace
+
+int64_t RadianceCache::groupFor(int64_t cell, const glm::vec3& x, const glm::vec3& ns,
+                               bool must_see) const {
+  const uint32_t n = groups_[size_t(cell)];
+  const Anchor at{x, ns};
+  if (!checked_[size_t(cell)] && !must_see) {
+    // One group, no surface across it: read it unless x lies off its representative's plane
+    // (then it may be the other side of a thin solid: the inside of a 2 cm wall shares the
+    // cell and the normal bin of the wall's outer face on the far side).
+    const Anchor& r = representative_[size_t(cell)];
+    if (std::abs(glm::dot(x - r.p, ns)) <= kCoplanar / inv_cell_ ||
+        mutuallyVisible(*tracer_, at, r, lift_))
+      return cell;
+    return -1;
+  }
+  for (uint32_t g = 0; g < n; ++g)
+    if (mutuallyVisible(*tracer_, at, representative_[size_t(cell) + g], lift_)) return cell + g;
+  return -1;
+}
+
 bool RadianceCache::lookup(const glm::vec3& x, const glm::vec3& ns, glm::vec3* direct,
                            glm::vec3* rest) const {
   if (keys_.empty()) return false;
   const uint64_t k = key(x, ns);
   int64_t cell = find(k);
   if (cell >= 0) {
+    // A cell cut by a surface that x sees none of the groups of is not read: the path goes on
+    // in full (the unbiased fallback), rather than take light from behind the surface.
+    cell = groupFor(cell, x, ns, false);
+    if (cell < 0) return false;
     *direct = direct_[size_t(cell)];
     *rest = rest_[size_t(cell)];
     return true;
@@ -91,6 +129,7 @@ bool RadianceCache::lookup(const glm::vec3& x, const glm::vec3& ns, glm::vec3* d
     if (d == 13 || jx < 0 || jy < 0 || jz < 0 || jx > kAxisMax || jy > kAxisMax || jz > kAxisMax)
       continue;
     cell = find(packKey(jx, jy, jz, uint32_t(k & 63)));
+    if (cell >= 0) cell = groupFor(cell, x, ns, true);  // nor through a wall from a neighbour
   }
   if (cell < 0) return false;
   *direct = direct_[size_t(cell)];
@@ -190,17 +229,68 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
     }
   });
   std::sort(keyed.begin(), keyed.end());
-  std::vector<uint32_t> first;  // per cell: its first anchor in `anchors`
-  std::vector<Anchor> anchors;
+  // A key's samples split into groups that see each other: a cell straddling a thin wall (the
+  // floor on both sides of it, same position cell and normal bin) would otherwise light the
+  // dark side with the lit side's radiance (the bundled two rooms: 48% RMS end to end against
+  // 3.6% without the cache). Each group is a cell of its own, with the key; a lookup in a key
+  // of several picks the first group whose representative (its first sample) it sees.
+  std::vector<std::pair<size_t, size_t>> ranges;  // per key: [begin, end) in keyed
   for (size_t i = 0; i < keyed.size();) {
     size_t j = i;
-    cache->keys_.push_back(keyed[i].key);
-    first.push_back(uint32_t(anchors.size()));
-    for (; j < keyed.size() && keyed[j].key == keyed[i].key; ++j)
-      if (j - i < settings.anchors) anchors.push_back(points[keyed[j].index]);
+    while (j < keyed.size() && keyed[j].key == keyed[i].key) ++j;
+    ranges.push_back({i, j});
     i = j;
   }
+  const float lift = kRepresentativeLift * cell;
+  std::vector<std::vector<std::vector<Anchor>>> groups(ranges.size());
+  parallelFor(ranges.size(), 256, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r != end; ++r) {
+      auto& g = groups[r];
+      for (size_t j = ranges[r].first; j < ranges[r].second; ++j) {
+        const Anchor& a = points[keyed[j].index];
+        size_t k = 0;
+        while (k < g.size() && !mutuallyVisible(tracer, a, g[k][0], lift)) ++k;
+        if (k == g.size()) g.emplace_back();
+        if (g[k].size() < settings.anchors) g[k].push_back(a);
+      }
+    }
+  });
+  // A key whose one group is cut by a surface within its cell (a thin wall whose other side
+  // drew no sample) is checked too: rays from its representative along the surface, a cell
+  // long, four ways.
+  std::vector<uint8_t> cut(ranges.size(), 0);
+  parallelFor(ranges.size(), 256, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r != end; ++r) {
+      if (groups[r].size() > 1) {
+        cut[r] = 1;
+        continue;
+      }
+      const Anchor& a = groups[r][0][0];
+      const glm::vec3 t1 = glm::normalize(std::abs(a.ns.x) > 0.9f ? glm::cross(a.ns, glm::vec3(0, 1, 0))
+                                                                 : glm::cross(a.ns, glm::vec3(1, 0, 0)));
+      const glm::vec3 t2 = glm::cross(a.ns, t1);
+      for (const glm::vec3& d : {t1, -t1, t2, -t2}) {
+        Hit hit;
+        if (tracer.intersect(a.p + lift * a.ns, d, 0.0f, cell, &hit)) cut[r] = 1;
+      }
+    }
+  });
+  std::vector<uint32_t> first;  // per cell: its first anchor in `anchors`
+  std::vector<Anchor> anchors;
+  for (size_t r = 0; r < ranges.size(); ++r)
+    for (size_t k = 0; k < groups[r].size(); ++k) {
+      cache->keys_.push_back(keyed[ranges[r].first].key);
+      cache->groups_.push_back(k == 0 ? uint32_t(groups[r].size()) : 0u);
+      cache->checked_.push_back(k == 0 ? cut[r] : 0);
+      cache->representative_.push_back(groups[r][k][0]);
+      first.push_back(uint32_t(anchors.size()));
+      anchors.insert(anchors.end(), groups[r][k].begin(), groups[r][k].end());
+    }
   first.push_back(uint32_t(anchors.size()));
+  groups = {};
+  ranges = {};
+  cache->lift_ = lift;
+  cache->tracer_ = &tracer;
   keyed = {};
   points = {};
   cache->index();

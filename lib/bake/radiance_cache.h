@@ -91,14 +91,29 @@ class RadianceCache {
   // Cell key of a point and side (exposed for tests).
   uint64_t key(const glm::vec3& x, const glm::vec3& ns) const;
 
+  struct Anchor {
+    glm::vec3 p;   // offset off the surface along ns
+    glm::vec3 ns;  // the side's unit normal
+  };
+
  private:
   RadianceCache() = default;
-  int64_t find(uint64_t key) const;
+  int64_t find(uint64_t key) const;  // the key's first cell
+  // Of the cells sharing `cell`'s key (groups that do not see each other), the first whose
+  // representative x sees; `cell` itself when the key is not checked (one group, no surface
+  // through its cell) and x lies on its plane, unless `must_see` (a neighbour's cell); -1 when
+  // x sees none.
+  int64_t groupFor(int64_t cell, const glm::vec3& x, const glm::vec3& ns, bool must_see) const;
   void index();  // builds the hash table over keys_
 
   glm::vec3 origin_{0.0f};
   float inv_cell_ = 1.0f;
-  std::vector<uint64_t> keys_;           // sorted, one per cell
+  std::vector<uint64_t> keys_;           // sorted, one per cell (a key's groups in a row)
+  std::vector<uint32_t> groups_;         // per cell: at a key's first cell its group count, else 0
+  std::vector<uint8_t> checked_;         // per cell: at a key's first cell, 1 when a lookup must see a group
+  std::vector<Anchor> representative_;   // per cell: its group's first sample
+  float lift_ = 0;
+  const RayTracer* tracer_ = nullptr;    // the scene's, for the groups' visibility
   std::vector<uint64_t> table_;          // open addressing: key, or kEmpty
   std::vector<uint32_t> table_cell_;
   uint64_t mask_ = 0;

@@ -31,14 +31,34 @@ void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3
   }
 }
 
-void punctualLobesOf(const std::vector<ProbeBake>& baked, ProbeFile* file) {
+void punctualLobesOf(const std::vector<PunctualLight>& lights, const std::vector<ProbeBake>& baked,
+                     ProbeFile* file) {
   file->lobe_begin.assign(1, 0);
   file->lobes.clear();
+  file->lobe_source.clear();
+  file->punctual_sources.clear();
+  // The sources are the scene's lights in order, so a lobe's light index is its source.
+  for (const PunctualLight& l : lights) {
+    PunctualSource s;
+    s.type = l.type == PunctualLight::Type::kDirectional ? 2u : l.type == PunctualLight::Type::kSpot ? 1u : 0u;
+    s.position = {l.position.x, l.position.y, l.position.z};
+    s.intensity = {l.intensity.x, l.intensity.y, l.intensity.z};
+    s.direction = {l.direction.x, l.direction.y, l.direction.z};
+    s.cos_inner = l.cos_inner;
+    s.cos_outer = l.cos_outer;
+    s.range = l.range;
+    file->punctual_sources.push_back(s);
+  }
   for (const ProbeBake& b : baked) {
     file->lobes.insert(file->lobes.end(), b.lobes.begin(), b.lobes.end());
     file->lobe_begin.push_back(uint32_t(file->lobes.size()));
+    file->lobe_source.insert(file->lobe_source.end(), b.lobe_lights.begin(), b.lobe_lights.end());
   }
   if (file->lobes.empty()) file->lobe_begin.clear();
+  if (file->lobes.empty() || file->lobe_source.size() != file->lobes.size()) {
+    file->lobe_source.clear();
+    file->punctual_sources.clear();
+  }
 }
 
 double peakIrradiance(const std::vector<glm::vec3>& irradiance) {

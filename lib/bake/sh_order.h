@@ -49,8 +49,11 @@ void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3
                 std::vector<ShHighRgb>* high);
 
 // The probes' exact punctual lobes into file->lobe_begin and file->lobes (both left empty when
-// no probe sees a punctual light).
-void punctualLobesOf(const std::vector<ProbeBake>& baked, ProbeFile* file);
+// no probe sees a punctual light), and the lights they come from into
+// file->punctual_sources and file->lobe_source (chunk PNL0), so a reader evaluates those at the
+// point. `lights` are the scene's, which ProbeBake::lobe_lights index.
+void punctualLobesOf(const std::vector<PunctualLight>& lights, const std::vector<ProbeBake>& baked,
+                     ProbeFile* file);
 
 // Zeroes the bands above `order` in b.high.
 void truncateHighBands(uint8_t order, ShHighRgb* high);

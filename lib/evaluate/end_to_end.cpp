@@ -319,7 +319,8 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
 SliceGrid endToEndSliceGrid(const Scene& scene, const RayTracer& tracer, float y, int columns) {
   SliceGrid g;
   g.y = y;
-  const glm::vec3 lo = scene.bounds.min, ext = scene.bounds.extent();
+  const Bounds space = scene.space();
+  const glm::vec3 lo = space.min, ext = space.extent();
   g.width = std::max(2, columns);
   g.height = std::max(2, int(std::lround(float(g.width) * ext.z / std::max(ext.x, 1e-30f))));
   g.height = std::min(g.height, 4 * g.width);

@@ -2,17 +2,49 @@
 #include "evaluate/refine_to_target.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 
+#include "bake/shadow_map.h"
 #include "bake/visibility.h"
 #include "cells/tetrahedralize.h"
 #include "placement/evaluation.h"
+#include "placement/validity.h"
 
 namespace probebake {
 namespace {
 
 constexpr uint64_t kRoundSeed = 0x7A26E7ull;  // apart from the final evaluation's points
+constexpr uint64_t kRoundProbeStreams = uint64_t(1) << 40;  // past any probe set's own streams
+
+// Where a point misses the target, the probes around it are too far apart for what the light
+// does there (a small emitter, a shadow edge): one probe at the point mends only the point.
+// So the point gets a cube of probes around it as well, half the distance to its nearest
+// probe from it on each axis: locally a grid of half the spacing, which the next round splits
+// again where it still misses, as an octree would. A corner goes in when it is inside the
+// probes' space (not under the ground), in free air (validity's back-face test), seen from the
+// point (not through a wall) and not on a probe.
+std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer, const Bounds& space,
+                                    const std::vector<glm::vec3>& probes, const glm::vec3& p) {
+  float nearest2 = INFINITY;
+  for (const glm::vec3& q : probes) nearest2 = std::min(nearest2, glm::dot(q - p, q - p));
+  std::vector<glm::vec3> out = {p};
+  if (!std::isfinite(nearest2) || !(nearest2 > 0)) return out;
+  const float a = 0.5f * std::sqrt(nearest2);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::vec3 q = p + a * glm::vec3(corner & 1 ? 1.0f : -1.0f, corner & 2 ? 1.0f : -1.0f,
+                                          corner & 4 ? 1.0f : -1.0f);
+    if (glm::any(glm::lessThan(q, space.min)) || glm::any(glm::greaterThan(q, space.max))) continue;
+    const glm::vec3 d = q - p;
+    const float len = glm::length(d);
+    Hit hit;
+    if (tracer.intersect(p, d / len, 0.0f, len * 1.05f, &hit)) continue;  // behind a surface
+    if (backfaceShare(scene, tracer, q, 64) >= 0.25f) continue;
+    out.push_back(q);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -29,7 +61,10 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
   for (const auto& b : probes.baked) file->stats.push_back(b.stats);
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
              settings.punctual_lobes, &file->sh_order, &file->sh_high);
-  if (settings.punctual_lobes) punctualLobesOf(probes.baked, file);
+  if (settings.punctual_lobes) {
+    punctualLobesOf(scene.lights, probes.baked, file);
+    shadowMapsOf(scene, tracer, settings.shadow_map_resolution, file);
+  }
   return Status::ok();
 }
 
@@ -42,6 +77,7 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
   e2e.points = settings.points;
   e2e.samples = settings.samples;
   bool added_any = false;
+  const Bounds space = scene.space();
   for (uint32_t round = 0; round < settings.rounds; ++round) {
     ProbeFile file;
     PB_RETURN_IF_ERROR(measurableFile(scene, tracer, *probes, settings, &file));
@@ -62,10 +98,30 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
       return measured.points[a].max > measured.points[b].max;
     });
     const bool last = round + 1 == settings.rounds || r.p95 <= settings.target;
+    std::vector<glm::vec3> add;
     for (size_t i : order) {
       if (last || measured.points[i].max <= settings.target) break;
-      probes->append(points[i], measured.direct[i], -1);
-      ++r.added;
+      for (const glm::vec3& q : refineAround(scene, tracer, space, probes->positions, points[i])) {
+        // Not on a probe already added this round (neighbouring points' cubes meet).
+        bool taken = false;
+        for (const glm::vec3& o : add) taken = taken || glm::length(o - q) < 1e-4f * scene.scale();
+        if (!taken) add.push_back(q);
+      }
+    }
+    if (!add.empty()) {
+      // Baked as the other probes are, to the bake's own noise target, not taken from the
+      // measurement's fixed paths: where a point's light comes through a small bright pool
+      // (a point light over a ground, seen from far off) those are noisier than the probes,
+      // and adding them made every round worse (p95 21% to 244% in four rounds). Streams of
+      // their own, so the bytes stay the same for any threads or shards.
+      BakeSettings probe_bake = bake;
+      // A round adds up to 9 probes a point (the point and its cube): 2^32 streams a round.
+      probe_bake.first_probe_id = kRoundProbeStreams + (uint64_t(round) << 32);
+      std::vector<ProbeBake> baked;
+      Reporter quiet(Reporter::Mode::kQuiet);
+      PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, add, probe_bake, quiet, &baked, nullptr));
+      for (size_t k = 0; k < add.size(); ++k) probes->append(add[k], baked[k], -1);
+      r.added = add.size();
     }
     added_any = added_any || r.added > 0;
     rounds->push_back(r);

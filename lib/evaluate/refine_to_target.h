@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // One end-to-end target driving the bake: measure the probe set as an engine reads it
 // (evaluate/end_to_end.h) at fresh held-out points, and while the p95 of the per-point max
-// error is above the target, add probes where it is: the points that miss the target become
-// probes, with the direct bakes the measurement already made there. Each round uses points
-// of its own, so a point is never measured after it became a probe.
+// error is above the target, add probes where it is: each point that misses the target
+// becomes a probe with a cube of probes around it (a local grid of half the spacing there),
+// baked as the other probes are. Each round uses points of its own, so a point is never
+// measured after it became a probe.
 #pragma once
 
 #include <vector>
@@ -29,6 +30,7 @@ struct TargetSettings {
   ShOrderMode sh_order = ShOrderMode::kAuto;
   double sh_order_error = 0.01;
   bool punctual_lobes = false;  // the file stores exact punctual lobes (chunk PNC0)
+  uint32_t shadow_map_resolution = 0;  // and the suns' shadow maps (chunk PSM0)
   DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
 };
 

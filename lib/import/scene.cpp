@@ -92,6 +92,34 @@ bool Scene::hasCutouts() const {
   return false;
 }
 
+Bounds Scene::space() const {
+  Bounds b = bounds;
+  if (b.empty) return b;
+  for (const auto& l : lights)
+    if (l.type != PunctualLight::Type::kDirectional) b.extend(l.position);
+  const glm::vec3 e = b.extent();
+  const float margin = std::max({e.x, e.y, e.z}) / 16.0f;
+  for (int a = 0; a < 3; ++a)
+    if (e[a] < margin) {
+      if (a == 1) {
+        b.max.y = b.min.y + margin;
+      } else {
+        b.min[a] -= 0.5f * (margin - e[a]);
+        b.max[a] += 0.5f * (margin - e[a]);
+      }
+    }
+  bool lit_from_outside = !environment.empty() || sky != glm::vec3(0.0f);
+  for (const auto& l : lights)
+    if (l.type == PunctualLight::Type::kDirectional && l.intensity != glm::vec3(0.0f))
+      lit_from_outside = true;
+  if (lit_from_outside) {
+    b.min.x -= margin, b.max.x += margin;
+    b.min.z -= margin, b.max.z += margin;
+    b.max.y += margin;
+  }
+  return b;
+}
+
 float Scene::scale() const {
   const glm::vec3 e = bounds.extent();
   const float m = std::max({e.x, e.y, e.z});

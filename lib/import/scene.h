@@ -151,6 +151,14 @@ struct Scene {
   bool hasCutouts() const;
   // A length that sets ray offsets and default spacing; 1 for an empty scene.
   float scale() const;
+  // The space probes must cover, where dynamic objects may go (docs/DESIGN.md "Placement"):
+  // the triangles' bounds with the point and spot lights in them; an axis thinner than a
+  // sixteenth of the longest grown to that (a floor upwards only: things stand on it); and
+  // where light comes from outside (a sky, an environment map, a sun), a margin of a
+  // sixteenth of the longest extent on every side but the bottom, so the air around an
+  // object under the sky is inside the probes' hull. It depends on the scene alone, so
+  // held-out points are the same for any bake settings. Empty for a scene without triangles.
+  Bounds space() const;
 };
 
 }  // namespace probebake

@@ -100,6 +100,7 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "punctual="
     << nameOf(kPunctualStorages, settings.storesLobes() ? PunctualStorage::kExact : PunctualStorage::kSh)
     << "\n"
+    << "shadow_map_resolution=" << (settings.storesLobes() ? settings.shadow_map_resolution : 0) << "\n"
     << "seed=" << b.seed << "\n"
     << "max_bounces=" << b.max_bounces << "\n"
     << "roulette_depth=" << b.roulette_depth << "\n"

@@ -59,7 +59,7 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                   {{"sh", r.probes ? (file.sh_half ? 54 : 108) : 0},
                    {"bands_4_6", r.probes ? double(r.sh_orders[3] * 108 + r.sh_orders[4] * 264) / double(r.probes) : 0.0},
                    {"visibility", r.probes ? double(file.visibility.chunkBytes(r.probes)) / double(r.probes) : 0.0},
-                   {"punctual", r.probes ? double(punctualChunkBytes(file)) / double(r.probes) : 0.0},
+                   {"punctual", r.probes ? double(punctualChunkBytes(file) + punctualSourceChunkBytes(file) + shadowMapChunkBytes(file)) / double(r.probes) : 0.0},
                    {"cells", r.probes ? double(file.cells.vertices.size() * 32) / double(r.probes) : 0.0}}},
                  {"dropped_positions", dropped},
                  {"cells", {{"dimension", r.cells.dimension},

@@ -9,6 +9,7 @@
 
 #include "bake/dering.h"
 #include "bake/ray_tracer.h"
+#include "bake/shadow_map.h"
 #include "bake/visibility.h"
 #include "core/atomic_file.h"
 #include "core/memory_budget.h"
@@ -297,6 +298,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.sh_order = settings.sh_order;
   t.sh_order_error = settings.sh_order_error;
   t.punctual_lobes = settings.storesLobes();
+  t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
   PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, probeBakeSettings(settings), t, reporter, probes,
                                     cells, &result->target_rounds));
@@ -324,7 +326,10 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
                   Reporter& reporter, ProbeFile* file, PipelineResult* result) {
   file->sh_half = settings.sh_half;
   assignShOrders(settings, probes, reporter, file, result);
-  if (settings.storesLobes()) punctualLobesOf(probes.baked, file);
+  if (settings.storesLobes()) {
+    punctualLobesOf(scene.lights, probes.baked, file);
+    shadowMapsOf(scene, tracer, settings.shadow_map_resolution, file);
+  }
   if (settings.visibility_resolution > 0) {
     file->visibility = moment_cache.of(probes.positions);
     std::string kept = "every probe, float32";

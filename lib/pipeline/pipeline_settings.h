@@ -81,6 +81,9 @@ struct PipelineSettings {
   PunctualStorage punctual = PunctualStorage::kExact;
   bool storesLobes() const { return punctual == PunctualStorage::kExact && !dering; }
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
+  // Texels along the longer side of each sun's shadow map (chunk PSM0, lib/bake/shadow_map.h),
+  // stored with the exact punctual lights; 0: none (the sun's shadow is interpolated).
+  uint32_t shadow_map_resolution = 1024;
   VisibilityEncoding visibility_encoding = VisibilityEncoding::kCompact;
   // Probe feedback passes (indirect-noise reduction): 0 = off (full path tracing). K > 0 bakes
   // K + 1 passes of one-segment paths, each reading the previous pass's probes.

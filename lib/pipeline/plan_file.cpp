@@ -296,6 +296,7 @@ std::vector<uint8_t> encodeShard(const BakedSlice& s) {
     w.put(b.high);
     w.put(b.high_stderr);
     w.putVector(b.lobes);
+    w.putVector(b.lobe_lights);
   }
   w.put(s.visibility_resolution);
   w.putVector(s.moments);
@@ -335,6 +336,7 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
     b.high = r.get<ShHighRgb>();
     b.high_stderr = r.get<ShHighRgb>();
     r.getVector(&b.lobes);
+    r.getVector(&b.lobe_lights);
     if (!r.ok()) break;
   }
   s->visibility_resolution = r.get<uint32_t>();

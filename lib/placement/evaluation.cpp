@@ -21,9 +21,10 @@ constexpr uint64_t kHeldOutBakeSeed = 0xE7A1u;         // apart from the trainin
 std::vector<glm::vec3> checkpointPositions(const Scene& scene, const RayTracer& tracer, size_t n,
                                            uint64_t seed) {
   std::vector<glm::vec3> out;
-  if (scene.bounds.empty) return out;
+  const Bounds space = scene.space();
+  if (space.empty) return out;
   Rng rng = probeStream(seed ^ kCheckpointSeed, 0);
-  const glm::vec3 lo = scene.bounds.min, ext = scene.bounds.extent();
+  const glm::vec3 lo = space.min, ext = space.extent();
   for (size_t tries = 0; out.size() < n && tries < 20 * n; ++tries) {
     const glm::vec3 p = lo + ext * glm::vec3(rng.next(), rng.next(), rng.next());
     if (backfaceShare(scene, tracer, p, 64) < 0.25f) out.push_back(p);

@@ -19,7 +19,7 @@
 
 namespace probebake {
 
-// n deterministic points uniformly inside the scene bounds and outside geometry (validity's
+// n deterministic points uniformly inside the scene's probe space (Scene::space) and outside geometry (validity's
 // back-face test), from `seed`. Fewer when the bounds are mostly solid.
 std::vector<glm::vec3> checkpointPositions(const Scene& scene, const RayTracer& tracer, size_t n,
                                            uint64_t seed);

@@ -205,6 +205,58 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   return Status::ok();
 }
 
+// Density around point and spot lights. A light's direct light falls off as 1/r^2 and the
+// surfaces nearest it are lit most, so close by it changes far faster than the grid's spacing.
+// Level L adds a lattice of spacing h = spacing / 2^L centred on the light (its nodes half a
+// step off it) reaching kLightReach h from it, while h is at least a quarter of the light's
+// distance to the nearest surface: the scale of the pool of light it casts, and so of its
+// bounced light. Nodes are clamped into the space, inset by a quarter of their step, so levels
+// coarser than a thin space still fill its layers; near-duplicates merge later.
+constexpr int kLightReach = 4;       // lattice half-width, in steps
+constexpr int kMaxLightLevels = 8;
+constexpr size_t kMaxRefinedLights = 64;  // the brightest, by intensity
+
+void placeAroundLights(const Scene& scene, const RayTracer& tracer, const Bounds& space,
+                       float spacing, std::vector<PlacedProbe>* out) {
+  std::vector<uint32_t> lights;
+  for (uint32_t i = 0; i < scene.lights.size(); ++i) {
+    const PunctualLight& l = scene.lights[i];
+    if (l.type != PunctualLight::Type::kDirectional && l.intensity != glm::vec3(0.0f)) lights.push_back(i);
+  }
+  auto power = [&](uint32_t i) {
+    const glm::vec3 c = scene.lights[i].intensity;
+    return c.x + c.y + c.z;
+  };
+  std::stable_sort(lights.begin(), lights.end(), [&](uint32_t a, uint32_t b) { return power(a) > power(b); });
+  if (lights.size() > kMaxRefinedLights) lights.resize(kMaxRefinedLights);
+  const glm::vec3 ext = space.extent();
+  for (uint32_t li : lights) {
+    const glm::vec3 c = scene.lights[li].position;
+    const float pool = nearestSurface(tracer, c, 64);
+    const float h_min = std::isfinite(pool) ? 0.25f * pool : spacing;
+    float h = 0.5f * spacing;
+    for (int level = 1; level <= kMaxLightLevels && h >= h_min; ++level, h *= 0.5f) {
+      glm::vec3 lo, hi;
+      for (int a = 0; a < 3; ++a) {
+        const float in = std::min(kGridInset * h, 0.25f * ext[a]);
+        lo[a] = space.min[a] + in;
+        hi[a] = space.max[a] - in;
+      }
+      for (int k = -kLightReach; k < kLightReach; ++k)
+        for (int j = -kLightReach; j < kLightReach; ++j)
+          for (int i = -kLightReach; i < kLightReach; ++i) {
+            const glm::vec3 step(float(i) + 0.5f, float(j) + 0.5f, float(k) + 0.5f);
+            PlacedProbe p;
+            p.candidate = p.position = glm::clamp(c + h * step, lo, hi);
+            p.spacing = h;
+            p.source = ProbeSource::kLight;
+            p.origin = li;
+            out->push_back(p);
+          }
+    }
+  }
+}
+
 // The scene bounds as a box (flat axes padded to one spacing).
 glm::dmat4 boundsBox(const Bounds& bounds, float spacing) {
   Bounds b = bounds;
@@ -295,13 +347,16 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
         if (scene.bounds.empty)
           return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
                                         "explicit probe positions"};
-        PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.bounds, spacing), spacing,
+        PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.space(), spacing), spacing,
                                          settings.adaptive_levels, settings.grid.max_probes,
                                          ProbeSource::kGrid, 0, &probes));
       } else {
         std::vector<glm::vec3> grid;
         float used = 0;
-        PB_RETURN_IF_ERROR(placeGrid(scene.bounds, settings.grid, &grid, &used));
+        // Over the space objects may go, at the spacing the triangles' bounds give.
+        GridSettings grid_settings = settings.grid;
+        grid_settings.spacing = spacing;
+        PB_RETURN_IF_ERROR(placeGrid(scene.space(), grid_settings, &grid, &used));
         out->spacing = used;
         for (const auto& g : grid) {
           PlacedProbe p;
@@ -310,6 +365,11 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
           probes.push_back(p);
         }
       }
+      if (settings.around_lights) placeAroundLights(scene, tracer, scene.space(), spacing, &probes);
+      if (probes.size() > settings.grid.max_probes)
+        return {ErrorCode::kUsage, "the grid and the probes around lights would exceed " +
+                                       std::to_string(settings.grid.max_probes) +
+                                       " probes; raise the spacing or the probe limit"};
       break;
     case PlacementMode::kMarkers:
     case PlacementMode::kVolumes:

@@ -30,7 +30,7 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
                  float* spacing_used);
 
 enum class PlacementMode { kAuto, kGrid, kMarkers, kVolumes, kPositions };
-enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined };
+enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined, kLight };
 
 inline constexpr EnumName<PlacementMode> kPlacementModes[] = {
     {PlacementMode::kAuto, "auto"},       {PlacementMode::kGrid, "grid"},
@@ -39,7 +39,7 @@ inline constexpr EnumName<PlacementMode> kPlacementModes[] = {
 inline constexpr EnumName<ProbeSource> kProbeSources[] = {
     {ProbeSource::kGrid, "grid"},           {ProbeSource::kVolume, "volume"},
     {ProbeSource::kMarker, "marker"},       {ProbeSource::kPositions, "positions"},
-    {ProbeSource::kRefined, "refined"}};
+    {ProbeSource::kRefined, "refined"},     {ProbeSource::kLight, "light"}};
 inline constexpr EnumName<ProbeStatus> kProbeStatuses[] = {
     {ProbeStatus::kValid, "valid"},
     {ProbeStatus::kRelocated, "relocated"},
@@ -60,6 +60,9 @@ struct PlacementSettings {
   // passes near, L times, so the finest spacing (near surfaces) is at most the spacing and
   // empty space is 2^L times coarser.
   uint32_t adaptive_levels = 0;
+  // Density around point and spot lights on the scene grid (placeAroundLights), where their
+  // 1/r^2 falloff and the pool of light they cast change faster than the grid's spacing.
+  bool around_lights = true;
   bool validity = true;  // relocate or drop grid and volume probes inside geometry
   ValiditySettings validity_settings;
 };

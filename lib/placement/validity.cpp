@@ -100,6 +100,15 @@ bool belowGroundAt(const Scene& scene, const RayTracer& tracer, const glm::vec3&
 
 }  // namespace
 
+float nearestSurface(const RayTracer& tracer, const glm::vec3& p, uint32_t rays) {
+  float nearest = INFINITY;
+  for (const glm::vec3& d : fibonacciDirections(rays)) {
+    Hit h;
+    if (tracer.intersect(p, d, 0.0f, nearest, &h)) nearest = std::min(nearest, h.t);
+  }
+  return nearest;
+}
+
 bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p) {
   float up_t;
   return belowGroundAt(scene, tracer, p, &up_t);

@@ -42,6 +42,9 @@ struct Validated {
 // surface and the ray straight down meets nothing -- the underside of the world, which no
 // viewer sees. (A basement under a floor slab has a floor below it and is kept.)
 bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p);
+// The distance from p to the nearest surface along `rays` directions spread over the sphere;
+// INFINITY when every ray escapes.
+float nearestSurface(const RayTracer& tracer, const glm::vec3& p, uint32_t rays);
 
 // Share of the fixed ray set from p that hits back faces of single-sided surfaces.
 float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3& p,

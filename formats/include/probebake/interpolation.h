@@ -23,6 +23,7 @@ struct CellWeights {
   std::array<uint32_t, 4> probes{};
   std::array<float, 4> weights{};  // >= 0, sum to 1
   bool inside = false;  // the point lies in the cell (not clamped)
+  std::array<float, 3> point{};  // where locate() was asked (point and spot lights, PNL0)
   uint32_t steps = 0;   // cells visited by the walk (diagnostics)
 };
 
@@ -78,7 +79,8 @@ class ProbeInterpolator {
   // L2 file). Irradiance through the full encoding: irradianceFromRadianceSh of interpolate()
   // plus irradianceFromHighBands of this.
   ShHighRgb interpolateHigh(const CellWeights& w) const;
-  // E(n) through the file's full encoding at a located point.
+  // E(n) through the file's full encoding at a located point. With chunk PNL0 a lobe that
+  // names its light is read at w.point instead (probebake/punctual.h, SPEC §6.6).
   std::array<float, 3> irradiance(const CellWeights& w, const std::array<float, 3>& n) const;
 
  private:
@@ -94,6 +96,7 @@ class ProbeInterpolator {
                    CellWeights* w) const;
   int32_t hintFor(const std::array<float, 3>& p) const;
   std::vector<int32_t> outer_of_;  // [cell * 4 + slot] -> outer cell on that hull facet
+  std::vector<const ShadowMap*> shadow_map_of_;  // per punctual source: its PSM0 map, or null
   std::vector<int32_t> hint_grid_;  // [z][y][x] -> cell
   std::array<uint32_t, 3> hint_dims_{};
   std::array<double, 3> hint_origin_{}, hint_scale_{};  // grid index = (p - origin) * scale

@@ -18,7 +18,7 @@
 namespace probebake {
 
 constexpr uint16_t kProbeFileVersionMajor = 1;
-constexpr uint16_t kProbeFileVersionMinor = 2;  // 1.1: optional chunk SHX0 (bands 4, 6); 1.2: VIS1
+constexpr uint16_t kProbeFileVersionMinor = 3;  // 1.1: optional chunk SHX0 (bands 4, 6); 1.2: VIS1, SHN0, PNC0; 1.3: PNL0
 
 // Deringing window applied to the stored SH (header byte; SPEC.md).
 enum class ShWindow : uint8_t {
@@ -133,6 +133,13 @@ struct ProbeFile {
   // none stored. Never with a window (header byte 31 = 1).
   std::vector<uint32_t> lobe_begin;
   std::vector<PunctualLobe> lobes;
+  // The point and spot lights the lobes come from (chunk PNL0, optional, with PNC0): empty, or
+  // lobe_source sized like lobes, each an index into punctual_sources or kNoPunctualSource.
+  std::vector<PunctualSource> punctual_sources;
+  std::vector<uint32_t> lobe_source;
+  // Shadow maps of directional sources (chunk PSM0, optional, with PNL0): a reader takes such a
+  // light's visibility at the point from its map instead of interpolating it.
+  std::vector<ShadowMap> shadow_maps;
   Cells cells;
   Visibility visibility;
   // Provenance: UTF-8 "key=value\n" lines (tool version, settings, hashes). Never
@@ -144,6 +151,18 @@ struct ProbeFile {
 // The bytes chunk PNC0 holds (0 when the file stores no punctual lobes).
 inline size_t punctualChunkBytes(const ProbeFile& f) {
   return f.lobes.empty() ? 0 : 4 + 4 * f.lobe_begin.size() + 24 * f.lobes.size();
+}
+
+// The bytes chunk PNL0 holds (0 when the file names no lobe's light).
+inline size_t punctualSourceChunkBytes(const ProbeFile& f) {
+  return f.lobe_source.empty() ? 0 : 4 + 52 * f.punctual_sources.size() + 4 * f.lobe_source.size();
+}
+
+// The bytes chunk PSM0 holds (0 without shadow maps).
+inline size_t shadowMapChunkBytes(const ProbeFile& f) {
+  size_t n = f.shadow_maps.empty() ? 0 : 4;
+  for (const auto& m : f.shadow_maps) n += 60 + 4 * m.depth.size();
+  return n;
 }
 
 struct DecodeResult {
