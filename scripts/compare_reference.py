@@ -89,6 +89,7 @@ def main():
                          "reference points as an engine does (interpolated, with visibility), "
                          "against Cycles' exact irradiance there: the end-to-end error at points "
                          "the baker was not given (implies --exact)")
+    ap.add_argument("--only", default=None, help="only the cases whose name contains this")
     ap.add_argument("extra", nargs="*", help="extra probebake arguments (after --)")
     a = ap.parse_args()
     own = own_cases()
@@ -100,6 +101,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         shared = cases(a.reference) if os.path.isdir(a.reference) else []
         for scene, probes, result, bg, case in shared + own:
+            if a.only and a.only not in case:
+                continue
             ref = json.load(open(os.path.join(a.reference, result)))
             out = os.path.join(tmp, "p.bin")
             cmd = [a.probebake, "-q", os.path.join(a.reference, scene), "-o", out,

@@ -187,7 +187,7 @@ rc=$?
 # A bake estimated larger than the memory left (a 2.5 GB address-space limit, 318k probes with
 # 16x16 depth maps: ~3.8 GB) stops before the work: one line, exit 71, no output.
 (ulimit -v 2500000; exec "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/big.bin" --samples 1 \
-  --spacing 0.008 --max-probes 400000) 2>"$T/big.err"
+  --spacing 0.008 --adaptive-levels 0 --max-probes 400000) 2>"$T/big.err"
 rc=$?
 [ $rc -eq 71 ] || fail "memory estimate: exit $rc, expected 71 ($(head -c 200 "$T/big.err"))"
 grep -q "cornell_box.gltf: out of memory: a bake of [0-9]* probes needs an estimated" "$T/big.err" ||
@@ -199,15 +199,15 @@ grep -q "cornell_box.gltf: out of memory: a bake of [0-9]* probes needs an estim
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"
 [ -s "$T/out" ] || [ -s "$T/err" ] && fail "-q printed something"
-# The default quality's 17^3 = 4913 grid candidates spanning the bounds; the ones inside the
-# blocks are relocated or dropped (validity).
+# The default quality's one-level octree at 24 divisions: 9134 candidates here, and the ones
+# inside the blocks are relocated or dropped (validity).
 N=$("$PB" info "$T/a.bin" | sed -n 's/^  probes: \([0-9]*\).*/\1/p')
-[ -n "$N" ] && [ "$N" -gt 4300 ] && [ "$N" -le 4913 ] || fail "info text: probes '$N'"
+[ -n "$N" ] && [ "$N" -gt 6000 ] && [ "$N" -le 9134 ] || fail "info text: probes '$N'"
 "$PB" info --json "$T/a.bin" >"$T/a.json" || fail "info --json"
 python3 - "$T/a.json" <<'PY' || fail "info --json content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert 4300 < d["probe_count"] == len(d["probes"]) <= 4913, d["probe_count"]
+assert 6000 < d["probe_count"] == len(d["probes"]) <= 9134, d["probe_count"]
 p = d["probes"][0]
 assert len(p["position"]) == 3 and len(p["radiance_sh"]) == 9 and len(p["radiance_sh"][0]) == 3
 assert d["conventions"]["sh_ordering"] == "acn"
@@ -291,7 +291,7 @@ expect 64 "feedback" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/x.bin" --rad
 
 # --report: counts, warnings and per-probe state; not written when the bake fails.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/r.bin" --samples 16 --report "$T/report.json" \
-  --evaluate 16 || fail "report bake"
+  --evaluate 16 --adaptive-levels 0 --grid-divisions 16 || fail "report bake"
 python3 - "$T/report.json" <<'PY' || fail "report content"
 import json, sys
 r = json.load(open(sys.argv[1]))

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// Placement (lib/placement/placement.h): the geometry-adaptive octree, authored volumes, and no
-// probe left under a ground.
+// Placement (lib/placement/placement.h): the geometry-adaptive octree, authored volumes, no
+// probe left under a ground, and a hull whose faces are the grid's outer layers.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
 #include "import/gltf_import.h"
+#include "placement/evaluation.h"
 #include "placement/placement.h"
+#include "probebake/interpolation.h"
 #include "placement/probe_set.h"
 #include "scene_builder.h"
 #include "test_util.h"
@@ -111,6 +113,70 @@ TEST(Placement, NoProbeStaysBelowAGround) {
   }
   EXPECT_GT(below_candidates, 10u);
   EXPECT_GT(keptProbes(placed).positions.size(), 10u);
+}
+
+// An 8 m floor under a sky with a block turned 20 degrees standing on it (relocation moves the
+// grid probes inside it out, some a little downwards): every kept probe stays inside the
+// grid's box, the box's bottom face holds probes over the whole floor, and a point between
+// the bottom layer and the floor is extrapolated from the probes right above it. Before,
+// one relocated probe 1 mm under the bottom layer made the hull's bottom a fan of slivers
+// from it to the far corners, and a point 5 cm over a sunlit floor read probes 3 m away
+// (33% too dark); the octree's cell centres, half a cell in for a fine leaf and more for a
+// coarse one, did the same.
+TEST(Placement, TheHullsFacesAreTheGridsOuterLayersSoAPointOutsideReadsTheProbesNextToIt) {
+  Scene s;
+  s.materials.push_back({});
+  s.addTriangle({-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, 0);
+  s.addTriangle({-4, 0, -4}, {4, 0, 4}, {4, 0, -4}, 0);
+  const size_t first = s.triangles.size();
+  addBox(&s, {-0.5f, 0.0f, -0.5f}, {0.5f, 1.6f, 0.5f}, 0, false);
+  const float c = std::cos(0.349f), sn = std::sin(0.349f);
+  std::vector<bool> moved(s.vertices.size(), false);
+  for (size_t t = first; t < s.triangles.size(); ++t)
+    for (uint32_t v : {s.triangles[t].x, s.triangles[t].y, s.triangles[t].z}) {
+      if (moved[v]) continue;
+      moved[v] = true;
+      glm::vec3& q = s.vertices[v];
+      q = {c * q.x + sn * q.z, q.y, -sn * q.x + c * q.z};
+    }
+  s.sky = glm::vec3(0.3f);
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  for (uint32_t levels : {0u, 1u}) {
+    SCOPED_TRACE(levels);
+    PlacementSettings ps;
+    ps.mode = PlacementMode::kGrid;
+    ps.grid.divisions = 16;
+    ps.adaptive_levels = levels;
+    Placement placed;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
+    EXPECT_GT(placed.count(ProbeStatus::kRelocated), 0u);
+    const Bounds box = gridBox(s.space(), placed.spacing);
+    const ProbeSet probes = keptProbes(placed);
+    size_t bottom = 0;
+    for (const glm::vec3& p : probes.positions) {
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(p[a], box.min[a]) << a;
+        EXPECT_LE(p[a], box.max[a]) << a;
+      }
+      bottom += p.y == box.min.y;
+    }
+    EXPECT_GT(bottom, 64u);
+    ProbeFile file;
+    ASSERT_TRUE(interpolatableFile(probes.positions, std::vector<ShRgb>(probes.size()), nullptr, &file).isOk());
+    const ProbeInterpolator interp(file);
+    for (const glm::vec3 at : {glm::vec3(1.5f, 0.05f, -1.5f), glm::vec3(-2.0f, 0.03f, 2.5f),
+                               glm::vec3(0.9f, 0.05f, 0.9f)}) {
+      const CellWeights w = interp.locate({at.x, at.y, at.z});
+      EXPECT_FALSE(w.inside);
+      for (uint32_t k = 0; k < w.count; ++k) {
+        if (!(w.weights[k] > 0)) continue;
+        const auto& q = file.positions[w.probes[k]];
+        EXPECT_LT(std::hypot(q[0] - at.x, q[2] - at.z), 1.5f * placed.spacing)
+            << "probe " << w.probes[k] << " weight " << w.weights[k];
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -28,11 +28,12 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "positions if given, else the scene's volumes and markers if it has any, else grid")
       ->default_val(placement)
       ->check(CLI::IsMember(namesOf(kPlacementModes)));
-  app.add_option("--adaptive-levels", s.placement.adaptive_levels,
-                 "grid placement: L octree levels, probes at --spacing near surfaces and up to "
-                 "2^L x coarser in empty space (0 = uniform grid)")
-      ->default_val(0)
-      ->check(CLI::Range(0u, 8u));
+  cl->adaptive = app.add_option("--adaptive-levels", s.placement.adaptive_levels,
+                                "grid placement: L octree levels, probes at --spacing near surfaces "
+                                "and up to 2^L x coarser in empty space (0 = uniform grid; default: "
+                                "the quality preset's, on the scene grid only; given, also inside "
+                                "authored volumes)")
+                     ->check(CLI::Range(0u, 8u));
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
   cl->samples = app.add_option("--samples", s.bake.samples,
@@ -40,7 +41,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                       ->check(CLI::Range(1u, 1u << 24));
   app.add_option("--quality", cl->quality,
                  "preset trading bake time for end-to-end error (README \"Quality presets\"): "
-                 "draft, default, final; sets --grid-divisions, --target-error, --noise-target, "
+                 "draft, default, final; sets --grid-divisions, --adaptive-levels, --target-error, --noise-target, "
                  "--min-samples, --max-samples and --visibility-resolution unless they are given")
       ->default_val(cl->quality)
       ->check(CLI::IsMember(namesOf(kQualities)));
@@ -224,6 +225,10 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kQualities, cl->quality, &quality);
   const QualityPreset preset = qualityPreset(quality);
   if (cl->divisions->count() == 0) s.placement.grid.divisions = preset.divisions;
+  if (cl->adaptive->count() == 0) {
+    s.placement.adaptive_levels = preset.adaptive_levels;
+    s.placement.adaptive_volumes = false;  // an authored volume's grid stays as authored
+  }
   if (cl->target_error->count() == 0) s.bake.target_error = preset.target_error;
   if (cl->min_samples->count() == 0) s.bake.min_samples = preset.min_samples;
   if (cl->max_samples->count() == 0) s.bake.max_samples = preset.max_samples;

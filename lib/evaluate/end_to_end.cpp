@@ -256,6 +256,7 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   direct_bake.clamp = 0;
   direct_bake.probe_feedback = false;
   direct_bake.feedback = nullptr;
+  direct_bake.cache = nullptr;  // the truth: full paths
   direct_bake.irradiance_normals = &evaluationNormals();
   direct_bake.high_bands = true;  // for the point's own encoding, and a probe made of it
   std::vector<ProbeBake> direct;

@@ -22,28 +22,38 @@ constexpr uint64_t kRoundProbeStreams = uint64_t(1) << 40;  // past any probe se
 // does there (a small emitter, a shadow edge): one probe at the point mends only the point.
 // So the point gets a cube of probes around it as well, half the distance to its nearest
 // probe from it on each axis: locally a grid of half the spacing, which the next round splits
-// again where it still misses, as an octree would. A corner goes in when it is inside the
-// probes' space (not under the ground), in free air (validity's back-face test), seen from the
-// point (not through a wall) and not on a probe.
-std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer, const Bounds& space,
+// again where it still misses, as an octree would. A probe goes in when it is inside the
+// probes' box (the grid's outer layer: one outside it would make the hull fan from it to the
+// layer's far corners; a point outside is clamped onto it), in free air (validity's back-face
+// test), seen from the point (not through a wall) and not on a probe.
+std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer, const Bounds& box,
                                     const std::vector<glm::vec3>& probes, const glm::vec3& p) {
-  float nearest2 = INFINITY;
-  for (const glm::vec3& q : probes) nearest2 = std::min(nearest2, glm::dot(q - p, q - p));
-  std::vector<glm::vec3> out = {p};
-  if (!std::isfinite(nearest2) || !(nearest2 > 0)) return out;
-  const float a = 0.5f * std::sqrt(nearest2);
-  for (int corner = 0; corner < 8; ++corner) {
-    const glm::vec3 q = p + a * glm::vec3(corner & 1 ? 1.0f : -1.0f, corner & 2 ? 1.0f : -1.0f,
-                                          corner & 4 ? 1.0f : -1.0f);
-    if (glm::any(glm::lessThan(q, space.min)) || glm::any(glm::greaterThan(q, space.max))) continue;
+  std::vector<glm::vec3> out;
+  auto add = [&](const glm::vec3& q) {
+    if (glm::any(glm::lessThan(q, box.min)) || glm::any(glm::greaterThan(q, box.max))) return;
     const glm::vec3 d = q - p;
     const float len = glm::length(d);
     Hit hit;
-    if (tracer.intersect(p, d / len, 0.0f, len * 1.05f, &hit)) continue;  // behind a surface
-    if (backfaceShare(scene, tracer, q, 64) >= 0.25f) continue;
+    if (len > 0 && tracer.intersect(p, d / len, 0.0f, len * 1.05f, &hit)) return;  // behind a surface
+    if (len > 0 && backfaceShare(scene, tracer, q, 64) >= 0.25f) return;
     out.push_back(q);
-  }
+  };
+  add(glm::clamp(p, box.min, box.max));
+  float nearest2 = INFINITY;
+  for (const glm::vec3& q : probes) nearest2 = std::min(nearest2, glm::dot(q - p, q - p));
+  if (!std::isfinite(nearest2) || !(nearest2 > 0)) return out;
+  const float a = 0.5f * std::sqrt(nearest2);
+  for (int corner = 0; corner < 8; ++corner)
+    add(p + a * glm::vec3(corner & 1 ? 1.0f : -1.0f, corner & 2 ? 1.0f : -1.0f,
+                          corner & 4 ? 1.0f : -1.0f));
   return out;
+}
+
+// The probes' bounding box: on a grid, its outer layer.
+Bounds boxOf(const std::vector<glm::vec3>& probes) {
+  Bounds b;
+  for (const glm::vec3& q : probes) b.extend(q);
+  return b;
 }
 
 }  // namespace
@@ -77,7 +87,7 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
   e2e.points = settings.points;
   e2e.samples = settings.samples;
   bool added_any = false;
-  const Bounds space = scene.space();
+  const Bounds box = boxOf(probes->positions);
   for (uint32_t round = 0; round < settings.rounds; ++round) {
     ProbeFile file;
     PB_RETURN_IF_ERROR(measurableFile(scene, tracer, *probes, settings, &file));
@@ -101,7 +111,7 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
     std::vector<glm::vec3> add;
     for (size_t i : order) {
       if (last || measured.points[i].max <= settings.target) break;
-      for (const glm::vec3& q : refineAround(scene, tracer, space, probes->positions, points[i])) {
+      for (const glm::vec3& q : refineAround(scene, tracer, box, probes->positions, points[i])) {
         // Not on a probe already added this round (neighbouring points' cubes meet).
         bool taken = false;
         for (const glm::vec3& o : add) taken = taken || glm::length(o - q) < 1e-4f * scene.scale();

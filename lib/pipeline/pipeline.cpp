@@ -300,8 +300,21 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.punctual_lobes = settings.storesLobes();
   t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
-  PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, probeBakeSettings(settings), t, reporter, probes,
-                                    cells, &result->target_rounds));
+  // The probes a round adds are baked as the others were, through the same radiance cache
+  // (built again here: the same scene and seed give the same cache, and a merge of shards
+  // has none in memory). With full paths instead, an added probe in the shared furnace came
+  // out 3.5% dark at the noise target where its cached neighbours were within 0.3%.
+  BakeSettings bake = probeBakeSettings(settings);
+  std::unique_ptr<RadianceCache> cache;
+  if (result->cache_mode != RadianceCacheMode::kOff) {
+    RadianceCacheSettings cs = settings.cache;
+    cs.seed = bake.seed;
+    PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, bake, cs, &cache));
+    bake.cache = cache.get();
+    bake.cache_depth = result->cache_mode == RadianceCacheMode::kHit ? 0 : 1;
+  }
+  PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, bake, t, reporter, probes, cells,
+                                    &result->target_rounds));
   recordPriority({}, &result->placed, probes);
   for (const auto& r : result->target_rounds) result->added += r.added;
   return validateProbeCount(settings, probes->size());

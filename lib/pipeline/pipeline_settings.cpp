@@ -19,7 +19,11 @@ namespace probebake {
 // at equal bake time, density lowers the end-to-end error far more than samples do, so the
 // presets spend on probes and stop each probe's noise well above 1%. The depth maps stay at
 // 16 x 16 from the default up: 8 x 8 gave the same error on the bundled scenes but let light
-// leak on the shared Bevy Cornell box (leak term 8.6% RMS against 0.5%).
+// leak on the shared Bevy Cornell box (leak term 8.6% RMS against 0.5%). The default grid is
+// one octree level (scripts/compare_reference.py --end-to-end, 34 Cycles points in seven
+// scenes): 24 divisions at one level met RMS <= 2% and max <= 6% of the point's peak on every
+// scene (worst max 4.9%), where a uniform 16 missed beside the sunlit object (14.7%), a
+// uniform 32 beside its floor (17%), and 20 at one level in the Cornell box (10.9%).
 BakeSettings probeBakeSettings(const PipelineSettings& settings) {
   BakeSettings b = settings.bake;
   if (settings.sh_order != ShOrderMode::kL2) {
@@ -31,11 +35,11 @@ BakeSettings probeBakeSettings(const PipelineSettings& settings) {
 
 QualityPreset qualityPreset(Quality q) {
   switch (q) {
-    case Quality::kDraft: return {8, 0.05f, 64, 2048, 8, 0.0f};
-    case Quality::kDefault: return {16, 0.05f, 128, 8192, 16, 0.10f};
-    case Quality::kFinal: return {24, 0.03f, 256, 16384, 16, 0.06f};
+    case Quality::kDraft: return {8, 0, 0.05f, 64, 2048, 8, 0.0f};
+    case Quality::kDefault: return {24, 1, 0.05f, 128, 8192, 16, 0.10f};
+    case Quality::kFinal: return {32, 1, 0.03f, 256, 16384, 16, 0.06f};
   }
-  return {16, 0.05f, 128, 8192, 16, 0.10f};
+  return {24, 1, 0.05f, 128, 8192, 16, 0.10f};
 }
 namespace {
 

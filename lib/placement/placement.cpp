@@ -10,7 +10,6 @@
 
 namespace probebake {
 namespace {
-constexpr float kGridInset = 0.25f;  // of the spacing
 }  // namespace
 
 Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector<glm::vec3>* out,
@@ -25,10 +24,8 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
   if (!(spacing > 0) || !std::isfinite(spacing)) spacing = 1.0f;
   // The probes span the bounds, inset by a quarter of a cell, so the hull holds the scene's
   // free air (held-out points 2% of the scene's size from walls: 8 of 256 outside on the
-  // bundled Cornell box, against 79 for cell centres). The inset keeps the outer layer off
-  // the bounding walls: at 5% of a cell, the depth maps of probes that close to a wall
-  // speckled the wall and cut a sawtooth into a shadow in view.exr.
-  const float inset = kGridInset * spacing;
+  // bundled Cornell box, against 79 for cell centres).
+  const Bounds box = gridBox(bounds, spacing);
   uint64_t count[3], total = 1;
   glm::vec3 lo, span;
   for (int a = 0; a < 3; ++a) {
@@ -39,22 +36,22 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
       return {ErrorCode::kUsage, "a grid at spacing " + std::to_string(spacing) +
                                      " would exceed " + std::to_string(settings.max_probes) +
                                      " probes; raise the spacing or the probe limit"};
-    const float in = std::min(inset, 0.25f * extent[a]);
-    lo[a] = bounds.min[a] + in;
-    span[a] = extent[a] - 2.0f * in;
+    lo[a] = box.min[a];
+    span[a] = box.max[a] - box.min[a];
   }
   out->reserve(size_t(total));
-  const float flat_step = longest > 0 ? std::min(spacing, longest) : spacing;
   for (uint64_t k = 0; k < count[2]; ++k)
     for (uint64_t j = 0; j < count[1]; ++j)
       for (uint64_t i = 0; i < count[0]; ++i) {
-        const double f[3] = {double(i) / double(count[0] - 1), double(j) / double(count[1] - 1),
-                             double(k) / double(count[2] - 1)};
+        const uint64_t at[3] = {i, j, k};
         glm::vec3 p;
-        for (int a = 0; a < 3; ++a) p[a] = float(double(lo[a]) + f[a] * double(span[a]));
-        // A flat scene (zero extent on an axis) still gets two layers, one layer step apart.
+        // The outer layers exactly on the box's faces (a relocated probe clamped into the box
+        // lands on the same plane), the rest evenly between.
         for (int a = 0; a < 3; ++a)
-          if (extent[a] == 0.0f) p[a] = bounds.min[a] + flat_step * float(f[a] - 0.5);
+          p[a] = at[a] == 0               ? box.min[a]
+                 : at[a] + 1 == count[a] ? box.max[a]
+                                         : float(double(lo[a]) + double(at[a]) / double(count[a] - 1) *
+                                                                     double(span[a]));
         out->push_back(p);
       }
   if (spacing_used) *spacing_used = spacing;
@@ -119,9 +116,14 @@ struct KeyHash {
 // (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
 // each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
 // coarsest, and the probe count follows the surface area rather than the volume.
+// With `faces` (the scene grid: gridBox at the finest spacing), a leaf on the box's boundary
+// puts its probe on that face, as the uniform grid's outer layer is: leaves of every size then
+// share each face's plane, so the hull is the box and extrapolates from the probes next to a
+// point (cell centres, half a cell in for a fine leaf and eight for a coarse one, made a hull
+// of slivers from a few low probes to far corners: 75% error beside a floor).
 Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float spacing,
                      uint32_t levels, uint64_t max_probes, ProbeSource source, uint32_t origin,
-                     std::vector<PlacedProbe>* out) {
+                     std::vector<PlacedProbe>* out, const Bounds* faces = nullptr) {
   // The lattice lives in the box's coordinates [0, 1]^3; `length` is each axis in the world.
   const glm::dmat4 box_from_world = glm::inverse(world_from_box);
   glm::dvec3 length;
@@ -172,6 +174,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   };
   double fine_world = 0;
   for (int a = 0; a < 3; ++a) fine_world = std::max(fine_world, fine[a] * length[a]);
+
   for (int64_t rz = 0; rz < roots[2]; ++rz)
     for (int64_t ry = 0; ry < roots[1]; ++ry)
       for (int64_t rx = 0; rx < roots[0]; ++rx) {
@@ -187,12 +190,21 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
           }
           const double size = double(1u << (levels - c.level));
           glm::dvec3 local;
+          int64_t at[3];
           for (int a = 0; a < 3; ++a) {
-            const int64_t idx = a == 0 ? c.x : a == 1 ? c.y : c.z;
-            local[a] = (double(idx) + 0.5) * size * fine[a];
+            at[a] = a == 0 ? c.x : a == 1 ? c.y : c.z;
+            local[a] = (double(at[a]) + 0.5) * size * fine[a];
           }
           PlacedProbe p;
-          p.candidate = p.position = glm::vec3(world_from_box * glm::dvec4(local, 1.0));
+          p.candidate = glm::vec3(world_from_box * glm::dvec4(local, 1.0));
+          if (faces) {
+            for (int a = 0; a < 3; ++a) {
+              if (at[a] == 0) p.candidate[a] = faces->min[a];
+              if ((at[a] + 1) * int64_t(size) == res[a]) p.candidate[a] = faces->max[a];
+            }
+            p.box_step = spacing;
+          }
+          p.position = p.candidate;
           p.spacing = float(size * fine_world);
           p.source = source;
           p.origin = origin;
@@ -210,8 +222,8 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
 // Level L adds a lattice of spacing h = spacing / 2^L centred on the light (its nodes half a
 // step off it) reaching kLightReach h from it, while h is at least a quarter of the light's
 // distance to the nearest surface: the scale of the pool of light it casts, and so of its
-// bounced light. Nodes are clamped into the space, inset by a quarter of their step, so levels
-// coarser than a thin space still fill its layers; near-duplicates merge later.
+// bounced light. Nodes are clamped into gridBox(space, h), so levels coarser than a thin space
+// still fill its layers; near-duplicates merge later.
 constexpr int kLightReach = 4;       // lattice half-width, in steps
 constexpr int kMaxLightLevels = 8;
 constexpr size_t kMaxRefinedLights = 64;  // the brightest, by intensity
@@ -229,26 +241,20 @@ void placeAroundLights(const Scene& scene, const RayTracer& tracer, const Bounds
   };
   std::stable_sort(lights.begin(), lights.end(), [&](uint32_t a, uint32_t b) { return power(a) > power(b); });
   if (lights.size() > kMaxRefinedLights) lights.resize(kMaxRefinedLights);
-  const glm::vec3 ext = space.extent();
   for (uint32_t li : lights) {
     const glm::vec3 c = scene.lights[li].position;
     const float pool = nearestSurface(tracer, c, 64);
     const float h_min = std::isfinite(pool) ? 0.25f * pool : spacing;
     float h = 0.5f * spacing;
     for (int level = 1; level <= kMaxLightLevels && h >= h_min; ++level, h *= 0.5f) {
-      glm::vec3 lo, hi;
-      for (int a = 0; a < 3; ++a) {
-        const float in = std::min(kGridInset * h, 0.25f * ext[a]);
-        lo[a] = space.min[a] + in;
-        hi[a] = space.max[a] - in;
-      }
+      const Bounds box = gridBox(space, h);
       for (int k = -kLightReach; k < kLightReach; ++k)
         for (int j = -kLightReach; j < kLightReach; ++j)
           for (int i = -kLightReach; i < kLightReach; ++i) {
             const glm::vec3 step(float(i) + 0.5f, float(j) + 0.5f, float(k) + 0.5f);
             PlacedProbe p;
-            p.candidate = p.position = glm::clamp(c + h * step, lo, hi);
-            p.spacing = h;
+            p.candidate = p.position = glm::clamp(c + h * step, box.min, box.max);
+            p.spacing = p.box_step = h;
             p.source = ProbeSource::kLight;
             p.origin = li;
             out->push_back(p);
@@ -347,9 +353,10 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
         if (scene.bounds.empty)
           return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
                                         "explicit probe positions"};
+        const Bounds faces = gridBox(scene.space(), spacing);
         PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.space(), spacing), spacing,
                                          settings.adaptive_levels, settings.grid.max_probes,
-                                         ProbeSource::kGrid, 0, &probes));
+                                         ProbeSource::kGrid, 0, &probes, &faces));
       } else {
         std::vector<glm::vec3> grid;
         float used = 0;
@@ -361,7 +368,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
         for (const auto& g : grid) {
           PlacedProbe p;
           p.candidate = p.position = g;
-          p.spacing = used;
+          p.spacing = p.box_step = used;
           probes.push_back(p);
         }
       }
@@ -393,7 +400,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
           const ProbeVolume& vol = scene.volumes[v];
           const float s = vol.spacing > 0 ? vol.spacing : spacing;
           // Adaptive inside a volume too, unless it is flat (a zero scale cannot be inverted).
-          if (settings.adaptive_levels > 0 &&
+          if (settings.adaptive_levels > 0 && settings.adaptive_volumes &&
               std::abs(glm::determinant(glm::mat3(vol.world_from_cube))) > 0)
             PB_RETURN_IF_ERROR(placeAdaptive(scene, volumeBox(vol), s, settings.adaptive_levels,
                                              settings.grid.max_probes, ProbeSource::kVolume,
@@ -409,15 +416,17 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
   }
   if (settings.validity) {
     std::vector<glm::vec3> candidates;
-    std::vector<float> spacings;
+    std::vector<float> spacings, box_steps;
     std::vector<size_t> index;
     for (size_t i = 0; i < probes.size(); ++i)
       if (probes[i].source != ProbeSource::kMarker) {
         candidates.push_back(probes[i].candidate);
         spacings.push_back(probes[i].spacing);
+        box_steps.push_back(probes[i].box_step);
         index.push_back(i);
       }
-    const auto v = validateCandidates(scene, tracer, candidates, spacings, settings.validity_settings);
+    const auto v = validateCandidates(scene, tracer, candidates, spacings, settings.validity_settings,
+                                      scene.space(), box_steps);
     for (size_t k = 0; k < v.size(); ++k) {
       PlacedProbe& p = probes[index[k]];
       p.status = v[k].status;

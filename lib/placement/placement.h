@@ -60,6 +60,7 @@ struct PlacementSettings {
   // passes near, L times, so the finest spacing (near surfaces) is at most the spacing and
   // empty space is 2^L times coarser.
   uint32_t adaptive_levels = 0;
+  bool adaptive_volumes = true;  // the levels apply inside authored volumes too
   // Density around point and spot lights on the scene grid (placeAroundLights), where their
   // 1/r^2 falloff and the pool of light they cast change faster than the grid's spacing.
   bool around_lights = true;
@@ -72,6 +73,9 @@ struct PlacedProbe {
   glm::vec3 candidate{0.0f};
   glm::vec3 position{0.0f};  // after relocation
   float spacing = 0;         // local spacing (0 for markers and given positions)
+  // Scene grid and light lattices: the step whose gridBox over the space its lattice's outer
+  // layer spans, which it stays inside when validity moves it (0: anywhere).
+  float box_step = 0;
   ProbeSource source = ProbeSource::kGrid;
   ProbeStatus status = ProbeStatus::kValid;
   float backface_share = 0;

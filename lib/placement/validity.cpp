@@ -100,6 +100,25 @@ bool belowGroundAt(const Scene& scene, const RayTracer& tracer, const glm::vec3&
 
 }  // namespace
 
+Bounds gridBox(const Bounds& space, float spacing) {
+  Bounds box = space;
+  if (space.empty) return box;
+  const glm::vec3 extent = space.extent();
+  const float longest = std::max({extent.x, extent.y, extent.z});
+  const float flat_step = longest > 0 ? std::min(spacing, longest) : spacing;
+  for (int a = 0; a < 3; ++a) {
+    if (extent[a] == 0.0f) {
+      box.min[a] = space.min[a] - 0.5f * flat_step;
+      box.max[a] = space.min[a] + 0.5f * flat_step;
+      continue;
+    }
+    const float in = std::min(0.25f * spacing, 0.25f * extent[a]);
+    box.min[a] = space.min[a] + in;
+    box.max[a] = box.min[a] + (extent[a] - 2.0f * in);
+  }
+  return box;
+}
+
 float nearestSurface(const RayTracer& tracer, const glm::vec3& p, uint32_t rays) {
   float nearest = INFINITY;
   for (const glm::vec3& d : fibonacciDirections(rays)) {
@@ -117,12 +136,18 @@ bool belowGround(const Scene& scene, const RayTracer& tracer, const glm::vec3& p
 std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
                                           const std::vector<glm::vec3>& candidates,
                                           const std::vector<float>& spacing,
-                                          const ValiditySettings& settings) {
+                                          const ValiditySettings& settings, const Bounds& space,
+                                          const std::vector<float>& box_step) {
   const auto dirs = fibonacciDirections(settings.rays);
   std::vector<Validated> out(candidates.size());
   parallelFor(candidates.size(), 16, [&](size_t begin, size_t end) {
                       for (size_t i = begin; i != end; ++i) {
                         const glm::vec3 p = candidates[i];
+                        const float step = i < box_step.size() ? box_step[i] : 0.0f;
+                        const Bounds box = space.empty || !(step > 0) ? Bounds{} : gridBox(space, step);
+                        auto within = [&](const glm::vec3& q) {
+                          return box.empty ? q : glm::clamp(q, box.min, box.max);
+                        };
                         Probe here = probeRays(scene, tracer, p, dirs);
                         out[i] = {ProbeStatus::kInside, p, here.share};
                         float up_t = 0;
@@ -135,7 +160,7 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                           uint32_t surface = 0;
                           if (surfaceWithin(tracer, p, 1e-3f * spacing[i], &surface)) {
                             const glm::vec3 n = scene.normals[surface];
-                            for (const glm::vec3 q : {p + n * step_past, p - n * step_past})
+                            for (const glm::vec3 q : {within(p + n * step_past), within(p - n * step_past)})
                               if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold &&
                                   !belowGround(scene, tracer, q)) {
                                 out[i].status = ProbeStatus::kRelocated;
@@ -162,7 +187,7 @@ std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& t
                         for (size_t k : order) {
                           const float move = here.backface_t[k] + step_past;
                           if (move > settings.max_move * spacing[i]) break;
-                          const glm::vec3 q = p + here.backface_dir[k] * move;
+                          const glm::vec3 q = within(p + here.backface_dir[k] * move);
                           if (probeRays(scene, tracer, q, dirs).share < settings.backface_threshold &&
                               !belowGround(scene, tracer, q)) {
                             out[i].status = ProbeStatus::kRelocated;

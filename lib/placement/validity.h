@@ -23,6 +23,12 @@ struct ValiditySettings {
   float max_move = 0.45f;            // fraction of the spacing (DDGI: 45% of a cell)
 };
 
+// The box a grid's outer layer spans over `space` at `spacing`: the space inset by a quarter
+// of a cell (a flat axis padded to half a step each side). The inset keeps the outer layer off
+// the bounding walls: at 5% of a cell, the depth maps of probes that close to a wall speckled
+// the wall and cut a sawtooth into a shadow in view.exr.
+Bounds gridBox(const Bounds& space, float spacing);
+
 enum class ProbeStatus : uint8_t {
   kValid,      // kept where it was placed
   kRelocated,  // moved out of geometry
@@ -51,10 +57,15 @@ float backfaceShare(const Scene& scene, const RayTracer& tracer, const glm::vec3
                     uint32_t rays);
 
 // Classifies and relocates every candidate; spacing[i] bounds how far candidate i may move.
-// Deterministic and parallel over candidates.
+// With `space`, candidate i moved out of geometry is clamped into gridBox(space, box_step[i])
+// (0: not clamped), the box its lattice's outer layer spans: one that poked out of that layer
+// would make the hull fan from it to the layer's far corners, and a point just outside would
+// be extrapolated from probes metres away. Deterministic and parallel over candidates.
 std::vector<Validated> validateCandidates(const Scene& scene, const RayTracer& tracer,
                                           const std::vector<glm::vec3>& candidates,
                                           const std::vector<float>& spacing,
-                                          const ValiditySettings& settings);
+                                          const ValiditySettings& settings,
+                                          const Bounds& space = {},
+                                          const std::vector<float>& box_step = {});
 
 }  // namespace probebake
