@@ -34,12 +34,16 @@ SETTINGS = [("preset draft", ["--quality", "draft"]),
 for d in (8, 12, 16, 24):
     for te, mn in ((0.01, 256), (0.03, 128), (0.05, 128), (0.1, 64)):
         SETTINGS.append(("div %d, noise %g" % (d, te),
-                         ["--grid-divisions", str(d), "--target-error", "0", "--noise-target", str(te),
-                          "--min-samples", str(mn), "--max-samples", "16384"]))
+                         ["--grid-divisions", str(d), "--adaptive-levels", "0", "--target-error", "0",
+                          "--noise-target", str(te), "--min-samples", str(mn), "--max-samples", "16384"]))
+for d in (16, 24, 32):
+    SETTINGS.append(("div %d, adaptive 1" % d,
+                     ["--grid-divisions", str(d), "--adaptive-levels", "1", "--target-error", "0",
+                      "--noise-target", "0.05", "--min-samples", "128"]))
 SETTINGS += [("div 8, adaptive 2", ["--grid-divisions", "8", "--adaptive-levels", "2",
                                     "--target-error", "0", "--noise-target", "0.05",
                                     "--min-samples", "128"]),
-             ("div 8, refine 0.05", ["--grid-divisions", "8", "--refine-error", "0.05",
+             ("div 8, refine 0.05", ["--grid-divisions", "8", "--adaptive-levels", "0", "--refine-error", "0.05",
                                      "--target-error", "0", "--noise-target", "0.05",
                                      "--min-samples", "128"])]
 
