@@ -5,6 +5,8 @@ held-out free-air points, against exact irradiance, for many bake settings per s
 
   scripts/chart_end_to_end.py [--probebake BIN] [--out docs/end_to_end] [--scenes a.gltf,...]
 
+(a scene is a bundled scene's name, or any scene's path, baked under no sky.)
+
 For every scene and setting this bakes (2 threads; time = the whole bake's wall time as
 probebake reports it, "baked ... in X s", plus placement and cells), then runs
 `probebake evaluate --count 256 --samples 16384` (the same points for every setting). Settings
@@ -73,7 +75,9 @@ def main():
         a.scenes = ",".join(dict.fromkeys(r["scene"] for r in rows))
     with tempfile.TemporaryDirectory() as tmp:
         for scene in ([] if a.from_csv else a.scenes.split(",")):
-            path, sky = os.path.join(ROOT, "scenes", scene), skies.get(scene, "0,0,0")
+            # A bundled scene by name, or any scene by its path (then under no sky).
+            path = scene if os.sep in scene else os.path.join(ROOT, "scenes", scene)
+            sky = skies.get(scene, "0,0,0")
             for label, args in SETTINGS:
                 out, rep = os.path.join(tmp, "p.bin"), os.path.join(tmp, "r.json")
                 start = time.monotonic()
@@ -122,7 +126,7 @@ def main():
         ax.set_ylim(bottom=0.1)  # a median of 0 (points in a dark room) stays off the chart
         ax.set_xlabel("bake time (s, 2 threads)")
         ax.set_ylabel("end-to-end error, % of the point's peak")
-        ax.set_title(scene)
+        ax.set_title(os.path.basename(scene))
     save_chart(fig, axes[0], a.out, legend_size=7, dpi=110)
     return 0
 

@@ -253,6 +253,14 @@ for img in sphere_atlas view slice_x slice_y slice_z; do
   [ -s "$T/elsewhere/db/$img.png" ] || fail "--png did not write $img.png"
 done
 
+# The default bake itself (octree, target round, cache, SH orders, depth and shadow maps):
+# the same bytes for 1 and 2 threads.
+for t in 1 2; do
+  "$PB" -q "$SRC/scenes/sunlit_object.gltf" --sky 0.3,0.35,0.4 --threads $t -o "$T/default$t.bin" ||
+    fail "default bake ($t threads)"
+done
+cmp -s "$T/default1.bin" "$T/default2.bin" || fail "the default bake differs between 1 and 2 threads"
+
 # --debug-probe and --reference: a probe's irradiance map and an error atlas.
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/e.bin" --samples 16 --debug-dir "$T/de" \
   --debug-probe 7 --reference "$T/a.bin" || fail "debug-probe/reference bake"
