@@ -179,5 +179,51 @@ TEST(Placement, TheHullsFacesAreTheGridsOuterLayersSoAPointOutsideReadsTheProbes
   }
 }
 
+// Feature levels: past the octree's levels, cells split again where two planes meet, while
+// they are larger than an eighth of the smallest object there. A 1.5 m block on a 20 m floor
+// gets probes at half the finest spacing around it; the open floor, a plane alone, does not;
+// nor does a block too big for that spacing to matter to it.
+TEST(Placement, FeatureLevelsRefineAroundASmallObjectButNotTheFloorOrALargeObject) {
+  for (float size : {1.5f, 12.0f}) {
+    SCOPED_TRACE(size);
+    Scene s;
+    s.materials.push_back({});
+    s.beginObject();
+    s.addTriangle({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, 0);
+    s.addTriangle({-10, 0, -10}, {10, 0, 10}, {10, 0, -10}, 0);
+    s.beginObject();
+    addBox(&s, {2.0f, 0.0f, 2.0f}, {2.0f + size, size, 2.0f + size}, 0, false);
+    s.sky = glm::vec3(1.0f);
+    std::unique_ptr<RayTracer> tracer;
+    ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+    PlacementSettings ps;
+    ps.mode = PlacementMode::kGrid;
+    ps.grid.divisions = 24;
+    ps.adaptive_levels = 1;
+    Placement without, with;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &without).isOk());
+    ps.feature_levels = 1;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &with).isOk());
+    const float finest = without.spacing;
+    size_t finer = 0, finer_far = 0;
+    for (const PlacedProbe& p : with.probes) {
+      if (!(p.spacing < 0.75f * finest)) continue;
+      ++finer;
+      // Within two finest cells of the block's bounds.
+      const glm::vec3 lo(2.0f), hi(2.0f + size);
+      const glm::vec3 d = glm::max(glm::vec3(0.0f), glm::max(lo - p.position, p.position - hi));
+      if (std::max(d.x, d.z) > 2.0f * finest) ++finer_far;
+    }
+    if (size < 2) {
+      EXPECT_GT(finer, 50u);
+      EXPECT_GT(with.probes.size(), without.probes.size());
+    } else {
+      EXPECT_EQ(finer, 0u);
+      EXPECT_EQ(with.probes.size(), without.probes.size());
+    }
+    EXPECT_EQ(finer_far, 0u);
+  }
+}
+
 }  // namespace
 }  // namespace probebake

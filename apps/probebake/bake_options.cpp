@@ -34,6 +34,11 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                                 "the quality preset's, on the scene grid only; given, also inside "
                                 "authored volumes)")
                      ->check(CLI::Range(0u, 8u));
+  cl->features = app.add_option("--feature-levels", s.placement.feature_levels,
+                                "grid placement with --adaptive-levels: F more octree levels where "
+                                "surfaces meet (edges, corners, objects on a floor), down to "
+                                "--spacing / 2^F there (default: the quality preset's)")
+                     ->check(CLI::Range(0u, 4u));
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
   cl->samples = app.add_option("--samples", s.bake.samples,
@@ -225,6 +230,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kQualities, cl->quality, &quality);
   const QualityPreset preset = qualityPreset(quality);
   if (cl->divisions->count() == 0) s.placement.grid.divisions = preset.divisions;
+  if (cl->features->count() == 0) s.placement.feature_levels = preset.feature_levels;
   if (cl->adaptive->count() == 0) {
     s.placement.adaptive_levels = preset.adaptive_levels;
     s.placement.adaptive_volumes = false;  // an authored volume's grid stays as authored

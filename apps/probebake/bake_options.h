@@ -25,7 +25,7 @@ struct BakeCommandLine {
   std::string quality = "default", sh_order = "auto";
   CLI::Option* samples = nullptr;
   CLI::Option *target_error = nullptr, *min_samples = nullptr, *max_samples = nullptr,
-              *divisions = nullptr, *visibility = nullptr, *adaptive = nullptr,
+              *divisions = nullptr, *visibility = nullptr, *adaptive = nullptr, *features = nullptr,
               *end_to_end = nullptr;
 };
 

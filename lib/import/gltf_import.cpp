@@ -839,6 +839,7 @@ Status Importer::addMesh(int mesh_index, const glm::mat4& world_from_mesh) {
     return bad(mp, "mesh does not exist");
   const bool flip = glm::determinant(glm::mat3(world_from_mesh)) < 0;
   const auto& mesh = model_.meshes[size_t(mesh_index)];
+  scene_->beginObject();
   static const AttributeRule kPosition{"POSITION", {3}, true, true};
   static const AttributeRule kTexcoord{"TEXCOORD", {2}, true, true};
   static const AttributeRule kColour{"COLOR_0", {3, 4}, false, false};

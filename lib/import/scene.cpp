@@ -16,6 +16,12 @@ void Bounds::extend(const glm::vec3& p) {
   }
 }
 
+void Scene::beginObject() {
+  if (!object_begin.empty() && object_begin.back() == triangles.size()) return;
+  object_begin.push_back(triangles.size());
+  object_bounds.emplace_back();
+}
+
 bool Scene::addTriangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c,
                         uint32_t material, const Corners* corners) {
   for (const glm::vec3* p : {&a, &b, &c})
@@ -41,6 +47,8 @@ bool Scene::addTriangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3&
   bounds.extend(a);
   bounds.extend(b);
   bounds.extend(c);
+  if (object_begin.empty()) beginObject();
+  for (const glm::vec3* p : {&a, &b, &c}) object_bounds.back().extend(*p);
   ++counts.triangles_kept;
   if (material < materials.size() && materials[material].emits()) ++counts.emissive_triangles;
   const Corners none;

@@ -137,12 +137,19 @@ struct Scene {
   glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2 (when there is no map)
   Environment environment;  // replaces `sky` when not empty
   Bounds bounds;        // of the triangles
+  // Objects, for probes at an object's own scale (placement): object i is the triangles from
+  // object_begin[i] to the next object's first (one glTF mesh instance), object_bounds[i]
+  // their bounds. Triangles added before any beginObject() form object 0.
+  std::vector<size_t> object_begin;
+  std::vector<Bounds> object_bounds;
   ImportCounts counts;
 
   // Appends one triangle, dropping (and counting) zero-area and non-finite ones. Returns
   // whether it was kept. `corners` (optional) supplies the stored vertex attributes.
   bool addTriangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, uint32_t material,
                    const Corners* corners = nullptr);
+  // The triangles added from now on form a new object (an empty one is dropped).
+  void beginObject();
   // Albedo and emission at barycentrics (u, v) of a triangle, Embree's convention:
   // p = (1 - u - v) a + u b + v c. Factors x textures x vertex colour.
   SurfacePoint surface(uint32_t triangle, float u, float v) const;

@@ -92,6 +92,7 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "env_rotation=" << formatFloat(settings.env_rotation) << "\n"
     << "validity=" << (validity ? "relocate" : "off") << "\n"
     << "adaptive_levels=" << settings.placement.adaptive_levels << "\n"
+    << "feature_levels=" << settings.placement.feature_levels << "\n"
     << "prune_error=" << formatFloat(pr.prune_error) << "\n"
     << "refine_error=" << formatFloat(pr.refine_error) << "\n"
     << "visibility_resolution=" << settings.visibility_resolution << "\n"

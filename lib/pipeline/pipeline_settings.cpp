@@ -35,11 +35,11 @@ BakeSettings probeBakeSettings(const PipelineSettings& settings) {
 
 QualityPreset qualityPreset(Quality q) {
   switch (q) {
-    case Quality::kDraft: return {8, 0, 0.05f, 64, 2048, 8, 0.0f};
-    case Quality::kDefault: return {24, 1, 0.05f, 128, 8192, 16, 0.10f};
-    case Quality::kFinal: return {32, 1, 0.03f, 256, 16384, 16, 0.06f};
+    case Quality::kDraft: return {8, 0, 0, 0.05f, 64, 2048, 8, 0.0f};
+    case Quality::kDefault: return {24, 1, 1, 0.05f, 128, 8192, 16, 0.10f};
+    case Quality::kFinal: return {32, 1, 1, 0.03f, 256, 16384, 16, 0.06f};
   }
-  return {24, 1, 0.05f, 128, 8192, 16, 0.10f};
+  return {24, 1, 1, 0.05f, 128, 8192, 16, 0.10f};
 }
 namespace {
 

@@ -41,6 +41,7 @@ inline constexpr EnumName<PunctualStorage> kPunctualStorages[] = {{PunctualStora
 struct QualityPreset {
   uint32_t divisions;  // grid cells along the scene's longest axis (the finest, when adaptive)
   uint32_t adaptive_levels;  // octree levels of the scene grid (0: uniform)
+  uint32_t feature_levels;   // and more where planes meet (PlacementSettings::feature_levels)
   float target_error;  // per-probe relative noise target
   uint32_t min_samples, max_samples;
   uint32_t visibility_resolution;  // depth-moment map per probe, texels per side

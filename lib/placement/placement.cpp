@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <tuple>
 #include <unordered_map>
@@ -103,6 +104,7 @@ Status placeVolume(const ProbeVolume& v, float spacing, uint64_t max_probes, uin
 }
 
 using Key = std::tuple<int64_t, int64_t, int64_t>;
+constexpr double kObjectCells = 8;  // feature levels: cells across an object's diagonal
 struct KeyHash {
   size_t operator()(const Key& k) const {
     uint64_t h = uint64_t(std::get<0>(k)) * 0x9E3779B97F4A7C15ull;
@@ -123,26 +125,62 @@ struct KeyHash {
 // of slivers from a few low probes to far corners: 75% error beside a floor).
 Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float spacing,
                      uint32_t levels, uint64_t max_probes, ProbeSource source, uint32_t origin,
-                     std::vector<PlacedProbe>* out, const Bounds* faces = nullptr) {
+                     std::vector<PlacedProbe>* out, const Bounds* faces = nullptr,
+                     uint32_t feature_levels = 0) {
   // The lattice lives in the box's coordinates [0, 1]^3; `length` is each axis in the world.
   const glm::dmat4 box_from_world = glm::inverse(world_from_box);
   glm::dvec3 length;
   for (int a = 0; a < 3; ++a) length[a] = glm::length(glm::dvec3(world_from_box[a]));
   const double coarse = double(spacing) * double(1u << levels);
+  const uint32_t depth = levels + feature_levels;  // the deepest level
   int64_t roots[3];
   glm::dvec3 fine;  // finest cell size per axis, box units
   for (int a = 0; a < 3; ++a) {
     roots[a] = int64_t(std::max(2.0, std::ceil(length[a] / coarse)));
-    fine[a] = 1.0 / double(roots[a] << levels);
+    fine[a] = 1.0 / double(roots[a] << depth);
   }
-  const int64_t res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
+  const int64_t res[3] = {roots[0] << depth, roots[1] << depth, roots[2] << depth};
   if (double(res[0]) * double(res[1]) * double(res[2]) > 1e12)
     return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
                                    " is too fine for the scene; raise the spacing"};
-  // Occupied finest cells, then every coarser level by halving the indices.
-  std::vector<std::unordered_set<Key, KeyHash>> occupied(levels + 1);
+  // Occupied cells at level L and, for the feature levels, the cells at each deeper level
+  // that two planes pass near (an edge, a corner, an object on a floor); then every coarser
+  // level by halving the indices.
+  std::vector<std::unordered_set<Key, KeyHash>> occupied(depth + 1);
+  struct Plane {
+    glm::dvec3 n;
+    double d;
+    bool several;    // another plane passes near the cell too
+    double object;   // the smallest object's diagonal among them (world units)
+  };
+  std::unordered_map<Key, Plane, KeyHash> planes;  // at the deepest level
+  const double flat = 0.125 * std::min({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
   uint64_t marks = 0;
+  // Marks the cells at `level` (cell size `cell`, box units) that the triangle's bounds, grown
+  // by one cell, overlap.
+  auto mark = [&](const glm::dvec3& mn, const glm::dvec3& mx, const glm::dvec3& cell, int64_t n[3],
+                  const std::function<void(const Key&)>& at) -> bool {
+    int64_t i0[3], i1[3];
+    for (int k = 0; k < 3; ++k) {
+      i0[k] = std::clamp<int64_t>(int64_t(std::floor(mn[k] / cell[k])) - 1, 0, n[k] - 1);
+      i1[k] = std::clamp<int64_t>(int64_t(std::floor(mx[k] / cell[k])) + 1, 0, n[k] - 1);
+    }
+    marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
+    if (marks > 200000000ull) return false;
+    for (int64_t z = i0[2]; z <= i1[2]; ++z)
+      for (int64_t y = i0[1]; y <= i1[1]; ++y)
+        for (int64_t x = i0[0]; x <= i1[0]; ++x) at({x, y, z});
+    return true;
+  };
+  const glm::dvec3 base_cell = fine * double(1u << feature_levels);
+  int64_t base_res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
+  int64_t deep_res[3] = {res[0], res[1], res[2]};
+  size_t object = 0;
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    while (object + 1 < scene.object_begin.size() && scene.object_begin[object + 1] <= t) ++object;
+    const double object_size = object < scene.object_bounds.size()
+                                   ? double(glm::length(scene.object_bounds[object].extent()))
+                                   : INFINITY;
     const auto& tri = scene.triangles[t];
     glm::dvec3 mn(INFINITY), mx(-INFINITY);
     for (uint32_t v : {tri.x, tri.y, tri.z}) {
@@ -151,23 +189,50 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
       mx = glm::max(mx, q);
     }
     bool outside = false;
-    for (int k = 0; k < 3; ++k) outside |= mx[k] < -2 * fine[k] || mn[k] > 1 + 2 * fine[k];
+    for (int k = 0; k < 3; ++k) outside |= mx[k] < -2 * base_cell[k] || mn[k] > 1 + 2 * base_cell[k];
     if (outside) continue;  // a volume sees only the geometry inside it
-    int64_t i0[3], i1[3];
-    for (int k = 0; k < 3; ++k) {
-      i0[k] = std::clamp<int64_t>(int64_t(std::floor(mn[k] / fine[k])) - 1, 0, res[k] - 1);
-      i1[k] = std::clamp<int64_t>(int64_t(std::floor(mx[k] / fine[k])) + 1, 0, res[k] - 1);
+    bool ok = mark(mn, mx, base_cell, base_res, [&](const Key& k) { occupied[levels].insert(k); });
+    if (ok && feature_levels > 0) {
+      const glm::dvec3 a(scene.vertices[tri.x]), b(scene.vertices[tri.y]), c(scene.vertices[tri.z]);
+      const glm::dvec3 cr = glm::cross(b - a, c - a);
+      const double area2 = glm::length(cr);
+      if (area2 > 0) {
+        // The plane, one way round (a floor and a block's bottom face on it are one plane).
+        glm::dvec3 n = cr / area2;
+        const int big = std::abs(n.x) >= std::abs(n.y) && std::abs(n.x) >= std::abs(n.z) ? 0
+                        : std::abs(n.y) >= std::abs(n.z)                             ? 1
+                                                                                     : 2;
+        if (n[big] < 0) n = -n;
+        const double d = glm::dot(n, a);
+        ok = mark(mn, mx, fine, deep_res, [&](const Key& k) {
+          auto [it, added] = planes.try_emplace(k, Plane{n, d, false, object_size});
+          Plane& p = it->second;
+          if (added) return;
+          p.object = std::min(p.object, object_size);
+          if (!p.several && (glm::dot(p.n, n) < 0.985 || std::abs(p.d - d) > flat)) p.several = true;
+        });
+      }
     }
-    marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
-    if (marks > 200000000ull)
+    if (!ok)
       return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
                                      " touches too many cells; raise the spacing or lower the levels"};
-    for (int64_t z = i0[2]; z <= i1[2]; ++z)
-      for (int64_t y = i0[1]; y <= i1[1]; ++y)
-        for (int64_t x = i0[0]; x <= i1[0]; ++x) occupied[levels].insert({x, y, z});
   }
+  // A cell at level l < L splits where geometry is near; at L <= l < depth, where planes meet.
   for (uint32_t l = levels; l > 0; --l)
     for (const auto& [x, y, z] : occupied[l]) occupied[l - 1].insert({x >> 1, y >> 1, z >> 1});
+  // Where planes meet, a cell at level l splits while it is larger than 1/kObjectCells of the
+  // smallest object there: probes at the object's own scale, none finer for a large one.
+  occupied[levels].clear();
+  const double fine_size = std::max({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
+  for (const auto& [k, plane] : planes) {
+    if (!plane.several) continue;
+    const auto [x, y, z] = k;
+    for (uint32_t l = depth; l-- > levels;) {
+      const uint32_t up = depth - l;
+      if (fine_size * double(1u << up) > plane.object / kObjectCells)
+        occupied[l].insert({x >> up, y >> up, z >> up});
+    }
+  }
   struct Cell {
     int64_t x, y, z;
     uint32_t level;
@@ -182,13 +247,13 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
         while (!stack.empty()) {
           const Cell c = stack.back();
           stack.pop_back();
-          if (c.level < levels && occupied[c.level].count({c.x, c.y, c.z})) {
+          if (c.level < depth && occupied[c.level].count({c.x, c.y, c.z})) {
             for (int child = 7; child >= 0; --child)  // pushed in reverse: visited 0..7
               stack.push_back({2 * c.x + (child & 1), 2 * c.y + (child >> 1 & 1),
                                2 * c.z + (child >> 2 & 1), c.level + 1});
             continue;
           }
-          const double size = double(1u << (levels - c.level));
+          const double size = double(1u << (depth - c.level));
           glm::dvec3 local;
           int64_t at[3];
           for (int a = 0; a < 3; ++a) {
@@ -356,7 +421,8 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
         const Bounds faces = gridBox(scene.space(), spacing);
         PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.space(), spacing), spacing,
                                          settings.adaptive_levels, settings.grid.max_probes,
-                                         ProbeSource::kGrid, 0, &probes, &faces));
+                                         ProbeSource::kGrid, 0, &probes, &faces,
+                                         settings.feature_levels));
       } else {
         std::vector<glm::vec3> grid;
         float used = 0;

@@ -60,6 +60,10 @@ struct PlacementSettings {
   // passes near, L times, so the finest spacing (near surfaces) is at most the spacing and
   // empty space is 2^L times coarser.
   uint32_t adaptive_levels = 0;
+  // Past those, F more levels on the scene grid where two planes meet (edges, corners, an
+  // object standing on a floor), so that a small object in a large space gets probes at its
+  // own scale without the floor around it getting them too.
+  uint32_t feature_levels = 0;
   bool adaptive_volumes = true;  // the levels apply inside authored volumes too
   // Density around point and spot lights on the scene grid (placeAroundLights), where their
   // 1/r^2 falloff and the pool of light they cast change faster than the grid's spacing.
