@@ -4,14 +4,16 @@
 held-out free-air points, against exact irradiance, for many bake settings per scene.
 
   scripts/chart_end_to_end.py [--probebake BIN] [--out docs/end_to_end] [--scenes a.gltf,...]
+        [--settings REGEX] [--sky R,G,B]
 
-(a scene is a bundled scene's name, or any scene's path, baked under no sky.)
+(a scene is a bundled scene's name, or any scene's path, baked under --sky, default none.)
 
 For every scene and setting this bakes (2 threads; time = the whole bake's wall time as
 probebake reports it, "baked ... in X s", plus placement and cells), then runs
 `probebake evaluate --count 256 --samples 16384` (the same points for every setting). Settings
 sweep grid divisions, adaptive levels, probe refinement and the per-probe noise target and
-sample range; the three quality presets are marked. Error: the per-point max of
+sample range (the octree rows with one feature level, as the presets); the three quality
+presets are marked. Error: the per-point max of
 |E_file - E_exact| / peak over 26 normals x RGB, median and p95 over points, and the RMS over
 all values. The Pareto front (time against p95) is drawn per scene. Writes OUT.csv and, with
 matplotlib, OUT.png.
@@ -20,6 +22,7 @@ import argparse
 import csv
 import json
 import os
+import re
 import subprocess
 import tempfile
 import time
@@ -40,7 +43,8 @@ for d in (8, 12, 16, 24):
                           "--noise-target", str(te), "--min-samples", str(mn), "--max-samples", "16384"]))
 for d in (16, 24, 32):
     SETTINGS.append(("div %d, adaptive 1" % d,
-                     ["--grid-divisions", str(d), "--adaptive-levels", "1", "--target-error", "0",
+                     ["--grid-divisions", str(d), "--adaptive-levels", "1", "--feature-levels", "1",
+                      "--target-error", "0",
                       "--noise-target", "0.05", "--min-samples", "128"]))
 SETTINGS += [("div 8, adaptive 2", ["--grid-divisions", "8", "--adaptive-levels", "2",
                                     "--target-error", "0", "--noise-target", "0.05",
@@ -64,6 +68,10 @@ def main():
     ap.add_argument("--probebake", default=os.path.join(ROOT, "build", "apps", "probebake"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "end_to_end"))
     ap.add_argument("--scenes", default=",".join(s for s, _ in SCENES))
+    ap.add_argument("--sky", default="0,0,0", help="sky radiance r,g,b of a scene given by path")
+    ap.add_argument("--settings", default=None,
+                    help="only the settings whose label matches this regular expression "
+                         "(for a large scene)")
     ap.add_argument("--from-csv", action="store_true", help="only redraw OUT.png from OUT.csv")
     a = ap.parse_args()
     skies = dict(SCENES)
@@ -77,8 +85,10 @@ def main():
         for scene in ([] if a.from_csv else a.scenes.split(",")):
             # A bundled scene by name, or any scene by its path (then under no sky).
             path = scene if os.sep in scene else os.path.join(ROOT, "scenes", scene)
-            sky = skies.get(scene, "0,0,0")
+            sky = skies.get(scene, a.sky)
             for label, args in SETTINGS:
+                if a.settings and not re.search(a.settings, label):
+                    continue
                 out, rep = os.path.join(tmp, "p.bin"), os.path.join(tmp, "r.json")
                 start = time.monotonic()
                 subprocess.run([a.probebake, "-q", path, "-o", out, "--sky", sky, "--threads", "2",
