@@ -72,6 +72,9 @@ TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
   const RadianceCacheStats& st = c.cache->stats();
   EXPECT_GT(st.cells, 1000u);
   EXPECT_GT(st.passes, 20u);  // rho = 0.8 needs many bounces
+  // Every gather inside hits a wall the cache has cells for (the pipeline's auto mode drops a
+  // cache that loses more than 2% of its reads).
+  EXPECT_LT(st.lost_reads, 1e-3f);
   const CellMean d = innerMean(c.cache->direct(), c.cache->direct());
   const CellMean r = innerMean(c.cache->rest(), c.cache->direct());
   const double l = le / (1 - rho);

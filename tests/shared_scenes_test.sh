@@ -41,5 +41,12 @@ check flight-helmet-bevy/FlightHelmet.gltf "94722 0 0 0 0"
 check zdm2-multiroom-godot/zdm2.glb "58772 0 0 0 0"
 check living-room-godot/living_room.glb "5088 0 0 0 0"
 check truck-town-webp-godot/town_model.gltf "30477 0 0 0 0"
+# zdm2 (white, lit by the sky through openings): the radiance cache's gathers find no cell for
+# 15% of their hits, the light of every bounce after them is missing, so auto takes full paths
+# (with the cache the default file was 10.7% RMS off at held-out points, without it 0.97%).
+"$PB" "$SHARED/scenes/zdm2-multiroom-godot/zdm2.glb" --sky 1,1,1 --target-error 0 \
+  -o "$T/z.bin" 2>"$T/z.err" || { echo "FAIL: zdm2 did not bake"; fails=$((fails + 1)); }
+grep -q "radiance cache: off (auto: .* of its gathers found no cell" "$T/z.err" ||
+  { echo "FAIL: zdm2's auto radiance cache stayed on: $(grep 'radiance cache' "$T/z.err")"; fails=$((fails + 1)); }
 finish "shared scenes"
 

@@ -305,7 +305,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   std::vector<glm::vec3> pass_rest(cells, glm::vec3(0.0f));
   cache->direct_.assign(cells, glm::vec3(0.0f));
   cache->rest_.assign(cells, glm::vec3(0.0f));
-  std::atomic<uint64_t> rays{0};
+  std::atomic<uint64_t> rays{0}, reads{0}, misses{0};
   std::vector<double> totals;
   double ratio = 0, reliable = 0;  // warm-up: effective albedo, last increment above noise
   uint32_t since_reliable = 0;
@@ -319,7 +319,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
         std::max<uint32_t>(1, accumulating ? settings.rays_per_pass : settings.warmup_rays);
     const bool sample_direct = accumulating || pass < 2;
     parallelFor(cells, 64, [&](size_t begin, size_t end) {
-      uint64_t local = 0;
+      uint64_t local = 0, local_reads = 0, local_misses = 0;
       const PathContext c = context(&local);
       for (size_t ci = begin; ci != end; ++ci) {
         Rng rng(mix64(settings.seed * 0x9e3779b97f4a7c15ULL + pass), ci);
@@ -352,12 +352,18 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
           if (sample_direct && (front || m.double_sided) && m.emits())
             direct += sp.emission * (emitterHitWeight(c, pdf, hit.triangle, a.p, x, n) * float(kPi));
           glm::vec3 d, l;
-          if (cache->lookup(x, ns, &d, &l)) rest += sp.albedo * (d + l);
+          ++local_reads;
+          if (cache->lookup(x, ns, &d, &l))
+            rest += sp.albedo * (d + l);
+          else
+            ++local_misses;
         }
         direct_sum[ci] += glm::dvec3(direct);
         pass_rest[ci] = rest / float(rays_per_pass);
       }
       rays += local;
+      reads += local_reads;
+      misses += local_misses;
     });
     // The next pass's input: direct averaged over all passes, rest from this pass (warm-up)
     // or averaged over the accumulation passes.
@@ -414,6 +420,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   }
   cache->stats_.passes = totals.size() + (accumulated > 0 ? accumulated - 1 : 0);
   cache->stats_.rays = rays.load();
+  cache->stats_.lost_reads = reads.load() > 0 ? float(double(misses.load()) / double(reads.load())) : 0.0f;
   *out = std::move(cache);
   return Status::ok();
 }

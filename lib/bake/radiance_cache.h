@@ -62,6 +62,9 @@ struct RadianceCacheStats {
   uint64_t cells = 0, anchors = 0, passes = 0, rays = 0;
   float cell_size = 0;      // scene units
   float tail_estimate = 0;  // the estimated missing fraction when warm-up ended
+  // Of the gather rays that hit a surface, the share that found no cell there (or none the
+  // hit sees): the light they would bring is missing from the cache.
+  float lost_reads = 0;
 };
 
 // The rays a cache over `scene` is expected to trace (its cells, about two per cell face of

@@ -192,6 +192,8 @@ RadianceCacheMode resolveCacheMode(const PipelineSettings& settings, const Scene
              : RadianceCacheMode::kOff;
 }
 
+constexpr float kMaxLostCacheReads = 0.02f;
+
 // The radiance cache the probes' paths share, when the bake uses one (*cache stays null
 // otherwise). `probes` is the whole set's count, so every shard of a plan decides alike.
 Status cacheStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
@@ -212,8 +214,22 @@ Status cacheStage(const PipelineSettings& settings, const Scene& scene, const Ra
   slice->cache = (*cache)->stats();
   slice->cache_seconds = secondsSince(start);
   const RadianceCacheStats& st = slice->cache;
+  // Light a cache cannot hold: where its gathers hit surfaces it has no cell for (or none the
+  // hit sees), that light is missing from every bounce after. Auto then takes full paths: in
+  // zdm2 (white, lit through openings) 14.9% of the reads were lost and the probes came out up
+  // to 4x dark (end-to-end 10.7% RMS against 0.97% with full paths); the bundled and shared
+  // rooms lose at most 0.5%.
+  if (settings.radiance_cache == RadianceCacheMode::kAuto && st.lost_reads > kMaxLostCacheReads) {
+    reporter.stage("radiance cache: off (auto: " + std::to_string(100.0 * st.lost_reads).substr(0, 4) +
+                   "% of its gathers found no cell, more than " +
+                   std::to_string(100.0 * kMaxLostCacheReads).substr(0, 3) + "%)");
+    cache->reset();
+    slice->cache_mode = RadianceCacheMode::kOff;
+    return Status::ok();
+  }
   reporter.stage("radiance cache: " + std::to_string(st.cells) + " cells, " +
-                 std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays in " +
+                 std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays (" +
+                 std::to_string(100.0 * st.lost_reads).substr(0, 4) + "% of reads lost) in " +
                  std::to_string(slice->cache_seconds).substr(0, 5) + " s");
   return Status::ok();
 }
