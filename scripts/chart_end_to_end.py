@@ -83,8 +83,10 @@ def main():
         a.scenes = ",".join(dict.fromkeys(r["scene"] for r in rows))
     with tempfile.TemporaryDirectory() as tmp:
         for scene in ([] if a.from_csv else a.scenes.split(",")):
-            # A bundled scene by name, or any scene by its path (then under no sky).
+            # A bundled scene by name, or any scene by its path (then under --sky), recorded by
+            # its file name: the CSV names no machine's paths.
             path = scene if os.sep in scene else os.path.join(ROOT, "scenes", scene)
+            name = os.path.basename(scene)
             sky = skies.get(scene, a.sky)
             for label, args in SETTINGS:
                 if a.settings and not re.search(a.settings, label):
@@ -98,7 +100,7 @@ def main():
                     [a.probebake, "evaluate", "-q", out, path, "--sky", sky, "--count", "256",
                      "--samples", "16384", "--json", "-"], capture_output=True, text=True,
                     check=True).stdout)
-                rows.append({"scene": scene, "setting": label, "seconds": seconds,
+                rows.append({"scene": name, "setting": label, "seconds": seconds,
                              "probes": json.load(open(rep))["probes"]["count"],
                              "bytes": os.path.getsize(out), "rms": e["rms"],
                              "median": e["per_point_max"]["median"], "p95": e["per_point_max"]["p95"],
@@ -106,7 +108,7 @@ def main():
                              "interpolation": e["split_rms"]["interpolation"],
                              "leak": e["split_rms"]["leak"]})
                 print("%-18s %-22s %7.2f s %6d probes  rms %.2f%%  median %.2f%%  p95 %.2f%%" % (
-                    scene, label, seconds, rows[-1]["probes"], 100 * e["rms"],
+                    name, label, seconds, rows[-1]["probes"], 100 * e["rms"],
                     100 * rows[-1]["median"], 100 * rows[-1]["p95"]), flush=True)
     if not a.from_csv:
         write_csv(a.out + ".csv", rows)
@@ -114,7 +116,7 @@ def main():
     if plt is None:
         print("matplotlib missing: wrote %s.csv only" % a.out)
         return 0
-    scenes = a.scenes.split(",")
+    scenes = [os.path.basename(s) for s in a.scenes.split(",")]
     fig, axes = plt.subplots(1, len(scenes), figsize=(5.5 * len(scenes), 4.5), squeeze=False)
     for ax, scene in zip(axes[0], scenes):
         rs = [r for r in rows if r["scene"] == scene]
@@ -136,7 +138,7 @@ def main():
         ax.set_ylim(bottom=0.1)  # a median of 0 (points in a dark room) stays off the chart
         ax.set_xlabel("bake time (s, 2 threads)")
         ax.set_ylabel("end-to-end error, % of the point's peak")
-        ax.set_title(os.path.basename(scene))
+        ax.set_title(scene)
     save_chart(fig, axes[0], a.out, legend_size=7, dpi=110)
     return 0
 

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <string>
 #include <tuple>
 #include <unordered_map>
@@ -143,10 +142,10 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   if (double(res[0]) * double(res[1]) * double(res[2]) > 1e12)
     return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
                                    " is too fine for the scene; raise the spacing"};
-  // Occupied cells at level L and, for the feature levels, the cells at each deeper level
-  // that two planes pass near (an edge, a corner, an object on a floor); then every coarser
-  // level by halving the indices.
-  std::vector<std::unordered_set<Key, KeyHash>> occupied(depth + 1);
+  // split[l]: the cells at level l that split. Below L, those geometry passes near (marked at
+  // level L, then halved up); from L on, those where two planes meet (marked at the deepest
+  // level, an edge, a corner, an object on a floor).
+  std::vector<std::unordered_set<Key, KeyHash>> split(depth);
   struct Plane {
     glm::dvec3 n;
     double d;
@@ -156,10 +155,10 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   std::unordered_map<Key, Plane, KeyHash> planes;  // at the deepest level
   const double flat = 0.125 * std::min({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
   uint64_t marks = 0;
-  // Marks the cells at `level` (cell size `cell`, box units) that the triangle's bounds, grown
+  // Visits the cells of size `cell` (box units; n per axis) that the triangle's bounds, grown
   // by one cell, overlap.
-  auto mark = [&](const glm::dvec3& mn, const glm::dvec3& mx, const glm::dvec3& cell, int64_t n[3],
-                  const std::function<void(const Key&)>& at) -> bool {
+  auto mark = [&](const glm::dvec3& mn, const glm::dvec3& mx, const glm::dvec3& cell,
+                  const int64_t* n, auto&& at) -> bool {
     int64_t i0[3], i1[3];
     for (int k = 0; k < 3; ++k) {
       i0[k] = std::clamp<int64_t>(int64_t(std::floor(mn[k] / cell[k])) - 1, 0, n[k] - 1);
@@ -173,8 +172,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
     return true;
   };
   const glm::dvec3 base_cell = fine * double(1u << feature_levels);
-  int64_t base_res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
-  int64_t deep_res[3] = {res[0], res[1], res[2]};
+  const int64_t base_res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
   size_t object = 0;
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
     while (object + 1 < scene.object_begin.size() && scene.object_begin[object + 1] <= t) ++object;
@@ -191,7 +189,9 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
     bool outside = false;
     for (int k = 0; k < 3; ++k) outside |= mx[k] < -2 * base_cell[k] || mn[k] > 1 + 2 * base_cell[k];
     if (outside) continue;  // a volume sees only the geometry inside it
-    bool ok = mark(mn, mx, base_cell, base_res, [&](const Key& k) { occupied[levels].insert(k); });
+    bool ok = mark(mn, mx, base_cell, base_res, [&](const Key& k) {
+      if (levels > 0) split[levels - 1].insert({std::get<0>(k) >> 1, std::get<1>(k) >> 1, std::get<2>(k) >> 1});
+    });
     if (ok && feature_levels > 0) {
       const glm::dvec3 a(scene.vertices[tri.x]), b(scene.vertices[tri.y]), c(scene.vertices[tri.z]);
       const glm::dvec3 cr = glm::cross(b - a, c - a);
@@ -204,7 +204,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
                                                                                      : 2;
         if (n[big] < 0) n = -n;
         const double d = glm::dot(n, a);
-        ok = mark(mn, mx, fine, deep_res, [&](const Key& k) {
+        ok = mark(mn, mx, fine, res, [&](const Key& k) {
           auto [it, added] = planes.try_emplace(k, Plane{n, d, false, object_size});
           Plane& p = it->second;
           if (added) return;
@@ -217,12 +217,10 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
       return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
                                      " touches too many cells; raise the spacing or lower the levels"};
   }
-  // A cell at level l < L splits where geometry is near; at L <= l < depth, where planes meet.
-  for (uint32_t l = levels; l > 0; --l)
-    for (const auto& [x, y, z] : occupied[l]) occupied[l - 1].insert({x >> 1, y >> 1, z >> 1});
+  for (uint32_t l = levels; l-- > 1;)
+    for (const auto& [x, y, z] : split[l]) split[l - 1].insert({x >> 1, y >> 1, z >> 1});
   // Where planes meet, a cell at level l splits while it is larger than 1/kObjectCells of the
   // smallest object there: probes at the object's own scale, none finer for a large one.
-  occupied[levels].clear();
   const double fine_size = std::max({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
   for (const auto& [k, plane] : planes) {
     if (!plane.several) continue;
@@ -230,7 +228,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
     for (uint32_t l = depth; l-- > levels;) {
       const uint32_t up = depth - l;
       if (fine_size * double(1u << up) > plane.object / kObjectCells)
-        occupied[l].insert({x >> up, y >> up, z >> up});
+        split[l].insert({x >> up, y >> up, z >> up});
     }
   }
   struct Cell {
@@ -247,7 +245,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
         while (!stack.empty()) {
           const Cell c = stack.back();
           stack.pop_back();
-          if (c.level < depth && occupied[c.level].count({c.x, c.y, c.z})) {
+          if (c.level < depth && split[c.level].count({c.x, c.y, c.z})) {
             for (int child = 7; child >= 0; --child)  // pushed in reverse: visited 0..7
               stack.push_back({2 * c.x + (child & 1), 2 * c.y + (child >> 1 & 1),
                                2 * c.z + (child >> 2 & 1), c.level + 1});
