@@ -90,6 +90,31 @@ TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
   EXPECT_FALSE(c.cache->lookup({5, 5, 5}, {0, 1, 0}, &direct, &rest));
 }
 
+TEST(RadianceCache, AClutteredFurnaceLosesNoLightWhereReadsFail) {
+  // The furnace filled with a lattice of small cubes (each a closed furnace of its own), far
+  // smaller than a cell: many gathers hit a cube face whose cell's representative sits on
+  // another cube behind it, so the read fails its visibility test. Those reads go on for
+  // further bounces instead of bringing no light; the closed form still holds. Without the
+  // continuation 24.7% of its reads were lost and the rest came out 0.56 of pi rho L.
+  const float rho = 0.8f, le = 0.2f;
+  Scene s = furnace(rho, le);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 6; ++k) {
+        const glm::vec3 lo = glm::vec3(-0.85f) + 0.3f * glm::vec3(i, j, k);
+        testing::addBox(&s, lo, lo + glm::vec3(0.06f), 0, false);
+      }
+  RadianceCacheSettings coarse;
+  coarse.resolution = 8;  // cells of 0.25 m: several cubes each
+  const Cached c = buildCache(s, coarse);
+  const RadianceCacheStats& st = c.cache->stats();
+  EXPECT_GT(st.continued_reads, 0.02f);  // the test has teeth: reads do fail
+  EXPECT_LT(st.lost_reads, 1e-3f);
+  const CellMean r = innerMean(c.cache->rest(), c.cache->direct());
+  const double l = le / (1 - rho);
+  EXPECT_NEAR(r.mean, kPi * rho * l, 5e-3 * kPi * rho * l + kSigmas * r.se);
+}
+
 TEST(RadianceCache, IsTheSameBytesForAnyThreadCount) {
   const Scene s = testing::cornellLikeBox();
   std::vector<glm::vec3> direct[2], rest[2];

@@ -41,12 +41,18 @@ check flight-helmet-bevy/FlightHelmet.gltf "94722 0 0 0 0"
 check zdm2-multiroom-godot/zdm2.glb "58772 0 0 0 0"
 check living-room-godot/living_room.glb "5088 0 0 0 0"
 check truck-town-webp-godot/town_model.gltf "30477 0 0 0 0"
-# zdm2 (white, lit by the sky through openings): the radiance cache's gathers find no cell for
-# 15% of their hits, the light of every bounce after them is missing, so auto takes full paths
-# (with the cache the default file was 10.7% RMS off at held-out points, without it 0.97%).
+# zdm2 (white, lit by the sky through openings, 58k triangles of brushwork): 15% of the
+# radiance cache's gathers hit a point that cannot read its cell (none of the cell's groups is
+# seen from there). Those reads go on as paths; before they did, they brought no light and the
+# default file came out 10.7% RMS dark at held-out points. Now the cache stays on, loses
+# almost nothing, and the default file is as good as with full paths (0.97% RMS).
 "$PB" "$SHARED/scenes/zdm2-multiroom-godot/zdm2.glb" --sky 1,1,1 --target-error 0 \
   -o "$T/z.bin" 2>"$T/z.err" || { echo "FAIL: zdm2 did not bake"; fails=$((fails + 1)); }
-grep -q "radiance cache: off (auto: .* of its gathers found no cell" "$T/z.err" ||
-  { echo "FAIL: zdm2's auto radiance cache stayed on: $(grep 'radiance cache' "$T/z.err")"; fails=$((fails + 1)); }
+grep -q "radiance cache: [0-9]* cells, .*% of reads continued, 0\.[0-9]*% lost" "$T/z.err" ||
+  { echo "FAIL: zdm2's radiance cache: $(grep 'radiance cache' "$T/z.err")"; fails=$((fails + 1)); }
+"$PB" evaluate "$T/z.bin" "$SHARED/scenes/zdm2-multiroom-godot/zdm2.glb" --sky 1,1,1 \
+  --count 128 --json "$T/z.json" >/dev/null 2>&1 || { echo "FAIL: zdm2 evaluate"; fails=$((fails + 1)); }
+python3 -c "import json,sys; r=json.load(open('$T/z.json'))['rms']; print('zdm2 end-to-end RMS', r)
+sys.exit(0 if r < 0.02 else 1)" || { echo "FAIL: zdm2's default file is over 2% RMS"; fails=$((fails + 1)); }
 finish "shared scenes"
 

@@ -160,6 +160,80 @@ float cellSize(const Scene& scene, const RadianceCacheSettings& settings) {
   return scene.scale() / float(std::max<uint32_t>(1, settings.resolution));
 }
 
+// A gather ray's hit: where, which side, what is there.
+struct Vertex {
+  glm::vec3 x, n, ns;  // point, geometric normal, the side's normal (towards the ray's origin)
+  SurfacePoint sp;
+  bool emits;          // emits towards the ray's origin
+};
+
+Vertex vertexAt(const Scene& scene, const glm::vec3& origin, const glm::vec3& dir, const Hit& hit) {
+  Vertex v;
+  v.x = origin + hit.t * dir;
+  v.n = scene.normals[hit.triangle];
+  const bool front = glm::dot(v.n, dir) < 0.0f;
+  v.ns = front ? v.n : -v.n;
+  const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
+  v.sp = scene.surface(hit.triangle, hit.u, hit.v);
+  v.emits = (front || m.double_sided) && m.emits();
+  return v;
+}
+
+struct Gathered {
+  glm::vec3 rest{0.0f};
+  uint32_t continued = 0, lost = 0;
+};
+
+// The light reflected at a gather ray's hit v towards the anchor (x pi: an irradiance
+// estimate), its emission aside: albedo x the cache there. Where the cache cannot be read
+// (no cell, or none the point sees: behind a chair leg from its cell's representative) the
+// ray goes on as a path, each bounce a surface's next-event estimate and one cosine ray, until
+// a read succeeds or Russian roulette (after kRouletteAfter bounces) or the bake's bounce cap
+// ends it, so the light is not lost (on shared zdm2 15% of reads were, and the cache came
+// out 10.7% RMS dark end to end). Only the cap loses light: those reads count as lost.
+constexpr uint32_t kRouletteAfter = 3;
+
+Gathered gatherAt(const RadianceCache& cache, const PathContext& c, Vertex v,
+                  const SampleDims& dims, const glm::vec3& sky_irradiance) {
+  Gathered out;
+  glm::vec3 throughput(1.0f);
+  for (uint32_t bounce = 0;; ++bounce) {
+    glm::vec3 d, l;
+    if (cache.lookup(v.x, v.ns, &d, &l)) {
+      out.rest += throughput * v.sp.albedo * (d + l);
+      return out;
+    }
+    if (bounce + 1 >= c.settings.max_bounces) {
+      ++out.lost;
+      return out;
+    }
+    out.continued = 1;
+    throughput *= v.sp.albedo;
+    const float survive = std::min(1.0f, std::max({throughput.x, throughput.y, throughput.z}));
+    if (!(survive > 0)) return out;
+    if (bounce >= kRouletteAfter) {
+      if (dims(kDimBounce + 8) >= survive) return out;
+      throughput /= survive;
+    }
+    const glm::vec3 p = v.x + offsetAt(c, v.x) * v.ns;
+    addDirectLight(c, p, v.ns, dims, kDimBounce, true, throughput, &out.rest);
+    const glm::vec3 dir = cosineHemisphere(dims(kDimBounce + 6), dims(kDimBounce + 7), v.ns);
+    const float pdf = std::max(0.0f, glm::dot(dir, v.ns)) * kInvPiF;
+    Hit hit;
+    ++*c.rays;
+    if (!c.tracer.intersect(p, dir, 0.0f, INFINITY, &hit)) {
+      out.rest += throughput * (c.env ? c.env->radiance(dir) * (environmentHitWeight(c, pdf, dir) * float(kPi))
+                                      : sky_irradiance);
+      return out;
+    }
+    v = vertexAt(c.scene, p, dir, hit);
+    if (v.emits)
+      out.rest += throughput * v.sp.emission *
+                  (emitterHitWeight(c, pdf, hit.triangle, p, v.x, v.n) * float(kPi));
+  }
+}
+
+
 }  // namespace
 
 uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings) {
@@ -305,7 +379,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   std::vector<glm::vec3> pass_rest(cells, glm::vec3(0.0f));
   cache->direct_.assign(cells, glm::vec3(0.0f));
   cache->rest_.assign(cells, glm::vec3(0.0f));
-  std::atomic<uint64_t> rays{0}, reads{0}, misses{0};
+  std::atomic<uint64_t> rays{0}, reads{0}, misses{0}, continued{0};
   std::vector<double> totals;
   double ratio = 0, reliable = 0;  // warm-up: effective albedo, last increment above noise
   uint32_t since_reliable = 0;
@@ -319,7 +393,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
         std::max<uint32_t>(1, accumulating ? settings.rays_per_pass : settings.warmup_rays);
     const bool sample_direct = accumulating || pass < 2;
     parallelFor(cells, 64, [&](size_t begin, size_t end) {
-      uint64_t local = 0, local_reads = 0, local_misses = 0;
+      uint64_t local = 0, local_reads = 0, local_misses = 0, local_continued = 0;
       const PathContext c = context(&local);
       for (size_t ci = begin; ci != end; ++ci) {
         Rng rng(mix64(settings.seed * 0x9e3779b97f4a7c15ULL + pass), ci);
@@ -343,20 +417,15 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
               rest += sky_irradiance;
             continue;
           }
-          const glm::vec3& n = scene.normals[hit.triangle];
-          const glm::vec3 x = a.p + hit.t * dir;
-          const bool front = glm::dot(n, dir) < 0.0f;
-          const glm::vec3 ns = front ? n : -n;
-          const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
-          const SurfacePoint sp = scene.surface(hit.triangle, hit.u, hit.v);
-          if (sample_direct && (front || m.double_sided) && m.emits())
-            direct += sp.emission * (emitterHitWeight(c, pdf, hit.triangle, a.p, x, n) * float(kPi));
-          glm::vec3 d, l;
           ++local_reads;
-          if (cache->lookup(x, ns, &d, &l))
-            rest += sp.albedo * (d + l);
-          else
-            ++local_misses;
+          const Vertex first_hit = vertexAt(scene, a.p, dir, hit);
+          if (sample_direct && first_hit.emits)
+            direct += first_hit.sp.emission *
+                      (emitterHitWeight(c, pdf, hit.triangle, a.p, first_hit.x, first_hit.n) * float(kPi));
+          const Gathered g = gatherAt(*cache, c, first_hit, dims, sky_irradiance);
+          rest += g.rest;
+          local_continued += g.continued;
+          local_misses += g.lost;
         }
         direct_sum[ci] += glm::dvec3(direct);
         pass_rest[ci] = rest / float(rays_per_pass);
@@ -364,6 +433,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
       rays += local;
       reads += local_reads;
       misses += local_misses;
+      continued += local_continued;
     });
     // The next pass's input: direct averaged over all passes, rest from this pass (warm-up)
     // or averaged over the accumulation passes.
@@ -420,7 +490,9 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   }
   cache->stats_.passes = totals.size() + (accumulated > 0 ? accumulated - 1 : 0);
   cache->stats_.rays = rays.load();
-  cache->stats_.lost_reads = reads.load() > 0 ? float(double(misses.load()) / double(reads.load())) : 0.0f;
+  const auto share = [&](uint64_t n) { return reads.load() > 0 ? float(double(n) / double(reads.load())) : 0.0f; };
+  cache->stats_.lost_reads = share(misses.load());
+  cache->stats_.continued_reads = share(continued.load());
   *out = std::move(cache);
   return Status::ok();
 }

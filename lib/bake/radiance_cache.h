@@ -63,8 +63,10 @@ struct RadianceCacheStats {
   float cell_size = 0;      // scene units
   float tail_estimate = 0;  // the estimated missing fraction when warm-up ended
   // Of the gather rays that hit a surface, the share that found no cell there (or none the
-  // hit sees): the light they would bring is missing from the cache.
+  // hit sees) within the bounces a read goes on for: the light they would bring is missing.
   float lost_reads = 0;
+  // Of those, the share that found none at first and went on to further bounces.
+  float continued_reads = 0;
 };
 
 // The rays a cache over `scene` is expected to trace (its cells, about two per cell face of

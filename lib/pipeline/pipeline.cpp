@@ -214,11 +214,10 @@ Status cacheStage(const PipelineSettings& settings, const Scene& scene, const Ra
   slice->cache = (*cache)->stats();
   slice->cache_seconds = secondsSince(start);
   const RadianceCacheStats& st = slice->cache;
-  // Light a cache cannot hold: where its gathers hit surfaces it has no cell for (or none the
-  // hit sees), that light is missing from every bounce after. Auto then takes full paths: in
-  // zdm2 (white, lit through openings) 14.9% of the reads were lost and the probes came out up
-  // to 4x dark (end-to-end 10.7% RMS against 0.97% with full paths); the bundled and shared
-  // rooms lose at most 0.5%.
+  // Light a cache cannot hold: a gather whose hit reads no cell goes on as a path, and only
+  // one the bounce cap ends is lost, missing from every bounce after. Auto takes full paths if
+  // more than 2% are (a safety net: since reads go on, no scene measured loses more than
+  // 0.05%; before, zdm2 lost 14.9% and its probes came out up to 4x dark).
   if (settings.radiance_cache == RadianceCacheMode::kAuto && st.lost_reads > kMaxLostCacheReads) {
     reporter.stage("radiance cache: off (auto: " + std::to_string(100.0 * st.lost_reads).substr(0, 4) +
                    "% of its gathers found no cell, more than " +
@@ -229,7 +228,8 @@ Status cacheStage(const PipelineSettings& settings, const Scene& scene, const Ra
   }
   reporter.stage("radiance cache: " + std::to_string(st.cells) + " cells, " +
                  std::to_string(st.passes) + " passes, " + std::to_string(st.rays) + " rays (" +
-                 std::to_string(100.0 * st.lost_reads).substr(0, 4) + "% of reads lost) in " +
+                 std::to_string(100.0 * st.continued_reads).substr(0, 4) + "% of reads continued, " +
+                 std::to_string(100.0 * st.lost_reads).substr(0, 4) + "% lost) in " +
                  std::to_string(slice->cache_seconds).substr(0, 5) + " s");
   return Status::ok();
 }
