@@ -13,8 +13,8 @@ L2 SH for n = +-X, +-Y, +-Z, and compares with the reference's `irradiance_6dir_
 Error per probe and axis: |E_ours - E_ref| / E_ref,max(probe) per channel, where
 E_ref,max(probe) is the probe's largest reference irradiance (so a dark axis does not turn a
 tiny absolute error into a huge relative one); also reported: the plain per-axis relative error
-where E_ref > 5% of the probe's maximum. The CSV (--csv) has every probe, axis and channel. Exit 0 always (a report, not a test); 77 when the
-reference folder is absent.
+where E_ref > 5% of the probe's maximum. The CSV (--csv) has every probe, axis and channel. Exit 0 (a report), or 1 over --fail-rms or
+--fail-max or when no case ran; 77 when neither the reference folder nor an own reference is there.
 """
 import argparse
 import json
@@ -59,7 +59,8 @@ def cases(reference):
 
 def own_cases():
     """The references this repository made with the same Cycles tool (tests/reference/
-    NAME.cycles.json, their scenes in scenes/): absolute paths, so they need no reference
+    NAME.cycles.json; the scene named relative to the repository, in scenes/ or in the team's
+    shared folder beside it, skipped when absent): absolute paths, so they need no reference
     folder."""
     out = []
     folder = os.path.join(ROOT, "tests", "reference")
@@ -68,7 +69,11 @@ def own_cases():
             continue
         ref = json.load(open(os.path.join(folder, name)))
         case = name[:-len(".cycles.json")]
-        out.append((os.path.join(ROOT, "scenes", case + ".gltf"),
+        scene = os.path.normpath(os.path.join(ROOT, ref["scene"]))
+        if not os.path.exists(scene):
+            print("%s: skipped, its scene %s is absent" % (case, ref["scene"]), file=sys.stderr)
+            continue
+        out.append((scene,
                     os.path.join(folder, case + ".probes.json"), os.path.join(folder, name),
                     ",".join(str(v) for v in ref["background"]), case))
     return out
@@ -90,6 +95,10 @@ def main():
                          "against Cycles' exact irradiance there: the end-to-end error at points "
                          "the baker was not given (implies --exact)")
     ap.add_argument("--only", default=None, help="only the cases whose name contains this")
+    ap.add_argument("--fail-rms", type=float, default=None,
+                    help="exit 1 when a case's RMS err/max exceeds this (a fraction: 0.02)")
+    ap.add_argument("--fail-max", type=float, default=None,
+                    help="exit 1 when a case's max err/max exceeds this (a fraction: 0.06)")
     ap.add_argument("extra", nargs="*", help="extra probebake arguments (after --)")
     a = ap.parse_args()
     own = own_cases()
@@ -152,14 +161,24 @@ def main():
     # single-sided face as emitting from its front only (README "Conventions"), so that case
     # measures the convention, not the estimator.
     same_convention = [r for r in rows if "single_sided" not in r["case"]]
+    failed = []
     for case, rs in list(by.items()) + [("ALL", rows), ("ALL but single-sided", same_convention)]:
         em = [r["err_over_max"] for r in rs]
         rel = [r["rel_err"] for r in rs if not math.isnan(r["rel_err"])]
         probes = len({(r["case"], r["probe"]) for r in rs})
+        rms, worst = math.sqrt(sum(x * x for x in em) / len(em)), max(abs(x) for x in em)
         print("| %s | %d | %.3f%% | %.3f%% | %.3f%% |" % (
-            case, probes, 100 * math.sqrt(sum(x * x for x in em) / len(em)),
-            100 * max(abs(x) for x in em),
+            case, probes, 100 * rms, 100 * worst,
             100 * math.sqrt(sum(x * x for x in rel) / max(1, len(rel)))))
+        over = (a.fail_rms is not None and rms > a.fail_rms) or (a.fail_max is not None and worst > a.fail_max)
+        if over and "single_sided" not in case and case != "ALL":  # the convention, not a failure
+            failed.append(case)
+    if failed:
+        print("FAIL: over --fail-rms %s / --fail-max %s: %s" % (a.fail_rms, a.fail_max, ", ".join(failed)))
+        return 1
+    if not rows:
+        print("no case ran")
+        return 1
     return 0
 
 

@@ -83,6 +83,15 @@ add_test(NAME python_reader
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_reader_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_reader PROPERTIES SKIP_RETURN_CODE 77)
 
+# The end-to-end target against Cycles: default bakes of the scenes with a Cycles reference
+# (tests/reference: the bundled open sky and sunlit object; with the team's shared folder also
+# FlightHelmet and shared/reference), read at the reference points as an engine does: RMS
+# <= 2% and max <= 6% of each point's peak (README "What an engine shows").
+add_test(NAME cycles_end_to_end
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/compare_reference.py --end-to-end
+          --probebake $<TARGET_FILE:probebake> --fail-rms 0.02 --fail-max 0.06)
+set_tests_properties(cycles_end_to_end PROPERTIES SKIP_RETURN_CODE 77)
+
 add_test(NAME shared_scenes
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shared_scenes_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(shared_scenes PROPERTIES SKIP_RETURN_CODE 77)

@@ -100,6 +100,15 @@ bool Scene::hasCutouts() const {
   return false;
 }
 
+namespace {
+// Under the sky, around a small object, dynamic objects pass within a hand's reach of it:
+// points 4-30 cm from the shared FlightHelmet (72 cm tall, no floor) lay outside a sixteenth's
+// margin (4.5 cm) and came out up to 26% dark, the hull's edge probes' light extrapolated
+// (tests/reference/flight_helmet: 5.1% RMS, 26% max end to end; with this margin 0.73%, 2.0%).
+// glTF's unit is the metre.
+constexpr float kOpenMargin = 0.25f;
+}  // namespace
+
 Bounds Scene::space() const {
   Bounds b = bounds;
   if (b.empty) return b;
@@ -121,9 +130,10 @@ Bounds Scene::space() const {
     if (l.type == PunctualLight::Type::kDirectional && l.intensity != glm::vec3(0.0f))
       lit_from_outside = true;
   if (lit_from_outside) {
-    b.min.x -= margin, b.max.x += margin;
-    b.min.z -= margin, b.max.z += margin;
-    b.max.y += margin;
+    const float open = std::max(margin, kOpenMargin);
+    b.min.x -= open, b.max.x += open;
+    b.min.z -= open, b.max.z += open;
+    b.max.y += open;
   }
   return b;
 }

@@ -162,8 +162,8 @@ struct Scene {
   // the triangles' bounds with the point and spot lights in them; an axis thinner than a
   // sixteenth of the longest grown to that (a floor upwards only: things stand on it); and
   // where light comes from outside (a sky, an environment map, a sun), a margin of a
-  // sixteenth of the longest extent on every side but the bottom, so the air around an
-  // object under the sky is inside the probes' hull. It depends on the scene alone, so
+  // sixteenth of the longest extent, at least 25 cm, on every side but the bottom, so the air
+  // around an object under the sky is inside the probes' hull. It depends on the scene alone, so
   // held-out points are the same for any bake settings. Empty for a scene without triangles.
   Bounds space() const;
 };
