@@ -315,10 +315,15 @@ expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/re
 [ -e "$T/report2.json" ] && fail "a failed bake wrote its report"
 
 # Interrupted: SIGINT during a long bake exits 130 and writes nothing.
+# The signal goes once the bake has begun (its "bake:" stage line): a background job of a
+# script starts with SIGINT ignored until probebake installs its handler, so on a loaded
+# machine a signal sent after a fixed second could be lost and the bake run on for hours.
 "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/int.bin" --samples 200000 --threads 1 2>"$T/int.err" &
 pid=$!
-sleep 1
+for _ in $(seq 600); do grep -q "^probebake: bake:" "$T/int.err" && break; sleep 0.1; done
 kill -INT $pid
+for _ in $(seq 600); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+kill -0 $pid 2>/dev/null && { kill -9 $pid; fail "SIGINT did not stop the bake within 60 s"; }
 wait $pid
 rc=$?
 [ $rc -eq 130 ] || fail "SIGINT -> exit $rc, expected 130"
