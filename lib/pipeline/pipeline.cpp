@@ -304,8 +304,8 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
 
 // The end-to-end target: measurement rounds that add probes where the error misses it.
 Status targetStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                   DepthMomentCache& moment_cache, Reporter& reporter, ProbeSet* probes,
-                   Cells* cells, PipelineResult* result) {
+                   DepthMomentCache& moment_cache, const RadianceCache* built, Reporter& reporter,
+                   ProbeSet* probes, Cells* cells, PipelineResult* result) {
   if (!(settings.end_to_end_target > 0)) return Status::ok();
   TargetSettings t;
   t.target = settings.end_to_end_target;
@@ -316,17 +316,21 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.punctual_lobes = settings.storesLobes();
   t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
-  // The probes a round adds are baked as the others were, through the same radiance cache
-  // (built again here: the same scene and seed give the same cache, and a merge of shards
-  // has none in memory). With full paths instead, an added probe in the shared furnace came
-  // out 3.5% dark at the noise target where its cached neighbours were within 0.3%.
+  // The probes a round adds are baked as the others were, through the same radiance cache:
+  // the one the bake built, or (a merge of shards has none in memory) built again here, the
+  // same bytes from the same scene and seed. With full paths instead, an added probe in the
+  // shared furnace came out 3.5% dark at the noise target where its cached neighbours were
+  // within 0.3%.
   BakeSettings bake = probeBakeSettings(settings);
   std::unique_ptr<RadianceCache> cache;
   if (result->cache_mode != RadianceCacheMode::kOff) {
-    RadianceCacheSettings cs = settings.cache;
-    cs.seed = bake.seed;
-    PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, bake, cs, &cache));
-    bake.cache = cache.get();
+    if (!built) {
+      RadianceCacheSettings cs = settings.cache;
+      cs.seed = bake.seed;
+      PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, bake, cs, &cache));
+      built = cache.get();
+    }
+    bake.cache = built;
     bake.cache_depth = result->cache_mode == RadianceCacheMode::kHit ? 0 : 1;
   }
   PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, bake, t, reporter, probes, cells,
@@ -464,8 +468,9 @@ void startFromPlan(const BakePlan& plan, ProbeSet* probes, PipelineResult* resul
 // priority, target rounds, SH orders, depth maps of added probes, deringing, evaluation) and
 // the scene view.
 Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
-                  std::vector<BakedSlice> slices, Clock::time_point start, Reporter& reporter,
-                  BakeOutputs* out, PipelineResult* result) {
+                  std::vector<BakedSlice> slices, const RadianceCache* cache,
+                  Clock::time_point start, Reporter& reporter, BakeOutputs* out,
+                  PipelineResult* result) {
   const Scene& scene = p.scene;
   const RayTracer& tracer = *p.tracer;
   ProbeSet& probes = p.probes;
@@ -497,7 +502,8 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
                                      &cells, result));
     PB_RETURN_IF_ERROR(checkFinalSet(settings, p.in, probes));
   }
-  PB_RETURN_IF_ERROR(targetStage(settings, scene, tracer, moments, reporter, &probes, &cells, result));
+  PB_RETURN_IF_ERROR(
+      targetStage(settings, scene, tracer, moments, cache, reporter, &probes, &cells, result));
   markStage(result, "priority and target rounds");
   result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
 
@@ -632,6 +638,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
   Placed placed;
   BakePlan plan;
   std::vector<BakedSlice> slices;
+  std::unique_ptr<RadianceCache> cache;  // the bake's, for the target rounds (null: none built)
   if (!settings.checkpoint_dir.empty()) {
     PB_RETURN_IF_ERROR(checkpointedSlices(settings, placed, reporter, result, &plan, &slices));
     markStage(result, "bake and depth maps (checkpointed slices)");
@@ -640,7 +647,6 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan));
     BakedSlice all;
     all.end = placed.probes.size();
-    std::unique_ptr<RadianceCache> cache;
     PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.size(),
                                   reporter, &cache, &all));
     markStage(result, "radiance cache");
@@ -650,8 +656,8 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     slices.push_back(std::move(all));
   }
   result->cells = plan.cell_report;
-  return mergeStage(settings, placed, std::move(plan.cells), std::move(slices), start, reporter, out,
-                    result);
+  return mergeStage(settings, placed, std::move(plan.cells), std::move(slices), cache.get(), start,
+                    reporter, out, result);
 }
 
 Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* plan,
@@ -745,8 +751,8 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
   startFromPlan(plan, &placed.probes, result);
   BakeOutputs out;
   markStage(result, "import");
-  PB_RETURN_IF_ERROR(mergeStage(settings, placed, std::move(plan.cells), std::move(shards), start,
-                                reporter, &out, result));
+  PB_RETURN_IF_ERROR(mergeStage(settings, placed, std::move(plan.cells), std::move(shards),
+                                nullptr, start, reporter, &out, result));
   return writeOutputs(settings, std::move(out), reporter, result);
 }
 
