@@ -78,9 +78,9 @@ ShOrderErrors shOrderErrors(const ProbeBake& b, const std::vector<glm::vec3>& no
     auto lobes = [&](int order) {
       return punctualResidual(b.lobes.data(), with_lobes ? b.lobes.size() : 0, order, n.x, n.y, n.z);
     };
-    auto plus = [](std::array<float, 3> e, const std::array<double, 3>& r) {
-      for (int c = 0; c < 3; ++c) e[size_t(c)] = float(double(e[size_t(c)]) + r[size_t(c)]);
-      return e;
+    auto plus = [](std::array<float, 3> v, const std::array<double, 3>& r) {
+      for (int c = 0; c < 3; ++c) v[size_t(c)] = float(double(v[size_t(c)]) + r[size_t(c)]);
+      return v;
     };
     const auto r2 = lobes(kShOrderL2), r4 = lobes(kShOrder4), r6 = lobes(kShOrder6);
     const auto l2 = plus(irradianceFromRadianceSh(b.radiance_sh, n.x, n.y, n.z), r2);

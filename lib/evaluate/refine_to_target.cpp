@@ -59,15 +59,23 @@ Bounds boxOf(const std::vector<glm::vec3>& probes) {
 }  // namespace
 
 Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes,
-                      const TargetSettings& settings, ProbeFile* file) {
+                      const TargetSettings& settings, const Cells* cells, ProbeFile* file) {
   Visibility moments;
   if (settings.visibility_resolution > 0 && settings.moment_cache)
     moments = settings.moment_cache->of(probes.positions);
   else if (settings.visibility_resolution > 0)
     moments = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
                                   visibilityDistance(scene));
-  PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(),
-                                        settings.visibility_resolution > 0 ? &moments : nullptr, file));
+  const Visibility* visibility = settings.visibility_resolution > 0 ? &moments : nullptr;
+  if (cells) {
+    *file = ProbeFile{};
+    for (const auto& p : probes.positions) file->positions.push_back({p.x, p.y, p.z});
+    file->radiance_sh = probes.radianceSh();
+    if (visibility) file->visibility = *visibility;
+    file->cells = *cells;
+  } else {
+    PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(), visibility, file));
+  }
   for (const auto& b : probes.baked) file->stats.push_back(b.stats);
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
              settings.punctual_lobes, &file->sh_order, &file->sh_high);
@@ -88,9 +96,12 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
   e2e.samples = settings.samples;
   bool added_any = false;
   const Bounds box = boxOf(probes->positions);
+  ProbeFile file;
   for (uint32_t round = 0; round < settings.rounds; ++round) {
-    ProbeFile file;
-    PB_RETURN_IF_ERROR(measurableFile(scene, tracer, *probes, settings, &file));
+    // The first round measures the set as it came, whose cells are built; later rounds build
+    // their own, and the last one's are the final set's (a last round only measures).
+    PB_RETURN_IF_ERROR(
+        measurableFile(scene, tracer, *probes, settings, round == 0 ? cells : nullptr, &file));
     e2e.seed = kRoundSeed + round;
     const std::vector<glm::vec3> points = heldOutPoints(scene, tracer, settings.points, e2e.seed);
     if (points.empty()) break;
@@ -142,9 +153,8 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
     reporter.stage(line);
     if (last) break;
   }
-  if (!added_any) return Status::ok();
-  CellReport report;
-  return buildCells(probes->positions, cells, &report);
+  if (added_any) *cells = std::move(file.cells);
+  return Status::ok();
 }
 
 }  // namespace probebake

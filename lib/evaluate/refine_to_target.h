@@ -40,11 +40,13 @@ struct TargetRound {
   size_t added = 0;
 };
 
-// The probes' file as the run time will read it: cells, depth maps, SH orders and bands.
+// The probes' file as the run time will read it: cells (`cells` when given: the set's own,
+// else built), depth maps, SH orders and bands.
 Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes,
-                      const TargetSettings& settings, ProbeFile* file);
+                      const TargetSettings& settings, const Cells* cells, ProbeFile* file);
 
-// Rounds until the target is met or the rounds are used up; cells are rebuilt for the final set.
+// Rounds until the target is met or the rounds are used up; `cells` (the set's on entry) end
+// as the final set's.
 Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                       const TargetSettings& settings, Reporter& reporter, ProbeSet* probes,
                       Cells* cells, std::vector<TargetRound>* rounds);
