@@ -3,10 +3,12 @@
 // Tolerances are multiples of the estimator's own standard error (fixed seeds).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "bake/bake.h"
 #include "bake/lights.h"
+#include "cells/tetrahedralize.h"
 #include "core/parallel.h"
 #include "bake/sh_order.h"
 #include "bake/shadow_map.h"
@@ -492,11 +494,21 @@ TEST(EndToEndTarget, RoundsAddProbesWhereTheTargetIsMissedAndAreDeterministic) {
     ASSERT_TRUE(bakeProbes(s, *tracer, probes->positions, bake, quiet, &probes->baked, nullptr).isOk());
     probes->records.assign(probes->size(), 0);
     Cells cells;
+    CellReport report;
+    ASSERT_TRUE(buildCells(probes->positions, &cells, &report).isOk());
+    const size_t before = cells.vertices.size();
     ASSERT_TRUE(refineToTarget(s, *tracer, bake, t, quiet, probes, &cells, rounds).isOk());
-    // Cells are rebuilt only when probes were added (the caller's stay valid otherwise).
+    // The cells end as the final set's: every probe is a vertex of one, added ones too.
     size_t added = 0;
     for (const auto& r : *rounds) added += r.added;
-    EXPECT_EQ(cells.vertices.empty(), added == 0);
+    std::vector<bool> used(probes->size(), false);
+    for (const auto& cell : cells.vertices)
+      for (uint32_t v : cell) {
+        ASSERT_LT(size_t(v), probes->size());
+        used[v] = true;
+      }
+    EXPECT_EQ(std::count(used.begin(), used.end(), false), 0);
+    if (added == 0) EXPECT_EQ(cells.vertices.size(), before);
   };
   ProbeSet a, b;
   std::vector<TargetRound> ra, rb;
