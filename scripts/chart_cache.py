@@ -103,7 +103,9 @@ def main():
                     out = os.path.join(tmp, "p.bin")
                     r = run([a.probebake, scene_path, "-o", out, "--positions", pos, "--sky", sky,
                              "--samples", str(n), "--sh-order", "2", "--visibility-resolution", "0",
-                             "--threads", "2"] + args)
+                             # against Cycles' L2 projection: L2 only, punctual lights in the SH
+                             # (exact lobes, the default since format 1.2, read 6% off it)
+                             "--punctual", "sh", "--threads", "2"] + args)
                     secs = float(re.search(r"baked \d+ probes in ([0-9.eE+-]+) s", r.stderr).group(1))
                     ours = axis_irradiance(a.probebake, out, ref_points)
                     sq = []
