@@ -233,7 +233,6 @@ Gathered gatherAt(const RadianceCache& cache, const PathContext& c, Vertex v,
   }
 }
 
-
 }  // namespace
 
 uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings) {

@@ -66,16 +66,9 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
   else if (settings.visibility_resolution > 0)
     moments = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
                                   visibilityDistance(scene));
-  const Visibility* visibility = settings.visibility_resolution > 0 ? &moments : nullptr;
-  if (cells) {
-    *file = ProbeFile{};
-    for (const auto& p : probes.positions) file->positions.push_back({p.x, p.y, p.z});
-    file->radiance_sh = probes.radianceSh();
-    if (visibility) file->visibility = *visibility;
-    file->cells = *cells;
-  } else {
-    PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(), visibility, file));
-  }
+  PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(),
+                                        settings.visibility_resolution > 0 ? &moments : nullptr,
+                                        file, cells));
   for (const auto& b : probes.baked) file->stats.push_back(b.stats);
   shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
              settings.punctual_lobes, &file->sh_order, &file->sh_high);

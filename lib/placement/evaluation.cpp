@@ -47,11 +47,15 @@ ErrorSummary summarize(std::vector<double> e) {
 }
 
 Status interpolatableFile(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
-                          const Visibility* visibility, ProbeFile* file) {
+                          const Visibility* visibility, ProbeFile* file, const Cells* cells) {
   *file = ProbeFile{};
   for (const auto& p : positions) file->positions.push_back({p.x, p.y, p.z});
   file->radiance_sh = sh;
   if (visibility) file->visibility = *visibility;
+  if (cells) {
+    file->cells = *cells;
+    return Status::ok();
+  }
   CellReport report;
   return buildCells(positions, &file->cells, &report);
 }

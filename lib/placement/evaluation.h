@@ -30,9 +30,11 @@ struct ErrorSummary {
 };
 ErrorSummary summarize(std::vector<double> errors);
 
-// A probe file that can be interpolated: positions, SH, optional depth moments, fresh cells.
+// A probe file that can be interpolated: positions, SH, optional depth moments, and `cells`
+// when given (the positions' own), else fresh ones.
 Status interpolatableFile(const std::vector<glm::vec3>& positions, const std::vector<ShRgb>& sh,
-                          const Visibility* visibility, ProbeFile* file);
+                          const Visibility* visibility, ProbeFile* file,
+                          const Cells* cells = nullptr);
 
 // The difference at each checkpoint between the interpolation through `file` (visibility
 // weighted when the file has depth moments, as the run time does) and `want`.
