@@ -294,8 +294,12 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       sum[i] += contrib[i];
       sum_sq[i] += contrib[i] * contrib[i];
     }
+    double lum[kShCoefficients];
+    for (int i = 0; i < kShCoefficients; ++i)
+      lum[i] = luminance(contrib[i * 3], contrib[i * 3 + 1], contrib[i * 3 + 2]);
     for (int a = 0; a < 6; ++a) {
-      const double e = axisLuminance(axis_basis[a], contrib);
+      double e = 0;
+      for (int i = 0; i < kShCoefficients; ++i) e += axis_basis[a][i] * lum[i];
       e_sum[a] += e;
       e_sq[a] += e * e;
     }

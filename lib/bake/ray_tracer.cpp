@@ -3,15 +3,26 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <string>
 
 #include "core/parallel.h"
 #include "core/sampling.h"
 
 namespace probebake {
+
+namespace {
+struct RecordedRay {
+  glm::vec3 origin, dir;
+  float t_near, t_far;
+  bool occluded;
+};
+}  // namespace
 
 struct RayTracer::Impl {
   RTCDevice device = nullptr;
@@ -21,6 +32,25 @@ struct RayTracer::Impl {
   // the filter); triangle[g][primID] is the Scene's triangle index.
   std::vector<uint32_t> triangle[2];
   const Scene* source = nullptr;
+  // The benchmark's ray log (startRecording): one vector per thread, found through a
+  // thread-local pointer tagged with the recording's generation.
+  std::atomic<bool> recording{false};
+  uint64_t generation = 0;
+  std::mutex log_mutex;
+  std::vector<std::unique_ptr<std::vector<RecordedRay>>> logs;
+  void record(const RecordedRay& r) {
+    thread_local const Impl* owner = nullptr;
+    thread_local uint64_t owner_generation = 0;
+    thread_local std::vector<RecordedRay>* log = nullptr;
+    if (owner != this || owner_generation != generation) {
+      const std::lock_guard<std::mutex> lock(log_mutex);
+      logs.push_back(std::make_unique<std::vector<RecordedRay>>());
+      log = logs.back().get();
+      owner = this;
+      owner_generation = generation;
+    }
+    log->push_back(r);
+  }
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -178,6 +208,7 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
 bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far,
                           Hit* hit) const {
   if (!validRay(o, d, t_near, t_far)) return false;
+  if (impl_->recording.load(std::memory_order_relaxed)) impl_->record({o, d, t_near, t_far, false});
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh{};
@@ -196,6 +227,7 @@ bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, 
 bool RayTracer::occluded(const glm::vec3& o, const glm::vec3& d, float t_near,
                          float t_far) const {
   if (!validRay(o, d, t_near, t_far)) return false;
+  if (impl_->recording.load(std::memory_order_relaxed)) impl_->record({o, d, t_near, t_far, true});
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay r = makeRay(o, d, t_near, t_far);
@@ -227,6 +259,54 @@ uint64_t RayTracer::rawIntersect(const std::vector<glm::vec3>& origins, uint32_t
         }
         return hits;
       });
+}
+
+void RayTracer::startRecording() {
+  const std::lock_guard<std::mutex> lock(impl_->log_mutex);
+  impl_->logs.clear();
+  ++impl_->generation;
+  impl_->recording = true;
+}
+
+void RayTracer::stopRecording() { impl_->recording = false; }
+
+uint64_t RayTracer::replayRecorded(uint64_t* rays) const {
+  constexpr size_t kChunk = 4096;
+  struct Chunk {
+    const RecordedRay* begin;
+    size_t count;
+  };
+  std::vector<Chunk> chunks;
+  uint64_t total = 0;
+  for (const auto& log : impl_->logs) {
+    for (size_t i = 0; i < log->size(); i += kChunk)
+      chunks.push_back({log->data() + i, std::min(kChunk, log->size() - i)});
+    total += log->size();
+  }
+  *rays = total;
+  RTCScene scene = impl_->scene;
+  return parallelSum(chunks.size(), 1, [&](size_t begin, size_t end) {
+    uint64_t hits = 0;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (size_t c = begin; c != end; ++c) {
+      for (size_t k = 0; k < chunks[c].count; ++k) {
+        const RecordedRay& r = chunks[c].begin[k];
+        if (r.occluded) {
+          RTCRay ray = makeRay(r.origin, r.dir, r.t_near, r.t_far);
+          rtcOccluded1(scene, &ctx, &ray);
+          hits += ray.tfar < 0;
+        } else {
+          RTCRayHit rh{};
+          rh.ray = makeRay(r.origin, r.dir, r.t_near, r.t_far);
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(scene, &ctx, &rh);
+          hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+        }
+      }
+    }
+    return hits;
+  });
 }
 
 }  // namespace probebake

@@ -50,6 +50,16 @@ class RayTracer {
   uint64_t rawIntersect(const std::vector<glm::vec3>& origins, uint32_t rays_per_origin,
                         uint64_t seed) const;
 
+  // Benchmark baseline on the bake's own rays: between startRecording() and stopRecording()
+  // every valid ray through intersect() and occluded() is logged, per thread, in order.
+  // replayRecorded() then traces exactly those rays again (rtcIntersect1 or rtcOccluded1,
+  // nothing else), each thread's log in order, split into chunks run in parallel; it returns
+  // the number of hits and sets *rays to the number traced. Off by default: one untaken
+  // branch per ray.
+  void startRecording();
+  void stopRecording();
+  uint64_t replayRecorded(uint64_t* rays) const;
+
   struct Impl;  // Embree handles; defined in ray_tracer.cpp
 
  private:
