@@ -29,6 +29,7 @@ add_library(probebake_lib STATIC
   # bake/: ray tracer, light sampling, path tracing into SH, depth moments, deringing
   bake/bake.cpp
   bake/next_event.cpp
+  bake/path.cpp
   bake/radiance_cache.cpp
   bake/dering.cpp
   bake/lights.cpp

@@ -7,6 +7,7 @@
 
 #include "bake/lights.h"
 #include "bake/next_event.h"
+#include "bake/path.h"
 #include "bake/radiance_cache.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
@@ -108,78 +109,6 @@ class HighBandTally {
  private:
   SampleMoments moments_;  // [k * 3 + channel]; empty when off
 };
-
-// Radiance arriving at `origin` from direction `dir` (cd/m^2), excluding punctual lights seen
-// directly from the origin. `dir_pdf` is the density with which `dir` was chosen (for MIS with
-// emitter sampling at the origin). *first_emission receives the part emitted by the first
-// surface hit itself.
-glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir, float dir_pdf,
-                           const SampleDims& u, glm::vec3* first_emission) {
-  glm::vec3 radiance(0.0f), throughput(1.0f);
-  *first_emission = glm::vec3(0.0f);
-  for (uint32_t depth = 0;; ++depth) {
-    const uint32_t dim = kDimBounce + depth * kDimsPerBounce;
-    Hit hit;
-    ++*c.rays;
-    if (!c.tracer.intersect(origin, dir, 0.0f, INFINITY, &hit)) {
-      if (c.env) {
-        const float w = environmentHitWeight(c, dir_pdf, dir);
-        const glm::vec3 l = c.env->radiance(dir) * w;
-        radiance += throughput * l;
-        if (depth == 0) *first_emission = l;  // surfaces get it by their own env sampling
-      } else {
-        radiance += throughput * c.scene.sky;
-      }
-      break;
-    }
-    const Material& m = c.scene.materials[c.scene.triangle_material[hit.triangle]];
-    const glm::vec3& n = c.scene.normals[hit.triangle];
-    const glm::vec3 x = origin + hit.t * dir;
-    const bool front = glm::dot(n, dir) < 0.0f;
-    const SurfacePoint sp = c.scene.surface(hit.triangle, hit.u, hit.v);
-    if ((front || m.double_sided) && m.emits()) {
-      const float w = emitterHitWeight(c, dir_pdf, hit.triangle, origin, x, n);
-      radiance += throughput * sp.emission * w;
-      if (depth == 0) *first_emission = sp.emission * w;
-    }
-    if (depth + 1 >= c.settings.max_bounces && !c.feedback_mode) break;
-    // Both faces scatter: continue on the side the ray arrived from.
-    const glm::vec3 ns = front ? n : -n;
-    const glm::vec3 p = x + offsetAt(c, x) * ns;
-    const glm::vec3 f = sp.albedo * kInvPiF;  // Lambertian BRDF
-    const bool reflects = f.x > 0 || f.y > 0 || f.z > 0;
-    if (c.settings.cache && depth == c.settings.cache_depth) {
-      glm::vec3 direct, rest;
-      if (!reflects) break;
-      if (c.settings.cache->lookup(x, ns, &direct, &rest)) {
-        radiance += throughput * f * (direct + rest);
-        break;
-      }
-    }
-    // Next-event estimation: punctual lights, then one emitter sample.
-    if (reflects) addDirectLight(c, p, ns, u, dim, true, throughput * f, &radiance);
-    if (c.feedback_mode) {
-      // End here: indirect light at x from the previous pass's probes.
-      if (c.feedback && reflects) {
-        const CellWeights w = c.feedback->locate({p.x, p.y, p.z}, *c.feedback_hint, false);
-        *c.feedback_hint = w.cell;
-        const auto e = irradianceFromRadianceSh(c.feedback->interpolate(w), ns.x, ns.y, ns.z);
-        radiance += throughput * f * glm::max(glm::vec3(e[0], e[1], e[2]), glm::vec3(0.0f));
-      }
-      break;
-    }
-    throughput *= sp.albedo;
-    if (depth + 1 >= c.settings.roulette_depth) {
-      const float q = std::min(0.95f, std::max({throughput.x, throughput.y, throughput.z}));
-      if (!(q > 0.0f) || u(dim + 8) >= q) break;
-      throughput /= q;
-    }
-    origin = p;
-    dir = cosineHemisphere(u(dim + 6), u(dim + 7), ns);
-    dir_pdf = std::max(0.0f, glm::dot(dir, ns)) * kInvPiF;
-  }
-  return radiance;
-}
 
 ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t probe_id) {
   Rng rng = probeStream(c.settings.seed, probe_id);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "bake/next_event.h"
+#include "bake/path.h"
 #include "core/parallel.h"
 #include "probebake/constants.h"
 
@@ -160,79 +161,6 @@ float cellSize(const Scene& scene, const RadianceCacheSettings& settings) {
   return scene.scale() / float(std::max<uint32_t>(1, settings.resolution));
 }
 
-// A gather ray's hit: where, which side, what is there.
-struct Vertex {
-  glm::vec3 x, n, ns;  // point, geometric normal, the side's normal (towards the ray's origin)
-  SurfacePoint sp;
-  bool emits;          // emits towards the ray's origin
-};
-
-Vertex vertexAt(const Scene& scene, const glm::vec3& origin, const glm::vec3& dir, const Hit& hit) {
-  Vertex v;
-  v.x = origin + hit.t * dir;
-  v.n = scene.normals[hit.triangle];
-  const bool front = glm::dot(v.n, dir) < 0.0f;
-  v.ns = front ? v.n : -v.n;
-  const Material& m = scene.materials[scene.triangle_material[hit.triangle]];
-  v.sp = scene.surface(hit.triangle, hit.u, hit.v);
-  v.emits = (front || m.double_sided) && m.emits();
-  return v;
-}
-
-struct Gathered {
-  glm::vec3 rest{0.0f};
-  uint32_t continued = 0, lost = 0;
-};
-
-// The light reflected at a gather ray's hit v towards the anchor (x pi: an irradiance
-// estimate), its emission aside: albedo x the cache there. Where the cache cannot be read
-// (no cell, or none the point sees: behind a chair leg from its cell's representative) the
-// ray goes on as a path, each bounce a surface's next-event estimate and one cosine ray, until
-// a read succeeds or Russian roulette (after kRouletteAfter bounces) or the bake's bounce cap
-// ends it, so the light is not lost (on shared zdm2 15% of reads were, and the cache came
-// out 10.7% RMS dark end to end). Only the cap loses light: those reads count as lost.
-constexpr uint32_t kRouletteAfter = 3;
-
-Gathered gatherAt(const RadianceCache& cache, const PathContext& c, Vertex v,
-                  const SampleDims& dims, const glm::vec3& sky_irradiance) {
-  Gathered out;
-  glm::vec3 throughput(1.0f);
-  for (uint32_t bounce = 0;; ++bounce) {
-    glm::vec3 d, l;
-    if (cache.lookup(v.x, v.ns, &d, &l)) {
-      out.rest += throughput * v.sp.albedo * (d + l);
-      return out;
-    }
-    if (bounce + 1 >= c.settings.max_bounces) {
-      ++out.lost;
-      return out;
-    }
-    out.continued = 1;
-    throughput *= v.sp.albedo;
-    const float survive = std::min(1.0f, std::max({throughput.x, throughput.y, throughput.z}));
-    if (!(survive > 0)) return out;
-    if (bounce >= kRouletteAfter) {
-      if (dims(kDimBounce + 8) >= survive) return out;
-      throughput /= survive;
-    }
-    const glm::vec3 p = v.x + offsetAt(c, v.x) * v.ns;
-    addDirectLight(c, p, v.ns, dims, kDimBounce, true, throughput, &out.rest);
-    const glm::vec3 dir = cosineHemisphere(dims(kDimBounce + 6), dims(kDimBounce + 7), v.ns);
-    const float pdf = std::max(0.0f, glm::dot(dir, v.ns)) * kInvPiF;
-    Hit hit;
-    ++*c.rays;
-    if (!c.tracer.intersect(p, dir, 0.0f, INFINITY, &hit)) {
-      out.rest += throughput * (c.env ? c.env->radiance(dir) * (environmentHitWeight(c, pdf, dir) * float(kPi))
-                                      : sky_irradiance);
-      return out;
-    }
-    v = vertexAt(c.scene, p, dir, hit);
-    if (v.emits)
-      out.rest += throughput * v.sp.emission *
-                  (emitterHitWeight(c, pdf, hit.triangle, p, v.x, v.n) * float(kPi));
-  }
-}
-
 }  // namespace
 
 uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings) {
@@ -267,6 +195,8 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   if (!scene.environment.empty()) env = std::make_unique<EnvironmentSampler>(scene.environment);
   BakeSettings light_settings = bake;
   light_settings.estimator = Estimator::kMis;  // the cache always samples lights, with MIS
+  light_settings.cache = cache.get();          // each pass reads the previous one's values
+  light_settings.cache_depth = 0;
   const auto context = [&](uint64_t* rays) {
     return PathContext{scene, tracer, emitters, 1e-7f * scene.scale(), light_settings,
                        !emitters.empty(), rays, env.get(), nullptr, false, nullptr};
@@ -384,7 +314,6 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   uint32_t since_reliable = 0;
   bool accumulating = false;
   uint32_t accumulated = 0;
-  const glm::vec3 sky_irradiance = env ? glm::vec3(0.0f) : scene.sky * float(kPi);
   for (uint32_t pass = 0;; ++pass) {
     // Warm-up passes carry the bounces with few rays; the direct light, which does not change
     // from pass to pass, is sampled in the first two and in every averaged pass.
@@ -405,24 +334,19 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
           // (a light sample alone has an unbounded tail near an emitter's edge).
           if (sample_direct)
             addDirectLight(c, a.p, a.ns, dims, kDimBounce, true, glm::vec3(1.0f), &direct);
+          // The gather: the path reads the cache at its first hit, and where a read fails,
+          // at each vertex after (path.h); only the bounce cap loses light. Before the reads
+          // went on, 15% of shared zdm2's failed and the cache came out 10.7% RMS dark end
+          // to end (RadianceCache.AClutteredFurnaceLosesNoLightWhereReadsFail).
           const glm::vec3 dir = cosineHemisphere(rng.next(), rng.next(), a.ns);
           const float pdf = std::max(0.0f, glm::dot(dir, a.ns)) * kInvPiF;
-          Hit hit;
-          ++local;
-          if (!tracer.intersect(a.p, dir, 0.0f, INFINITY, &hit)) {
-            if (env && sample_direct)
-              direct += env->radiance(dir) * (environmentHitWeight(c, pdf, dir) * float(kPi));
-            else
-              rest += sky_irradiance;
-            continue;
-          }
-          ++local_reads;
-          const Vertex first_hit = vertexAt(scene, a.p, dir, hit);
-          if (sample_direct && first_hit.emits)
-            direct += first_hit.sp.emission *
-                      (emitterHitWeight(c, pdf, hit.triangle, a.p, first_hit.x, first_hit.n) * float(kPi));
-          const Gathered g = gatherAt(*cache, c, first_hit, dims, sky_irradiance);
-          rest += g.rest;
+          glm::vec3 first_emission;
+          CacheGather g;
+          const glm::vec3 l = incomingRadiance(c, a.p, dir, pdf, dims, &first_emission, &g);
+          // x pi: radiance from cosine-sampled directions averages to irradiance / pi.
+          if (sample_direct) direct += first_emission * float(kPi);
+          rest += l * float(kPi);
+          local_reads += g.reads;
           local_continued += g.continued;
           local_misses += g.lost;
         }
