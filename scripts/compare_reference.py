@@ -69,13 +69,17 @@ def own_cases():
             continue
         ref = json.load(open(os.path.join(folder, name)))
         case = name[:-len(".cycles.json")]
+        if not ref.get("complete"):
+            print("%s: skipped, the reference is incomplete (still rendering?)" % case, file=sys.stderr)
+            continue
         scene = os.path.normpath(os.path.join(ROOT, ref["scene"]))
         if not os.path.exists(scene):
             print("%s: skipped, its scene %s is absent" % (case, ref["scene"]), file=sys.stderr)
             continue
         out.append((scene,
                     os.path.join(folder, case + ".probes.json"), os.path.join(folder, name),
-                    ",".join(str(v) for v in ref["background"]), case))
+                    ",".join(str(v) for v in ref.get(
+                        "background", ref["cycles_settings"]["world_background_radiance"])), case))
     return out
 
 

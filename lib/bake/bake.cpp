@@ -198,12 +198,13 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     if (c.settings.clamp > 0) l = glm::min(l, glm::vec3(c.settings.clamp));
     const auto y = shBasis<double>(dir.x, dir.y, dir.z);
     const glm::vec3 value = l / kSpherePdf;
-    const glm::vec3 refl = glm::max(l - emitted, glm::vec3(0.0f)) / kSpherePdf;
     for (int i = 0; i < kShCoefficients; ++i)
-      for (int ch = 0; ch < 3; ++ch) {
-        contrib[i * 3 + ch] += double(value[ch]) * y[size_t(i)];
-        reflected[i * 3 + ch] += double(refl[ch]) * y[size_t(i)];
-      }
+      for (int ch = 0; ch < 3; ++ch) contrib[i * 3 + ch] += double(value[ch]) * y[size_t(i)];
+    if (c.feedback_mode) {  // only probe feedback reads the reflected part
+      const glm::vec3 refl = glm::max(l - emitted, glm::vec3(0.0f)) / kSpherePdf;
+      for (int i = 0; i < kShCoefficients; ++i)
+        for (int ch = 0; ch < 3; ++ch) reflected[i * 3 + ch] += double(refl[ch]) * y[size_t(i)];
+    }
     tally.add(value, dir);
     high.add(value, dir);
     if (c.light_sampling) {

@@ -77,7 +77,8 @@ struct ProbeBake {
   ShRgb radiance_sh{};
   ShRgb radiance_sh_stderr{};  // standard error of each coefficient (not stored in probes.bin)
   // Only the light that surfaces reflect towards the probe (plus sky): what a surface point
-  // does not already get from next-event estimation. Probe feedback reads this.
+  // does not already get from next-event estimation. Probe feedback reads this; it is zero
+  // in other bakes, which do not accumulate it.
   ShRgb reflected_sh{};
   ProbeStats stats;
   // E(n) per BakeSettings::irradiance_normals (RGB, lux), and the standard error of each.
