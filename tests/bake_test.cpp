@@ -306,6 +306,54 @@ TEST(Bake, AdaptiveSamplingStopsEachProbeAtTheTargetError) {
   }
 }
 
+TEST(Bake, TheNoiseTargetBoundsTheAxisIrradianceErrorAgainstALongBake) {
+  // The promise (README "Adaptive sampling"): a probe that stops before the cap has, at each of
+  // the 6 axis normals, a luminance irradiance standard error of at most the target times its
+  // brightest axis, so the RMS error over probes and axes, relative to each probe's brightest
+  // axis, is at most the target. Checked against the same probes baked with 65536 paths and
+  // another seed (their own error, ~0.3%, is counted in). The estimate is the plain Monte
+  // Carlo formula; the probe's directions are randomised quasi-Monte Carlo, whose error is
+  // lower, so the rule errs on the safe side (measured against Cycles at the shared points,
+  // a 1% target gives 0.46% RMS).
+  const Scene scene = loadScene("cornell_box.gltf");
+  std::vector<glm::vec3> positions;
+  for (int i = 0; i < 16; ++i)
+    positions.push_back({-0.2f + 0.4f * float(i % 4) / 3, 0.1f + 0.12f * float(i / 4), 0.21f});  // in front of the blocks
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  Reporter quiet(Reporter::Mode::kQuiet);
+  BakeSettings s;
+  s.target_error = 0.03f;
+  s.min_samples = 128;
+  s.max_samples = 65536;
+  std::vector<ProbeBake> adaptive;
+  ASSERT_TRUE(bakeProbes(scene, *tracer, positions, s, quiet, &adaptive, nullptr).isOk());
+  const Baked truth = bake(scene, positions, 65536, /*seed=*/99);
+  double sum_sq = 0, truth_sq = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    ASSERT_LT(adaptive[i].stats.samples, s.max_samples) << "probe " << i << " reached the cap";
+    double e[6], t[6], peak = 0;
+    for (int a = 0; a < 6; ++a) {
+      const auto& d = kAxisNormals[a];
+      const auto ea = irradianceFromRadianceSh(adaptive[i].radiance_sh, d[0], d[1], d[2]);
+      const auto ta = irradianceFromRadianceSh(truth.probes[i].radiance_sh, d[0], d[1], d[2]);
+      e[a] = luminance<double>(ea[0], ea[1], ea[2]);
+      t[a] = luminance<double>(ta[0], ta[1], ta[2]);
+      peak = std::max(peak, t[a]);
+    }
+    for (int a = 0; a < 6; ++a, ++n) sum_sq += (e[a] - t[a]) * (e[a] - t[a]) / (peak * peak);
+    const double truth_se = truth.probes[i].stats.irradiance_error;
+    truth_sq += 6 * truth_se * truth_se;
+  }
+  const double rms = std::sqrt(sum_sq / double(n)), truth_rms = std::sqrt(truth_sq / double(n));
+  std::printf("noise target %.3f: RMS axis error %.4f against the long bake (its own ~%.4f)\n",
+              double(s.target_error), rms, truth_rms);
+  EXPECT_LE(rms, std::hypot(double(s.target_error), truth_rms));
+  // And the test has teeth: the error is not zero (the probes did stop early).
+  EXPECT_GT(rms, 0.02 * double(s.target_error));
+}
+
 TEST(Bake, ResultIsIdenticalForOneAndTwoThreads) {
   const Scene scene = loadScene("cornell_box.gltf");
   std::vector<glm::vec3> positions;
