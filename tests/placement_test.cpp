@@ -225,5 +225,54 @@ TEST(Placement, FeatureLevelsRefineAroundASmallObjectButNotTheFloorOrALargeObjec
   }
 }
 
+TEST(Placement, FeatureLevelsRefineBesideALightButNotBesideGlowingWalls) {
+  // A closed 8 x 4 x 8 m room with a 1 m emissive quad under its ceiling: the feature level
+  // halves the spacing beside the quad (its light changes on the scale of the distance to it)
+  // and nowhere else. Made all emissive (every wall glowing, as in a furnace), nothing is
+  // refined: such light is even.
+  for (bool all_glow : {false, true}) {
+    SCOPED_TRACE(all_glow);
+    Scene s;
+    s.materials.push_back({});
+    s.materials.push_back({});
+    s.materials[1].emission = glm::vec3(5.0f);
+    if (all_glow) s.materials[0].emission = glm::vec3(1.0f);
+    const uint32_t quad = all_glow ? 0 : 1;  // all aglow: the quad is one more glowing wall
+    addBox(&s, {-4.0f, 0.0f, -4.0f}, {4.0f, 4.0f, 4.0f}, 0, true);
+    s.addTriangle({-0.5f, 3.99f, -0.5f}, {0.5f, 3.99f, 0.5f}, {-0.5f, 3.99f, 0.5f}, quad);
+    s.addTriangle({-0.5f, 3.99f, -0.5f}, {0.5f, 3.99f, -0.5f}, {0.5f, 3.99f, 0.5f}, quad);
+    std::unique_ptr<RayTracer> tracer;
+    ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+    PlacementSettings ps;
+    ps.mode = PlacementMode::kGrid;
+    ps.grid.divisions = 16;
+    ps.adaptive_levels = 1;
+    ps.feature_levels = 1;
+    Placement placed;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
+    const float finest = 8.0f / 16;
+    size_t beside = 0, elsewhere = 0;
+    for (const PlacedProbe& p : placed.probes) {
+      if (!(p.spacing < 0.75f * finest)) continue;
+      // Room corners and edges refine too (planes meet there): count those apart.
+      const glm::vec3 a = glm::abs(p.position);
+      const int at_walls = (a.x > 4 - 2 * finest) + (a.z > 4 - 2 * finest) +
+                           (p.position.y < 2 * finest || p.position.y > 4 - 2 * finest);
+      if (at_walls >= 2) continue;
+      const glm::vec3 d = glm::max(glm::vec3(0.0f), glm::abs(p.position - glm::vec3(0, 3.99f, 0)) -
+                                                        glm::vec3(0.5f, 0.0f, 0.5f));
+      // Marked cells reach two fine cells past a triangle's box grown by one, their unmarked
+      // siblings a coarse cell more.
+      ++(glm::length(d) < 4 * finest ? beside : elsewhere);
+    }
+    if (all_glow) {
+      EXPECT_EQ(beside, 0u);
+    } else {
+      EXPECT_GT(beside, 20u);
+    }
+    EXPECT_EQ(elsewhere, 0u);
+  }
+}
+
 }  // namespace
 }  // namespace probebake

@@ -153,6 +153,27 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
     double object;   // the smallest object's diagonal among them (world units)
   };
   std::unordered_map<Key, Plane, KeyHash> planes;  // at the deepest level
+  // Beside an emitter (cells at the deepest level within two of its triangles' bounds): its
+  // direct light changes on the scale of the distance to it, and within a cell of a large one
+  // a grid probe's neighbours see it from angles far apart (the bundled two rooms: 8 cm under
+  // a 60 cm light, 42% error at the default's spacing, 9% at half of it).
+  // Only lights, not glowing walls: an emissive material covering more than a tenth of the
+  // surface (the furnace's every wall) lights the space evenly, and is left out.
+  std::vector<uint8_t> light_material(scene.materials.size(), 0);
+  if (feature_levels > 0) {
+    std::vector<double> area(scene.materials.size(), 0.0);
+    double total = 0;
+    for (size_t t = 0; t < scene.triangles.size(); ++t) {
+      const auto& tri = scene.triangles[t];
+      const double a = 0.5 * glm::length(glm::cross(glm::dvec3(scene.vertices[tri.y] - scene.vertices[tri.x]),
+                                                    glm::dvec3(scene.vertices[tri.z] - scene.vertices[tri.x])));
+      area[scene.triangle_material[t]] += a;
+      total += a;
+    }
+    for (size_t m = 0; m < scene.materials.size(); ++m)
+      light_material[m] = scene.materials[m].emits() && area[m] <= 0.1 * total;
+  }
+  std::unordered_set<Key, KeyHash> beside_emitters;
   const double flat = 0.125 * std::min({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
   uint64_t marks = 0;
   // Visits the cells of size `cell` (box units; n per axis) that the triangle's bounds, grown
@@ -192,6 +213,8 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
     bool ok = mark(mn, mx, base_cell, base_res, [&](const Key& k) {
       if (levels > 0) split[levels - 1].insert({std::get<0>(k) >> 1, std::get<1>(k) >> 1, std::get<2>(k) >> 1});
     });
+    if (ok && light_material[scene.triangle_material[t]])
+      ok = mark(mn - fine, mx + fine, fine, res, [&](const Key& k) { beside_emitters.insert(k); });
     if (ok && feature_levels > 0) {
       const glm::dvec3 a(scene.vertices[tri.x]), b(scene.vertices[tri.y]), c(scene.vertices[tri.z]);
       const glm::dvec3 cr = glm::cross(b - a, c - a);
@@ -231,6 +254,11 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
         split[l].insert({x >> up, y >> up, z >> up});
     }
   }
+  for (const auto& [x, y, z] : beside_emitters)
+    for (uint32_t l = depth; l-- > levels;) {
+      const uint32_t up = depth - l;
+      split[l].insert({x >> up, y >> up, z >> up});
+    }
   struct Cell {
     int64_t x, y, z;
     uint32_t level;
