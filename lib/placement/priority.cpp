@@ -189,6 +189,15 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     std::vector<ShRgb> want;
     for (const auto& r : ref) want.push_back(r.radiance_sh);
     std::vector<char> used(at.size(), 0);
+    // Only checkpoints inside the set's box (on a grid, its outer layer) become probes: one
+    // outside it bumps the hull out, and the cells between such probes low over a ground ran
+    // flat through a block (bundled open sky, --refine-error 0.05: a Cycles point 5 cm over
+    // the ground beside a block read 37% off through a sliver spanning 3.4 m; 1.3% before).
+    Bounds box;
+    for (const glm::vec3& q : probes->positions) box.extend(q);
+    for (size_t i = 0; i < at.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        if (at[i][a] < box.min[a] || at[i][a] > box.max[a]) used[i] = 1;
     for (uint32_t round = 0; round < settings.max_rounds; ++round) {
       const Visibility moments = momentsOf();
       ProbeFile file;
