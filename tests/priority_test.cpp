@@ -118,6 +118,14 @@ TEST(Priority, RefinementAddsProbesWhereCheckpointsMissAndLowersHeldOutError) {
   ASSERT_TRUE(prioritize(r.scene, *r.tracer, quick(), s, 0, quiet, &probes, &res).isOk());
   EXPECT_GT(res.added, 0u);
   EXPECT_EQ(probes.size(), 8u + res.added);
+  // None outside the set's box: that would bump the hull out (the checkpoints fill the room,
+  // 10 cm past the box on every side).
+  for (const glm::vec3& q : probes.positions) {
+    EXPECT_LE(std::abs(q.x), 1.9f + 1e-5f);
+    EXPECT_LE(std::abs(q.z), 1.9f + 1e-5f);
+    EXPECT_GE(q.y, 0.1f - 1e-5f);
+    EXPECT_LE(q.y, 2.9f + 1e-5f);
+  }
   const double after = heldOutError(r, probes);
   EXPECT_LT(after, 0.8 * before) << before << " -> " << after;
 }
