@@ -33,11 +33,11 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
       }
       break;
     }
-    const Material& m = c.scene.materials[c.scene.triangle_material[hit.triangle]];
-    const glm::vec3& n = c.scene.normals[hit.triangle];
+    const Material& m = c.scene.materials[hit.material];
+    const glm::vec3& n = hit.normal;
     const glm::vec3 x = origin + hit.t * dir;
     const bool front = glm::dot(n, dir) < 0.0f;
-    const SurfacePoint sp = c.scene.surface(hit.triangle, hit.u, hit.v);
+    const SurfacePoint sp = c.scene.surface(hit.triangle, hit.material, hit.u, hit.v);
     if ((front || m.double_sided) && m.emits()) {
       const float w = emitterHitWeight(c, dir_pdf, hit.triangle, origin, x, n);
       if (depth == 0) *first_emission = sp.emission * w;

@@ -29,8 +29,12 @@ struct RayTracer::Impl {
   RTCScene scene = nullptr;
   std::string first_error;
   // Geometry 0 holds the opaque triangles, geometry 1 the alpha-tested ones (only it runs
-  // the filter); triangle[g][primID] is the Scene's triangle index.
-  std::vector<uint32_t> triangle[2];
+  // the filter); prims[g][primID] is the Scene's triangle, with what a hit needs of it.
+  struct Prim {
+    glm::vec3 normal;
+    uint32_t triangle, material;
+  };
+  std::vector<Prim> prims[2];
   const Scene* source = nullptr;
   // The benchmark's ray log (startRecording): one vector per thread, found through a
   // thread-local pointer tagged with the recording's generation.
@@ -105,8 +109,9 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
   const Scene* scene = impl->source;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned prim = impl->triangle[1][RTCHitN_primID(args->hit, args->N, i)];
-    const Material& m = scene->materials[scene->triangle_material[prim]];
+    const RayTracer::Impl::Prim& rec = impl->prims[1][RTCHitN_primID(args->hit, args->N, i)];
+    const unsigned prim = rec.triangle;
+    const Material& m = scene->materials[rec.material];
     const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
     const float a = scene->coverage(prim, u, v);
     bool keep;
@@ -162,10 +167,12 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
   if (options.compact > 0 || (options.compact < 0 && large && kLargeSceneCompact))
     rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_COMPACT);
   impl->source = &scene;
-  for (uint32_t t = 0; t < scene.triangles.size(); ++t)
-    impl->triangle[scene.materials[scene.triangle_material[t]].cutout() ? 1 : 0].push_back(t);
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+    const uint32_t m = scene.triangle_material[t];
+    impl->prims[scene.materials[m].cutout() ? 1 : 0].push_back({scene.normals[t], t, m});
+  }
   for (unsigned g = 0; g < 2; ++g) {
-    const std::vector<uint32_t>& tris = impl->triangle[g];
+    const std::vector<Impl::Prim>& tris = impl->prims[g];
     if (tris.empty()) continue;
     RTCGeometry geom = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree-owned buffers (it pads them for its 16-byte vertex loads); the Scene is copied.
@@ -186,9 +193,9 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
     }
     // Embree does not check index buffers: Scene guarantees indices are in range.
     for (size_t i = 0; i < tris.size(); ++i) {
-      idx[3 * i + 0] = scene.triangles[tris[i]].x;
-      idx[3 * i + 1] = scene.triangles[tris[i]].y;
-      idx[3 * i + 2] = scene.triangles[tris[i]].z;
+      idx[3 * i + 0] = scene.triangles[tris[i].triangle].x;
+      idx[3 * i + 1] = scene.triangles[tris[i].triangle].y;
+      idx[3 * i + 2] = scene.triangles[tris[i].triangle].z;
     }
     if (g == 1) {
       rtcSetGeometryUserData(geom, impl.get());
@@ -217,7 +224,10 @@ bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, 
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  hit->triangle = impl_->triangle[rh.hit.geomID][rh.hit.primID];
+  const Impl::Prim& prim = impl_->prims[rh.hit.geomID][rh.hit.primID];
+  hit->triangle = prim.triangle;
+  hit->material = prim.material;
+  hit->normal = prim.normal;
   hit->t = rh.ray.tfar;
   hit->u = rh.hit.u;
   hit->v = rh.hit.v;

@@ -15,6 +15,11 @@ struct Hit {
   uint32_t triangle = 0;
   float t = 0;
   float u = 0, v = 0;  // barycentrics: p = (1 - u - v) a + u b + v c
+  // The triangle's Scene::triangle_material and Scene::normals entries, from one record the
+  // tracer keeps per Embree primitive: a hit then reads one cache line of scene data, not
+  // three scattered ones (measured in probebake_bench: each was a cache miss on zdm2).
+  uint32_t material = 0;
+  glm::vec3 normal{0.0f};
 };
 
 // Embree's BVH build (README "Scale"): its quality (high: spatial splits, the fastest rays

@@ -76,8 +76,8 @@ glm::vec4 lookup(const Scene& s, const TextureRef& ref, uint32_t triangle, float
 
 }  // namespace
 
-SurfacePoint Scene::surface(uint32_t triangle, float u, float v) const {
-  const Material& m = materials[triangle_material[triangle]];
+SurfacePoint Scene::surface(uint32_t triangle, uint32_t material, float u, float v) const {
+  const Material& m = materials[material];
   SurfacePoint p{m.albedo, m.emission};
   if (!corner_colour.empty()) p.albedo *= glm::vec3(blend(corner_colour, triangle, u, v));
   if (m.base_color.used()) p.albedo *= glm::vec3(lookup(*this, m.base_color, triangle, u, v));

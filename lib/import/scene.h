@@ -152,7 +152,11 @@ struct Scene {
   void beginObject();
   // Albedo and emission at barycentrics (u, v) of a triangle, Embree's convention:
   // p = (1 - u - v) a + u b + v c. Factors x textures x vertex colour.
-  SurfacePoint surface(uint32_t triangle, float u, float v) const;
+  SurfacePoint surface(uint32_t triangle, float u, float v) const {
+    return surface(triangle, triangle_material[triangle], u, v);
+  }
+  // The same, given the triangle's material (as a ray hit carries it).
+  SurfacePoint surface(uint32_t triangle, uint32_t material, float u, float v) const;
   // Alpha coverage at (u, v): baseColorFactor.a x texture alpha x COLOR_0 alpha.
   float coverage(uint32_t triangle, float u, float v) const;
   bool hasCutouts() const;
