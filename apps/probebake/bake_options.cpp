@@ -36,8 +36,9 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                      ->check(CLI::Range(0u, 8u));
   cl->features = app.add_option("--feature-levels", s.placement.feature_levels,
                                 "grid placement with --adaptive-levels: F more octree levels where "
-                                "surfaces meet (edges, corners, objects on a floor), down to "
-                                "--spacing / 2^F there (default: the quality preset's)")
+                                "surfaces meet (edges, corners, objects on a floor) and beside "
+                                "lights (emissive surfaces), down to --spacing / 2^F there "
+                                "(default: the quality preset's)")
                      ->check(CLI::Range(0u, 4u));
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
