@@ -199,15 +199,16 @@ grep -q "cornell_box.gltf: out of memory: a bake of [0-9]* probes needs an estim
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/a.bin" --samples 32 --threads 1 --debug-dir "$T/da" \
   >"$T/out" 2>"$T/err" || fail "cornell bake exit $?"
 [ -s "$T/out" ] || [ -s "$T/err" ] && fail "-q printed something"
-# The default quality's one-level octree at 24 divisions: 9134 candidates here, and the ones
-# inside the blocks are relocated or dropped (validity).
+# The default quality's one-level octree at 24 divisions, with its feature level where planes
+# meet and beside the light: 10030 candidates here, and the ones inside the blocks are
+# relocated or dropped (validity).
 N=$("$PB" info "$T/a.bin" | sed -n 's/^  probes: \([0-9]*\).*/\1/p')
-[ -n "$N" ] && [ "$N" -gt 6000 ] && [ "$N" -le 9134 ] || fail "info text: probes '$N'"
+[ -n "$N" ] && [ "$N" -gt 6000 ] && [ "$N" -le 10030 ] || fail "info text: probes '$N'"
 "$PB" info --json "$T/a.bin" >"$T/a.json" || fail "info --json"
 python3 - "$T/a.json" <<'PY' || fail "info --json content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert 6000 < d["probe_count"] == len(d["probes"]) <= 9134, d["probe_count"]
+assert 6000 < d["probe_count"] == len(d["probes"]) <= 10030, d["probe_count"]
 p = d["probes"][0]
 assert len(p["position"]) == 3 and len(p["radiance_sh"]) == 9 and len(p["radiance_sh"][0]) == 3
 assert d["conventions"]["sh_ordering"] == "acn"
