@@ -17,11 +17,18 @@ presets are marked. Error: the per-point max of
 |E_file - E_exact| / peak over 26 normals x RGB, median and p95 over points, and the RMS over
 all values. The Pareto front (time against p95) is drawn per scene. Writes OUT.csv and, with
 matplotlib, OUT.png.
+
+The p95 of 256 points is a noisy statistic (the 13th-worst point): each row also gets its 90%
+bootstrap interval (p95_lo, p95_hi; 2000 resamples of the points), drawn as error bars, and for
+each preset the script names the settings that beat it in time and whose p95 is lower beyond
+the paired bootstrap's 90% interval of the difference (the same points for every setting):
+"dominated beyond noise". Settings that beat it only within the noise are listed apart.
 """
 import argparse
 import csv
 import json
 import os
+import random
 import re
 import subprocess
 import tempfile
@@ -54,6 +61,24 @@ SETTINGS += [("div 8, adaptive 2", ["--grid-divisions", "8", "--adaptive-levels"
                                      "--min-samples", "128"])]
 
 
+BOOTSTRAP = 2000
+
+
+def p95_of(values):
+    s = sorted(values)
+    return s[int(0.95 * len(s))]
+
+
+def resamples(n, seed=1):
+    rng = random.Random(seed)
+    return [[rng.randrange(n) for _ in range(n)] for _ in range(BOOTSTRAP)]
+
+
+def interval(samples):
+    s = sorted(samples)
+    return s[int(0.05 * len(s))], s[int(0.95 * len(s)) - 1]
+
+
 def pareto(rows):
     front, best = [], float("inf")
     for r in sorted(rows, key=lambda r: r["seconds"]):
@@ -61,6 +86,29 @@ def pareto(rows):
             front.append(r)
             best = r["p95"]
     return front
+
+
+def front_verdicts(rows, draws, per_point):
+    """Prints, for each preset, the settings that beat it in time with a p95 lower beyond the
+    paired bootstrap's 90% interval, and those lower only within it."""
+    for r in rows:
+        if not r["setting"].startswith("preset"):
+            continue
+        mine = per_point[(r["scene"], r["setting"])]
+        beyond, within = [], []
+        for o in rows:
+            if o["scene"] != r["scene"] or o is r or not (o["seconds"] < r["seconds"]) or not (o["p95"] < r["p95"]):
+                continue
+            theirs = per_point[(o["scene"], o["setting"])]
+            lo, hi = interval([p95_of([mine[i] for i in d]) - p95_of([theirs[i] for i in d])
+                               for d in draws[r["scene"]]])
+            (beyond if lo > 0 else within).append("%s (%.2f s, %.2f%%; difference 90%% CI %.2f..%.2f)" % (
+                o["setting"], o["seconds"], 100 * o["p95"], 100 * lo, 100 * hi))
+        print("%s %s: %s" % (r["scene"], r["setting"],
+                             "on the p95 front beyond noise" if not beyond else
+                             "dominated beyond noise by " + "; ".join(beyond)))
+        if within:
+            print("    faster with a lower p95 only within the noise: " + "; ".join(within))
 
 
 def main():
@@ -76,6 +124,7 @@ def main():
     a = ap.parse_args()
     skies = dict(SCENES)
     rows = []
+    draws, per_point = {}, {}  # per scene: bootstrap resamples; per row: each point's max
     if a.from_csv:
         with open(a.out + ".csv") as f:
             for r in csv.DictReader(f):
@@ -98,20 +147,26 @@ def main():
                 seconds = time.monotonic() - start
                 e = json.loads(subprocess.run(
                     [a.probebake, "evaluate", "-q", out, path, "--sky", sky, "--count", "256",
-                     "--samples", "16384", "--json", "-"], capture_output=True, text=True,
-                    check=True).stdout)
+                     "--samples", "16384", "--all-points", "--json", "-"], capture_output=True,
+                    text=True, check=True).stdout)
+                maxes = [pt["max"] for pt in e["all_points"]]
+                if name not in draws:
+                    draws[name] = resamples(len(maxes))
+                lo, hi = interval([p95_of([maxes[i] for i in d]) for d in draws[name]])
                 rows.append({"scene": name, "setting": label, "seconds": seconds,
                              "probes": json.load(open(rep))["probes"]["count"],
                              "bytes": os.path.getsize(out), "rms": e["rms"],
                              "median": e["per_point_max"]["median"], "p95": e["per_point_max"]["p95"],
                              "max": e["max"], "representation": e["split_rms"]["representation"],
                              "interpolation": e["split_rms"]["interpolation"],
-                             "leak": e["split_rms"]["leak"]})
+                             "leak": e["split_rms"]["leak"], "p95_lo": lo, "p95_hi": hi})
+                per_point[(name, label)] = maxes
                 print("%-18s %-22s %7.2f s %6d probes  rms %.2f%%  median %.2f%%  p95 %.2f%%" % (
                     name, label, seconds, rows[-1]["probes"], 100 * e["rms"],
                     100 * rows[-1]["median"], 100 * rows[-1]["p95"]), flush=True)
     if not a.from_csv:
         write_csv(a.out + ".csv", rows)
+        front_verdicts(rows, draws, per_point)
     plt = pyplot()
     if plt is None:
         print("matplotlib missing: wrote %s.csv only" % a.out)
@@ -122,6 +177,12 @@ def main():
         rs = [r for r in rows if r["scene"] == scene]
         ax.scatter([r["seconds"] for r in rs], [100 * r["p95"] for r in rs], s=14, c="tab:blue",
                    label="p95 of per-point max")
+        if all("p95_lo" in r for r in rs):
+            ax.errorbar([r["seconds"] for r in rs], [100 * r["p95"] for r in rs],
+                        yerr=[[100 * (r["p95"] - r["p95_lo"]) for r in rs],
+                              [100 * (r["p95_hi"] - r["p95"]) for r in rs]],
+                        fmt="none", ecolor="tab:blue", alpha=0.35, lw=0.8,
+                        label="p95's 90% bootstrap interval")
         ax.scatter([r["seconds"] for r in rs], [100 * r["median"] for r in rs], s=10, c="tab:gray",
                    marker="x", label="median of per-point max")
         f = pareto(rs)
