@@ -140,8 +140,6 @@ int main(int argc, char** argv) {
       const double same_s = std::chrono::duration<double>(Clock::now() - t0).count();
       // The bake's rate counts the same rays (its counter includes refused, untraced rays).
       best_same = std::max(best_same, double(rays) / same_s);
-      tracer->startRecording();  // frees the log
-      tracer->stopRecording();
     }
     if (t == 1) one_thread_rate = best_bake;
     std::printf("%7d  %12.2f  %14.2f  %11.3f  %11.1f  %17.2f  %9.3f  %17s\n", t, best_bake * 1e-6,

@@ -23,12 +23,16 @@ constexpr float kPiF = float(kPi);
 constexpr float kInvPiF = float(kInvPi);
 constexpr float kSpherePdf = 1.0f / (4.0f * kPiF);
 
-// The luminance of the irradiance that RGB radiance SH `sh` ([i * 3 + channel]) gives for
-// one normal, whose cosine-lobe-weighted basis values are `basis`.
-double axisLuminance(const double* basis, const double* sh) {
+// The luminance of each coefficient of RGB radiance SH `sh` ([i * 3 + channel]).
+void coefficientLuminances(const double* sh, double* lum) {
+  for (int i = 0; i < kShCoefficients; ++i) lum[i] = luminance(sh[i * 3], sh[i * 3 + 1], sh[i * 3 + 2]);
+}
+
+// The luminance of the irradiance those SH give for one normal, whose cosine-lobe-weighted
+// basis values are `basis`, from the coefficients' luminances.
+double axisLuminance(const double* basis, const double* lum) {
   double e = 0;
-  for (int i = 0; i < kShCoefficients; ++i)
-    e += basis[i] * luminance(sh[i * 3], sh[i * 3 + 1], sh[i * 3 + 2]);
+  for (int i = 0; i < kShCoefficients; ++i) e += basis[i] * lum[i];
   return e;
 }
 
@@ -157,11 +161,13 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   const glm::vec2 shift(rng.next(), rng.next());
   float probe_shifts[kDimBounce];
   for (float& v : probe_shifts) v = rng.next();
+  double exact_lum[kShCoefficients];
+  coefficientLuminances(exact, exact_lum);
   auto relativeError = [&](uint32_t n, double* worst_se, double* largest_e) {
     *worst_se = 0;
     *largest_e = 0;
     for (int a = 0; a < 6; ++a) {
-      const double exact_e = axisLuminance(axis_basis[a], exact);
+      const double exact_e = axisLuminance(axis_basis[a], exact_lum);
       const double mean = e_sum[a] / n;
       const double var = n > 1 ? std::max(0.0, (e_sq[a] - n * mean * mean) / (n - 1)) : 0.0;
       *worst_se = std::max(*worst_se, std::sqrt(var / n));
@@ -225,11 +231,9 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
       sum_sq[i] += contrib[i] * contrib[i];
     }
     double lum[kShCoefficients];
-    for (int i = 0; i < kShCoefficients; ++i)
-      lum[i] = luminance(contrib[i * 3], contrib[i * 3 + 1], contrib[i * 3 + 2]);
+    coefficientLuminances(contrib, lum);
     for (int a = 0; a < 6; ++a) {
-      double e = 0;
-      for (int i = 0; i < kShCoefficients; ++i) e += axis_basis[a][i] * lum[i];
+      const double e = axisLuminance(axis_basis[a], lum);
       e_sum[a] += e;
       e_sq[a] += e * e;
     }

@@ -22,9 +22,7 @@ EmitterTable::EmitterTable(const Scene& scene) : scene_(scene) {
     const Material& m = scene.materials[scene.triangle_material[i]];
     const double peak = std::max({m.emission.x, m.emission.y, m.emission.z});
     if (!(peak > 0)) continue;
-    const auto& t = scene.triangles[i];
-    const glm::dvec3 a(scene.vertices[t.x]), b(scene.vertices[t.y]), c(scene.vertices[t.z]);
-    const double ar = 0.5 * glm::length(glm::cross(b - a, c - a));
+    const double ar = scene.triangleArea(i);
     // Power ~ mean channel radiance x area x faces: every channel gets its share of samples
     // (luminance would starve saturated blue emitters).
     const double mean = (double(m.emission.x) + m.emission.y + m.emission.z) / 3.0;

@@ -101,6 +101,25 @@ RTCRay makeRay(const glm::vec3& o, const glm::vec3& d, float t_near, float t_far
   return r;
 }
 
+// Embree's closest hit along a ray: geomID is RTC_INVALID_GEOMETRY_ID where there is none.
+RTCRayHit closestHit(RTCScene scene, RTCIntersectContext* ctx, const glm::vec3& o,
+                     const glm::vec3& d, float t_near, float t_far) {
+  RTCRayHit rh{};
+  rh.ray = makeRay(o, d, t_near, t_far);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene, ctx, &rh);
+  return rh;
+}
+
+// Any hit in (t_near, t_far)?
+bool anyHit(RTCScene scene, RTCIntersectContext* ctx, const glm::vec3& o, const glm::vec3& d,
+            float t_near, float t_far) {
+  RTCRay r = makeRay(o, d, t_near, t_far);
+  rtcOccluded1(scene, ctx, &r);
+  return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
 // Embree filter for alpha-tested triangles (MASK and BLEND materials): rejects a hit whose
 // coverage fails. BLEND coverage is compared against a hash of the ray and the triangle, so
 // the same ray always makes the same choice (deterministic for any thread count).
@@ -218,11 +237,7 @@ bool RayTracer::intersect(const glm::vec3& o, const glm::vec3& d, float t_near, 
   if (impl_->recording.load(std::memory_order_relaxed)) impl_->record({o, d, t_near, t_far, false});
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray = makeRay(o, d, t_near, t_far);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &ctx, &rh);
+  const RTCRayHit rh = closestHit(impl_->scene, &ctx, o, d, t_near, t_far);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   const Impl::Prim& prim = impl_->prims[rh.hit.geomID][rh.hit.primID];
   hit->triangle = prim.triangle;
@@ -240,9 +255,7 @@ bool RayTracer::occluded(const glm::vec3& o, const glm::vec3& d, float t_near,
   if (impl_->recording.load(std::memory_order_relaxed)) impl_->record({o, d, t_near, t_far, true});
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  RTCRay r = makeRay(o, d, t_near, t_far);
-  rtcOccluded1(impl_->scene, &ctx, &r);
-  return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+  return anyHit(impl_->scene, &ctx, o, d, t_near, t_far);
 }
 
 }  // namespace probebake
@@ -260,11 +273,8 @@ uint64_t RayTracer::rawIntersect(const std::vector<glm::vec3>& origins, uint32_t
           Rng rng = probeStream(seed, i);
           for (uint32_t k = 0; k < rays_per_origin; ++k) {
             const glm::vec3 d = uniformSphere(rng.next(), rng.next());
-            RTCRayHit rh{};
-            rh.ray = makeRay(origins[i], d, 0.0f, INFINITY);
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rtcIntersect1(scene, &ctx, &rh);
-            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+            hits += closestHit(scene, &ctx, origins[i], d, 0.0f, INFINITY).hit.geomID !=
+                    RTC_INVALID_GEOMETRY_ID;
           }
         }
         return hits;
@@ -302,17 +312,9 @@ uint64_t RayTracer::replayRecorded(uint64_t* rays) const {
     for (size_t c = begin; c != end; ++c) {
       for (size_t k = 0; k < chunks[c].count; ++k) {
         const RecordedRay& r = chunks[c].begin[k];
-        if (r.occluded) {
-          RTCRay ray = makeRay(r.origin, r.dir, r.t_near, r.t_far);
-          rtcOccluded1(scene, &ctx, &ray);
-          hits += ray.tfar < 0;
-        } else {
-          RTCRayHit rh{};
-          rh.ray = makeRay(r.origin, r.dir, r.t_near, r.t_far);
-          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(scene, &ctx, &rh);
-          hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-        }
+        hits += r.occluded ? anyHit(scene, &ctx, r.origin, r.dir, r.t_near, r.t_far)
+                           : closestHit(scene, &ctx, r.origin, r.dir, r.t_near, r.t_far).hit.geomID !=
+                                 RTC_INVALID_GEOMETRY_ID;
       }
     }
     return hits;

@@ -60,7 +60,7 @@ class RayTracer {
   // replayRecorded() then traces exactly those rays again (rtcIntersect1 or rtcOccluded1,
   // nothing else), each thread's log in order, split into chunks run in parallel; it returns
   // the number of hits and sets *rays to the number traced. Off by default: one untaken
-  // branch per ray.
+  // branch per ray. startRecording() drops any earlier log.
   void startRecording();
   void stopRecording();
   uint64_t replayRecorded(uint64_t* rays) const;

@@ -86,6 +86,12 @@ SurfacePoint Scene::surface(uint32_t triangle, uint32_t material, float u, float
   return p;
 }
 
+double Scene::triangleArea(uint32_t triangle) const {
+  const auto& t = triangles[triangle];
+  const glm::dvec3 a(vertices[t.x]), b(vertices[t.y]), c(vertices[t.z]);
+  return 0.5 * glm::length(glm::cross(b - a, c - a));
+}
+
 float Scene::coverage(uint32_t triangle, float u, float v) const {
   const Material& m = materials[triangle_material[triangle]];
   float a = m.alpha;

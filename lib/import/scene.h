@@ -85,6 +85,11 @@ struct Bounds {
   bool empty = true;
   void extend(const glm::vec3& p);
   glm::vec3 extent() const { return empty ? glm::vec3(0.0f) : max - min; }
+  // Inside or on the box (never, when empty).
+  bool contains(const glm::vec3& p) const {
+    return !empty && p.x >= min.x && p.y >= min.y && p.z >= min.z && p.x <= max.x &&
+           p.y <= max.y && p.z <= max.z;
+  }
 };
 
 struct ImportCounts {
@@ -157,6 +162,8 @@ struct Scene {
   }
   // The same, given the triangle's material (as a ray hit carries it).
   SurfacePoint surface(uint32_t triangle, uint32_t material, float u, float v) const;
+  // The triangle's area, in double precision.
+  double triangleArea(uint32_t triangle) const;
   // Alpha coverage at (u, v): baseColorFactor.a x texture alpha x COLOR_0 alpha.
   float coverage(uint32_t triangle, float u, float v) const;
   bool hasCutouts() const;

@@ -163,10 +163,8 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   if (feature_levels > 0) {
     std::vector<double> area(scene.materials.size(), 0.0);
     double total = 0;
-    for (size_t t = 0; t < scene.triangles.size(); ++t) {
-      const auto& tri = scene.triangles[t];
-      const double a = 0.5 * glm::length(glm::cross(glm::dvec3(scene.vertices[tri.y] - scene.vertices[tri.x]),
-                                                    glm::dvec3(scene.vertices[tri.z] - scene.vertices[tri.x])));
+    for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+      const double a = scene.triangleArea(t);
       area[scene.triangle_material[t]] += a;
       total += a;
     }
@@ -242,23 +240,25 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   }
   for (uint32_t l = levels; l-- > 1;)
     for (const auto& [x, y, z] : split[l]) split[l - 1].insert({x >> 1, y >> 1, z >> 1});
-  // Where planes meet, a cell at level l splits while it is larger than 1/kObjectCells of the
-  // smallest object there: probes at the object's own scale, none finer for a large one.
-  const double fine_size = std::max({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
-  for (const auto& [k, plane] : planes) {
-    if (!plane.several) continue;
+  // The feature levels: a deepest-level cell's ancestors from level `levels` down split where
+  // splits(up) holds, `up` levels above the deepest.
+  auto splitAncestors = [&](const Key& k, auto&& splits) {
     const auto [x, y, z] = k;
     for (uint32_t l = depth; l-- > levels;) {
       const uint32_t up = depth - l;
-      if (fine_size * double(1u << up) > plane.object / kObjectCells)
-        split[l].insert({x >> up, y >> up, z >> up});
+      if (splits(up)) split[l].insert({x >> up, y >> up, z >> up});
     }
-  }
-  for (const auto& [x, y, z] : beside_emitters)
-    for (uint32_t l = depth; l-- > levels;) {
-      const uint32_t up = depth - l;
-      split[l].insert({x >> up, y >> up, z >> up});
-    }
+  };
+  // Where planes meet, a cell at level l splits while it is larger than 1/kObjectCells of the
+  // smallest object there: probes at the object's own scale, none finer for a large one.
+  const double fine_size = std::max({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
+  for (const auto& [k, plane] : planes)
+    if (plane.several)
+      splitAncestors(k, [&, object = plane.object](uint32_t up) {
+        return fine_size * double(1u << up) > object / kObjectCells;
+      });
+  // Beside a light, at every level.
+  for (const Key& k : beside_emitters) splitAncestors(k, [](uint32_t) { return true; });
   struct Cell {
     int64_t x, y, z;
     uint32_t level;

@@ -196,8 +196,7 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     Bounds box;
     for (const glm::vec3& q : probes->positions) box.extend(q);
     for (size_t i = 0; i < at.size(); ++i)
-      for (int a = 0; a < 3; ++a)
-        if (at[i][a] < box.min[a] || at[i][a] > box.max[a]) used[i] = 1;
+      if (!box.contains(at[i])) used[i] = 1;
     for (uint32_t round = 0; round < settings.max_rounds; ++round) {
       const Visibility moments = momentsOf();
       ProbeFile file;
