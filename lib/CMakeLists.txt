@@ -32,6 +32,7 @@ add_library(probebake_lib STATIC
   bake/path.cpp
   bake/radiance_cache.cpp
   bake/dering.cpp
+  bake/probe_denoise.cpp
   bake/lights.cpp
   bake/sh_order.cpp
   bake/shadow_map.cpp

@@ -31,6 +31,7 @@ add_executable(probebake_tests
   radiance_cache_test.cpp
   placement_test.cpp
   priority_test.cpp
+  probe_denoise_test.cpp
   tetrahedralize_test.cpp
   validity_test.cpp
   visibility_test.cpp

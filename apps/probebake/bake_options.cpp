@@ -180,6 +180,13 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "point from it; 0: none (interpolated between probes)")
       ->default_val(s.shadow_map_resolution)
       ->check(CLI::Range(0u, 16384u));
+  app.add_option("--denoise", cl->denoise,
+                 "shrink each probe's Monte Carlo SH towards what its cell neighbours predict "
+                 "for it, where they agree within the noise (README \"Denoising between probes\"): "
+                 "auto (when the end-to-end target's last round measures it closer to the truth), "
+                 "on, off")
+      ->default_val(cl->denoise)
+      ->check(CLI::IsMember(namesOf(kDenoiseModes)));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
@@ -256,6 +263,7 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   parseName(kViewFroms, cl->view, &s.view);
   parseName(kEstimators, cl->estimator, &s.bake.estimator);
   parseName(kRadianceCacheModes, cl->radiance_cache, &s.radiance_cache);
+  parseName(kDenoiseModes, cl->denoise, &s.denoise);
   parseName(kVisibilityEncodings, cl->visibility_encoding, &s.visibility_encoding);
   parseName(kPunctualStorages, cl->punctual, &s.punctual);
   parseName(kShOrderModes, cl->sh_order, &s.sh_order);

@@ -17,6 +17,7 @@ struct BakeCommandLine {
   PipelineSettings settings;
   std::string placement = "auto", view = "camera", estimator = "mis", sky = "0,0,0";
   std::string radiance_cache = "auto";
+  std::string denoise = "auto";
   std::string visibility_encoding = "compact";
   std::string punctual = "exact";
   size_t max_probes = PlacementSettings{}.grid.max_probes;

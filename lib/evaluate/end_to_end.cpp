@@ -261,7 +261,17 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   direct_bake.high_bands = true;  // for the point's own encoding, and a probe made of it
   std::vector<ProbeBake> direct;
   Reporter quiet(Reporter::Mode::kQuiet);
-  PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &out->rays));
+  uint64_t rays = 0;
+  PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &rays));
+  measureEndToEnd(scene, tracer, file, points, std::move(direct), out);
+  out->rays = rays;
+  return Status::ok();
+}
+
+void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
+                     const std::vector<glm::vec3>& points, std::vector<ProbeBake> direct,
+                     EndToEndResult* out) {
+  *out = EndToEndResult{};
 
   // A dark point's error is relative to 5% of the median peak, as irradiance_difference.h
   // floors it, so the light that leaks into a dark room counts instead of dividing by 0.
@@ -314,7 +324,6 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   order.resize(std::min<size_t>(order.size(), 10));
   out->worst = order;
   out->direct = std::move(direct);
-  return Status::ok();
 }
 
 SliceGrid endToEndSliceGrid(const Scene& scene, const RayTracer& tracer, float y, int columns) {

@@ -88,6 +88,11 @@ struct EndToEndResult {
 Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                         const std::vector<glm::vec3>& points, const BakeSettings& bake,
                         const EndToEndSettings& settings, EndToEndResult* out);
+// The same measurement against direct bakes already made at `points` (a result's `direct`):
+// another file compared at the very same truth. `file` must have cells.
+void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
+                     const std::vector<glm::vec3>& points, std::vector<ProbeBake> direct,
+                     EndToEndResult* out);
 
 // A slice of the end-to-end error for artists: `columns` x rows points over the scene bounds
 // (x across, z down the image, top row at -z) at height y. Points inside geometry are left

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "bake/probe_denoise.h"
 #include "bake/shadow_map.h"
 #include "bake/visibility.h"
 #include "cells/tetrahedralize.h"
@@ -112,6 +113,17 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
       return measured.points[a].max > measured.points[b].max;
     });
     const bool last = round + 1 == settings.rounds || r.p95 <= settings.target;
+    if (last && settings.try_denoise) {
+      ProbeSet denoised = *probes;
+      DenoiseStats ds;
+      denoiseProbes(tracer, denoised.positions, file.cells, &denoised.baked, &ds);
+      ProbeFile other;
+      PB_RETURN_IF_ERROR(measurableFile(scene, tracer, denoised, settings, &file.cells, &other));
+      EndToEndResult m;
+      measureEndToEnd(scene, tracer, other, points, measured.direct, &m);
+      r.denoised_p95 = m.point_max.p95;
+      r.denoised_rms = m.rms;
+    }
     std::vector<glm::vec3> add;
     for (size_t i : order) {
       if (last || measured.points[i].max <= settings.target) break;

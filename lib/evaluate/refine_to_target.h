@@ -32,12 +32,16 @@ struct TargetSettings {
   bool punctual_lobes = false;  // the file stores exact punctual lobes (chunk PNC0)
   uint32_t shadow_map_resolution = 0;  // and the suns' shadow maps (chunk PSM0)
   DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
+  // The last round also measures the set denoised (bake/probe_denoise.h) at the same points
+  // and truth, for the caller to keep whichever is closer (TargetRound::denoised_rms).
+  bool try_denoise = false;
 };
 
 struct TargetRound {
   size_t probes = 0;  // measured
   double p95 = 0, rms = 0;
   size_t added = 0;
+  double denoised_p95 = -1, denoised_rms = -1;  // the same set denoised (try_denoise), or -1
 };
 
 // The probes' file as the run time will read it: cells (`cells` when given: the set's own,

@@ -72,7 +72,7 @@ std::string sceneHash(const Scene& s) {
 }
 
 std::string settingsText(const PipelineSettings& settings, const Placement& placed,
-                         const Scene& scene, RadianceCacheMode cache_used) {
+                         const Scene& scene, RadianceCacheMode cache_used, bool denoised) {
   const BakeSettings& b = settings.bake;
   const PrioritySettings& pr = settings.priority;
   const bool validity = settings.placement.validity && placed.mode != PlacementMode::kPositions;
@@ -112,12 +112,13 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
   if (cache_used != RadianceCacheMode::kOff)  // named only when used
     t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n"
       << "cache_resolution=" << settings.cache.resolution << "\n";
+  if (denoised) t << "denoise=on\n";  // named only when applied
   return t.str();
 }
 
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
-                               const Scene& scene, RadianceCacheMode cache_used) {
-  const std::string text = settingsText(settings, placed, scene, cache_used);
+                               const Scene& scene, RadianceCacheMode cache_used, bool denoised) {
+  const std::string text = settingsText(settings, placed, scene, cache_used, denoised);
   Fnv1a settings_hash;
   settings_hash.add(text.data(), text.size());
   return "tool=probebake " PROBEBAKE_VERSION "\n"

@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include "bake/dering.h"
+#include "bake/probe_denoise.h"
 #include "bake/ray_tracer.h"
 #include "bake/shadow_map.h"
 #include "bake/visibility.h"
@@ -316,6 +318,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.punctual_lobes = settings.storesLobes();
   t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
+  t.try_denoise = settings.denoise == DenoiseMode::kAuto;
   // The probes a round adds are baked as the others were, through the same radiance cache:
   // the one the bake built, or (a merge of shards has none in memory) built again here, the
   // same bytes from the same scene and seed. With full paths instead, an added probe in the
@@ -338,6 +341,40 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   recordPriority({}, &result->placed, probes);
   for (const auto& r : result->target_rounds) result->added += r.added;
   return validateProbeCount(settings, probes->size());
+}
+
+std::string formatPercent(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g%%", 100 * v);
+  return b;
+}
+
+// Denoising between probes (bake/probe_denoise.h): on, or auto when the target's last round
+// measured the denoised set closer to the truth (RMS) at its points.
+Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, Reporter& reporter,
+                    ProbeSet* probes, const Cells& cells, PipelineResult* result) {
+  result->denoised = false;
+  if (settings.denoise == DenoiseMode::kOff) return Status::ok();
+  std::string why = "on";
+  if (settings.denoise == DenoiseMode::kAuto) {
+    if (result->target_rounds.empty() || !(result->target_rounds.back().denoised_rms >= 0)) return Status::ok();
+    const TargetRound& r = result->target_rounds.back();
+    const std::string measured = "target round: RMS " + formatPercent(r.rms) + " raw, " +
+                                 formatPercent(r.denoised_rms) + " denoised; p95 " +
+                                 formatPercent(r.p95) + ", " + formatPercent(r.denoised_p95);
+    if (!(r.denoised_rms < r.rms)) {
+      reporter.stage("denoise: off (" + measured + ")");
+      return Status::ok();
+    }
+    why = measured;
+  }
+  DenoiseStats ds;
+  denoiseProbes(tracer, probes->positions, cells, &probes->baked, &ds);
+  result->denoised = true;
+  reporter.stage("denoise: " + std::to_string(ds.shrunk) + " of " + std::to_string(ds.probes) +
+                 " probes shrunk towards their neighbours, variance to " +
+                 formatPercent(ds.variance_kept) + " (" + why + ")");
+  return Status::ok();
 }
 
 // Each probe's SH order and its bands 4 and 6 (none stored when every probe is L2).
@@ -392,7 +429,7 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
     reporter.stage("dering: " + std::to_string(windowed) + " of " +
                    std::to_string(file->radiance_sh.size()) + " probes windowed");
   }
-  file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode);
+  file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode, result->denoised);
   if (settings.evaluate_points > 0) {
     // What an engine shows with this very file, against exact irradiance (evaluate verb).
     result->end_to_end_settings.points = settings.evaluate_points;
@@ -505,6 +542,7 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
   PB_RETURN_IF_ERROR(
       targetStage(settings, scene, tracer, moments, cache, reporter, &probes, &cells, result));
   markStage(result, "priority and target rounds");
+  PB_RETURN_IF_ERROR(denoiseStage(settings, tracer, reporter, &probes, cells, result));
   result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
 
   out->file = probeFileFrom(probes, result->placed, std::move(cells));

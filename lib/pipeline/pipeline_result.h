@@ -39,6 +39,7 @@ struct PipelineResult {
   uint64_t memory_estimate = 0;       // bytes at the peak, estimated before the work
   CellReport cells;
   RadianceCacheMode cache_mode = RadianceCacheMode::kOff;  // what the bake used
+  bool denoised = false;  // probes shrunk towards their neighbours (bake/probe_denoise.h)
   RadianceCacheStats cache;
   double cache_seconds = 0;
   ImportCounts counts;                // of the scene

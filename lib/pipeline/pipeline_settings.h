@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bake/bake.h"
+#include "bake/probe_denoise.h"
 #include "bake/radiance_cache.h"
 #include "bake/sh_order.h"
 #include "bake/visibility.h"
@@ -77,6 +78,7 @@ struct PipelineSettings {
   // measurement that add probes where the p95 of the per-point max error misses it. 0: off.
   double end_to_end_target = 0;
   uint32_t end_to_end_rounds = 4;
+  DenoiseMode denoise = DenoiseMode::kAuto;  // shrink probes towards their neighbours (lib/bake/probe_denoise.h)
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
   // Store the punctual lights each probe sees exactly beside the SH (chunk PNC0,
   // probebake/punctual.h). Never with dering (a window would not apply to them).
