@@ -36,7 +36,7 @@
 namespace probebake {
 
 // Whether a bake denoises: auto when the end-to-end target's last round measures the set
-// closer to the truth with it than without (RMS at the round's points), else not; on, off.
+// closer to the truth with it than without (RMS and p95 at the round's points), else not; on, off.
 enum class DenoiseMode { kAuto, kOn, kOff };
 inline constexpr EnumName<DenoiseMode> kDenoiseModes[] = {
     {DenoiseMode::kAuto, "auto"}, {DenoiseMode::kOn, "on"}, {DenoiseMode::kOff, "off"}};

@@ -350,7 +350,7 @@ std::string formatPercent(double v) {
 }
 
 // Denoising between probes (bake/probe_denoise.h): on, or auto when the target's last round
-// measured the denoised set closer to the truth (RMS) at its points.
+// measured the denoised set closer to the truth at its points, in RMS and in p95.
 Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, Reporter& reporter,
                     ProbeSet* probes, const Cells& cells, PipelineResult* result) {
   result->denoised = false;
@@ -362,7 +362,10 @@ Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, R
     const std::string measured = "target round: RMS " + formatPercent(r.rms) + " raw, " +
                                  formatPercent(r.denoised_rms) + " denoised; p95 " +
                                  formatPercent(r.p95) + ", " + formatPercent(r.denoised_p95);
-    if (!(r.denoised_rms < r.rms)) {
+    // Both lower: on the sunlit object the RMS fell (0.373% to 0.340%) and the p95 rose (1.60%
+    // to 1.74%), and at its Cycles points 5-30 cm from the object, nearer than any held-out
+    // point, the denoised file was 1.20% RMS off against 0.76% without.
+    if (!(r.denoised_rms < r.rms && r.denoised_p95 < r.p95)) {
       reporter.stage("denoise: off (" + measured + ")");
       return Status::ok();
     }
