@@ -10,7 +10,8 @@ held-out free-air points, against exact irradiance, for many bake settings per s
 
 For every scene and setting this bakes (2 threads; time = the whole bake's wall time as
 probebake reports it, "baked ... in X s", plus placement and cells), then runs
-`probebake evaluate --count 256 --samples 16384` (the same points for every setting). Settings
+`probebake evaluate --count 256 --samples 16384` (the same points for every setting;
+`--eval-samples` sets the paths). Settings
 sweep grid divisions, adaptive levels, probe refinement and the per-probe noise target and
 sample range (the octree rows with one feature level, as the presets); the three quality
 presets are marked. Error: the per-point max of
@@ -120,6 +121,9 @@ def main():
     ap.add_argument("--settings", default=None,
                     help="only the settings whose label matches this regular expression "
                          "(for a large scene)")
+    ap.add_argument("--eval-samples", default="16384",
+                    help="paths per held-out point for its exact irradiance (the truth's own noise "
+                         "enters every setting's p95 alike; shared zdm2 needs 131072)")
     ap.add_argument("--from-csv", action="store_true", help="only redraw OUT.png from OUT.csv")
     a = ap.parse_args()
     skies = dict(SCENES)
@@ -147,7 +151,7 @@ def main():
                 seconds = time.monotonic() - start
                 e = json.loads(subprocess.run(
                     [a.probebake, "evaluate", "-q", out, path, "--sky", sky, "--count", "256",
-                     "--samples", "16384", "--all-points", "--json", "-"], capture_output=True,
+                     "--samples", a.eval_samples, "--all-points", "--json", "-"], capture_output=True,
                     text=True, check=True).stdout)
                 maxes = [pt["max"] for pt in e["all_points"]]
                 if name not in draws:
