@@ -10,7 +10,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -420,53 +419,6 @@ Status buildHull(const std::vector<dvec3>& p, Cells* cells) {
 
 }  // namespace
 
-namespace {
-
-// Spreads the low 21 bits of v to every third bit (a Morton code's one axis).
-uint64_t spreadBits(uint64_t v) {
-  v &= 0x1FFFFF;
-  v = (v | v << 32) & 0x1F00000000FFFFULL;
-  v = (v | v << 16) & 0x1F0000FF0000FFULL;
-  v = (v | v << 8) & 0x100F00F00F00F00FULL;
-  v = (v | v << 4) & 0x10C30C30C30C30C3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
-
-// Renumbers the tetrahedra along a Morton curve of their centroids, so that a walk's next
-// cell and its probes lie near in memory (a cold query at 1M probes reads a few cells from
-// hundreds of MB). A permutation: the same cells, the same interpolation.
-void spatialOrder(const std::vector<dvec3>& p, const dvec3& lo, double extent, Cells* cells) {
-  const size_t m = cells->vertices.size();
-  if (!(extent > 0)) return;
-  const double scale = double((1u << 21) - 1) / extent;
-  std::vector<std::pair<uint64_t, uint32_t>> key(m);
-  for (size_t t = 0; t < m; ++t) {
-    const auto& v = cells->vertices[t];
-    const dvec3 c = (p[v[0]] + p[v[1]] + p[v[2]] + p[v[3]]) * 0.25;
-    const dvec3 g = glm::clamp((c - lo) * scale, dvec3(0.0), dvec3(double((1u << 21) - 1)));
-    key[t] = {spreadBits(uint64_t(g.x)) | spreadBits(uint64_t(g.y)) << 1 | spreadBits(uint64_t(g.z)) << 2,
-              uint32_t(t)};
-  }
-  std::sort(key.begin(), key.end());
-  std::vector<int32_t> rank(m);
-  for (size_t r = 0; r < m; ++r) rank[key[r].second] = int32_t(r);
-  std::vector<std::array<uint32_t, 4>> vertices(m);
-  std::vector<std::array<int32_t, 4>> neighbours(m);
-  for (size_t r = 0; r < m; ++r) {
-    const uint32_t t = key[r].second;
-    vertices[r] = cells->vertices[t];
-    for (int k = 0; k < 4; ++k) {
-      const int32_t nb = cells->neighbours[t][size_t(k)];
-      neighbours[r][size_t(k)] = nb < 0 ? nb : rank[size_t(nb)];
-    }
-  }
-  cells->vertices = std::move(vertices);
-  cells->neighbours = std::move(neighbours);
-}
-
-}  // namespace
-
 Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellReport* report) {
   *cells = Cells{};
   *report = CellReport{};
@@ -576,7 +528,6 @@ Status buildCells(const std::vector<glm::vec3>& positions, Cells* cells, CellRep
     cells->vertices.push_back(v);
   }
   for (char u : used) report->unused_probes += u ? 0 : 1;
-  if (!getenv("PB_NO_SORT")) spatialOrder(p, lo, extent, cells);
   PB_RETURN_IF_ERROR(checkNeighbours(*cells));
   return buildHull(p, cells);
 }
