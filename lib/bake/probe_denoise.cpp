@@ -72,15 +72,15 @@ void denoiseProbes(const RayTracer& tracer, const std::vector<glm::vec3>& positi
   stats->probes = n;
   if (n < 5 || positions.size() != n) return;
   const Incidence in = incidenceOf(cells, n);
-  // The estimated part of every probe, read by all; results go to `out`.
+  // Every probe's estimated part and its errors, as baked: the fits read only these, so the
+  // result does not depend on which probes were shrunk first.
   std::vector<ShRgb> raw(n), raw_s(n);
   for (size_t i = 0; i < n; ++i) {
     raw_s[i] = (*baked)[i].radiance_sh_stderr;
     const ShRgb exact = punctualSh((*baked)[i]);
     for (int k = 0; k < kShFloats; ++k) raw[i][size_t(k)] = (*baked)[i].radiance_sh[size_t(k)] - exact[size_t(k)];
   }
-  std::vector<uint8_t> shrunk(n, 0);
-  std::vector<double> kept(n, 0.0);
+  std::vector<double> kept(n, -1.0);  // per shrunk probe: its mean s'^2 / s^2; -1: left
   parallelFor(n, 256, [&](size_t begin, size_t end) {
     std::vector<uint32_t> nb;
     std::vector<double> w;
@@ -121,7 +121,7 @@ void denoiseProbes(const RayTracer& tracer, const std::vector<glm::vec3>& positi
           chi2 = INFINITY;  // an exact value the fit misses
         }
       }
-            if (dof == 0 || !(chi2 <= double(dof))) continue;
+      if (dof == 0 || !(chi2 <= double(dof))) continue;
       ProbeBake& b = (*baked)[i];
       double ratio = 0;
       for (int k = 0; k < kShFloats; ++k) {
@@ -134,13 +134,12 @@ void denoiseProbes(const RayTracer& tracer, const std::vector<glm::vec3>& positi
         b.radiance_sh_stderr[size_t(k)] = float(std::sqrt(var));
         ratio += var / sk2;
       }
-      shrunk[i] = 1;
       kept[i] = ratio / double(dof);
     }
   });
   double sum = 0;
   for (size_t i = 0; i < n; ++i)
-    if (shrunk[i]) {
+    if (kept[i] >= 0) {
       ++stats->shrunk;
       sum += kept[i];
     }

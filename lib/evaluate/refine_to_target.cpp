@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <numeric>
 
-#include "bake/probe_denoise.h"
 #include "bake/shadow_map.h"
 #include "bake/visibility.h"
 #include "cells/tetrahedralize.h"
@@ -50,11 +49,10 @@ std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer,
   return out;
 }
 
-// The probes' bounding box: on a grid, its outer layer.
-Bounds boxOf(const std::vector<glm::vec3>& probes) {
-  Bounds b;
-  for (const glm::vec3& q : probes) b.extend(q);
-  return b;
+// The file's per-probe SH orders and bands 4 and 6, from the probes' bakes.
+void shOrdersFor(const ProbeSet& probes, const TargetSettings& settings, ProbeFile* file) {
+  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
+             settings.punctual_lobes, &file->sh_order, &file->sh_high);
 }
 
 }  // namespace
@@ -71,8 +69,7 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
                                         settings.visibility_resolution > 0 ? &moments : nullptr,
                                         file, cells));
   for (const auto& b : probes.baked) file->stats.push_back(b.stats);
-  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
-             settings.punctual_lobes, &file->sh_order, &file->sh_high);
+  shOrdersFor(probes, settings, file);
   if (settings.punctual_lobes) {
     punctualLobesOf(scene.lights, probes.baked, file);
     shadowMapsOf(scene, tracer, settings.shadow_map_resolution, file);
@@ -82,14 +79,14 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
 
 Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                       const TargetSettings& settings, Reporter& reporter, ProbeSet* probes,
-                      Cells* cells, std::vector<TargetRound>* rounds) {
+                      Cells* cells, std::vector<TargetRound>* rounds, DenoisedSet* denoised) {
   rounds->clear();
   if (!(settings.target > 0)) return Status::ok();
   EndToEndSettings e2e;
   e2e.points = settings.points;
   e2e.samples = settings.samples;
   bool added_any = false;
-  const Bounds box = boxOf(probes->positions);
+  const Bounds box = Bounds::of(probes->positions);  // on a grid, its outer layer
   ProbeFile file;
   for (uint32_t round = 0; round < settings.rounds; ++round) {
     // The first round measures the set as it came, whose cells are built; later rounds build
@@ -113,16 +110,19 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
       return measured.points[a].max > measured.points[b].max;
     });
     const bool last = round + 1 == settings.rounds || r.p95 <= settings.target;
-    if (last && settings.try_denoise) {
-      ProbeSet denoised = *probes;
-      DenoiseStats ds;
-      denoiseProbes(tracer, denoised.positions, file.cells, &denoised.baked, &ds);
-      ProbeFile other;
-      PB_RETURN_IF_ERROR(measurableFile(scene, tracer, denoised, settings, &file.cells, &other));
+    if (last && denoised) {
+      // The same file with only the SH (and the orders they choose) denoised: the cells,
+      // depth maps, lobes and shadow maps do not depend on them.
+      ProbeSet set = *probes;
+      denoiseProbes(tracer, set.positions, file.cells, &set.baked, &denoised->stats);
+      ProbeFile other = file;
+      other.radiance_sh = set.radianceSh();
+      shOrdersFor(set, settings, &other);
       EndToEndResult m;
       measureEndToEnd(scene, tracer, other, points, measured.direct, &m);
       r.denoised_p95 = m.point_max.p95;
       r.denoised_rms = m.rms;
+      denoised->baked = std::move(set.baked);
     }
     std::vector<glm::vec3> add;
     for (size_t i : order) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bake/bake.h"
+#include "bake/probe_denoise.h"
 #include "bake/ray_tracer.h"
 #include "bake/sh_order.h"
 #include "bake/visibility.h"
@@ -32,16 +33,20 @@ struct TargetSettings {
   bool punctual_lobes = false;  // the file stores exact punctual lobes (chunk PNC0)
   uint32_t shadow_map_resolution = 0;  // and the suns' shadow maps (chunk PSM0)
   DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
-  // The last round also measures the set denoised (bake/probe_denoise.h) at the same points
-  // and truth, for the caller to keep whichever is closer (TargetRound::denoised_rms).
-  bool try_denoise = false;
 };
 
 struct TargetRound {
   size_t probes = 0;  // measured
   double p95 = 0, rms = 0;
   size_t added = 0;
-  double denoised_p95 = -1, denoised_rms = -1;  // the same set denoised (try_denoise), or -1
+  double denoised_p95 = -1, denoised_rms = -1;  // the same set denoised (DenoisedSet), or -1
+};
+
+// The final set denoised (bake/probe_denoise.h), which the last round measures beside it at
+// the same points and truth, for the caller to keep whichever is closer.
+struct DenoisedSet {
+  std::vector<ProbeBake> baked;  // one per probe of the final set
+  DenoiseStats stats;
 };
 
 // The probes' file as the run time will read it: cells (`cells` when given: the set's own,
@@ -50,9 +55,11 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
                       const TargetSettings& settings, const Cells* cells, ProbeFile* file);
 
 // Rounds until the target is met or the rounds are used up; `cells` (the set's on entry) end
-// as the final set's.
+// as the final set's. With `denoised`, the last round also denoises the final set into it and
+// measures that too.
 Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                       const TargetSettings& settings, Reporter& reporter, ProbeSet* probes,
-                      Cells* cells, std::vector<TargetRound>* rounds);
+                      Cells* cells, std::vector<TargetRound>* rounds,
+                      DenoisedSet* denoised = nullptr);
 
 }  // namespace probebake

@@ -84,6 +84,12 @@ struct Bounds {
   glm::vec3 min{0.0f}, max{0.0f};
   bool empty = true;
   void extend(const glm::vec3& p);
+  // The box of `points` (empty for none).
+  static Bounds of(const std::vector<glm::vec3>& points) {
+    Bounds b;
+    for (const glm::vec3& p : points) b.extend(p);
+    return b;
+  }
   glm::vec3 extent() const { return empty ? glm::vec3(0.0f) : max - min; }
   // Inside or on the box (never, when empty).
   bool contains(const glm::vec3& p) const {

@@ -19,11 +19,11 @@ std::string sceneHash(const Scene& scene);
 // "key=value" lines of every setting that changes the output bytes, as resolved for this
 // scene (the placement auto picked, the spacing used, the sky, the radiance cache used).
 std::string settingsText(const PipelineSettings& settings, const Placement& placed,
-                         const Scene& scene, RadianceCacheMode cache_used, bool denoised = false);
+                         const Scene& scene, RadianceCacheMode cache_used, bool denoised);
 
 // The META text: tool, scene, scene_hash, the settings text, settings_hash.
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
-                               const Scene& scene, RadianceCacheMode cache_used, bool denoised = false);
+                               const Scene& scene, RadianceCacheMode cache_used, bool denoised);
 
 // A float with the 9 significant digits that round-trip it.
 std::string formatFloat(float v);

@@ -304,10 +304,11 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
   return Status::ok();
 }
 
-// The end-to-end target: measurement rounds that add probes where the error misses it.
+// The end-to-end target: measurement rounds that add probes where the error misses it; with
+// `denoised`, the last one also measures the final set denoised.
 Status targetStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                    DepthMomentCache& moment_cache, const RadianceCache* built, Reporter& reporter,
-                   ProbeSet* probes, Cells* cells, PipelineResult* result) {
+                   ProbeSet* probes, Cells* cells, DenoisedSet* denoised, PipelineResult* result) {
   if (!(settings.end_to_end_target > 0)) return Status::ok();
   TargetSettings t;
   t.target = settings.end_to_end_target;
@@ -318,7 +319,6 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.punctual_lobes = settings.storesLobes();
   t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
-  t.try_denoise = settings.denoise == DenoiseMode::kAuto;
   // The probes a round adds are baked as the others were, through the same radiance cache:
   // the one the bake built, or (a merge of shards has none in memory) built again here, the
   // same bytes from the same scene and seed. With full paths instead, an added probe in the
@@ -337,7 +337,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
     bake.cache_depth = result->cache_mode == RadianceCacheMode::kHit ? 0 : 1;
   }
   PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, bake, t, reporter, probes, cells,
-                                    &result->target_rounds));
+                                    &result->target_rounds, denoised));
   recordPriority({}, &result->placed, probes);
   for (const auto& r : result->target_rounds) result->added += r.added;
   return validateProbeCount(settings, probes->size());
@@ -350,11 +350,14 @@ std::string formatPercent(double v) {
 }
 
 // Denoising between probes (bake/probe_denoise.h): on, or auto when the target's last round
-// measured the denoised set closer to the truth at its points, in RMS and in p95.
+// measured the denoised set (`denoised`, which it made) closer to the truth at its points, in
+// RMS and in p95.
 Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, Reporter& reporter,
-                    ProbeSet* probes, const Cells& cells, PipelineResult* result) {
+                    ProbeSet* probes, const Cells& cells, DenoisedSet* denoised,
+                    PipelineResult* result) {
   result->denoised = false;
   if (settings.denoise == DenoiseMode::kOff) return Status::ok();
+  DenoiseStats ds;
   std::string why = "on";
   if (settings.denoise == DenoiseMode::kAuto) {
     if (result->target_rounds.empty() || !(result->target_rounds.back().denoised_rms >= 0)) return Status::ok();
@@ -370,9 +373,11 @@ Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, R
       return Status::ok();
     }
     why = measured;
+    probes->baked = std::move(denoised->baked);
+    ds = denoised->stats;
+  } else {
+    denoiseProbes(tracer, probes->positions, cells, &probes->baked, &ds);
   }
-  DenoiseStats ds;
-  denoiseProbes(tracer, probes->positions, cells, &probes->baked, &ds);
   result->denoised = true;
   reporter.stage("denoise: " + std::to_string(ds.shrunk) + " of " + std::to_string(ds.probes) +
                  " probes shrunk towards their neighbours, variance to " +
@@ -542,10 +547,12 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
                                      &cells, result));
     PB_RETURN_IF_ERROR(checkFinalSet(settings, p.in, probes));
   }
-  PB_RETURN_IF_ERROR(
-      targetStage(settings, scene, tracer, moments, cache, reporter, &probes, &cells, result));
+  DenoisedSet denoised;
+  DenoisedSet* try_denoise = settings.denoise == DenoiseMode::kAuto ? &denoised : nullptr;
+  PB_RETURN_IF_ERROR(targetStage(settings, scene, tracer, moments, cache, reporter, &probes, &cells,
+                                 try_denoise, result));
   markStage(result, "priority and target rounds");
-  PB_RETURN_IF_ERROR(denoiseStage(settings, tracer, reporter, &probes, cells, result));
+  PB_RETURN_IF_ERROR(denoiseStage(settings, tracer, reporter, &probes, cells, &denoised, result));
   result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
 
   out->file = probeFileFrom(probes, result->placed, std::move(cells));

@@ -193,8 +193,7 @@ Status prioritize(const Scene& scene, const RayTracer& tracer, const BakeSetting
     // outside it bumps the hull out, and the cells between such probes low over a ground ran
     // flat through a block (bundled open sky, --refine-error 0.05: a Cycles point 5 cm over
     // the ground beside a block read 37% off through a sliver spanning 3.4 m; 1.3% before).
-    Bounds box;
-    for (const glm::vec3& q : probes->positions) box.extend(q);
+    const Bounds box = Bounds::of(probes->positions);
     for (size_t i = 0; i < at.size(); ++i)
       if (!box.contains(at[i])) used[i] = 1;
     for (uint32_t round = 0; round < settings.max_rounds; ++round) {
