@@ -9,6 +9,7 @@
 #include "bake/bake.h"
 #include "bake/radiance_cache.h"
 #include "core/parallel.h"
+#include "core/sampling.h"
 #include "probebake/constants.h"
 #include "scene_builder.h"
 
@@ -88,6 +89,65 @@ TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
   ASSERT_TRUE(c.cache->lookup({0.2f, -1.0f, 0.3f}, {0, -1, 0}, &direct, &rest));
   EXPECT_EQ(direct.x + rest.x, 0.0f);
   EXPECT_FALSE(c.cache->lookup({5, 5, 5}, {0, 1, 0}, &direct, &rest));
+}
+
+TEST(RadianceCache, ANearlyWhiteFurnaceGetsItsHundredsOfBounces) {
+  // rho = 0.95: the k-th bounce carries 0.95^k, so 64 passes (the cap until session 15)
+  // left 3.7% of the rest out. The warm-up now runs until the missing tail, measured from the
+  // passes' own decay, is below 0.1%, at one ray a pass.
+  const float rho = 0.95f, le = 0.05f;
+  const Scene s = furnace(rho, le);
+  RadianceCacheSettings settings;
+  settings.resolution = 16;
+  const Cached c = buildCache(s, settings);
+  const RadianceCacheStats& st = c.cache->stats();
+  EXPECT_GT(st.passes, 100u);
+  EXPECT_LT(st.tail_estimate, settings.tail);
+  const CellMean r = innerMean(c.cache->rest(), c.cache->direct());
+  const double l = le / (1 - rho);
+  EXPECT_NEAR(r.mean, kPi * rho * l, 5e-3 * kPi * rho * l + kSigmas * r.se);
+}
+
+// Totals of a warm-up whose increments fall by r a pass, with Gaussian noise of sigma in each
+// pass's total (and in the halves' split, which carries the same noise and no trend).
+std::vector<WarmupPass> geometricPasses(double r, double sigma, size_t n, uint64_t seed) {
+  Rng rng(seed, 0);
+  const auto gauss = [&] {
+    const double u = std::max(1e-12, double(rng.next())), v = rng.next();
+    return std::sqrt(-2 * std::log(u)) * std::cos(2 * kPi * v);
+  };
+  std::vector<WarmupPass> out;
+  for (size_t j = 0; j < n; ++j)
+    out.push_back({1000.0 * (1 - std::pow(r, double(j + 1))) + sigma * gauss(), sigma * gauss()});
+  return out;
+}
+
+TEST(RadianceCache, TheWarmupTailIsAnUpperEstimateOfTheMissingBounces) {
+  // Limit 1000: after n passes c r^n is missing. Over ratios and noise levels, the estimate
+  // never falls below the truth by more than noise allows, nor rises far above it where the
+  // decay stands above the noise.
+  for (double r : {0.5, 0.8, 0.95, 0.99}) {
+    for (double sigma : {0.0, 0.5, 5.0}) {
+      for (uint64_t seed = 1; seed <= 5; ++seed) {
+        std::vector<WarmupPass> all = geometricPasses(r, sigma, 256, seed);
+        WarmupTail t;
+        for (size_t n = 1; n <= all.size(); ++n) {
+          t = warmupTail(std::vector<WarmupPass>(all.begin(), all.begin() + n), t);
+          if (n < 12) continue;
+          const double truth = std::pow(r, double(n));
+          SCOPED_TRACE(::testing::Message() << "r " << r << " sigma " << sigma << " seed " << seed
+                                            << " pass " << n << " estimate " << t.missing);
+          // Stopping at 0.1% must mean at most 0.1% (plus the noise's own share).
+          if (t.missing <= 1e-3) EXPECT_LE(truth, 1e-3 + 4 * sigma / 1000.0);
+          if (sigma == 0 && n >= 24 && truth > 1e-6) EXPECT_LT(t.missing, 1.2 * truth + 1e-9);
+          if (sigma == 0 && n >= 24 && truth > 1e-6) EXPECT_GT(t.missing, 0.8 * truth);
+        }
+      }
+    }
+  }
+  // Nothing bounces: flat totals are done at once.
+  const std::vector<WarmupPass> flat(12, WarmupPass{500.0, 0.0});
+  EXPECT_EQ(warmupTail(flat, WarmupTail{}).missing, 0.0);
 }
 
 TEST(RadianceCache, AClutteredFurnaceLosesNoLightWhereReadsFail) {

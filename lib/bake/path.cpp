@@ -76,7 +76,7 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
     }
     throughput *= sp.albedo;
     if (depth + 1 >= c.settings.roulette_depth) {
-      const float q = std::min(0.95f, std::max({throughput.x, throughput.y, throughput.z}));
+      const float q = std::min(1.0f, std::max({throughput.x, throughput.y, throughput.z}));
       if (!(q > 0.0f) || u(dim + 8) >= q) break;
       throughput /= q;
     }

@@ -163,6 +163,50 @@ float cellSize(const Scene& scene, const RadianceCacheSettings& settings) {
 
 }  // namespace
 
+WarmupTail warmupTail(const std::vector<WarmupPass>& passes, WarmupTail previous) {
+  WarmupTail out = previous;
+  const size_t n = passes.size();
+  if (n < 12) return out;
+  // Each pass's noise: the two halves' difference has the total's variance and almost none
+  // of its trend, so its changes over the later half of the passes (at most 64) measure
+  // sigma. The median, as a few rays per cell make the noise heavy-tailed.
+  const size_t m = std::min<size_t>(n / 2, 64);
+  std::vector<double> dd;
+  for (size_t i = n - m + 1; i < n; ++i) dd.push_back(std::abs(passes[i].split - passes[i - 1].split));
+  std::nth_element(dd.begin(), dd.begin() + dd.size() / 2, dd.end());
+  const double sigma = 1.4826 * dd[dd.size() / 2] / std::sqrt(2.0);
+  // The means of the last three windows of w passes: for totals T_j = T - c r^j they are
+  // T - c' r^j too, so their growths a (the later) and b fall by q = r^w, and the missing
+  // bounces after the last pass are a w r^(2w-1) (1 - r) / (1 - q)^2.
+  const size_t w = n / 3;
+  double mean[3] = {0, 0, 0};
+  for (size_t k = 0; k < 3; ++k) {
+    for (size_t j = n - (3 - k) * w; j < n - (2 - k) * w; ++j) mean[k] += passes[j].total;
+    mean[k] /= double(w);
+  }
+  const double a = mean[2] - mean[1], b = mean[1] - mean[0];
+  const double se = sigma * std::sqrt(2.0 / double(w));  // of a growth
+  const double total = mean[2];
+  if (!(total > 0)) {
+    out.missing = 0;
+    return out;
+  }
+  const bool measured = a > 0 && b > 4 * se;
+  if (measured) {
+    // At their upper bounds (2 standard errors): the rule stops late rather than early.
+    out.ratio = std::min(kMaxRatio, std::pow((a + 2 * se) / (b - 2 * se), 1.0 / double(w)));
+  } else if (out.ratio == 0) {
+    // No growth above the noise ever: nothing bounces (or all is lost within a bounce).
+    out.missing = std::abs(a + b) <= 2 * se ? 0.0 : 1.0;
+    return out;
+  }
+  const double r = out.ratio, q = std::pow(r, double(w));
+  const double missing = (std::max(a, 0.0) + 2 * se) * double(w) * std::pow(r, 2.0 * double(w) - 1) *
+                         (1 - r) / ((1 - q) * (1 - q));
+  out.missing = missing / (passes[n - 1].total + missing);  // of the limit
+  return out;
+}
+
 uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings) {
   const double cell = cellSize(scene, settings);
   return uint64_t(std::min(1e18, 2 * reflectingArea(scene, nullptr, nullptr) / (cell * cell) * 280));
@@ -309,17 +353,17 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   cache->direct_.assign(cells, glm::vec3(0.0f));
   cache->rest_.assign(cells, glm::vec3(0.0f));
   std::atomic<uint64_t> rays{0}, reads{0}, misses{0}, continued{0};
-  std::vector<double> totals;
-  double ratio = 0, reliable = 0;  // warm-up: effective albedo, last increment above noise
-  uint32_t since_reliable = 0;
+  std::vector<WarmupPass> warmup;
+  WarmupTail tail;
   bool accumulating = false;
   uint32_t accumulated = 0;
   for (uint32_t pass = 0;; ++pass) {
-    // Warm-up passes carry the bounces with few rays; the direct light, which does not change
-    // from pass to pass, is sampled in the first two and in every averaged pass.
+    // Warm-up passes carry the bounces with one ray a cell; the direct light, which does not
+    // change from pass to pass, is sampled in the first `warmup_direct` and in every averaged
+    // pass.
     const uint32_t rays_per_pass =
         std::max<uint32_t>(1, accumulating ? settings.rays_per_pass : settings.warmup_rays);
-    const bool sample_direct = accumulating || pass < 2;
+    const bool sample_direct = accumulating || direct_n < settings.warmup_direct;
     parallelFor(cells, 64, [&](size_t begin, size_t end) {
       uint64_t local = 0, local_reads = 0, local_misses = 0, local_continued = 0;
       const PathContext c = context(&local);
@@ -361,7 +405,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
     // The next pass's input: direct averaged over all passes, rest from this pass (warm-up)
     // or averaged over the accumulation passes.
     if (accumulating) ++accumulated;
-    double total = 0;
+    double total = 0, split = 0;
     rays_before += rays_per_pass;
     if (sample_direct) direct_n += rays_per_pass;
     for (size_t ci = 0; ci < cells; ++ci) {
@@ -372,46 +416,27 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
       } else {
         cache->rest_[ci] = pass_rest[ci];
       }
-      total += double(luminance(pass_rest[ci].x, pass_rest[ci].y, pass_rest[ci].z));
+      const double l = double(luminance(pass_rest[ci].x, pass_rest[ci].y, pass_rest[ci].z));
+      total += l;
+      split += (ci & 1) ? -l : l;
     }
     if (accumulating) {
       if (accumulated >= settings.accumulate) break;
       continue;
     }
-    totals.push_back(total);
-    // Warm-up ends when the bounces still missing are below `tail` of the total. Each pass
-    // adds one bounce, so the increments fall geometrically with the scene's effective albedo
-    // r: r is measured from increments well above the passes' noise (the largest ratio seen),
-    // and the missing tail after the last such increment d_k, k passes ago, is
-    // d_k r^(k+1) / (1 - r). Increments that stop falling or turn negative are noise: done.
-    bool converged = pass + 1 >= settings.max_passes;
-    const size_t p = totals.size() - 1;
-    if (p >= 1 && totals[p] <= 0) converged = true;
-    if (p >= 2) {
-      const double d1 = totals[p] - totals[p - 1], d0 = totals[p - 1] - totals[p - 2];
-      if (d0 > 1e-2 * totals[p] && d1 > 0) {
-        ratio = std::max(ratio, std::min(0.999, d1 / d0));
-        reliable = d1;
-        since_reliable = 0;
-      } else {
-        ++since_reliable;
-      }
-      if (ratio > 0) {
-        const double tail = reliable * std::pow(ratio, double(since_reliable) + 1) / (1 - ratio) / totals[p];
-        cache->stats_.tail_estimate = float(tail);
-        if (tail <= double(settings.tail)) converged = true;
-      } else if (d1 <= 0) {
-        converged = true;  // no increment above the noise at all: nothing bounces
-      }
-    }
+    warmup.push_back({total, split});
+    // Warm-up ends when the bounces still missing (their upper estimate from the passes' own
+    // decay) are below `tail` of the total, or at the pass cap.
+    tail = warmupTail(warmup, tail);
+    cache->stats_.tail_estimate = float(tail.missing);
+    const bool converged = warmup.size() >= settings.max_passes ||
+                           (warmup.size() >= 12 && tail.missing <= double(settings.tail));
     if (converged) {
-      accumulating = settings.accumulate > 1;
+      accumulating = settings.accumulate > 0;
       if (!accumulating) break;
-      for (size_t ci = 0; ci < cells; ++ci) rest_sum[ci] = glm::dvec3(pass_rest[ci]);
-      accumulated = 1;
     }
   }
-  cache->stats_.passes = totals.size() + (accumulated > 0 ? accumulated - 1 : 0);
+  cache->stats_.passes = warmup.size() + accumulated;
   cache->stats_.rays = rays.load();
   const auto share = [&](uint64_t n) { return reads.load() > 0 ? float(double(n) / double(reads.load())) : 0.0f; };
   cache->stats_.lost_reads = share(misses.load());

@@ -10,11 +10,13 @@
 //   rest:   everything else: light reflected at least once, and a constant sky.
 // Passes are a Jacobi iteration over bounces: pass k gathers, from each anchor, one cosine ray
 // whose hit returns its albedo x the previous pass's direct + rest there; pass 0 gives the sky
-// alone. Warm-up passes trace few rays and sample the direct light only in the first two (it
-// does not change from pass to pass). Warm-up ends when the bounces still missing (the geometric tail of the last two
-// increments of the cells' total) are below `tail` of it; then `accumulate` more passes are
-// averaged (their input is the running mean). Every cell draws from its own stream per pass
-// and reads only the previous pass: the cache is the same bytes for any thread count.
+// alone. Warm-up passes trace one ray a cell (the iteration stays unbiased: each pass draws
+// fresh rays) and sample the direct light only in the first few (it does not change from pass
+// to pass). Warm-up ends when the bounces still missing (warmupTail: the geometric tail of the
+// passes' totals, at its upper bound) are below `tail` of them, or after `max_passes`; then
+// `accumulate` more passes are averaged (their input is the running mean). Every cell draws
+// from its own stream per pass and reads only the previous pass: the cache is the same bytes
+// for any thread count.
 #pragma once
 
 #include <cstdint>
@@ -46,8 +48,9 @@ struct RadianceCacheSettings {
   uint32_t anchors = 8;        // surface points per cell, at most
   float anchor_density = 6;    // area samples per cell face (cell size squared) of surface
   uint32_t rays_per_pass = 8;  // per cell, in the averaged passes
-  uint32_t warmup_rays = 4;    // per cell, in the warm-up passes
-  uint32_t max_passes = 64;    // warm-up passes at most
+  uint32_t warmup_rays = 1;    // per cell, in the warm-up passes
+  uint32_t warmup_direct = 8;  // direct-light samples per cell drawn in the warm-up
+  uint32_t max_passes = 256;   // warm-up passes at most
   uint32_t accumulate = 8;     // passes averaged after warm-up
   float tail = 1e-3f;          // warm-up ends when the missing bounces are below this
   uint64_t seed = 0;
@@ -76,6 +79,25 @@ uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& sett
 inline bool radianceCacheWorthIt(uint64_t cache_rays, uint64_t probes, uint64_t paths) {
   return cache_rays <= probes * paths * 4;
 }
+
+// A warm-up pass: its cells' total (luminance) and the difference of its even and odd cells'.
+struct WarmupPass {
+  double total = 0, split = 0;
+};
+// The bounces a warm-up still misses (`missing`, a fraction of the cells' total) from its
+// passes so far, pass k carrying k + 1 bounces. The last two windows of w = passes / 4
+// passes grew by a and b; where b stands above the passes' noise (2 sigma of a window's
+// growth, sigma from the changes of `split`), the increments fall by
+// ratio = (a / b)^(1/w) a pass (at most kMaxRatio), and the tail is a q / (1 - q), q = ratio^w.
+// Where they do not, the last ratio measured stands and a is taken at its upper bound. Never
+// measured and no growth above the noise: 0 (nothing bounces). `previous` is the last
+// pass's estimate (its ratio). Exposed for tests.
+struct WarmupTail {
+  double missing = 1.0;
+  double ratio = 0;  // 0: not yet measured
+};
+inline constexpr double kMaxRatio = 0.9999;
+WarmupTail warmupTail(const std::vector<WarmupPass>& passes, WarmupTail previous);
 
 class RadianceCache {
  public:
