@@ -43,7 +43,7 @@ struct BakeSettings {
   // Probe i of a bake draws random stream first_probe_id + i: a shard's slice of a probe set
   // draws exactly what the whole set's bake draws for the same probes.
   uint64_t first_probe_id = 0;
-  uint32_t max_bounces = 256;  // hard cap; Russian roulette ends most paths far earlier
+  uint32_t max_bounces = 1024;  // hard cap; Russian roulette ends most paths far earlier
   uint32_t roulette_depth = 3;
   Estimator estimator = Estimator::kMis;
   bool lowDiscrepancy() const { return estimator != Estimator::kPlain; }
