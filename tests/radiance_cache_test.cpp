@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "bake/bake.h"
 #include "bake/radiance_cache.h"
 #include "core/parallel.h"
-#include "core/sampling.h"
 #include "probebake/constants.h"
 #include "scene_builder.h"
 
@@ -110,15 +110,14 @@ TEST(RadianceCache, ANearlyWhiteFurnaceGetsItsHundredsOfBounces) {
 
 // Totals of a warm-up whose increments fall by r a pass, with Gaussian noise of sigma in each
 // pass's total (and in the halves' split, which carries the same noise and no trend).
-std::vector<WarmupPass> geometricPasses(double r, double sigma, size_t n, uint64_t seed) {
-  Rng rng(seed, 0);
-  const auto gauss = [&] {
-    const double u = std::max(1e-12, double(rng.next())), v = rng.next();
-    return std::sqrt(-2 * std::log(u)) * std::cos(2 * kPi * v);
-  };
+std::vector<WarmupPass> geometricPasses(double r, double sigma, size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<WarmupPass> out;
-  for (size_t j = 0; j < n; ++j)
-    out.push_back({1000.0 * (1 - std::pow(r, double(j + 1))) + sigma * gauss(), sigma * gauss()});
+  for (size_t j = 0; j < n; ++j) {
+    const double total = 1000.0 * (1 - std::pow(r, double(j + 1))) + sigma * noise(rng);
+    out.push_back({total, sigma * noise(rng)});
+  }
   return out;
 }
 
@@ -128,7 +127,7 @@ TEST(RadianceCache, TheWarmupTailIsAnUpperEstimateOfTheMissingBounces) {
   // decay stands above the noise.
   for (double r : {0.5, 0.8, 0.95, 0.99}) {
     for (double sigma : {0.0, 0.5, 5.0}) {
-      for (uint64_t seed = 1; seed <= 5; ++seed) {
+      for (uint32_t seed = 1; seed <= 5; ++seed) {
         std::vector<WarmupPass> all = geometricPasses(r, sigma, 256, seed);
         WarmupTail t;
         for (size_t n = 1; n <= all.size(); ++n) {

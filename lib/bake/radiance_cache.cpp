@@ -194,7 +194,7 @@ WarmupTail warmupTail(const std::vector<WarmupPass>& passes, WarmupTail previous
   const bool measured = a > 0 && b > 4 * se;
   if (measured) {
     // At their upper bounds (2 standard errors): the rule stops late rather than early.
-    out.ratio = std::min(kMaxRatio, std::pow((a + 2 * se) / (b - 2 * se), 1.0 / double(w)));
+    out.ratio = std::min(kWarmupMaxRatio, std::pow((a + 2 * se) / (b - 2 * se), 1.0 / double(w)));
   } else if (out.ratio == 0) {
     // No growth above the noise ever: nothing bounces (or all is lost within a bounce).
     out.missing = std::abs(a + b) <= 2 * se ? 0.0 : 1.0;

@@ -84,19 +84,20 @@ inline bool radianceCacheWorthIt(uint64_t cache_rays, uint64_t probes, uint64_t 
 struct WarmupPass {
   double total = 0, split = 0;
 };
-// The bounces a warm-up still misses (`missing`, a fraction of the cells' total) from its
-// passes so far, pass k carrying k + 1 bounces. The last two windows of w = passes / 4
-// passes grew by a and b; where b stands above the passes' noise (2 sigma of a window's
-// growth, sigma from the changes of `split`), the increments fall by
-// ratio = (a / b)^(1/w) a pass (at most kMaxRatio), and the tail is a q / (1 - q), q = ratio^w.
-// Where they do not, the last ratio measured stands and a is taken at its upper bound. Never
-// measured and no growth above the noise: 0 (nothing bounces). `previous` is the last
-// pass's estimate (its ratio). Exposed for tests.
+// The bounces a warm-up still misses (`missing`, a fraction of the limit of the cells' total)
+// from its passes so far, pass k carrying k + 1 bounces. The means of the totals over the
+// last three windows of w = passes / 3 passes grew by b, then a; where b stands above the
+// passes' noise (4 standard errors of a growth, sigma from the changes of `split`), the
+// increments fall by ratio = ((a + 2 se) / (b - 2 se))^(1/w) a pass (at most
+// kWarmupMaxRatio), and the tail after the last pass is (a + 2 se) w r^(2w-1) (1 - r) /
+// (1 - r^w)^2: both at their upper bounds, so the rule stops late rather than early. Where b
+// does not, the last ratio measured stands. Never measured and no growth above the noise: 0
+// (nothing bounces). `previous` is the last pass's estimate (its ratio). Exposed for tests.
 struct WarmupTail {
   double missing = 1.0;
   double ratio = 0;  // 0: not yet measured
 };
-inline constexpr double kMaxRatio = 0.9999;
+inline constexpr double kWarmupMaxRatio = 0.9999;
 WarmupTail warmupTail(const std::vector<WarmupPass>& passes, WarmupTail previous);
 
 class RadianceCache {
