@@ -268,6 +268,42 @@ TEST(RadianceCache, NoLightComesThroughAThinWall) {
   EXPECT_GT(lit.radiance_sh[0], 0.1f);
 }
 
+TEST(RadianceCache, ASlopeUnderACeilingDoesNotReadTheCeilingsDarkSide) {
+  // A white furnace under a sky of 1, every face white on both sides: L = 1 wherever the sky
+  // is seen through any number of bounces, so every cell a lit point reads holds E = pi. Above
+  // the ceiling lies a closed void (its inside is exactly dark), and under it a slope 14
+  // degrees off horizontal rises to touch it: the slope's top face shares the normal bin and
+  // the cells of the void's floor (+y). Before lookups checked their plane against the
+  // representative's normal and at 0.2% of a cell, within 5% of a cell along the slope's own
+  // normal, the slope read the void (shared zdm2: probes under such a ceiling up to 7% dark).
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(1.0f)));
+  s.materials.back().double_sided = true;
+  s.sky = glm::vec3(1.0f);
+  testing::addBox(&s, {-2, 2, -2}, {2, 2.2f, 2}, 0, false);  // the void, closed
+  const float y0 = 2.0f - 1.6f * std::tan(float(kPi) * 14 / 180), y1 = 1.9995f;
+  s.addTriangle({-0.8f, y0, -1}, {-0.8f, y0, 1}, {0.8f, y1, 1}, 0);
+  s.addTriangle({-0.8f, y0, -1}, {0.8f, y1, 1}, {0.8f, y1, -1}, 0);
+  RadianceCacheSettings settings;
+  settings.resolution = 4;  // cells of 1 m: the slope's top shares the void floor's cells
+  const Cached c = buildCache(s, settings);
+  const glm::vec3 n = glm::normalize(glm::cross(glm::vec3(0, 0, 1), glm::vec3(1.6f, y1 - y0, 0)));
+  ASSERT_GT(n.y, 0.95f);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  size_t reads = 0;
+  for (int i = 0; i < 4000; ++i) {
+    // Not the last 1%, within the visibility rays' lift (1 mm) of the void's floor.
+    const float t = 0.99f * u(rng), z = 2 * u(rng) - 1;
+    const glm::vec3 x(-0.8f + 1.6f * t, y0 + (y1 - y0) * t, z);
+    glm::vec3 direct, rest;
+    if (!c.cache->lookup(x, n, &direct, &rest)) continue;  // the path goes on: no bias
+    ++reads;
+    EXPECT_GT(direct.y + rest.y, 0.5 * kPi) << "at " << x.x << " " << x.y << " " << x.z;
+  }
+  EXPECT_GT(reads, 100u);  // the slope's own cells are read
+}
+
 TEST(RadianceCache, AnEmissiveQuadIsSeenExactlyAsWithoutIt) {
   // A 1 x 1 emitter of radiance 2 at 1 m above the probe, nothing else: E(+y) = 2 x its
   // projected solid angle; the cache holds nothing (no surface reflects).

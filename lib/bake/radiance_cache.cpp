@@ -18,7 +18,12 @@ constexpr float kInvPiF = float(kInvPi);
 constexpr uint32_t kAxisBits = 19;
 constexpr int64_t kAxisMax = (int64_t(1) << kAxisBits) - 1;
 constexpr float kRepresentativeLift = 1e-3f;  // of a cell: the groups' visibility rays start off the surface
-constexpr float kCoplanar = 0.05f;  // of a cell: a lookup this far off its group's plane checks it sees it
+// A lookup in an unchecked cell reads it without a visibility ray only on its group's plane:
+// within kCoplanar of a cell of the representative's plane, with a normal within ~1 degree.
+// At 5% of a cell, and the distance taken along the lookup's normal, a sloped face under a
+// ceiling read the dark side of the ceiling's cell (shared zdm2: probes 7% dark at one seed).
+constexpr float kCoplanar = 2e-3f;
+constexpr float kCoplanarCos = 0.9998f;
 
 // One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
 // that face, so the axis directions (walls, floors) sit in the middle of a bin.
@@ -95,7 +100,7 @@ int64_t RadianceCache::groupFor(int64_t cell, const glm::vec3& x, const glm::vec
     // (then it may be the other side of a thin solid: the inside of a 2 cm wall shares the
     // cell and the normal bin of the wall's outer face on the far side).
     const Anchor& r = representative_[size_t(cell)];
-    if (std::abs(glm::dot(x - r.p, ns)) <= kCoplanar / inv_cell_ ||
+    if ((glm::dot(ns, r.ns) >= kCoplanarCos && std::abs(glm::dot(x - r.p, r.ns)) <= kCoplanar / inv_cell_) ||
         mutuallyVisible(*tracer_, at, r, lift_))
       return cell;
     return -1;
