@@ -24,6 +24,12 @@ constexpr float kRepresentativeLift = 1e-3f;  // of a cell: the groups' visibili
 // ceiling read the dark side of the ceiling's cell (shared zdm2: probes 7% dark at one seed).
 constexpr float kCoplanar = 2e-3f;
 constexpr float kCoplanarCos = 0.9998f;
+// A region lit late (an inner room lit through others) settles by its own, slower decay, and
+// is a small share of the cells' total: the total's tail can be below the bound while the
+// region still misses far more (shared zdm2 at seed 0: the total's tail first under 0.1% after
+// 134 passes, while one room still missed 2.5%). A region's missing light falls as r^n, so
+// one k times slower (in ln r) needs k times the passes: the warm-up allows for k = 3.
+constexpr size_t kSlowRegion = 3;
 
 // One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
 // that face, so the axis directions (walls, floors) sit in the middle of a bin.
@@ -360,6 +366,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   std::atomic<uint64_t> rays{0}, reads{0}, misses{0}, continued{0};
   std::vector<WarmupPass> warmup;
   WarmupTail tail;
+  size_t settled = 0;  // the pass after which the total's tail was first below `tail`
   bool accumulating = false;
   uint32_t accumulated = 0;
   for (uint32_t pass = 0;; ++pass) {
@@ -430,12 +437,15 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
       continue;
     }
     warmup.push_back({total, split});
-    // Warm-up ends when the bounces still missing (their upper estimate from the passes' own
-    // decay) are below `tail` of the total, or at the pass cap.
+    // Warm-up ends kSlowRegion times the passes after which the bounces still missing (their
+    // upper estimate from the passes' own decay) were first below `tail` of the total, or at
+    // the pass cap.
     tail = warmupTail(warmup, tail);
     cache->stats_.tail_estimate = float(tail.missing);
+    if (settled == 0 && warmup.size() >= 12 && tail.missing <= double(settings.tail))
+      settled = warmup.size();
     const bool converged = warmup.size() >= settings.max_passes ||
-                           (warmup.size() >= 12 && tail.missing <= double(settings.tail));
+                           (settled > 0 && warmup.size() >= kSlowRegion * settled);
     if (converged) {
       accumulating = settings.accumulate > 0;
       if (!accumulating) break;

@@ -12,8 +12,9 @@
 // whose hit returns its albedo x the previous pass's direct + rest there; pass 0 gives the sky
 // alone. Warm-up passes trace one ray a cell (the iteration stays unbiased: each pass draws
 // fresh rays) and sample the direct light only in the first few (it does not change from pass
-// to pass). Warm-up ends when the bounces still missing (warmupTail: the geometric tail of the
-// passes' totals, at its upper bound) are below `tail` of them, or after `max_passes`; then
+// to pass). Warm-up ends 3 times the passes after which the bounces still missing (warmupTail:
+// the geometric tail of the passes' totals, at its upper bound) were first below `tail` of
+// them (a region lit late settles slower than the total), or after `max_passes`; then
 // `accumulate` more passes are averaged (their input is the running mean). Every cell draws
 // from its own stream per pass and reads only the previous pass: the cache is the same bytes
 // for any thread count.
@@ -50,9 +51,9 @@ struct RadianceCacheSettings {
   uint32_t rays_per_pass = 8;  // per cell, in the averaged passes
   uint32_t warmup_rays = 1;    // per cell, in the warm-up passes
   uint32_t warmup_direct = 8;  // direct-light samples per cell drawn in the warm-up
-  uint32_t max_passes = 256;   // warm-up passes at most
+  uint32_t max_passes = 1024;  // warm-up passes at most
   uint32_t accumulate = 8;     // passes averaged after warm-up
-  float tail = 1e-3f;          // warm-up ends when the missing bounces are below this
+  float tail = 1e-3f;          // warm-up ends 3x the passes after the missing bounces are below this
   uint64_t seed = 0;
 };
 
