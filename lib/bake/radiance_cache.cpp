@@ -106,8 +106,9 @@ int64_t RadianceCache::groupFor(int64_t cell, const glm::vec3& x, const glm::vec
     // (then it may be the other side of a thin solid: the inside of a 2 cm wall shares the
     // cell and the normal bin of the wall's outer face on the far side).
     const Anchor& r = representative_[size_t(cell)];
-    if ((glm::dot(ns, r.ns) >= kCoplanarCos && std::abs(glm::dot(x - r.p, r.ns)) <= kCoplanar / inv_cell_) ||
-        mutuallyVisible(*tracer_, at, r, lift_))
+    const bool coplanar = glm::dot(ns, r.ns) >= kCoplanarCos &&
+                          std::abs(glm::dot(x - r.p, r.ns)) <= kCoplanar / inv_cell_;
+    if (coplanar || mutuallyVisible(*tracer_, at, r, lift_))
       return cell;
     return -1;
   }
