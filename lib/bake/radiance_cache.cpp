@@ -102,9 +102,10 @@ int64_t RadianceCache::groupFor(int64_t cell, const glm::vec3& x, const glm::vec
   const uint32_t n = groups_[size_t(cell)];
   const Anchor at{x, ns};
   if (!checked_[size_t(cell)] && !must_see) {
-    // One group, no surface across it: read it unless x lies off its representative's plane
-    // (then it may be the other side of a thin solid: the inside of a 2 cm wall shares the
-    // cell and the normal bin of the wall's outer face on the far side).
+    // One group, no surface across it: read it when x lies on its representative's plane
+    // with its normal (kCoplanar); else only if x sees the representative (x may be the other
+    // side of a thin solid: the inside of a 2 cm wall shares the cell and the normal bin of
+    // the wall's outer face on the far side; or a slope under a ceiling, the ceiling's top).
     const Anchor& r = representative_[size_t(cell)];
     const bool coplanar = glm::dot(ns, r.ns) >= kCoplanarCos &&
                           std::abs(glm::dot(x - r.p, r.ns)) <= kCoplanar / inv_cell_;
