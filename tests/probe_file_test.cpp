@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -472,6 +473,117 @@ TEST(ProbeFilePunctual, LightsAtThePointRoundTripAndEveryTruncationAndBitFlipIsR
 
 // SPEC.md §7: the worked example's bytes, read from the SPEC itself, decode to the values the
 // SPEC states, and the writer still produces them byte for byte.
+// A file of `n` probes whose SH and float32 maps (8 x 8) make chunks of several MB each.
+ProbeFile largeFile(size_t n) {
+  ProbeFile f;
+  f.visibility.resolution = 8;
+  for (size_t i = 0; i < n; ++i) {
+    f.positions.push_back({float(i % 97), float(i / 97 % 89), float(i / (97 * 89))});
+    ShRgb sh;
+    for (int k = 0; k < kShFloats; ++k) sh[size_t(k)] = float(i % 1000) * 0.001f + float(k);
+    f.radiance_sh.push_back(sh);
+    f.stats.push_back({kProbeValid, uint32_t(i % 4096), 0.01f, {0, 0, 0}});
+    for (size_t t = 0; t < f.visibility.floatsPerMap(); ++t)
+      f.visibility.moments.push_back(float((i + t) % 251) * 0.25f);
+  }
+  f.cells.dimension = 0;
+  f.cells.vertices = {{0, kNoIndex, kNoIndex, kNoIndex}};
+  f.cells.neighbours = {{-1, -1, -1, -1}};
+  f.metadata = "tool=probebake test\n";
+  return f;
+}
+
+TEST(ProbeFileStreaming, PiecesOfAtMostAMegabyteDecodeToTheFile) {
+  // 20,000 probes: VIS0 is 10 MB, SHR0 2 MB, so chunks cross the writer's 1 MiB flushes.
+  const ProbeFile f = largeFile(20000);
+  std::vector<uint8_t> bytes;
+  size_t pieces = 0, largest = 0;
+  std::string error;
+  ASSERT_TRUE(writeProbeFile(f, [&](const uint8_t* data, size_t size) {
+    bytes.insert(bytes.end(), data, data + size);
+    ++pieces;
+    largest = std::max(largest, size);
+    return true;
+  }, &error)) << error;
+  EXPECT_GT(pieces, 12u);
+  EXPECT_LE(largest, size_t(1) << 20);
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.file.positions, f.positions);
+  EXPECT_EQ(r.file.radiance_sh, f.radiance_sh);
+  EXPECT_EQ(r.file.visibility.moments, f.visibility.moments);
+  EXPECT_EQ(encode(r.file), bytes);
+}
+
+TEST(ProbeFileStreaming, ASinkThatRefusesStopsTheWrite) {
+  const ProbeFile f = largeFile(20000);
+  size_t calls = 0;
+  std::string error;
+  EXPECT_FALSE(writeProbeFile(f, [&](const uint8_t*, size_t) { return ++calls < 3; }, &error));
+  EXPECT_EQ(calls, 3u);  // nothing more is offered after the refusal
+  EXPECT_FALSE(error.empty());
+  // Inconsistent arrays: refused before anything reaches the sink.
+  ProbeFile bad = smallFile();
+  bad.stats.pop_back();
+  calls = 0;
+  EXPECT_FALSE(writeProbeFile(bad, [&](const uint8_t*, size_t) { return ++calls > 0; }, &error));
+  EXPECT_EQ(calls, 0u);
+  EXPECT_FALSE(probeFileStructureError(bad).empty());
+  EXPECT_TRUE(probeFileStructureError(smallFile()).empty());
+}
+
+// probeFileValueError stands in for decoding the written bytes: whatever it names, the reader
+// refuses, and what it passes, the reader reads.
+TEST(ProbeFileValues, EveryValueTheReaderRefusesIsNamedBeforeWriting) {
+  const float inf = INFINITY, nan = NAN;
+  const std::vector<std::pair<std::string, std::function<void(ProbeFile&)>>> cases = {
+      {"position", [&](ProbeFile& f) { f.positions[3][1] = nan; }},
+      {"SH", [&](ProbeFile& f) { f.radiance_sh[1][7] = inf; }},
+      {"SH beyond float16", [&](ProbeFile& f) { f.sh_half = true; f.radiance_sh[4][0] = 1e6f; }},
+      {"irradiance error", [&](ProbeFile& f) { f.stats[0].irradiance_error = -1; }},
+      {"offset", [&](ProbeFile& f) { f.stats[2].offset[2] = nan; }},
+      {"unknown flag", [&](ProbeFile& f) { f.stats[2].flags |= 1u << 7; }},
+      {"window without a window", [&](ProbeFile& f) { f.stats[1].window = 0.5f; }},
+      {"higher band", [](ProbeFile& f) {
+         f.sh_order = {kShOrderL2, kShOrder4, kShOrderL2, kShOrderL2, kShOrderL2};
+         f.sh_high.assign(5, ShHighRgb{});
+         f.sh_high[1][3] = NAN;
+       }},
+      {"depth moment", [](ProbeFile& f) {
+         f.visibility.resolution = 1;
+         f.visibility.moments.assign(10, 1.0f);
+         f.visibility.moments[7] = -2.0f;
+       }},
+      {"depth moment beyond float16", [](ProbeFile& f) {
+         f = fileWithCompactMaps();
+         f.visibility.moments[5] = 1e9f;
+       }},
+      {"lobe", [](ProbeFile& f) {
+         f = fileWithLobes();
+         f.lobes[1].illuminance[0] = INFINITY;
+       }},
+  };
+  for (const auto& [what, mutate] : cases) {
+    ProbeFile f = smallFile();
+    mutate(f);
+    EXPECT_FALSE(probeFileValueError(f).empty()) << what;
+    const auto bytes = encode(f);
+    EXPECT_FALSE(decodeProbeFile(bytes.data(), bytes.size()).ok) << what;
+  }
+  for (const ProbeFile& f : {smallFile(), fileWithHighBands(), fileWithCompactMaps(), fileWithLobes(),
+                             largeFile(64)}) {
+    EXPECT_EQ(probeFileValueError(f), "");
+    const auto bytes = encode(f);
+    EXPECT_TRUE(decodeProbeFile(bytes.data(), bytes.size()).ok);
+  }
+  // Bands above L2 are written only when some probe keeps them: then their values count.
+  ProbeFile l2 = smallFile();
+  l2.sh_order.assign(5, kShOrderL2);
+  l2.sh_high.assign(5, ShHighRgb{});
+  l2.sh_high[0][0] = NAN;
+  EXPECT_EQ(probeFileValueError(l2), "");
+}
+
 TEST(ProbeFile, TheSpecsWorkedExampleDecodesAsTheSpecSays) {
   std::ifstream in(std::string(PROBEBAKE_SOURCE_DIR) + "/formats/SPEC.md");
   const std::string spec((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <algorithm>
+#include <functional>
 #include <map>
 
 #include "probebake/crc32c.h"
@@ -61,9 +62,17 @@ constexpr uint8_t kConventions[7] = {
 
 uint64_t alignUp(uint64_t v) { return (v + kAlignment - 1) / kAlignment * kAlignment; }
 
+// Little-endian bytes into a buffer. With a sink, the buffer is handed on whenever it holds
+// kFlushBytes, so a chunk of any size streams through a few MB; size() counts every byte.
 class Writer {
  public:
-  void u8(uint8_t v) { bytes.push_back(v); }
+  using Sink = std::function<void(const uint8_t*, size_t)>;
+  Writer() = default;
+  explicit Writer(Sink sink) : sink_(std::move(sink)) { bytes.reserve(kFlushBytes); }
+  void u8(uint8_t v) {
+    bytes.push_back(v);
+    if (sink_ && bytes.size() >= kFlushBytes) flush();
+  }
   void u16(uint16_t v) { for (int i = 0; i < 2; ++i) u8(uint8_t(v >> (8 * i))); }
   void u32(uint32_t v) { for (int i = 0; i < 4; ++i) u8(uint8_t(v >> (8 * i))); }
   void u64(uint64_t v) { for (int i = 0; i < 8; ++i) u8(uint8_t(v >> (8 * i))); }
@@ -73,7 +82,15 @@ class Writer {
     std::memcpy(&u, &v, 4);
     u32(u);
   }
-  void pad() { while (bytes.size() % kAlignment) u8(0); }
+  void raw(const std::vector<uint8_t>& b) { for (uint8_t v : b) u8(v); }
+  uint64_t size() const { return flushed_ + bytes.size(); }
+  void pad() { while (size() % kAlignment) u8(0); }
+  void flush() {
+    if (!sink_ || bytes.empty()) return;
+    sink_(bytes.data(), bytes.size());
+    flushed_ += bytes.size();
+    bytes.clear();
+  }
   void putU32At(size_t at, uint32_t v) {
     for (int i = 0; i < 4; ++i) bytes[at + i] = uint8_t(v >> (8 * i));
   }
@@ -81,6 +98,11 @@ class Writer {
     for (int i = 0; i < 8; ++i) bytes[at + i] = uint8_t(v >> (8 * i));
   }
   std::vector<uint8_t> bytes;
+
+ private:
+  static constexpr size_t kFlushBytes = size_t(1) << 20;
+  Sink sink_;
+  uint64_t flushed_ = 0;
 };
 
 uint16_t getU16(const uint8_t* p) { return uint16_t(p[0] | p[1] << 8); }
@@ -464,184 +486,238 @@ std::string readShHigh(const uint8_t* data, const ChunkEntry& c, uint64_t probe_
   return "";
 }
 
-std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
-  const size_t n = f.positions.size();
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return std::vector<uint8_t>();
-  };
-  if (f.radiance_sh.size() != n || f.stats.size() != n)
-    return fail("per-probe arrays differ in length (positions " + std::to_string(n) + ", sh " +
-                std::to_string(f.radiance_sh.size()) + ", stats " +
-                std::to_string(f.stats.size()) + ")");
-  if (f.cells.vertices.size() != f.cells.neighbours.size())
-    return fail("cell vertex and neighbour arrays differ in length");
-  if (n > 0xFFFFFFFEu || f.cells.vertices.size() > 0x0FFFFFFFu) return fail("too many probes");
+namespace {
 
-  struct Payload {
-    uint32_t type, flags;
-    Writer data;
-  };
-  std::vector<Payload> chunks;
-  {
-    Payload c{kChunkPositions, kChunkRequired, {}};
-    for (const auto& p : f.positions) for (float v : p) c.data.f32(v);
-    chunks.push_back(std::move(c));
-  }
-  if (f.sh_half) {
-    Payload c{kChunkRadianceShHalf, kChunkRequired, {}};
-    for (const auto& sh : f.radiance_sh) for (float v : sh) c.data.u16(floatToHalf(v));
-    chunks.push_back(std::move(c));
-  } else {
-    Payload c{kChunkRadianceSh, kChunkRequired, {}};
-    for (const auto& sh : f.radiance_sh) for (float v : sh) c.data.f32(v);
-    chunks.push_back(std::move(c));
-  }
-  {
-    Payload c{kChunkStats, kChunkRequired, {}};
-    for (const auto& s : f.stats) {
-      c.data.u32(s.flags);
-      c.data.u32(s.samples);
-      c.data.f32(s.irradiance_error);
-      for (float v : s.offset) c.data.f32(v);
-      c.data.f32(s.window);
-      c.data.u32(0);
-    }
-    chunks.push_back(std::move(c));
-  }
-  {
-    Payload c{kChunkCells, kChunkRequired, {}};
-    c.data.u32(f.cells.dimension);
-    c.data.u32(uint32_t(f.cells.vertices.size()));
-    for (const auto& v : f.cells.vertices) for (uint32_t i : v) c.data.u32(i);
-    for (const auto& nb : f.cells.neighbours) for (int32_t i : nb) c.data.i32(i);
-    chunks.push_back(std::move(c));
-  }
-  {
-    Payload c{kChunkMetadata, 0, {}};
-    for (char ch : f.metadata) c.data.u8(uint8_t(ch));
-    chunks.push_back(std::move(c));
-  }
+// A chunk: its type and flags, and what writes its bytes (called once to measure, once to write).
+struct ChunkWriter {
+  uint32_t type, flags;
+  std::function<void(Writer&)> emit;
+};
+
+// The chunks `f` stores, in file order, after checking that its arrays agree; "" or the error.
+std::string chunksOf(const ProbeFile& f, std::vector<ChunkWriter>* chunks) {
+  const size_t n = f.positions.size();
+  if (f.radiance_sh.size() != n || f.stats.size() != n)
+    return "per-probe arrays differ in length (positions " + std::to_string(n) + ", sh " +
+           std::to_string(f.radiance_sh.size()) + ", stats " + std::to_string(f.stats.size()) + ")";
+  if (f.cells.vertices.size() != f.cells.neighbours.size())
+    return "cell vertex and neighbour arrays differ in length";
+  if (n > 0xFFFFFFFEu || f.cells.vertices.size() > 0x0FFFFFFFu) return "too many probes";
+
+  chunks->push_back({kChunkPositions, kChunkRequired, [&f](Writer& w) {
+                       for (const auto& p : f.positions) for (float v : p) w.f32(v);
+                     }});
+  if (f.sh_half)
+    chunks->push_back({kChunkRadianceShHalf, kChunkRequired, [&f](Writer& w) {
+                         for (const auto& sh : f.radiance_sh) for (float v : sh) w.u16(floatToHalf(v));
+                       }});
+  else
+    chunks->push_back({kChunkRadianceSh, kChunkRequired, [&f](Writer& w) {
+                         for (const auto& sh : f.radiance_sh) for (float v : sh) w.f32(v);
+                       }});
+  chunks->push_back({kChunkStats, kChunkRequired, [&f](Writer& w) {
+                       for (const auto& s : f.stats) {
+                         w.u32(s.flags);
+                         w.u32(s.samples);
+                         w.f32(s.irradiance_error);
+                         for (float v : s.offset) w.f32(v);
+                         w.f32(s.window);
+                         w.u32(0);
+                       }
+                     }});
+  chunks->push_back({kChunkCells, kChunkRequired, [&f](Writer& w) {
+                       w.u32(f.cells.dimension);
+                       w.u32(uint32_t(f.cells.vertices.size()));
+                       for (const auto& v : f.cells.vertices) for (uint32_t i : v) w.u32(i);
+                       for (const auto& nb : f.cells.neighbours) for (int32_t i : nb) w.i32(i);
+                     }});
+  chunks->push_back({kChunkMetadata, 0, [&f](Writer& w) {
+                       for (char ch : f.metadata) w.u8(uint8_t(ch));
+                     }});
   if (!f.cells.hull.vertices.empty()) {
     const HullCells& h = f.cells.hull;
     if (h.neighbours.size() != h.vertices.size() || h.inner.size() != h.vertices.size() ||
         h.normals.size() != n)
-      return fail("hull cell arrays differ in length");
-    Payload c{kChunkHull, 0, {}};
-    c.data.u32(uint32_t(h.vertices.size()));
-    for (const auto& v : h.vertices) for (uint32_t i : v) c.data.u32(i);
-    for (const auto& nb : h.neighbours) for (int32_t i : nb) c.data.i32(i);
-    for (int32_t i : h.inner) c.data.i32(i);
-    for (const auto& nv : h.normals) for (float v : nv) c.data.f32(v);
-    chunks.push_back(std::move(c));
+      return "hull cell arrays differ in length";
+    chunks->push_back({kChunkHull, 0, [&h](Writer& w) {
+                         w.u32(uint32_t(h.vertices.size()));
+                         for (const auto& v : h.vertices) for (uint32_t i : v) w.u32(i);
+                         for (const auto& nb : h.neighbours) for (int32_t i : nb) w.i32(i);
+                         for (int32_t i : h.inner) w.i32(i);
+                         for (const auto& nv : h.normals) for (float v : nv) w.f32(v);
+                       }});
   }
   if (!f.sh_order.empty() || !f.sh_high.empty()) {
     if (f.sh_order.size() != n || f.sh_high.size() != n)
-      return fail("SH orders or higher bands do not match the probes");
+      return "SH orders or higher bands do not match the probes";
     bool high = false, low = false;
     for (uint8_t o : f.sh_order) {
-      if (!isShOrder(o)) return fail("SH order " + std::to_string(o) + " (expected 0, 1, 2, 4 or 6)");
+      if (!isShOrder(o)) return "SH order " + std::to_string(o) + " (expected 0, 1, 2, 4 or 6)";
       high = high || o > kShOrderL2;
       low = low || o < kShOrderL2;
     }
-    if (high) {  // SHX0 holds the stored bands: orders 0 and 1 store L2 (SHN0 says the rest)
-      Payload c{kChunkShHigh, 0, {}};
-      for (uint8_t o : f.sh_order) c.data.u8(std::max(o, kShOrderL2));
-      while (c.data.bytes.size() % 4) c.data.u8(0);
-      for (size_t i = 0; i < n; ++i) {
-        for (int k = 0; k < highFloats(f.sh_order[i]); ++k) c.data.f32(f.sh_high[i][size_t(k)]);
-      }
-      chunks.push_back(std::move(c));
-    }
-    if (low) {
-      Payload c{kChunkShNeeded, 0, {}};
-      for (uint8_t o : f.sh_order) c.data.u8(o);
-      while (c.data.bytes.size() % 4) c.data.u8(0);
-      chunks.push_back(std::move(c));
-    }
+    if (high)  // SHX0 holds the stored bands: orders 0 and 1 store L2 (SHN0 says the rest)
+      chunks->push_back({kChunkShHigh, 0, [&f, n](Writer& w) {
+                           for (uint8_t o : f.sh_order) w.u8(std::max(o, kShOrderL2));
+                           while (w.size() % 4) w.u8(0);
+                           for (size_t i = 0; i < n; ++i)
+                             for (int k = 0; k < highFloats(f.sh_order[i]); ++k)
+                               w.f32(f.sh_high[i][size_t(k)]);
+                         }});
+    if (low)
+      chunks->push_back({kChunkShNeeded, 0, [&f](Writer& w) {
+                           for (uint8_t o : f.sh_order) w.u8(o);
+                           while (w.size() % 4) w.u8(0);
+                         }});
   }
   if (f.visibility.resolution > 0) {
     const Visibility& v = f.visibility;
     if (v.resolution > kMaxVisibilityResolution || v.moments.size() % v.floatsPerMap() != 0)
-      return fail("visibility moments do not match the resolution");
+      return "visibility moments do not match the resolution";
     if (!v.half) {
       if (v.moments.size() != n * v.floatsPerMap() || !v.map_of.empty())
-        return fail("visibility chunk VIS0 needs one map per probe");
-      Payload c{kChunkVisibility, 0, {}};
-      c.data.u32(v.resolution);
-      for (float x : v.moments) c.data.f32(x);
-      chunks.push_back(std::move(c));
+        return "visibility chunk VIS0 needs one map per probe";
+      chunks->push_back({kChunkVisibility, 0, [&v](Writer& w) {
+                           w.u32(v.resolution);
+                           for (float x : v.moments) w.f32(x);
+                         }});
     } else {
-      if (const std::string e = checkMapIndex(v.map_of, n, v.maps()); !e.empty()) return fail(e);
-      if (!isPowerOfTwo(v.scale)) return fail("visibility scale is not a power of two");
-      Payload c{kChunkVisibilityHalf, 0, {}};
-      c.data.u32(v.resolution);
-      c.data.f32(v.scale);
-      c.data.u32(uint32_t(v.maps()));
-      for (size_t i = 0; i < n; ++i) c.data.u32(v.map_of.empty() ? uint32_t(i) : v.map_of[i]);
-      for (float x : v.moments) c.data.u16(floatToHalf(x / v.scale));
-      chunks.push_back(std::move(c));
+      if (const std::string e = checkMapIndex(v.map_of, n, v.maps()); !e.empty()) return e;
+      if (!isPowerOfTwo(v.scale)) return "visibility scale is not a power of two";
+      chunks->push_back({kChunkVisibilityHalf, 0, [&v, n](Writer& w) {
+                           w.u32(v.resolution);
+                           w.f32(v.scale);
+                           w.u32(uint32_t(v.maps()));
+                           for (size_t i = 0; i < n; ++i)
+                             w.u32(v.map_of.empty() ? uint32_t(i) : v.map_of[i]);
+                           for (float x : v.moments) w.u16(floatToHalf(x / v.scale));
+                         }});
     }
   }
   if (!f.lobe_begin.empty() || !f.lobes.empty()) {
-    if (const std::string e = checkLobes(f, n, false); !e.empty()) return fail(e);
-    if (!f.lobes.empty()) {
-      Payload c{kChunkPunctual, 0, {}};
-      c.data.u32(uint32_t(f.lobes.size()));
-      for (uint32_t b : f.lobe_begin) c.data.u32(b);
-      for (const auto& l : f.lobes) {
-        for (float v : l.direction) c.data.f32(v);
-        for (float v : l.illuminance) c.data.f32(v);
-      }
-      chunks.push_back(std::move(c));
-    }
+    if (const std::string e = checkLobes(f, n, false); !e.empty()) return e;
+    if (!f.lobes.empty())
+      chunks->push_back({kChunkPunctual, 0, [&f](Writer& w) {
+                           w.u32(uint32_t(f.lobes.size()));
+                           for (uint32_t b : f.lobe_begin) w.u32(b);
+                           for (const auto& l : f.lobes) {
+                             for (float v : l.direction) w.f32(v);
+                             for (float v : l.illuminance) w.f32(v);
+                           }
+                         }});
   }
-  if (const std::string e = checkSources(f, false); !e.empty()) return fail(e);
-  if (!f.lobe_source.empty()) {
-    Payload c{kChunkPunctualSources, 0, {}};
-    c.data.u32(uint32_t(f.punctual_sources.size()));
-    for (const auto& l : f.punctual_sources) {
-      c.data.u32(l.type);
-      for (float v : l.position) c.data.f32(v);
-      for (float v : l.intensity) c.data.f32(v);
-      for (float v : l.direction) c.data.f32(v);
-      c.data.f32(l.cos_inner);
-      c.data.f32(l.cos_outer);
-      c.data.f32(l.range);
-    }
-    for (uint32_t k : f.lobe_source) c.data.u32(k);
-    chunks.push_back(std::move(c));
-  }
-  if (const std::string e = checkShadowMaps(f, false); !e.empty()) return fail(e);
-  if (!f.shadow_maps.empty()) {
-    Payload c{kChunkShadowMaps, 0, {}};
-    c.data.u32(uint32_t(f.shadow_maps.size()));
-    for (const auto& m : f.shadow_maps) {
-      c.data.u32(m.source);
-      c.data.u32(m.width);
-      c.data.u32(m.height);
-      for (const auto* v : {&m.origin, &m.u, &m.v, &m.direction})
-        for (float x : *v) c.data.f32(x);
-      for (float d : m.depth) c.data.f32(d);
-    }
-    chunks.push_back(std::move(c));
-  }
+  if (const std::string e = checkSources(f, false); !e.empty()) return e;
+  if (!f.lobe_source.empty())
+    chunks->push_back({kChunkPunctualSources, 0, [&f](Writer& w) {
+                         w.u32(uint32_t(f.punctual_sources.size()));
+                         for (const auto& l : f.punctual_sources) {
+                           w.u32(l.type);
+                           for (float v : l.position) w.f32(v);
+                           for (float v : l.intensity) w.f32(v);
+                           for (float v : l.direction) w.f32(v);
+                           w.f32(l.cos_inner);
+                           w.f32(l.cos_outer);
+                           w.f32(l.range);
+                         }
+                         for (uint32_t k : f.lobe_source) w.u32(k);
+                       }});
+  if (const std::string e = checkShadowMaps(f, false); !e.empty()) return e;
+  if (!f.shadow_maps.empty())
+    chunks->push_back({kChunkShadowMaps, 0, [&f](Writer& w) {
+                         w.u32(uint32_t(f.shadow_maps.size()));
+                         for (const auto& m : f.shadow_maps) {
+                           w.u32(m.source);
+                           w.u32(m.width);
+                           w.u32(m.height);
+                           for (const auto* v : {&m.origin, &m.u, &m.v, &m.direction})
+                             for (float x : *v) w.f32(x);
+                           for (float d : m.depth) w.f32(d);
+                         }
+                       }});
   for (const auto& extra : f.extra_chunks) {
-    if (extra.type.size() != 4) return fail("extra chunk type '" + extra.type + "' is not 4 characters");
-    Payload c{uint32_t(uint8_t(extra.type[0])) | uint32_t(uint8_t(extra.type[1])) << 8 |
-                  uint32_t(uint8_t(extra.type[2])) << 16 | uint32_t(uint8_t(extra.type[3])) << 24,
-              extra.required ? kChunkRequired : 0u, {}};
-    c.data.bytes = extra.data;
-    chunks.push_back(std::move(c));
+    if (extra.type.size() != 4) return "extra chunk type '" + extra.type + "' is not 4 characters";
+    chunks->push_back({uint32_t(uint8_t(extra.type[0])) | uint32_t(uint8_t(extra.type[1])) << 8 |
+                           uint32_t(uint8_t(extra.type[2])) << 16 |
+                           uint32_t(uint8_t(extra.type[3])) << 24,
+                       extra.required ? kChunkRequired : 0u,
+                       [&extra](Writer& w) { w.raw(extra.data); }});
   }
+  return "";
+}
 
+}  // namespace
+
+std::string probeFileStructureError(const ProbeFile& f) {
+  std::vector<ChunkWriter> chunks;
+  return chunksOf(f, &chunks);
+}
+
+std::string probeFileValueError(const ProbeFile& f) {
+  const auto finite3 = [](const std::array<float, 3>& v) {
+    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+  };
+  for (size_t p = 0; p < f.positions.size(); ++p)
+    if (!finite3(f.positions[p])) return "probe " + std::to_string(p) + " has a non-finite position";
+  for (size_t p = 0; p < f.radiance_sh.size(); ++p)
+    for (int k = 0; k < kShFloats; ++k) {
+      const float v = f.radiance_sh[p][size_t(k)];
+      if (!std::isfinite(f.sh_half ? halfToFloat(floatToHalf(v)) : v))
+        return "probe " + std::to_string(p) + " SH coefficient " + std::to_string(k) +
+               (f.sh_half ? " is not finite in float16" : " is not finite");
+    }
+  for (size_t p = 0; p < f.stats.size(); ++p) {
+    const ProbeStats& ps = f.stats[p];
+    const bool window_ok = std::isfinite(ps.window) && ps.window >= 0 &&
+                           (f.window != ShWindow::kNone || ps.window == 0);
+    if ((ps.flags & ~kKnownProbeFlags) != 0 || !window_ok || !std::isfinite(ps.irradiance_error) ||
+        ps.irradiance_error < 0 || !std::isfinite(ps.offset[0] + ps.offset[1] + ps.offset[2]))
+      return "probe " + std::to_string(p) + " has invalid statistics";
+  }
+  for (size_t p = 0; p < f.cells.hull.normals.size(); ++p)
+    if (!finite3(f.cells.hull.normals[p])) return "hull normal of probe " + std::to_string(p) + " is not finite";
+  const bool writes_high = std::any_of(f.sh_order.begin(), f.sh_order.end(),
+                                       [](uint8_t o) { return o > kShOrderL2; });
+  for (size_t p = 0; writes_high && p < f.sh_high.size() && p < f.sh_order.size(); ++p)
+    for (int k = 0; k < highFloats(std::max(f.sh_order[p], kShOrderL2)); ++k)
+      if (!std::isfinite(f.sh_high[p][size_t(k)]))
+        return "probe " + std::to_string(p) + " higher-band coefficient " + std::to_string(k) + " is not finite";
+  const Visibility& v = f.visibility;
+  if (v.resolution > 0)
+    for (size_t i = 0; i < v.moments.size(); ++i) {
+      const float x = v.half ? halfToFloat(floatToHalf(v.moments[i] / v.scale)) : v.moments[i];
+      if (!std::isfinite(x) || x < 0)
+        return "depth moment " + std::to_string(i) + " is negative or not finite" +
+               (v.half ? " in float16" : "");
+    }
+  if (!f.lobes.empty())
+    if (const std::string e = checkLobes(f, f.positions.size(), true); !e.empty()) return e;
+  if (const std::string e = checkSources(f, true); !e.empty()) return e;
+  if (const std::string e = checkShadowMaps(f, true); !e.empty()) return e;
+  return "";
+}
+
+bool writeProbeFile(const ProbeFile& f, const ProbeFileSink& sink, std::string* error) {
+  std::vector<ChunkWriter> chunks;
+  if (const std::string e = chunksOf(f, &chunks); !e.empty()) {
+    if (error) *error = e;
+    return false;
+  }
+  // First pass: each chunk's length and CRC, for the table that precedes the data.
+  std::vector<std::pair<uint64_t, uint32_t>> measured;
+  for (const auto& c : chunks) {
+    uint32_t crc = 0;
+    Writer m([&crc](const uint8_t* data, size_t size) { crc = crc32c(data, size, crc); });
+    c.emit(m);
+    m.flush();
+    measured.emplace_back(m.size(), crc);
+  }
   Writer w;
   for (uint8_t b : kMagic) w.u8(b);
   w.u16(f.version_major);
   w.u16(f.version_minor);
   w.u32(kHeaderSize);
   w.u32(uint32_t(chunks.size()));
-  w.u32(uint32_t(n));
+  w.u32(uint32_t(f.positions.size()));
   for (uint8_t b : kConventions) w.u8(b);
   w.u8(uint8_t(f.window));
   w.u32(0);  // flags
@@ -650,26 +726,46 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
   while (w.bytes.size() < kHeaderSize - 4) w.u8(0);
   const size_t header_crc_at = w.bytes.size();
   w.u32(0);
-
   const size_t table_at = w.bytes.size();
-  for (const auto& c : chunks) {
-    w.u32(c.type);
-    w.u32(c.flags);
-    w.u64(0);
-    w.u64(c.data.bytes.size());
-    w.u32(crc32c(c.data.bytes.data(), c.data.bytes.size()));
+  uint64_t offset = alignUp(table_at + chunks.size() * kTableEntrySize);
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    w.u32(chunks[i].type);
+    w.u32(chunks[i].flags);
+    w.u64(offset);
+    w.u64(measured[i].first);
+    w.u32(measured[i].second);
     w.u32(0);
+    offset = alignUp(offset + measured[i].first);
   }
   w.pad();
-  for (size_t i = 0; i < chunks.size(); ++i) {
-    w.putU64At(table_at + i * kTableEntrySize + 8, w.bytes.size());
-    w.bytes.insert(w.bytes.end(), chunks[i].data.bytes.begin(), chunks[i].data.bytes.end());
-    w.pad();
-  }
-  w.putU32At(table_crc_at,
-             crc32c(w.bytes.data() + table_at, chunks.size() * kTableEntrySize));
+  w.putU32At(table_crc_at, crc32c(w.bytes.data() + table_at, chunks.size() * kTableEntrySize));
   w.putU32At(header_crc_at, crc32c(w.bytes.data(), header_crc_at));
-  return std::move(w.bytes);
+  // Second pass: the header and table, then each chunk streamed to the sink, padded.
+  bool ok = sink(w.bytes.data(), w.bytes.size());
+  uint64_t written = w.bytes.size();
+  for (size_t i = 0; i < chunks.size() && ok; ++i) {
+    Writer out([&](const uint8_t* data, size_t size) { ok = ok && sink(data, size); });
+    chunks[i].emit(out);
+    if (out.size() != measured[i].first) {  // the file changed between the passes
+      if (error) *error = "chunk " + chunkTypeName(chunks[i].type) + " changed while written";
+      return false;
+    }
+    while ((written + out.size()) % kAlignment) out.u8(0);
+    out.flush();
+    written += out.size();
+  }
+  if (!ok && error) *error = "the sink refused the bytes";
+  return ok;
+}
+
+std::vector<uint8_t> encodeProbeFile(const ProbeFile& f, std::string* error) {
+  std::vector<uint8_t> bytes;
+  const bool ok = writeProbeFile(f, [&bytes](const uint8_t* data, size_t size) {
+    bytes.insert(bytes.end(), data, data + size);
+    return true;
+  }, error);
+  if (!ok) bytes.clear();
+  return bytes;
 }
 
 std::string probeFileMagicError(const uint8_t* data, size_t size) {

@@ -57,6 +57,14 @@ class DepthMomentCache {
   void add(const std::vector<glm::vec3>& positions, const float* maps);
   // The maps of `positions` in order, tracing those not cached yet.
   Visibility of(const std::vector<glm::vec3>& positions);
+  // Room for `maps` maps in all, so that adding them does not reallocate (and briefly hold
+  // twice) the store.
+  void reserve(size_t maps) { maps_.reserve(maps * floatsPerMap()); }
+  // Frees every map (the cache is empty afterwards).
+  void clear() {
+    decltype(index_)().swap(index_);
+    std::vector<float>().swap(maps_);
+  }
 
  private:
   using Key = std::array<uint32_t, 3>;  // the position's bits

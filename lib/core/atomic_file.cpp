@@ -56,21 +56,30 @@ Status claimTemporary(const std::string& temporary, const std::string& target) {
   return Status::ok();
 }
 
-Status writeTemporary(const std::string& temporary, const std::string& target,
-                      const std::vector<uint8_t>& bytes) {
+Status writeTemporaryFrom(const std::string& temporary, const std::string& target,
+                          const std::function<bool(const ByteSink&)>& produce) {
   const int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return ioError(target, "cannot write");
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t put = write(fd, bytes.data() + done, bytes.size() - done);
-    if (put < 0) {
-      if (errno == EINTR) continue;
-      const Status s = ioError(target, "write failed");
-      close(fd);
-      unlink(temporary.c_str());
-      return s;
+  Status failed = Status::ok();
+  const ByteSink put = [&](const uint8_t* data, size_t size) {
+    size_t done = 0;
+    while (done < size) {
+      const ssize_t n = write(fd, data + done, size - done);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        failed = ioError(target, "write failed");
+        return false;
+      }
+      done += size_t(n);
     }
-    done += size_t(put);
+    return true;
+  };
+  const bool produced = produce(put);
+  if (failed.isOk() && !produced) failed = {ErrorCode::kInternal, target + ": encoding failed"};
+  if (!failed.isOk()) {
+    close(fd);
+    unlink(temporary.c_str());
+    return failed;
   }
   if (fsync(fd) != 0 || close(fd) != 0) {
     const Status s = ioError(target, "cannot flush to disk");
@@ -78,6 +87,12 @@ Status writeTemporary(const std::string& temporary, const std::string& target,
     return s;
   }
   return Status::ok();
+}
+
+Status writeTemporary(const std::string& temporary, const std::string& target,
+                      const std::vector<uint8_t>& bytes) {
+  return writeTemporaryFrom(temporary, target,
+                            [&](const ByteSink& put) { return put(bytes.data(), bytes.size()); });
 }
 
 Status syncFile(const std::string& path) {

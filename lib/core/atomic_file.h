@@ -30,6 +30,11 @@ Status commitFile(const std::string& temporary, const std::string& target);
 // name `target`, the file the user asked for.
 Status writeTemporary(const std::string& temporary, const std::string& target,
                       const std::vector<uint8_t>& bytes);
+// The same, from bytes made as they are written: `produce` hands each piece to the sink in
+// order and returns false when it cannot make them (kInternal; the temporary is removed).
+using ByteSink = std::function<bool(const uint8_t* data, size_t size)>;
+Status writeTemporaryFrom(const std::string& temporary, const std::string& target,
+                          const std::function<bool(const ByteSink&)>& produce);
 
 // The three steps in one, for a single output: claim a temporary, `write` it, commit it over
 // `target` (the temporary is removed on failure).

@@ -65,9 +65,8 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
   else if (settings.visibility_resolution > 0)
     moments = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
                                   visibilityDistance(scene));
-  PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(),
-                                        settings.visibility_resolution > 0 ? &moments : nullptr,
-                                        file, cells));
+  PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(), nullptr, file, cells));
+  file->visibility = std::move(moments);  // moved, not copied: one set of maps besides the cache
   for (const auto& b : probes.baked) file->stats.push_back(b.stats);
   shOrdersFor(probes, settings, file);
   if (settings.punctual_lobes) {
@@ -115,11 +114,20 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
       // depth maps, lobes and shadow maps do not depend on them.
       ProbeSet set = *probes;
       denoiseProbes(tracer, set.positions, file.cells, &set.baked, &denoised->stats);
-      ProbeFile other = file;
-      other.radiance_sh = set.radianceSh();
-      shOrdersFor(set, settings, &other);
+      // Measured in `file` itself, its SH and orders swapped for the denoised ones and back:
+      // a copy of the file would hold every depth map twice.
+      std::vector<ShRgb> sh = set.radianceSh();
+      std::vector<uint8_t> orders;
+      std::vector<ShHighRgb> high;
+      std::swap(file.radiance_sh, sh);
+      std::swap(file.sh_order, orders);
+      std::swap(file.sh_high, high);
+      shOrdersFor(set, settings, &file);
       EndToEndResult m;
-      measureEndToEnd(scene, tracer, other, points, measured.direct, &m);
+      measureEndToEnd(scene, tracer, file, points, measured.direct, &m);
+      std::swap(file.radiance_sh, sh);
+      std::swap(file.sh_order, orders);
+      std::swap(file.sh_high, high);
       r.denoised_p95 = m.point_max.p95;
       r.denoised_rms = m.rms;
       denoised->baked = std::move(set.baked);

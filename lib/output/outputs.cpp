@@ -59,15 +59,19 @@ class Stager {
   Staged staged_;
 };
 
-// Stages every output; the one named "-" (kStdout) is kept in `to_stdout` instead.
-Status stageAll(const PipelineSettings& settings, BakeOutputs& out,
-                const std::vector<uint8_t>& bytes, const Reporter& reporter,
+// Stages every output but the one named "-" (kStdout): the report's text is kept in
+// `to_stdout`, and the probe file is written there last, by writeOutputs. The probe file
+// streams to its temporary as it is encoded, never whole in memory.
+Status stageAll(const PipelineSettings& settings, BakeOutputs& out, const Reporter& reporter,
                 const PipelineResult& result, Stager* stager, std::vector<uint8_t>* to_stdout) {
-  if (settings.output_path == kStdout)
-    *to_stdout = bytes;
-  else
+  if (settings.output_path != kStdout)
     PB_RETURN_IF_ERROR(stager->stage(settings.output_path, [&](const std::string& tmp) {
-      return writeTemporary(tmp, settings.output_path, bytes);
+      std::string error;
+      const Status s = writeTemporaryFrom(tmp, settings.output_path, [&](const ByteSink& put) {
+        return writeProbeFile(out.file, put, &error);
+      });
+      if (s.code() == ErrorCode::kInternal) return Status{ErrorCode::kInternal, "encoding probes.bin failed: " + error};
+      return s;
     }));
   if (!settings.debug_dir.empty()) {
     std::error_code ec;
@@ -109,19 +113,18 @@ Status stageAll(const PipelineSettings& settings, BakeOutputs& out,
 
 Status writeOutputs(const PipelineSettings& settings, BakeOutputs out,
                     const Reporter& reporter, PipelineResult* result) {
-  std::string error;
-  const std::vector<uint8_t> bytes = encodeProbeFile(out.file, &error);
-  if (bytes.empty()) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
   // Never write what the reader refuses: non-finite SH or depth moments come from inputs
-  // beyond float range (a light of 1e38 cd, a scene 1e13 units across).
-  const DecodeResult check = decodeProbeFile(bytes.data(), bytes.size());
-  if (!check.ok)
-    return {ErrorCode::kBadInput, settings.scene_path + ": the bake's result cannot be stored (" +
-                                      check.error + "); the scene's lights or size are beyond "
-                                      "what float32 probes can hold"};
+  // beyond float range (a light of 1e38 cd, a scene 1e13 units across). Checked on the file's
+  // arrays before anything is staged, so the bytes need not be held to be decoded.
+  if (const std::string e = probeFileStructureError(out.file); !e.empty())
+    return {ErrorCode::kInternal, "encoding probes.bin failed: " + e};
+  if (const std::string e = probeFileValueError(out.file); !e.empty())
+    return {ErrorCode::kBadInput, settings.scene_path + ": the bake's result cannot be stored (" + e +
+                                      "); the scene's lights or size are beyond what float32 "
+                                      "probes can hold"};
   Stager stager;
   std::vector<uint8_t> to_stdout;
-  const Status staging = stageAll(settings, out, bytes, reporter, *result, &stager, &to_stdout);
+  const Status staging = stageAll(settings, out, reporter, *result, &stager, &to_stdout);
   if (!staging.isOk()) {
     stager.discard();
     return staging;
@@ -134,7 +137,16 @@ Status writeOutputs(const PipelineSettings& settings, BakeOutputs out,
     }
     result->written.push_back(target);
   }
-  if (!to_stdout.empty()) {
+  if (settings.output_path == kStdout) {
+    bool written = true;
+    std::string error;
+    const bool ok = writeProbeFile(out.file, [&](const uint8_t* data, size_t size) {
+      return written = std::fwrite(data, 1, size, stdout) == size;
+    }, &error);
+    if (!ok && written) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
+    if (!ok || std::fflush(stdout) != 0) return {ErrorCode::kIo, "stdout: write failed"};
+    result->written.push_back("stdout");
+  } else if (!to_stdout.empty()) {
     PB_RETURN_IF_ERROR(writeToStdout(to_stdout.data(), to_stdout.size()));
     result->written.push_back("stdout");
   }

@@ -410,6 +410,7 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
   }
   if (settings.visibility_resolution > 0) {
     file->visibility = moment_cache.of(probes.positions);
+    moment_cache.clear();  // the file holds every map now
     std::string kept = "every probe, float32";
     if (settings.visibility_encoding == VisibilityEncoding::kCompact) {
       file->visibility = compactVisibility(std::move(file->visibility), file->positions, file->cells);
@@ -522,12 +523,15 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
   DepthMomentCache moments(tracer, settings.visibility_resolution, visibilityDistance(scene));
   probes.baked.clear();
   probes.baked.reserve(probes.size());
+  if (settings.visibility_resolution > 0) moments.reserve(probes.size());
   double bake_seconds = 0;
-  for (BakedSlice& slice : slices) {
+  for (BakedSlice& slice : slices) {  // each slice freed as it is taken in
     const std::vector<glm::vec3> at(probes.positions.begin() + std::ptrdiff_t(slice.begin),
                                     probes.positions.begin() + std::ptrdiff_t(slice.end));
     if (settings.visibility_resolution > 0) moments.add(at, slice.moments.data());
+    std::vector<float>().swap(slice.moments);
     for (auto& b : slice.baked) probes.baked.push_back(std::move(b));
+    std::vector<ProbeBake>().swap(slice.baked);
     result->rays += slice.rays;
     bake_seconds += slice.seconds;
   }

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,23 @@ struct DecodeResult {
 // Serialises `file`. The caller must pass consistent data (every per-probe array sized like
 // positions); violations are reported as an empty result with `error` set.
 std::vector<uint8_t> encodeProbeFile(const ProbeFile& file, std::string* error);
+
+// The same bytes, handed to `sink` in pieces of at most a few MB as they are made, so that a
+// file of any size is written without a copy of it in memory (each chunk is generated twice:
+// once for its length and CRC, which the table before it holds). The sink returns false to
+// stop. False with `error` set on inconsistent data (nothing passed on) or a refusing sink.
+// What encodeProbeFile refuses in `file` (arrays that disagree), without encoding it; "" if none.
+std::string probeFileStructureError(const ProbeFile& file);
+
+// What decodeProbeFile would refuse among the values of `file` once written: a non-finite
+// position, SH coefficient (float16 too, with sh_half), statistic, hull normal, higher band or
+// depth moment (after VIS1's scale and float16), or a punctual lobe, light or shadow map out
+// of range; "" when there is none. Safe on inconsistent arrays (the encoder refuses those).
+// A writer checks this instead of decoding its own bytes.
+std::string probeFileValueError(const ProbeFile& file);
+
+using ProbeFileSink = std::function<bool(const uint8_t* data, size_t size)>;
+bool writeProbeFile(const ProbeFile& file, const ProbeFileSink& sink, std::string* error);
 
 DecodeResult decodeProbeFile(const uint8_t* data, size_t size);
 
