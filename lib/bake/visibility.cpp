@@ -201,6 +201,15 @@ void DepthMomentCache::add(const std::vector<glm::vec3>& positions, const float*
   }
 }
 
+void DepthMomentCache::add(const std::vector<glm::vec3>& positions, std::vector<float>&& maps) {
+  if (!maps_.empty() || maps.size() != positions.size() * floatsPerMap()) {
+    add(positions, maps.data());
+    return;
+  }
+  maps_ = std::move(maps);  // map i is position i's; a repeated position keeps its first map
+  for (size_t i = 0; i < positions.size(); ++i) index_.emplace(keyOf(positions[i]), i);
+}
+
 Visibility DepthMomentCache::of(const std::vector<glm::vec3>& positions) {
   std::vector<glm::vec3> missing;
   for (const auto& p : positions)

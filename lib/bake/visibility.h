@@ -57,6 +57,9 @@ class DepthMomentCache {
   void add(const std::vector<glm::vec3>& positions, const float* maps);
   // The maps of `positions` in order, tracing those not cached yet.
   Visibility of(const std::vector<glm::vec3>& positions);
+  // The same, taking `maps` over without a copy when the cache is empty (a one-machine bake's
+  // single slice); else as add.
+  void add(const std::vector<glm::vec3>& positions, std::vector<float>&& maps);
   // Room for `maps` maps in all, so that adding them does not reallocate (and briefly hold
   // twice) the store.
   void reserve(size_t maps) { maps_.reserve(maps * floatsPerMap()); }

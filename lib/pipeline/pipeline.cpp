@@ -522,15 +522,21 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
   ProbeSet& probes = p.probes;
   DepthMomentCache moments(tracer, settings.visibility_resolution, visibilityDistance(scene));
   probes.baked.clear();
-  probes.baked.reserve(probes.size());
-  if (settings.visibility_resolution > 0) moments.reserve(probes.size());
   double bake_seconds = 0;
   for (BakedSlice& slice : slices) {  // each slice freed as it is taken in
     const std::vector<glm::vec3> at(probes.positions.begin() + std::ptrdiff_t(slice.begin),
                                     probes.positions.begin() + std::ptrdiff_t(slice.end));
-    if (settings.visibility_resolution > 0) moments.add(at, slice.moments.data());
+    if (settings.visibility_resolution > 0) {
+      moments.add(at, std::move(slice.moments));
+      if (&slice == &slices.front()) moments.reserve(probes.size());  // no regrowth after it
+    }
     std::vector<float>().swap(slice.moments);
-    for (auto& b : slice.baked) probes.baked.push_back(std::move(b));
+    if (probes.baked.empty()) {
+      probes.baked = std::move(slice.baked);
+      probes.baked.reserve(probes.size());
+    } else {
+      for (auto& b : slice.baked) probes.baked.push_back(std::move(b));
+    }
     std::vector<ProbeBake>().swap(slice.baked);
     result->rays += slice.rays;
     bake_seconds += slice.seconds;
