@@ -60,7 +60,8 @@ def main():
                "peak_GB": b["peak_bytes"] / 1e9, "estimate_GB": b["memory_estimate_bytes"] / 1e9,
                "wall_s": wall, "bytes_per_probe": size / max(1, probes)}
         for key, label in (("placement", "placement"), ("cells", "cells"), ("radiance cache", "cache"),
-                           ("bake and depth maps", "bake"), ("priority and target rounds", "rounds"),
+                           ("bake and depth maps", "bake"), ("slices in", "slices"),
+                           ("priority and target rounds", "rounds"),
                            ("probe file", "file")):
             s = stages.get(key, {"seconds": 0, "peak_bytes": 0})
             row[label + "_s"] = s["seconds"]
@@ -72,12 +73,12 @@ def main():
         w.writeheader()
         for r in rows:
             w.writerow({k: (f"{v:.3g}" if isinstance(v, float) else v) for k, v in r.items()})
-    print("\n| scene | probes | triangles | peak GB (estimate) | placement | cells | cache | bake + depth maps | target rounds | file | total | bytes/probe |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("\n| scene | probes | triangles | peak GB (estimate) | placement | cells | cache | bake + depth maps | slices in | target rounds | file | total | bytes/probe |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         print(f"| {r['scene']} | {r['probes']:,} | {r['triangles']:,} | {r['peak_GB']:.2f} ({r['estimate_GB']:.2f}) | "
               f"{r['placement_s']:.1f} s | {r['cells_s']:.1f} s | {r['cache_s']:.1f} s | {r['bake_s']:.0f} s | "
-              f"{r['rounds_s']:.0f} s | {r['file_s']:.1f} s | {r['wall_s']:.0f} s | {r['bytes_per_probe']:,.0f} |")
+              f"{r['slices_s']:.0f} s | {r['rounds_s']:.0f} s | {r['file_s']:.1f} s | {r['wall_s']:.0f} s | {r['bytes_per_probe']:,.0f} |")
 
 
 if __name__ == "__main__":

@@ -57,6 +57,11 @@ add_test(NAME installed_package_consumer
 add_test(NAME probe_set_stability
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 
+# The generated hall at 4.5M triangles: the default placement goes through (dry run).
+add_test(NAME scale_smoke
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scale_smoke_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scale_smoke PROPERTIES SKIP_RETURN_CODE 77)
+
 # kill -9 while a large probes.bin is being written leaves the previous file intact.
 add_test(NAME kill_during_write
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})

@@ -174,6 +174,10 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
   std::unordered_set<Key, KeyHash> beside_emitters;
   const double flat = 0.125 * std::min({fine[0] * length[0], fine[1] * length[1], fine[2] * length[2]});
   uint64_t marks = 0;
+  // The visits allowed in all: a triangle smaller than a cell visits 27 a call, 3 calls at
+  // most, so a fine mesh of small triangles (10M on the generated hall) always fits; what is
+  // refused is large triangles at a spacing far too fine for them.
+  const uint64_t max_marks = 200000000ull + 81ull * scene.triangles.size();
   // Visits the cells of size `cell` (box units; n per axis) that the triangle's bounds, grown
   // by one cell, overlap.
   auto mark = [&](const glm::dvec3& mn, const glm::dvec3& mx, const glm::dvec3& cell,
@@ -184,7 +188,7 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
       i1[k] = std::clamp<int64_t>(int64_t(std::floor(mx[k] / cell[k])) + 1, 0, n[k] - 1);
     }
     marks += uint64_t(i1[0] - i0[0] + 1) * uint64_t(i1[1] - i0[1] + 1) * uint64_t(i1[2] - i0[2] + 1);
-    if (marks > 200000000ull) return false;
+    if (marks > max_marks) return false;
     for (int64_t z = i0[2]; z <= i1[2]; ++z)
       for (int64_t y = i0[1]; y <= i1[1]; ++y)
         for (int64_t x = i0[0]; x <= i1[0]; ++x) at({x, y, z});
