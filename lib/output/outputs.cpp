@@ -70,8 +70,8 @@ Status stageAll(const PipelineSettings& settings, BakeOutputs& out, const Report
       const Status s = writeTemporaryFrom(tmp, settings.output_path, [&](const ByteSink& put) {
         return writeProbeFile(out.file, put, &error);
       });
-      if (s.code() == ErrorCode::kInternal) return Status{ErrorCode::kInternal, "encoding probes.bin failed: " + error};
-      return s;
+      if (s.code() != ErrorCode::kInternal) return s;
+      return Status{ErrorCode::kInternal, "encoding probes.bin failed: " + error};
     }));
   if (!settings.debug_dir.empty()) {
     std::error_code ec;

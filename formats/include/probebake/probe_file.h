@@ -177,10 +177,6 @@ struct DecodeResult {
 // positions); violations are reported as an empty result with `error` set.
 std::vector<uint8_t> encodeProbeFile(const ProbeFile& file, std::string* error);
 
-// The same bytes, handed to `sink` in pieces of at most a few MB as they are made, so that a
-// file of any size is written without a copy of it in memory (each chunk is generated twice:
-// once for its length and CRC, which the table before it holds). The sink returns false to
-// stop. False with `error` set on inconsistent data (nothing passed on) or a refusing sink.
 // What encodeProbeFile refuses in `file` (arrays that disagree), without encoding it; "" if none.
 std::string probeFileStructureError(const ProbeFile& file);
 
@@ -191,6 +187,10 @@ std::string probeFileStructureError(const ProbeFile& file);
 // A writer checks this instead of decoding its own bytes.
 std::string probeFileValueError(const ProbeFile& file);
 
+// encodeProbeFile's bytes, handed to `sink` in pieces of at most 1 MiB as they are made, so that a
+// file of any size is written without a copy of it in memory (each chunk is generated twice:
+// once for its length and CRC, which the table before it holds). The sink returns false to
+// stop. False with `error` set on inconsistent data (nothing passed on) or a refusing sink.
 using ProbeFileSink = std::function<bool(const uint8_t* data, size_t size)>;
 bool writeProbeFile(const ProbeFile& file, const ProbeFileSink& sink, std::string* error);
 
