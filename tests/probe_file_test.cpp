@@ -311,6 +311,41 @@ TEST(ProbeFileVisibility, CompactMapsRoundTripExactlyAndCostTwoBytesPerValue) {
   EXPECT_DOUBLE_EQ(ms[1], 1.0 * 1.0 + 0.75 * 0.75);
 }
 
+TEST(ProbeFileVisibility, CompactMapsWhoseScaledValuesOverflowAreRefused) {
+  // A fuzz finding: a finite float16 times VIS1's scale can overflow float32, and the decoder
+  // took the infinite moment, which no writer can store again.
+  ProbeFile f = fileWithCompactMaps();
+  f.visibility.scale = std::ldexp(1.0f, 127);
+  for (float& m : f.visibility.moments) m = f.visibility.scale * 0.5f;
+  auto bytes = encode(f);
+  ASSERT_TRUE(decodeProbeFile(bytes.data(), bytes.size()).ok);
+  auto u32 = [&](size_t at) {
+    return uint32_t(bytes[at]) | uint32_t(bytes[at + 1]) << 8 | uint32_t(bytes[at + 2]) << 16 |
+           uint32_t(bytes[at + 3]) << 24;
+  };
+  auto put32 = [&](size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes[at + size_t(i)] = uint8_t(v >> (8 * i));
+  };
+  // Every stored 0.5 (0x3800) becomes 65504 (0x7BFF), then the chunk's, table's and header's
+  // CRCs are made right again (SPEC.md: table at 64, 32 bytes an entry, CRCs at 36 and 60).
+  const uint32_t count = u32(16);
+  bool patched = false;
+  for (uint32_t c = 0; c < count; ++c) {
+    const size_t entry = 64 + size_t(c) * 32;
+    if (u32(entry) != uint32_t('V' | 'I' << 8 | 'S' << 16 | '1' << 24)) continue;
+    const size_t offset = u32(entry + 8), length = u32(entry + 16);
+    for (size_t at = offset + 12 + 5 * 4; at + 1 < offset + length; at += 2)
+      if (bytes[at] == 0x00 && bytes[at + 1] == 0x38) bytes[at] = 0xFF, bytes[at + 1] = 0x7B, patched = true;
+    put32(entry + 24, crc32c(bytes.data() + offset, length));
+  }
+  ASSERT_TRUE(patched);
+  put32(36, crc32c(bytes.data() + 64, size_t(count) * 32));
+  put32(60, crc32c(bytes.data(), 60));
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("chunk VIS1"), std::string::npos) << r.error;
+}
+
 TEST(ProbeFileVisibility, EveryTruncationAndBitFlipOfCompactMapsIsRefused) {
   const auto bytes = encode(fileWithCompactMaps());
   expectEveryTruncationRefused(bytes);

@@ -215,6 +215,15 @@ std::string checkMapIndex(const std::vector<uint32_t>& map_of, size_t probes, si
   return "";
 }
 
+// A probe's statistics as the reader takes them (chunk PST0): known flags, finite values, and
+// a window only in a file that has one.
+bool statsValid(const ProbeStats& ps, ShWindow window) {
+  const bool window_ok = std::isfinite(ps.window) && ps.window >= 0 &&
+                         (window != ShWindow::kNone || ps.window == 0);
+  return (ps.flags & ~kKnownProbeFlags) == 0 && window_ok && std::isfinite(ps.irradiance_error) &&
+         ps.irradiance_error >= 0 && std::isfinite(ps.offset[0] + ps.offset[1] + ps.offset[2]);
+}
+
 // The punctual lobes' invariants (chunk PNC0); "" when they hold. The writer checks the
 // structure only: values beyond float range (from a scene's inputs) are written, and refused
 // by the reader, as non-finite SH are.
@@ -418,10 +427,10 @@ std::string readVisibilityHalf(const uint8_t* data, const ChunkEntry& c, uint64_
   v.moments.resize(size_t(halves));
   const uint8_t* h = p + 12 + probe_count * 4;
   for (uint64_t i = 0; i < halves; ++i) {
-    const float x = halfToFloat(getU16(h + i * 2));
+    const float x = halfToFloat(getU16(h + i * 2)) * scale;  // finite after the scale too
     if (!std::isfinite(x) || x < 0)
       return where + ": value " + std::to_string(i) + " is negative or not finite";
-    v.moments[size_t(i)] = x * scale;
+    v.moments[size_t(i)] = x;
   }
   return "";
 }
@@ -665,20 +674,14 @@ std::string probeFileValueError(const ProbeFile& f) {
         return "probe " + std::to_string(p) + " SH coefficient " + std::to_string(k) +
                (f.sh_half ? " is not finite in float16" : " is not finite");
     }
-  for (size_t p = 0; p < f.stats.size(); ++p) {
-    const ProbeStats& ps = f.stats[p];
-    const bool window_ok = std::isfinite(ps.window) && ps.window >= 0 &&
-                           (f.window != ShWindow::kNone || ps.window == 0);
-    if ((ps.flags & ~kKnownProbeFlags) != 0 || !window_ok || !std::isfinite(ps.irradiance_error) ||
-        ps.irradiance_error < 0 || !std::isfinite(ps.offset[0] + ps.offset[1] + ps.offset[2]))
-      return "probe " + std::to_string(p) + " has invalid statistics";
-  }
+  for (size_t p = 0; p < f.stats.size(); ++p)
+    if (!statsValid(f.stats[p], f.window)) return "probe " + std::to_string(p) + " has invalid statistics";
   for (size_t p = 0; p < f.cells.hull.normals.size(); ++p)
     if (!finite3(f.cells.hull.normals[p])) return "hull normal of probe " + std::to_string(p) + " is not finite";
   const bool writes_high = std::any_of(f.sh_order.begin(), f.sh_order.end(),
                                        [](uint8_t o) { return o > kShOrderL2; });
   for (size_t p = 0; writes_high && p < f.sh_high.size() && p < f.sh_order.size(); ++p)
-    for (int k = 0; k < highFloats(std::max(f.sh_order[p], kShOrderL2)); ++k)
+    for (int k = 0; k < highFloats(f.sh_order[p]); ++k)
       if (!std::isfinite(f.sh_high[p][size_t(k)]))
         return "probe " + std::to_string(p) + " higher-band coefficient " + std::to_string(k) + " is not finite";
   const Visibility& v = f.visibility;
@@ -914,15 +917,10 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
     const uint8_t* s = data + st->offset + p * 32;
     f.stats[p] = {getU32(s), getU32(s + 4), getF32(s + 8),
                   {getF32(s + 12), getF32(s + 16), getF32(s + 20)}, getF32(s + 24)};
-    const auto& ps = f.stats[p];
-    const bool window_ok = std::isfinite(ps.window) && ps.window >= 0 &&
-                           (f.window != ShWindow::kNone || ps.window == 0);
-    if ((ps.flags & ~kKnownProbeFlags) != 0 || !window_ok || getU32(s + 28) != 0 ||
-        !std::isfinite(ps.irradiance_error) || ps.irradiance_error < 0 ||
-        !std::isfinite(ps.offset[0] + ps.offset[1] + ps.offset[2]))
+    if (!statsValid(f.stats[p], f.window) || getU32(s + 28) != 0)
       return fail("chunk PST0 at offset " + std::to_string(st->offset + p * 32) + ": probe " +
                   std::to_string(p) + " has invalid statistics (flags " +
-                  std::to_string(ps.flags) + ")");
+                  std::to_string(f.stats[p].flags) + ")");
   }
 
   auto cel = known.find(kChunkCells);

@@ -66,12 +66,9 @@ Status stageAll(const PipelineSettings& settings, BakeOutputs& out, const Report
                 const PipelineResult& result, Stager* stager, std::vector<uint8_t>* to_stdout) {
   if (settings.output_path != kStdout)
     PB_RETURN_IF_ERROR(stager->stage(settings.output_path, [&](const std::string& tmp) {
-      std::string error;
-      const Status s = writeTemporaryFrom(tmp, settings.output_path, [&](const ByteSink& put) {
-        return writeProbeFile(out.file, put, &error);
+      return writeTemporaryFrom(tmp, settings.output_path, [&](const ByteSink& put) {
+        return writeProbeFile(out.file, put, nullptr);  // its structure is checked before
       });
-      if (s.code() != ErrorCode::kInternal) return s;
-      return Status{ErrorCode::kInternal, "encoding probes.bin failed: " + error};
     }));
   if (!settings.debug_dir.empty()) {
     std::error_code ec;
@@ -138,12 +135,10 @@ Status writeOutputs(const PipelineSettings& settings, BakeOutputs out,
     result->written.push_back(target);
   }
   if (settings.output_path == kStdout) {
-    bool written = true;
-    std::string error;
-    const bool ok = writeProbeFile(out.file, [&](const uint8_t* data, size_t size) {
-      return written = std::fwrite(data, 1, size, stdout) == size;
-    }, &error);
-    if (!ok && written) return {ErrorCode::kInternal, "encoding probes.bin failed: " + error};
+    // Its structure was checked before staging, so only stdout can refuse.
+    const bool ok = writeProbeFile(out.file, [](const uint8_t* data, size_t size) {
+      return std::fwrite(data, 1, size, stdout) == size;
+    }, nullptr);
     if (!ok || std::fflush(stdout) != 0) return {ErrorCode::kIo, "stdout: write failed"};
     result->written.push_back("stdout");
   } else if (!to_stdout.empty()) {
