@@ -19,15 +19,27 @@ sharded_matches() {
       "$PB" bake-shard -q "$name.pbp" --shard "$i/$n" -o "$name.shard.$i" --threads $((1 + i % 2)) ||
         fail "$name: shard $i/$n"
     done
-    "$PB" merge -q "$name.pbp" "$name".shard.* -o "$name.merged.$n.bin" || { fail "$name: merge of $n"; continue; }
+    "$PB" merge "$name.pbp" "$name".shard.* -o "$name.merged.$n.bin" 2>"$name.merge.$n.err" ||
+      { fail "$name: merge of $n: $(cat "$name.merge.$n.err")"; continue; }
     cmp -s "$name.one.bin" "$name.merged.$n.bin" || fail "$name: $n shards differ from the one-machine bake"
+    # The merge streams its shards exactly when no whole-set stage runs.
+    if grep -q "streamed (one shard in memory at a time)" "$name.merge.$n.err"; then
+      [ "${STREAMS:-0}" = 1 ] || fail "$name: the merge streamed, though a whole-set stage runs"
+    else
+      [ "${STREAMS:-0}" = 0 ] || fail "$name: the merge did not stream its shards"
+    fi
   done
 }
 # The default bake (target rounds, SH orders, depth maps, the radiance cache when auto picks it).
 sharded_matches cornell_default cornell_box.gltf "1 3 7"
 # Probe priority (prune and refine run in the merge), a point light, the cache forced on.
 sharded_matches rooms_priority two_rooms.gltf "2 5" --quality draft --prune-error 0.05 --refine-error 0.1 --evaluate 32
-sharded_matches point_cache point_light_room.gltf "4" --quality draft --radiance-cache bounce --sh-order 2
+STREAMS=1 sharded_matches point_cache point_light_room.gltf "4" --quality draft --radiance-cache bounce --sh-order 2
+# Fixed samples and no target: the merge holds one shard at a time (sun lobes, shadow maps,
+# deringing; SH orders up to 6, --evaluate, float32 maps).
+STREAMS=1 sharded_matches stream_sun sunlit_object.gltf "1 4" --samples 16 --dering --sh-half
+STREAMS=1 sharded_matches stream_rooms two_rooms.gltf "3" --samples 16 --sh-order auto --evaluate 16
+STREAMS=1 sharded_matches stream_full cornell_box.gltf "2" --samples 8 --visibility-encoding full
 
 # Refusals: exit 65, one line on stderr naming the file, no output, an earlier output intact.
 P=cornell_default
@@ -59,6 +71,16 @@ refuses "another split" "split2.1: a shard of 2" $P.shard.0 split2.1 $P.shard.2
 refuses "truncated shard" "truncated.1: the shard file is truncated or corrupt" $P.shard.0 truncated.1 $P.shard.2
 refuses "flipped byte" "flipped.1: the shard file is truncated or corrupt" $P.shard.0 flipped.1 $P.shard.2
 refuses "not a shard" "$P.pbp: not a probebake shard file" $P.shard.0 $P.pbp $P.shard.2
+# The same refusals from a merge that streams its shards (stream_full's 2).
+P=stream_full
+head -c 4000 $P.shard.1 > truncated_s.1
+cp $P.shard.1 flipped_s.1 && printf '\x55' | dd of=flipped_s.1 bs=1 seek=3000 conv=notrunc status=none
+refuses "streamed: missing shard" "shard 1 of 2 is missing" $P.shard.0
+refuses "streamed: duplicated shard" "$P.shard.0: shard 0 of 2 again" $P.shard.0 $P.shard.0 $P.shard.1
+refuses "streamed: other settings" "other_scene.1: baked with other settings" $P.shard.0 other_scene.1
+refuses "streamed: truncated shard" "truncated_s.1: the shard file is truncated or corrupt" $P.shard.0 truncated_s.1
+refuses "streamed: flipped byte" "flipped_s.1: the shard file is truncated or corrupt" $P.shard.0 flipped_s.1
+P=cornell_default
 ls -a | grep -q '\.merged.bin.tmp' && fail "a refused merge left a temporary"
 
 # A plan whose scene changed is refused by the shard; plan options that cannot be sharded.

@@ -13,26 +13,33 @@ void truncateHighBands(uint8_t order, ShHighRgb* high) {
     for (int c = 0; c < 3; ++c) (*high)[size_t(k * 3 + c)] = 0.0f;
 }
 
-void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
-                ShOrderMode mode, double target, bool with_lobes, std::vector<uint8_t>* orders,
-                std::vector<ShHighRgb>* high) {
-  orders->assign(baked.size(), kShOrderL2);
-  high->assign(baked.size(), ShHighRgb{});
-  bool any = false;
-  for (size_t i = 0; i < baked.size(); ++i) {
-    (*orders)[i] = chooseShOrder(baked[i], normals, mode, target, with_lobes);
-    (*high)[i] = baked[i].high;
-    truncateHighBands((*orders)[i], &(*high)[i]);
-    any = any || (*orders)[i] != kShOrderL2;
-  }
-  if (!any) {
-    orders->clear();
-    high->clear();
+void appendShOrders(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
+                    ShOrderMode mode, double target, bool with_lobes, std::vector<uint8_t>* orders,
+                    std::vector<ShHighRgb>* high) {
+  for (const ProbeBake& b : baked) {
+    orders->push_back(chooseShOrder(b, normals, mode, target, with_lobes));
+    high->push_back(b.high);
+    truncateHighBands(orders->back(), &high->back());
   }
 }
 
-void punctualLobesOf(const std::vector<PunctualLight>& lights, const std::vector<ProbeBake>& baked,
-                     ProbeFile* file) {
+void endShOrders(std::vector<uint8_t>* orders, std::vector<ShHighRgb>* high) {
+  if (std::all_of(orders->begin(), orders->end(), [](uint8_t o) { return o == kShOrderL2; })) {
+    std::vector<uint8_t>().swap(*orders);
+    std::vector<ShHighRgb>().swap(*high);
+  }
+}
+
+void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
+                ShOrderMode mode, double target, bool with_lobes, std::vector<uint8_t>* orders,
+                std::vector<ShHighRgb>* high) {
+  orders->clear();
+  high->clear();
+  appendShOrders(baked, normals, mode, target, with_lobes, orders, high);
+  endShOrders(orders, high);
+}
+
+void startPunctualLobes(const std::vector<PunctualLight>& lights, ProbeFile* file) {
   file->lobe_begin.assign(1, 0);
   file->lobes.clear();
   file->lobe_source.clear();
@@ -49,16 +56,29 @@ void punctualLobesOf(const std::vector<PunctualLight>& lights, const std::vector
     s.range = l.range;
     file->punctual_sources.push_back(s);
   }
+}
+
+void appendPunctualLobes(const std::vector<ProbeBake>& baked, ProbeFile* file) {
   for (const ProbeBake& b : baked) {
     file->lobes.insert(file->lobes.end(), b.lobes.begin(), b.lobes.end());
     file->lobe_begin.push_back(uint32_t(file->lobes.size()));
     file->lobe_source.insert(file->lobe_source.end(), b.lobe_lights.begin(), b.lobe_lights.end());
   }
+}
+
+void endPunctualLobes(ProbeFile* file) {
   if (file->lobes.empty()) file->lobe_begin.clear();
   if (file->lobes.empty() || file->lobe_source.size() != file->lobes.size()) {
     file->lobe_source.clear();
     file->punctual_sources.clear();
   }
+}
+
+void punctualLobesOf(const std::vector<PunctualLight>& lights, const std::vector<ProbeBake>& baked,
+                     ProbeFile* file) {
+  startPunctualLobes(lights, file);
+  appendPunctualLobes(baked, file);
+  endPunctualLobes(file);
 }
 
 double peakIrradiance(const std::vector<glm::vec3>& irradiance) {

@@ -55,6 +55,16 @@ void shOrdersOf(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3
 void punctualLobesOf(const std::vector<PunctualLight>& lights, const std::vector<ProbeBake>& baked,
                      ProbeFile* file);
 
+// The two above a slice at a time (a merge that streams its shards): start, append each
+// slice's probes in order, end (which empties what the whole-set functions leave empty).
+void appendShOrders(const std::vector<ProbeBake>& baked, const std::vector<glm::vec3>& normals,
+                    ShOrderMode mode, double target, bool with_lobes, std::vector<uint8_t>* orders,
+                    std::vector<ShHighRgb>* high);
+void endShOrders(std::vector<uint8_t>* orders, std::vector<ShHighRgb>* high);
+void startPunctualLobes(const std::vector<PunctualLight>& lights, ProbeFile* file);
+void appendPunctualLobes(const std::vector<ProbeBake>& baked, ProbeFile* file);
+void endPunctualLobes(ProbeFile* file);
+
 // Zeroes the bands above `order` in b.high.
 void truncateHighBands(uint8_t order, ShHighRgb* high);
 

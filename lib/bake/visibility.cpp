@@ -45,15 +45,15 @@ Visibility computeDepthMoments(const RayTracer& tracer, const std::vector<glm::v
   return vis;
 }
 
-namespace {
-
-using P3 = std::array<float, 3>;
-
 // For each probe, the cells it is a vertex of: (cell << 1) | outer, in compressed rows.
 struct Incidence {
   std::vector<uint32_t> begin;  // probes + 1
   std::vector<uint32_t> cells;
 };
+
+namespace {
+
+using P3 = std::array<float, 3>;
 
 Incidence incidenceOf(const Cells& cells, size_t probes) {
   Incidence inc;
@@ -144,45 +144,83 @@ bool mapMatters(const Visibility& vis, const float* map, size_t i,
 
 }  // namespace
 
-Visibility compactVisibility(Visibility dense, const std::vector<P3>& positions, const Cells& cells) {
-  if (dense.resolution == 0 || dense.half) return dense;
-  const size_t n = positions.size(), per = dense.floatsPerMap();
+float largestMean(const float* moments, size_t floats) {
   float far = 0;
-  for (size_t t = 0; t < dense.moments.size(); t += 2) far = std::max(far, dense.moments[t]);
+  for (size_t t = 0; t < floats; t += 2) far = std::max(far, moments[t]);
+  return far;
+}
+
+VisibilityCompactor::VisibilityCompactor(uint32_t resolution, float far,
+                                         const std::vector<P3>& positions, const Cells& cells)
+    : positions_(positions), cells_(cells) {
+  vis_.resolution = resolution;
   int e = 0;
   std::frexp(std::max(far, 1e-6f), &e);
-  dense.scale = std::ldexp(1.0f, e);  // a power of two above every mean
-  dense.half = true;
-  const float scale = dense.scale;
-  auto round = [&](double v) { return halfToFloat(floatToHalf(float(v / scale))) * scale; };
-  parallelFor(dense.moments.size() / 2, 4096, [&](size_t begin, size_t end) {
+  vis_.scale = std::ldexp(1.0f, e);  // a power of two above every mean
+  vis_.half = true;
+  vis_.map_of.assign(positions.size(), kNoVisibilityMap);
+  if (cells.dimension == 3) incidence_ = std::make_unique<Incidence>(incidenceOf(cells, positions.size()));
+}
+
+VisibilityCompactor::~VisibilityCompactor() = default;
+
+void VisibilityCompactor::round(std::vector<float>* maps) const {
+  const float scale = vis_.scale;
+  auto half = [&](double v) { return halfToFloat(floatToHalf(float(v / scale))) * scale; };
+  parallelFor(maps->size() / 2, 4096, [&](size_t begin, size_t end) {
     for (size_t t = begin; t != end; ++t) {
-      const double mean = dense.moments[t * 2], square = dense.moments[t * 2 + 1];
-      dense.moments[t * 2] = round(mean);
-      dense.moments[t * 2 + 1] = round(std::sqrt(std::max(0.0, square - mean * mean)));
+      const double mean = (*maps)[t * 2], square = (*maps)[t * 2 + 1];
+      (*maps)[t * 2] = half(mean);
+      (*maps)[t * 2 + 1] = half(std::sqrt(std::max(0.0, square - mean * mean)));
     }
   });
-  std::vector<uint8_t> need(n, 1);
-  if (cells.dimension == 3) {
-    const Incidence inc = incidenceOf(cells, n);
-    parallelFor(n, 64, [&](size_t begin, size_t end) {
+}
+
+size_t VisibilityCompactor::decide(size_t first, std::vector<float>* maps) {
+  const size_t per = vis_.floatsPerMap(), count = maps->size() / per;
+  round(maps);
+  std::vector<uint8_t> need(count, 1);
+  if (incidence_)
+    parallelFor(count, 64, [&](size_t begin, size_t end) {
       for (size_t i = begin; i != end; ++i)
-        need[i] = mapMatters(dense, dense.moments.data() + i * per, i, positions, cells, inc);
+        need[i] = mapMatters(vis_, maps->data() + i * per, first + i, positions_, cells_, *incidence_);
     });
-  }
-  dense.map_of.assign(n, kNoVisibilityMap);
-  uint32_t kept = 0;
-  for (size_t i = 0; i < n; ++i) {
+  size_t kept = 0;
+  for (size_t i = 0; i < count; ++i) {
     if (!need[i]) continue;
+    vis_.map_of[first + i] = kept_ + uint32_t(kept);
     if (kept != i)
-      std::copy(dense.moments.begin() + std::ptrdiff_t(i * per),
-                dense.moments.begin() + std::ptrdiff_t((i + 1) * per),
-                dense.moments.begin() + std::ptrdiff_t(size_t(kept) * per));
-    dense.map_of[i] = kept++;
+      std::copy(maps->begin() + std::ptrdiff_t(i * per), maps->begin() + std::ptrdiff_t((i + 1) * per),
+                maps->begin() + std::ptrdiff_t(kept * per));
+    ++kept;
   }
-  dense.moments.resize(size_t(kept) * per);
-  dense.moments.shrink_to_fit();
-  return dense;
+  kept_ += uint32_t(kept);
+  maps->resize(kept * per);
+  return kept;
+}
+
+void VisibilityCompactor::reserve(size_t maps) { vis_.moments.reserve(maps * vis_.floatsPerMap()); }
+
+void VisibilityCompactor::keep(size_t first, std::vector<float>* maps) {
+  const size_t per = vis_.floatsPerMap(), count = maps->size() / per;
+  round(maps);
+  for (size_t i = 0; i < count; ++i)
+    if (vis_.map_of[first + i] != kNoVisibilityMap)
+      vis_.moments.insert(vis_.moments.end(), maps->begin() + std::ptrdiff_t(i * per),
+                          maps->begin() + std::ptrdiff_t((i + 1) * per));
+}
+
+Visibility VisibilityCompactor::finish() { return std::move(vis_); }
+
+Visibility compactVisibility(Visibility dense, const std::vector<P3>& positions, const Cells& cells) {
+  if (dense.resolution == 0 || dense.half) return dense;
+  VisibilityCompactor compactor(dense.resolution, largestMean(dense.moments.data(), dense.moments.size()),
+                                positions, cells);
+  compactor.decide(0, &dense.moments);
+  Visibility v = compactor.finish();
+  v.moments = std::move(dense.moments);
+  v.moments.shrink_to_fit();
+  return v;
 }
 
 DepthMomentCache::Key DepthMomentCache::keyOf(const glm::vec3& p) {

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
@@ -42,6 +43,39 @@ inline constexpr EnumName<VisibilityEncoding> kVisibilityEncodings[] = {
     {VisibilityEncoding::kCompact, "compact"}, {VisibilityEncoding::kFull, "full"}};
 Visibility compactVisibility(Visibility dense, const std::vector<std::array<float, 3>>& positions,
                              const Cells& cells);
+
+// The largest mean among `floats` floats of dense maps (what sets VIS1's scale).
+float largestMean(const float* moments, size_t floats);
+
+struct Incidence;
+
+// compactVisibility for maps that arrive a slice at a time (a merge of shard files, which
+// never holds every map): `far` is largestMean over all of them. Two passes over the slices,
+// in probe order: decide() says which maps are kept, keep() stores them (so the store is
+// allocated once, at its size, after reserve(kept)). decide() alone over every map, then
+// finish(), with the maps decide left as the moments, is compactVisibility.
+class VisibilityCompactor {
+ public:
+  VisibilityCompactor(uint32_t resolution, float far, const std::vector<std::array<float, 3>>& positions,
+                      const Cells& cells);
+  ~VisibilityCompactor();
+  // The dense maps of probes [first, first + maps->size() / floats per map): rounded, and
+  // left holding the kept ones in order; returns how many.
+  size_t decide(size_t first, std::vector<float>* maps);
+  size_t kept() const { return kept_; }
+  void reserve(size_t maps);
+  // The same slice's dense maps again: the kept ones appended to the store.
+  void keep(size_t first, std::vector<float>* maps);
+  Visibility finish();
+
+ private:
+  void round(std::vector<float>* maps) const;
+  const std::vector<std::array<float, 3>>& positions_;
+  const Cells& cells_;
+  std::unique_ptr<Incidence> incidence_;
+  Visibility vis_;
+  uint32_t kept_ = 0;
+};
 
 // Depth moments by probe position, each map traced once: target rounds, probe priority and
 // the file ask for the same probes' maps round after round, and a sharded bake's merge starts

@@ -150,6 +150,26 @@ Status memoryStage(const PipelineSettings& settings, const Scene& scene, const P
   return Status::ok();
 }
 
+// A plan's own peak: the scene and TetGen's child. The bake's is each shard's (bakeShard) and
+// the merge's: a plan does not know how many shards will bake it.
+Status planMemoryStage(const PipelineSettings& settings, const Scene& scene, const ProbeSet& probes,
+                       PipelineResult* result) {
+  result->memory_estimate = 0;
+  for (const auto& [stage, bytes] : stageMemoryEstimates(settings, probes.size(), scene.triangles.size()))
+    if (stage != "bake to probe file") result->memory_estimate = std::max(result->memory_estimate, bytes);
+  const Status s = checkMemory("a plan of " + std::to_string(probes.size()) + " probes",
+                               result->memory_estimate, availableMemoryBytes(),
+                               "raise --spacing or lower --max-probes");
+  if (!s.isOk()) return {s.code(), settings.scene_path + ": " + s.message()};
+  return Status::ok();
+}
+
+// What the plan's cells hold in memory (each shard and the merge read them).
+uint64_t cellBytes(const Cells& cells) {
+  return cells.vertices.size() * (sizeof(cells.vertices[0]) + sizeof(cells.neighbours[0])) +
+         cells.hull.vertices.size() * 40 + cells.hull.normals.size() * 12;
+}
+
 // Errors name the file the probes came from: the positions file, or the scene.
 std::string probeSource(const PipelineSettings& settings, const Placement& placed) {
   return placed.mode == PlacementMode::kPositions ? settings.positions_path : settings.scene_path;
@@ -386,17 +406,34 @@ Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, R
 }
 
 // Each probe's SH order and its bands 4 and 6 (none stored when every probe is L2).
-void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Reporter& reporter,
-                    ProbeFile* file, PipelineResult* result) {
-  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
-             settings.storesLobes(), &file->sh_order, &file->sh_high);
-  result->sh_orders = shOrderCounts(file->sh_order, probes.size());
+void reportShOrders(const ProbeFile& file, Reporter& reporter, PipelineResult* result) {
+  result->sh_orders = shOrderCounts(file.sh_order, file.positions.size());
   reporter.stage("sh order: " + std::to_string(result->sh_orders[0]) + " L0, " +
                  std::to_string(result->sh_orders[1]) + " L1, " +
                  std::to_string(result->sh_orders[2]) + " L2, " +
                  std::to_string(result->sh_orders[3]) + " + band 4, " +
                  std::to_string(result->sh_orders[4]) + " + bands 4 and 6");
 }
+
+void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Reporter& reporter,
+                    ProbeFile* file, PipelineResult* result) {
+  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
+             settings.storesLobes(), &file->sh_order, &file->sh_high);
+  reportShOrders(*file, reporter, result);
+}
+
+void reportVisibility(const PipelineSettings& settings, const ProbeFile& file, Reporter& reporter) {
+  std::string kept = "every probe, float32";
+  if (file.visibility.half)
+    kept = std::to_string(file.visibility.maps()) + " of " + std::to_string(file.positions.size()) +
+           " probes need one, float16";
+  reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
+                 "^2 texels per map, " + kept);
+}
+
+Status finishFileTail(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                      const std::vector<glm::vec3>& positions, const HeldOut& held_out,
+                      Reporter& reporter, ProbeFile* file, PipelineResult* result);
 
 // Depth moments, the held-out evaluation with them, the ringing window, provenance.
 Status finishFile(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
@@ -411,17 +448,20 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
   if (settings.visibility_resolution > 0) {
     file->visibility = moment_cache.of(probes.positions);
     moment_cache.clear();  // the file holds every map now
-    std::string kept = "every probe, float32";
-    if (settings.visibility_encoding == VisibilityEncoding::kCompact) {
+    if (settings.visibility_encoding == VisibilityEncoding::kCompact)
       file->visibility = compactVisibility(std::move(file->visibility), file->positions, file->cells);
-      kept = std::to_string(file->visibility.maps()) + " of " + std::to_string(probes.size()) +
-             " probes need one, float16";
-    }
-    reporter.stage("visibility: depth moments, " + std::to_string(settings.visibility_resolution) +
-                   "^2 texels per map, " + kept);
+    reportVisibility(settings, *file, reporter);
   }
+  return finishFileTail(settings, scene, tracer, probes.positions, held_out, reporter, file, result);
+}
+
+// What follows the probes' own arrays (SH, orders, lobes, maps): the held-out evaluation with
+// them, the ringing window, provenance, --evaluate.
+Status finishFileTail(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                      const std::vector<glm::vec3>& positions, const HeldOut& held_out,
+                      Reporter& reporter, ProbeFile* file, PipelineResult* result) {
   if (!held_out.empty()) {
-    PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, probes.positions, probes.radianceSh(),
+    PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, positions, file->radiance_sh,
                                        settings.visibility_resolution > 0 ? &file->visibility : nullptr,
                                        &result->evaluation_after));
     if (!settings.prioritized()) result->evaluation_before = result->evaluation_after;
@@ -489,8 +529,9 @@ Status placeScene(const PipelineSettings& settings, Reporter& reporter, Pipeline
 // Plan: the memory check and the cells of the placed probes (placement itself is
 // placeScene's). Cells first: a set the interpolation cannot use fails before the bake.
 Status planStage(const PipelineSettings& settings, Placed& p, Reporter& reporter,
-                 PipelineResult* result, BakePlan* plan) {
-  PB_RETURN_IF_ERROR(memoryStage(settings, p.scene, p.probes, result));
+                 PipelineResult* result, BakePlan* plan, bool sharded = false) {
+  PB_RETURN_IF_ERROR(sharded ? planMemoryStage(settings, p.scene, p.probes, result)
+                             : memoryStage(settings, p.scene, p.probes, result));
   PB_RETURN_IF_ERROR(cellStage(probeSource(settings, result->placed), p.probes, reporter,
                                &plan->cells, &plan->cell_report));
   markStage(result, "cells");
@@ -508,6 +549,25 @@ void startFromPlan(const BakePlan& plan, ProbeSet* probes, PipelineResult* resul
   result->cells = plan.cell_report;
   result->memory_estimate = plan.memory_estimate;
   *probes = keptProbes(plan.placed);
+}
+
+// After the probe file: the scene view (with a debug folder) and the result's counts.
+void closeBake(const PipelineSettings& settings, Placed& p, Clock::time_point start,
+               Reporter& reporter, BakeOutputs* out, PipelineResult* result) {
+  if (!settings.debug_dir.empty()) {
+    reporter.stage("view: rendering the scene with interpolated probe lighting");
+    out->view = sceneView(p.scene, *p.tracer, out->file, 480, 360,
+                          {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                           {"probebake:settings", out->file.metadata}},
+                          settings.view == ViewFrom::kSceneCamera);
+    markStage(result, "scene view");
+  }
+  out->reference = std::move(p.in.reference);
+  result->probes = p.probes.size();
+  result->counts = p.scene.counts;
+  result->materials = p.scene.materials.size() - 1;  // without the glTF default material
+  result->lights = p.scene.lights.size();
+  result->total_seconds = secondsSince(start);
 }
 
 // Merge: the slices' probes, then every stage that reads the whole set (held-out bakes,
@@ -569,20 +629,7 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
   PB_RETURN_IF_ERROR(
       finishFile(settings, scene, tracer, probes, held_out, moments, reporter, &out->file, result));
   markStage(result, "probe file");
-  if (!settings.debug_dir.empty()) {
-    reporter.stage("view: rendering the scene with interpolated probe lighting");
-    out->view = sceneView(scene, tracer, out->file, 480, 360,
-                          {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
-                           {"probebake:settings", out->file.metadata}},
-                          settings.view == ViewFrom::kSceneCamera);
-    markStage(result, "scene view");
-  }
-  out->reference = std::move(p.in.reference);
-  result->probes = probes.size();
-  result->counts = scene.counts;
-  result->materials = scene.materials.size() - 1;  // without the glTF default material
-  result->lights = scene.lights.size();
-  result->total_seconds = secondsSince(start);
+  closeBake(settings, p, start, reporter, out, result);
   return Status::ok();
 }
 
@@ -730,7 +777,7 @@ Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* 
   *plan = BakePlan{};
   PB_RETURN_IF_ERROR(planIdentity(settings, plan));
   PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
-  PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, plan));
+  PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, plan, true));
   plan->cwd = std::filesystem::current_path().string();
   sealPlan(plan);
   return Status::ok();
@@ -751,6 +798,11 @@ Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_
   slice->count = count;
   slice->begin = shardBegin(probes.size(), index, count);
   slice->end = shardBegin(probes.size(), index + 1, count);
+  const uint64_t needed = estimatedBakeBytes(settings, size_t(slice->end - slice->begin),
+                                             scene.triangles.size()) + cellBytes(plan.cells);
+  PB_RETURN_IF_ERROR(checkMemory("shard " + std::to_string(index) + " of " + std::to_string(count) +
+                                     " (" + std::to_string(slice->end - slice->begin) + " probes)",
+                                 needed, availableMemoryBytes(), "split the plan into more shards"));
   std::unique_ptr<RadianceCache> cache;
   PB_RETURN_IF_ERROR(cacheStage(settings, scene, *tracer, probes.size(), reporter, &cache, slice));
   return sliceStage(settings, scene, *tracer, probes.positions, plan.cells, cache.get(), reporter, slice);
@@ -787,12 +839,151 @@ Status checkShards(const std::string& plan_path, const BakePlan& plan,
   return Status::ok();
 }
 
+namespace {
+
+// Whether a merge streams its shards: no stage after the bake reads every probe's bake at
+// once (probe priority, the end-to-end target's rounds and denoising do).
+bool streamsShards(const PipelineSettings& s) {
+  return !s.prioritized() && !(s.end_to_end_target > 0) && s.denoise != DenoiseMode::kOn;
+}
+
+// A streamed merge's peak before the maps: the plan, the file's per-probe arrays, one shard
+// read whole and decoded. Per probe: position 12 B in the plan's placement (~48 B a record)
+// and in the file, SH 108 B, stats 32 B, order 1 B and bands 264 B, map index 4 B, VIS1's
+// incidence ~100 B.
+uint64_t streamedMergeBytes(size_t probes, const Cells& cells, uint64_t largest_shard, size_t triangles) {
+  return (uint64_t(160) << 20) + uint64_t(triangles) * 300 + uint64_t(probes) * 580 +
+         2 * cellBytes(cells) + 2 * largest_shard;
+}
+
+// A merge that holds one shard at a time (README "Sharded bakes"): every shard is read whole
+// once to check it (its checksum, that it belongs), then again in order for its probes' SH,
+// stats, orders, lobes and which of its depth maps the file keeps, then its maps a third time
+// for the kept ones. The same bytes as mergeStage's.
+Status streamShards(const PipelineSettings& settings, const std::string& plan_path, BakePlan plan,
+                    const std::vector<std::string>& shard_paths, Clock::time_point start,
+                    Reporter& reporter, PipelineResult* result) {
+  std::vector<BakedSlice> shards(shard_paths.size());
+  std::vector<uint64_t> maps_at(shard_paths.size(), 0), sizes(shard_paths.size(), 0);
+  float far = 0;
+  for (size_t k = 0; k < shard_paths.size(); ++k) {
+    PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k], &maps_at[k]));
+    far = std::max(far, largestMean(shards[k].moments.data(), shards[k].moments.size()));
+    std::error_code ec;
+    sizes[k] = std::filesystem::file_size(shard_paths[k], ec);
+    std::vector<ProbeBake>().swap(shards[k].baked);
+    std::vector<float>().swap(shards[k].moments);
+  }
+  PB_RETURN_IF_ERROR(checkShards(plan_path, plan, shard_paths, shards));
+  std::vector<size_t> order(shards.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return shards[a].index < shards[b].index; });
+  reporter.stage("merge: " + std::to_string(shards.size()) + " shards of " +
+                 std::to_string(plan.probes()) + " probes, streamed (one shard in memory at a time)");
+  markStage(result, "shards checked");
+  const ThreadLimit limit(settings.threads);
+  Placed p;
+  PB_RETURN_IF_ERROR(readInputs(settings, &p.in));
+  PB_RETURN_IF_ERROR(importScene(settings, reporter, &p.scene));
+  PB_RETURN_IF_ERROR(RayTracer::build(p.scene, &p.tracer));
+  startFromPlan(plan, &p.probes, result);
+  const size_t n = p.probes.size();
+  result->memory_estimate = streamedMergeBytes(n, plan.cells, *std::max_element(sizes.begin(), sizes.end()),
+                                               p.scene.triangles.size());
+  PB_RETURN_IF_ERROR(checkMemory("a merge of " + std::to_string(n) + " probes", result->memory_estimate,
+                                 availableMemoryBytes(), "split the plan into more shards"));
+  markStage(result, "import");
+
+  BakeOutputs out;
+  ProbeFile& file = out.file;
+  file.sh_half = settings.sh_half;
+  file.positions.reserve(n);
+  for (const glm::vec3& q : p.probes.positions) file.positions.push_back({q.x, q.y, q.z});
+  file.cells = std::move(plan.cells);
+  file.radiance_sh.reserve(n);
+  file.stats.reserve(n);
+  file.sh_order.reserve(n);
+  file.sh_high.reserve(n);
+  const bool lobes = settings.storesLobes(), vis = settings.visibility_resolution > 0;
+  const size_t per = size_t(settings.visibility_resolution) * settings.visibility_resolution * 2;
+  std::unique_ptr<VisibilityCompactor> compactor;
+  if (vis && settings.visibility_encoding == VisibilityEncoding::kCompact)
+    compactor = std::make_unique<VisibilityCompactor>(settings.visibility_resolution, far, file.positions,
+                                                      file.cells);
+  else if (vis) {
+    file.visibility.resolution = settings.visibility_resolution;
+    file.visibility.moments.reserve(n * per);
+  }
+  if (lobes) startPunctualLobes(p.scene.lights, &file);
+  for (size_t k : order) {
+    BakedSlice slice;
+    PB_RETURN_IF_ERROR(readShard(shard_paths[k], &slice));
+    appendToFile(p.probes.records, size_t(slice.begin), slice.baked, result->placed, &file);
+    appendShOrders(slice.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error, lobes,
+                   &file.sh_order, &file.sh_high);
+    if (lobes) appendPunctualLobes(slice.baked, &file);
+    if (compactor)
+      compactor->decide(size_t(slice.begin), &slice.moments);
+    else if (vis)
+      file.visibility.moments.insert(file.visibility.moments.end(), slice.moments.begin(), slice.moments.end());
+    result->rays += slice.rays;
+  }
+  endShOrders(&file.sh_order, &file.sh_high);
+  reportShOrders(file, reporter, result);
+  const BakedSlice& first = shards[order.front()];
+  result->cache_mode = first.cache_mode;
+  result->cache = first.cache;
+  if (result->cache_mode != RadianceCacheMode::kOff) result->rays += first.cache.rays;
+  if (lobes) {
+    endPunctualLobes(&file);
+    shadowMapsOf(p.scene, *p.tracer, settings.shadow_map_resolution, &file);
+  }
+  markStage(result, "shards in");
+  if (compactor) {
+    const uint64_t bytes = uint64_t(compactor->kept()) * per * sizeof(float);
+    PB_RETURN_IF_ERROR(checkMemory("the merge's " + std::to_string(compactor->kept()) + " kept depth maps",
+                                   bytes, availableMemoryBytes(), "split nothing: lower --visibility-resolution"));
+    compactor->reserve(compactor->kept());
+    std::vector<float> maps;
+    for (size_t k : order) {
+      PB_RETURN_IF_ERROR(readShardMaps(shard_paths[k], maps_at[k],
+                                       size_t(shards[k].end - shards[k].begin) * per, &maps));
+      compactor->keep(size_t(shards[k].begin), &maps);
+    }
+    file.visibility = compactor->finish();
+    compactor.reset();
+  }
+  if (vis) reportVisibility(settings, file, reporter);
+  markStage(result, "depth maps in");
+  const auto merge_start = Clock::now();
+  HeldOut held_out;
+  PB_RETURN_IF_ERROR(bakeHeldOut(p.scene, *p.tracer, settings.bake, settings.evaluate_points, &held_out));
+  result->bake_seconds = secondsSince(merge_start);
+  PB_RETURN_IF_ERROR(finishFileTail(settings, p.scene, *p.tracer, p.probes.positions, held_out, reporter,
+                                    &file, result));
+  markStage(result, "probe file");
+  closeBake(settings, p, start, reporter, &out, result);
+  return writeOutputs(settings, std::move(out), reporter, result);
+}
+
+}  // namespace
+
 Status mergeShards(const PipelineSettings& settings, const std::string& plan_path, BakePlan plan,
                    const std::vector<std::string>& shard_paths, Reporter& reporter,
                    PipelineResult* result) {
   *result = PipelineResult{};
   const auto start = Clock::now();
   PB_RETURN_IF_ERROR(validateSettings(settings));
+  if (shard_paths.empty()) return {ErrorCode::kUsage, plan_path + ": no shard files to merge"};
+  if (streamsShards(settings))
+    return streamShards(settings, plan_path, std::move(plan), shard_paths, start, reporter, result);
+  // The whole-set stages hold every probe's bake and map: the one-machine bake's peak (its
+  // probes' share; the scene's is not known before the import).
+  const Status fits = checkMemory("a merge of " + std::to_string(plan.probes()) +
+                                      " probes that runs probe priority, target rounds or denoising",
+                                  estimatedBakeBytes(settings, plan.probes(), 0), availableMemoryBytes(),
+                                  "a merge streams its shards only without them");
+  if (!fits.isOk()) return {fits.code(), plan_path + ": " + fits.message()};
   std::vector<BakedSlice> shards(shard_paths.size());
   for (size_t k = 0; k < shard_paths.size(); ++k) PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k]));
   PB_RETURN_IF_ERROR(checkShards(plan_path, plan, shard_paths, shards));

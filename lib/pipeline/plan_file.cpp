@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "pipeline/plan_file.h"
 
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <type_traits>
@@ -77,6 +78,7 @@ class Reader {
   }
   bool ok() const { return ok_; }
   bool atEnd() const { return at_ == size_; }
+  size_t offset() const { return at_; }
 
  private:
   bool take(size_t n) {
@@ -303,7 +305,8 @@ std::vector<uint8_t> encodeShard(const BakedSlice& s) {
   return w.finish();
 }
 
-Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* s) {
+Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* s,
+                   uint64_t* maps_at) {
   *s = BakedSlice{};
   Reader r(bytes.data(), bytes.size() - std::min<size_t>(4, bytes.size()));
   PB_RETURN_IF_ERROR(checkHeader(path, bytes, kShardMagic, "shard", &r));
@@ -340,6 +343,7 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
     if (!r.ok()) break;
   }
   s->visibility_resolution = r.get<uint32_t>();
+  if (maps_at) *maps_at = r.offset() + sizeof(uint64_t);  // past the vector's length
   r.getVector(&s->moments);
   if (!r.ok() || !r.atEnd() || s->index >= s->count ||
       s->moments.size() != size_t(n) * s->visibility_resolution * s->visibility_resolution * 2)
@@ -362,12 +366,22 @@ Status readPlan(const std::string& path, BakePlan* plan) {
   return decodePlan(path, bytes, plan);
 }
 
-Status readShard(const std::string& path, BakedSlice* shard) {
+Status readShard(const std::string& path, BakedSlice* shard, uint64_t* maps_at) {
   std::vector<uint8_t> bytes;
   PB_RETURN_IF_ERROR(readFile(path, &bytes, 8, [](const uint8_t* h, size_t n) {
     return notOfKind(kShardMagic, "shard", h, n);
   }));
-  return decodeShard(path, bytes, shard);
+  return decodeShard(path, bytes, shard, maps_at);
+}
+
+Status readShardMaps(const std::string& path, uint64_t maps_at, size_t floats, std::vector<float>* maps) {
+  maps->resize(floats);
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  const bool ok = f && fseeko(f, off_t(maps_at), SEEK_SET) == 0 &&
+                  std::fread(maps->data(), sizeof(float), floats, f) == floats;
+  if (f) std::fclose(f);
+  if (!ok) return {ErrorCode::kIo, path + ": cannot read the shard's depth maps again (moved or truncated since)"};
+  return Status::ok();
 }
 
 }  // namespace probebake

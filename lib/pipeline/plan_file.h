@@ -63,8 +63,14 @@ std::vector<uint8_t> encodePlan(const BakePlan& plan);
 std::vector<uint8_t> encodeShard(const BakedSlice& shard);
 // Errors (kBadInput) name `path`: not a plan / shard, truncated, corrupt, another build.
 Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, BakePlan* plan);
-Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* shard);
+// `maps_at`, when given, is set to the offset of the shard's depth maps in its file (the
+// floats of BakedSlice::moments, as stored), for readShardMaps.
+Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* shard,
+                   uint64_t* maps_at = nullptr);
 Status readPlan(const std::string& path, BakePlan* plan);
-Status readShard(const std::string& path, BakedSlice* shard);
+Status readShard(const std::string& path, BakedSlice* shard, uint64_t* maps_at = nullptr);
+// The `floats` floats of a shard's depth maps again, from their offset (decodeShard's
+// `maps_at`): a merge that streams its shards reads them twice (kIo when it cannot).
+Status readShardMaps(const std::string& path, uint64_t maps_at, size_t floats, std::vector<float>* maps);
 
 }  // namespace probebake
