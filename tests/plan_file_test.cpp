@@ -2,6 +2,7 @@
 // Plan and shard files (lib/pipeline/plan_file.h): what is written reads back the same, and
 // every truncation and every flipped byte is refused with an error naming the file, never a
 // crash or a silently different plan.
+#include <cstdio>
 #include <gtest/gtest.h>
 
 #include "pipeline/plan_file.h"
@@ -77,6 +78,30 @@ TEST(PlanFile, RoundTrips) {
   EXPECT_EQ(sb.cache_mode, RadianceCacheMode::kBounce);
   // The same slice encodes to the same bytes (no times or addresses in the file).
   EXPECT_EQ(encodeShard(s), encodeShard(sb));
+}
+
+// A streamed merge reads a shard's maps a second time, from the offset decoding found.
+TEST(PlanFile, ShardMapsAreReadAgainFromTheirOffset) {
+  const BakePlan p = smallPlan();
+  BakedSlice s = smallSlice(p);
+  for (size_t i = 0; i < s.moments.size(); ++i) s.moments[i] = 0.5f + float(i);
+  const std::vector<uint8_t> bytes = encodeShard(s);
+  const std::string path = testing::TempDir() + "maps_again.bin";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    ASSERT_EQ(std::fwrite(bytes.data(), 1, bytes.size(), f), bytes.size());
+    std::fclose(f);
+  }
+  BakedSlice back;
+  uint64_t at = 0;
+  ASSERT_TRUE(readShard(path, &back, &at).isOk());
+  std::vector<float> maps;
+  ASSERT_TRUE(readShardMaps(path, at, s.moments.size(), &maps).isOk());
+  EXPECT_EQ(maps, s.moments);
+  // Past the end (the maps are followed only by the 4-byte checksum): refused.
+  EXPECT_EQ(readShardMaps(path, at, s.moments.size() + 2, &maps).code(), ErrorCode::kIo);
+  std::remove(path.c_str());
 }
 
 TEST(PlanFile, PlanIdCoversTheProbesAndSettings) {

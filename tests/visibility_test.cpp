@@ -160,5 +160,43 @@ TEST_F(TwoRooms, CompactMapsAreKeptWhereTheyChangeAWeightAndOnlyThere) {
               worst, vis.maps(), n);
 }
 
+// A merge that streams its shards compacts the maps a slice at a time: the same maps, scale
+// and index as compactVisibility over every map at once, for any split.
+TEST_F(TwoRooms, CompactingInSlicesGivesTheSameMaps) {
+  Scene scene;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  ASSERT_TRUE(importGltf(testing::sourcePath("scenes/two_rooms.gltf"), {}, quiet, &scene).isOk());
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  std::vector<glm::vec3> at;
+  for (const auto& p : file_->positions) at.push_back({p[0], p[1], p[2]});
+  const Visibility dense = computeDepthMoments(*tracer, at, 8, visibilityDistance(scene));
+  const Visibility whole = compactVisibility(dense, file_->positions, file_->cells);
+  const size_t n = at.size(), per = dense.floatsPerMap();
+  ASSERT_GT(whole.maps(), 0u);
+  ASSERT_LT(whole.maps(), n);
+  for (size_t slices : {size_t(1), size_t(3), size_t(7)}) {
+    VisibilityCompactor c(8, largestMean(dense.moments.data(), dense.moments.size()), file_->positions,
+                          file_->cells);
+    auto slice = [&](size_t k) {
+      return std::vector<float>(dense.moments.begin() + std::ptrdiff_t(n * k / slices * per),
+                                dense.moments.begin() + std::ptrdiff_t(n * (k + 1) / slices * per));
+    };
+    for (size_t k = 0; k < slices; ++k) {
+      std::vector<float> maps = slice(k);
+      c.decide(n * k / slices, &maps);
+    }
+    c.reserve(c.kept());
+    for (size_t k = 0; k < slices; ++k) {
+      std::vector<float> maps = slice(k);
+      c.keep(n * k / slices, &maps);
+    }
+    const Visibility v = c.finish();
+    EXPECT_EQ(v.scale, whole.scale) << slices << " slices";
+    EXPECT_EQ(v.map_of, whole.map_of) << slices << " slices";
+    EXPECT_EQ(v.moments, whole.moments) << slices << " slices";
+  }
+}
+
 }  // namespace
 }  // namespace probebake
