@@ -868,6 +868,9 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   float far = 0;
   for (size_t k = 0; k < shard_paths.size(); ++k) {
     PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k], &maps_at[k]));
+    if (shards[k].visibility_resolution != settings.visibility_resolution)
+      return {ErrorCode::kBadInput, shard_paths[k] + ": its depth maps are not of " + plan_path +
+                                        "'s resolution"};
     far = std::max(far, largestMean(shards[k].moments.data(), shards[k].moments.size()));
     std::error_code ec;
     sizes[k] = std::filesystem::file_size(shard_paths[k], ec);
@@ -918,6 +921,9 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   for (size_t k : order) {
     BakedSlice slice;
     PB_RETURN_IF_ERROR(readShard(shard_paths[k], &slice));
+    if (slice.plan_id != shards[k].plan_id || slice.index != shards[k].index ||
+        slice.begin != shards[k].begin || slice.end != shards[k].end)
+      return {ErrorCode::kBadInput, shard_paths[k] + ": changed while it was merged"};
     appendToFile(p.probes.records, size_t(slice.begin), slice.baked, result->placed, &file);
     appendShOrders(slice.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error, lobes,
                    &file.sh_order, &file.sh_high);
