@@ -98,6 +98,18 @@ sed -i 's/"name"/"name" /' moved.gltf
 "$PB" bake-shard $P.pbp --shard 3/3 -o bad 2>err.txt
 [ $? -eq 64 ] || fail "--shard 3/3 accepted"
 
+# Memory: a plan checks only its own peak, so a bake too large for one machine (a 2.5 GB
+# address-space limit, 318k probes with 16x16 maps: ~4 GB) is planned; its one shard is
+# refused (exit 71, one line naming the plan), an eighth of it is baked.
+(ulimit -v 2500000; exec "$PB" plan -q "$SRC/scenes/cornell_box.gltf" -o big.pbp --samples 1 \
+  --spacing 0.008 --adaptive-levels 0 --max-probes 400000) 2>err.txt || fail "plan of a large bake: $(cat err.txt)"
+(ulimit -v 2500000; exec "$PB" bake-shard -q big.pbp --shard 0/1 -o big.0) 2>err.txt
+[ $? -eq 71 ] && [ ! -e big.0 ] && [ "$(wc -l < err.txt)" -eq 1 ] &&
+  grep -q "big.pbp: out of memory: shard 0 of 1 (.* probes) needs an estimated" err.txt ||
+  fail "a shard too large: $(cat err.txt)"
+(ulimit -v 2500000; exec "$PB" bake-shard -q big.pbp --shard 0/8 -o big.0) 2>err.txt ||
+  fail "an eighth of the large bake: $(cat err.txt)"
+
 # A killed shard is re-run alone: no shard file after the kill, the same bytes after the re-run.
 "$PB" bake-shard -q $P.pbp --shard 0/3 -o killed.0 &
 pid=$!

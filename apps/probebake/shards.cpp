@@ -179,6 +179,7 @@ int runBakeShardVerb(int argc, char** argv) {
   Reporter reporter(Reporter::modeForStderr(run.quiet), run.verbose);
   BakedSlice slice;
   st = bakeShard(s, plan, index, count, reporter, &slice);
+  if (st.code() == ErrorCode::kNoMemory) st = {st.code(), plan_path + ": " + st.message()};
   if (st.isOk()) st = writeBytes(output, encodeShard(slice));
   if (!st.isOk()) return fail(st);
   reporter.stage("shard " + std::to_string(index) + "/" + std::to_string(count) + ": " +
