@@ -199,7 +199,10 @@ size_t VisibilityCompactor::decide(size_t first, std::vector<float>* maps) {
   return kept;
 }
 
-void VisibilityCompactor::reserve(size_t maps) { vis_.moments.reserve(maps * vis_.floatsPerMap()); }
+void VisibilityCompactor::reserve(size_t maps) {
+  incidence_.reset();  // decide() is done
+  vis_.moments.reserve(maps * vis_.floatsPerMap());
+}
 
 void VisibilityCompactor::keep(size_t first, std::vector<float>* maps) {
   const size_t per = vis_.floatsPerMap(), count = maps->size() / per;

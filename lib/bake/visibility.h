@@ -63,6 +63,7 @@ class VisibilityCompactor {
   // left holding the kept ones in order; returns how many.
   size_t decide(size_t first, std::vector<float>* maps);
   size_t kept() const { return kept_; }
+  // Ends the decisions (their cell incidence is freed): room for `maps` kept maps.
   void reserve(size_t maps);
   // The same slice's dense maps again: the kept ones appended to the store.
   void keep(size_t first, std::vector<float>* maps);

@@ -890,6 +890,7 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   PB_RETURN_IF_ERROR(importScene(settings, reporter, &p.scene));
   PB_RETURN_IF_ERROR(RayTracer::build(p.scene, &p.tracer));
   startFromPlan(plan, &p.probes, result);
+  plan.placed = Placement{};  // result->placed holds it now
   const size_t n = p.probes.size();
   result->memory_estimate = streamedMergeBytes(n, plan.cells, *std::max_element(sizes.begin(), sizes.end()),
                                                p.scene.triangles.size());
@@ -951,11 +952,15 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
                                    bytes, availableMemoryBytes(), "split nothing: lower --visibility-resolution"));
     compactor->reserve(compactor->kept());
     std::vector<float> maps;
-    for (size_t k : order) {
-      PB_RETURN_IF_ERROR(readShardMaps(shard_paths[k], maps_at[k],
-                                       size_t(shards[k].end - shards[k].begin) * per, &maps));
-      compactor->keep(size_t(shards[k].begin), &maps);
-    }
+    constexpr size_t kMapsARead = 65536;
+    for (size_t k : order)
+      for (size_t at = size_t(shards[k].begin); at < size_t(shards[k].end); at += kMapsARead) {
+        const size_t count = std::min(kMapsARead, size_t(shards[k].end) - at);
+        PB_RETURN_IF_ERROR(readShardMaps(shard_paths[k],
+                                         maps_at[k] + (at - shards[k].begin) * per * sizeof(float),
+                                         count * per, &maps));
+        compactor->keep(at, &maps);
+      }
     file.visibility = compactor->finish();
     compactor.reset();
   }
