@@ -26,9 +26,6 @@ int fail(const Status& s) {
   return exitCodeFor(s.code());
 }
 
-Status writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
-  return writeAtomically(path, [&](const std::string& tmp) { return writeTemporary(tmp, path, bytes); });
-}
 
 // The plan's settings, as its options gave them: parsed where the plan ran (so a relative
 // --config is found), with relative input paths then made absolute from there.
@@ -152,7 +149,7 @@ int runPlanVerb(int argc, char** argv) {
   BakePlan plan;
   PipelineResult result;
   Status st = planBake(s, reporter, &plan, &result);
-  if (st.isOk()) st = writeBytes(s.output_path, encodePlan(plan));
+  if (st.isOk()) st = writePlanFile(s.output_path, plan);
   if (!st.isOk()) return fail(st);
   reporter.stage("plan: " + std::to_string(plan.probes()) + " probes, " +
                  std::to_string(plan.cells.vertices.size()) + " cells; wrote " + s.output_path);
@@ -180,7 +177,7 @@ int runBakeShardVerb(int argc, char** argv) {
   BakedSlice slice;
   st = bakeShard(s, plan, index, count, reporter, &slice);
   if (st.code() == ErrorCode::kNoMemory) st = {st.code(), plan_path + ": " + st.message()};
-  if (st.isOk()) st = writeBytes(output, encodeShard(slice));
+  if (st.isOk()) st = writeShardFile(output, slice);
   if (!st.isOk()) return fail(st);
   reporter.stage("shard " + std::to_string(index) + "/" + std::to_string(count) + ": " +
                  std::to_string(slice.end - slice.begin) + " probes; wrote " + output);

@@ -684,10 +684,7 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
     *plan = std::move(identity);
     PB_RETURN_IF_ERROR(planStage(settings, p, reporter, result, plan));
     sealPlan(plan);
-    const std::vector<uint8_t> bytes = encodePlan(*plan);
-    PB_RETURN_IF_ERROR(writeAtomically(plan_path, [&](const std::string& tmp) {
-      return writeTemporary(tmp, plan_path, bytes);
-    }));
+    PB_RETURN_IF_ERROR(writePlanFile(plan_path, *plan));
   }
   const uint32_t count = checkpointShards(p.probes.size());
   std::unique_ptr<RadianceCache> cache;
@@ -720,10 +717,7 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
     slice.cache_seconds = shared.cache_seconds;
     PB_RETURN_IF_ERROR(sliceStage(settings, p.scene, *p.tracer, p.probes.positions, plan->cells,
                                   cache.get(), reporter, &slice));
-    const std::vector<uint8_t> bytes = encodeShard(slice);
-    PB_RETURN_IF_ERROR(writeAtomically(path, [&](const std::string& tmp) {
-      return writeTemporary(tmp, path, bytes);
-    }));
+    PB_RETURN_IF_ERROR(writeShardFile(path, slice));
     slices->push_back(std::move(slice));
   }
   reporter.stage("checkpoint: " + std::to_string(reused) + " of " + std::to_string(count) +

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <type_traits>
 
 #include "core/atomic_file.h"
@@ -17,36 +18,78 @@ constexpr char kShardMagic[8] = {'P', 'B', 'S', 'H', 'A', 'R', 'D', '\n'};
 constexpr uint32_t kFormat = 1;
 constexpr const char* kTool = "probebake " PROBEBAKE_VERSION;
 
+// Puts values in order: into bytes() (the default), or with a sink, handed on in pieces of
+// about 1 MiB as they are put (large vectors straight from their own storage), so a file of
+// any size is written without a copy of it in memory.
 class Writer {
  public:
+  using Sink = std::function<void(const uint8_t* data, size_t size)>;
+  Writer() = default;
+  explicit Writer(Sink sink) : sink_(std::move(sink)) {}
   template <class T>
   void put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+    append(reinterpret_cast<const uint8_t*>(&v), sizeof(T));
   }
   template <class T>
   void putVector(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     put(uint64_t(v.size()));
-    if (v.empty()) return;
-    const auto* p = reinterpret_cast<const uint8_t*>(v.data());
-    bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
+    if (!v.empty()) append(reinterpret_cast<const uint8_t*>(v.data()), v.size() * sizeof(T));
   }
   void putString(const std::string& s) {
     put(uint64_t(s.size()));
-    bytes_.insert(bytes_.end(), s.begin(), s.end());
+    append(reinterpret_cast<const uint8_t*>(s.data()), s.size());
   }
   // The checksum over everything before it, last.
   std::vector<uint8_t> finish() {
     put(crc32c(bytes_.data(), bytes_.size()));
     return std::move(bytes_);
   }
+  // With a sink: what is still held goes on.
+  void drain() {
+    if (sink_ && !bytes_.empty()) sink_(bytes_.data(), bytes_.size());
+    bytes_.clear();
+  }
   std::vector<uint8_t>& bytes() { return bytes_; }
 
  private:
+  static constexpr size_t kPiece = size_t(1) << 20;
+  void append(const uint8_t* p, size_t n) {
+    if (sink_ && n >= kPiece) {  // straight from the caller's storage
+      drain();
+      sink_(p, n);
+      return;
+    }
+    bytes_.insert(bytes_.end(), p, p + n);
+    if (sink_ && bytes_.size() >= kPiece) drain();
+  }
+  Sink sink_;
   std::vector<uint8_t> bytes_;
 };
+
+// Writes through a Writer into `sink` with the CRC-32C of every byte last; false when the
+// sink refused a piece.
+bool writeChecksummed(const ByteSink& sink, const std::function<void(Writer&)>& put) {
+  uint32_t crc = 0;
+  bool ok = true;
+  Writer w([&](const uint8_t* data, size_t size) {
+    crc = crc32c(data, size, crc);
+    ok = ok && sink(data, size);
+  });
+  put(w);
+  w.drain();
+  return ok && sink(reinterpret_cast<const uint8_t*>(&crc), sizeof crc);
+}
+
+std::vector<uint8_t> collect(const std::function<bool(const ByteSink&)>& write) {
+  std::vector<uint8_t> bytes;
+  write([&](const uint8_t* data, size_t size) {
+    bytes.insert(bytes.end(), data, data + size);
+    return true;
+  });
+  return bytes;
+}
 
 // Reads until the first fault; ok() says whether every read was inside the bytes.
 class Reader {
@@ -186,6 +229,39 @@ void putPlanBody(Writer& w, const BakePlan& plan) {
   w.put(plan.memory_estimate);
 }
 
+void putShard(Writer& w, const BakedSlice& s) {
+  putHeader(w, kShardMagic);
+  w.put(s.plan_id);
+  w.put(s.settings_id);
+  w.put(s.index);
+  w.put(s.count);
+  w.put(s.begin);
+  w.put(s.end);
+  w.put(uint8_t(s.cache_mode));
+  w.put(s.cache.cells);
+  w.put(s.cache.anchors);
+  w.put(s.cache.passes);
+  w.put(s.cache.rays);
+  w.put(s.cache.cell_size);
+  w.put(s.cache.tail_estimate);
+  w.put(s.rays);
+  w.put(uint64_t(s.baked.size()));
+  for (const ProbeBake& b : s.baked) {
+    w.put(b.radiance_sh);
+    w.put(b.radiance_sh_stderr);
+    w.put(b.reflected_sh);
+    w.put(b.stats);
+    w.putVector(b.irradiance);
+    w.putVector(b.irradiance_stderr);
+    w.put(b.high);
+    w.put(b.high_stderr);
+    w.putVector(b.lobes);
+    w.putVector(b.lobe_lights);
+  }
+  w.put(s.visibility_resolution);
+  w.putVector(s.moments);
+}
+
 }  // namespace
 
 size_t BakePlan::probes() const {
@@ -230,21 +306,27 @@ Status hashInputFiles(const std::vector<std::string>& paths, uint64_t* id) {
 
 void sealPlan(BakePlan* plan) {
   plan->tool = kTool;
-  Writer w;
+  uint64_t h = 0xCBF29CE484222325ull;
+  Writer w([&h](const uint8_t* data, size_t size) { h = hashBytes(data, size, h); });
   w.put(plan->settings_id);
   w.put(plan->inputs_id);
   putPlanBody(w, *plan);
-  plan->plan_id = hashBytes(w.bytes().data(), w.bytes().size());
+  w.drain();
+  plan->plan_id = h;
+}
+
+bool writePlan(const BakePlan& plan, const ByteSink& sink) {
+  return writeChecksummed(sink, [&](Writer& w) {
+    putHeader(w, kPlanMagic);
+    w.put(plan.settings_id);
+    w.put(plan.inputs_id);
+    w.put(plan.plan_id);
+    putPlanBody(w, plan);
+  });
 }
 
 std::vector<uint8_t> encodePlan(const BakePlan& plan) {
-  Writer w;
-  putHeader(w, kPlanMagic);
-  w.put(plan.settings_id);
-  w.put(plan.inputs_id);
-  w.put(plan.plan_id);
-  putPlanBody(w, plan);
-  return w.finish();
+  return collect([&](const ByteSink& sink) { return writePlan(plan, sink); });
 }
 
 Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, BakePlan* plan) {
@@ -271,39 +353,13 @@ Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, Ba
 }
 
 std::vector<uint8_t> encodeShard(const BakedSlice& s) {
-  Writer w;
-  putHeader(w, kShardMagic);
-  w.put(s.plan_id);
-  w.put(s.settings_id);
-  w.put(s.index);
-  w.put(s.count);
-  w.put(s.begin);
-  w.put(s.end);
-  w.put(uint8_t(s.cache_mode));
-  w.put(s.cache.cells);
-  w.put(s.cache.anchors);
-  w.put(s.cache.passes);
-  w.put(s.cache.rays);
-  w.put(s.cache.cell_size);
-  w.put(s.cache.tail_estimate);
-  w.put(s.rays);
-  w.put(uint64_t(s.baked.size()));
-  for (const ProbeBake& b : s.baked) {
-    w.put(b.radiance_sh);
-    w.put(b.radiance_sh_stderr);
-    w.put(b.reflected_sh);
-    w.put(b.stats);
-    w.putVector(b.irradiance);
-    w.putVector(b.irradiance_stderr);
-    w.put(b.high);
-    w.put(b.high_stderr);
-    w.putVector(b.lobes);
-    w.putVector(b.lobe_lights);
-  }
-  w.put(s.visibility_resolution);
-  w.putVector(s.moments);
-  return w.finish();
+  return collect([&](const ByteSink& sink) { return writeShard(s, sink); });
 }
+
+bool writeShard(const BakedSlice& s, const ByteSink& sink) {
+  return writeChecksummed(sink, [&](Writer& w) { putShard(w, s); });
+}
+
 
 Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, BakedSlice* s,
                    uint64_t* maps_at) {
@@ -372,6 +428,21 @@ Status readShard(const std::string& path, BakedSlice* shard, uint64_t* maps_at) 
     return notOfKind(kShardMagic, "shard", h, n);
   }));
   return decodeShard(path, bytes, shard, maps_at);
+}
+
+namespace {
+template <class T>
+Status writeStreamed(const std::string& path, const T& value, bool (*write)(const T&, const ByteSink&)) {
+  return writeAtomically(path, [&](const std::string& tmp) {
+    return writeTemporaryFrom(tmp, path, [&](const ByteSink& sink) { return write(value, sink); });
+  });
+}
+}  // namespace
+
+Status writePlanFile(const std::string& path, const BakePlan& plan) { return writeStreamed(path, plan, writePlan); }
+
+Status writeShardFile(const std::string& path, const BakedSlice& shard) {
+  return writeStreamed(path, shard, writeShard);
 }
 
 Status readShardMaps(const std::string& path, uint64_t maps_at, size_t floats, std::vector<float>* maps) {

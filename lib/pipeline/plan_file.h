@@ -13,6 +13,7 @@
 #include "bake/bake.h"
 #include "bake/radiance_cache.h"
 #include "cells/tetrahedralize.h"
+#include "core/atomic_file.h"
 #include "core/status.h"
 #include "placement/placement.h"
 #include "probebake/probe_file.h"
@@ -61,6 +62,13 @@ void sealPlan(BakePlan* plan);
 
 std::vector<uint8_t> encodePlan(const BakePlan& plan);
 std::vector<uint8_t> encodeShard(const BakedSlice& shard);
+// The same bytes handed to `sink` in pieces as they are made (never the whole file in memory);
+// false when the sink refused one.
+bool writePlan(const BakePlan& plan, const ByteSink& sink);
+bool writeShard(const BakedSlice& shard, const ByteSink& sink);
+// Either written to `path` atomically, as they are encoded (kIo naming the path otherwise).
+Status writePlanFile(const std::string& path, const BakePlan& plan);
+Status writeShardFile(const std::string& path, const BakedSlice& shard);
 // Errors (kBadInput) name `path`: not a plan / shard, truncated, corrupt, another build.
 Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, BakePlan* plan);
 // `maps_at`, when given, is set to the offset of the shard's depth maps in its file (the
