@@ -99,10 +99,10 @@ sed -i 's/"name"/"name" /' moved.gltf
 [ $? -eq 64 ] || fail "--shard 3/3 accepted"
 
 # Memory: a plan checks only its own peak, so a bake too large for one machine (a 2.5 GB
-# address-space limit, 318k probes with 16x16 maps: ~4 GB) is planned; its one shard is
-# refused (exit 71, one line naming the plan), an eighth of it is baked.
+# address-space limit, 744k probes with 16x16 maps: a shard of all of them ~3.1 GB) is
+# planned; its one shard is refused (exit 71, one line naming the plan), an eighth is baked.
 (ulimit -v 2500000; exec "$PB" plan -q "$SRC/scenes/cornell_box.gltf" -o big.pbp --samples 1 \
-  --spacing 0.008 --adaptive-levels 0 --max-probes 400000) 2>err.txt || fail "plan of a large bake: $(cat err.txt)"
+  --spacing 0.006 --adaptive-levels 0 --max-probes 1000000) 2>err.txt || fail "plan of a large bake: $(cat err.txt)"
 (ulimit -v 2500000; exec "$PB" bake-shard -q big.pbp --shard 0/1 -o big.0) 2>err.txt
 [ $? -eq 71 ] && [ ! -e big.0 ] && [ "$(wc -l < err.txt)" -eq 1 ] &&
   grep -q "big.pbp: out of memory: shard 0 of 1 (.* probes) needs an estimated" err.txt ||

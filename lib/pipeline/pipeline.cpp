@@ -150,6 +150,24 @@ Status memoryStage(const PipelineSettings& settings, const Scene& scene, const P
   return Status::ok();
 }
 
+// What the plan's cells hold in memory (each shard and the merge read them).
+uint64_t cellBytes(const Cells& cells) {
+  return cells.vertices.size() * (sizeof(cells.vertices[0]) + sizeof(cells.neighbours[0])) +
+         cells.hull.vertices.size() * 40 + cells.hull.normals.size() * 12;
+}
+
+// A shard's peak: the scene, then the larger of the plan read (its bytes and the plan) and
+// the plan beside the slice's bakes (~1.7 KB a probe with its 26 normals' irradiance and
+// bands 4 and 6) and depth maps (8 B a texel). Measured (12,164,912-probe interior, 16x16
+// maps, a 3.1 GB plan): 6.38 GB for a 760,307-probe shard; this gives 6.4 GB.
+uint64_t shardBytes(const PipelineSettings& settings, const BakePlan& plan, size_t probes,
+                    size_t triangles) {
+  const uint64_t texels = uint64_t(settings.visibility_resolution) * settings.visibility_resolution;
+  const uint64_t held = cellBytes(plan.cells) + plan.placed.probes.size() * sizeof(PlacedProbe);
+  return (uint64_t(160) << 20) + uint64_t(triangles) * 300 +
+         std::max(2 * held, held + uint64_t(probes) * (1700 + texels * 8));
+}
+
 // A plan's own peak: the scene and TetGen's child. The bake's is each shard's (bakeShard) and
 // the merge's: a plan does not know how many shards will bake it.
 Status planMemoryStage(const PipelineSettings& settings, const Scene& scene, const ProbeSet& probes,
@@ -164,11 +182,6 @@ Status planMemoryStage(const PipelineSettings& settings, const Scene& scene, con
   return Status::ok();
 }
 
-// What the plan's cells hold in memory (each shard and the merge read them).
-uint64_t cellBytes(const Cells& cells) {
-  return cells.vertices.size() * (sizeof(cells.vertices[0]) + sizeof(cells.neighbours[0])) +
-         cells.hull.vertices.size() * 40 + cells.hull.normals.size() * 12;
-}
 
 // Errors name the file the probes came from: the positions file, or the scene.
 std::string probeSource(const PipelineSettings& settings, const Placement& placed) {
@@ -792,8 +805,8 @@ Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_
   slice->count = count;
   slice->begin = shardBegin(probes.size(), index, count);
   slice->end = shardBegin(probes.size(), index + 1, count);
-  const uint64_t needed = estimatedBakeBytes(settings, size_t(slice->end - slice->begin),
-                                             scene.triangles.size()) + cellBytes(plan.cells);
+  const uint64_t needed = shardBytes(settings, plan, size_t(slice->end - slice->begin),
+                                     scene.triangles.size());
   PB_RETURN_IF_ERROR(checkMemory("shard " + std::to_string(index) + " of " + std::to_string(count) +
                                      " (" + std::to_string(slice->end - slice->begin) + " probes)",
                                  needed, availableMemoryBytes(), "split the plan into more shards"));
