@@ -445,8 +445,8 @@ void reportVisibility(const PipelineSettings& settings, const ProbeFile& file, R
 }
 
 Status finishFileTail(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                      const std::vector<glm::vec3>& positions, const HeldOut& held_out,
-                      Reporter& reporter, ProbeFile* file, PipelineResult* result);
+                      const HeldOut& held_out, Reporter& reporter, ProbeFile* file,
+                      PipelineResult* result);
 
 // Depth moments, the held-out evaluation with them, the ringing window, provenance.
 Status finishFile(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
@@ -465,18 +465,28 @@ Status finishFile(const PipelineSettings& settings, const Scene& scene, const Ra
       file->visibility = compactVisibility(std::move(file->visibility), file->positions, file->cells);
     reportVisibility(settings, *file, reporter);
   }
-  return finishFileTail(settings, scene, tracer, probes.positions, held_out, reporter, file, result);
+  return finishFileTail(settings, scene, tracer, held_out, reporter, file, result);
 }
 
 // What follows the probes' own arrays (SH, orders, lobes, maps): the held-out evaluation with
 // them, the ringing window, provenance, --evaluate.
 Status finishFileTail(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                      const std::vector<glm::vec3>& positions, const HeldOut& held_out,
-                      Reporter& reporter, ProbeFile* file, PipelineResult* result) {
+                      const HeldOut& held_out, Reporter& reporter, ProbeFile* file,
+                      PipelineResult* result) {
   if (!held_out.empty()) {
-    PB_RETURN_IF_ERROR(evaluateHeldOut(held_out, positions, file->radiance_sh,
-                                       settings.visibility_resolution > 0 ? &file->visibility : nullptr,
-                                       &result->evaluation_after));
+    // Through the file's own positions, SH, cells and maps, moved into a bare file and back:
+    // neither a copy of the maps nor the cells built again (12.2M probes: TetGen's child
+    // beside the merge ran out of memory).
+    ProbeFile bare;
+    auto swapIn = [&] {
+      std::swap(bare.positions, file->positions);
+      std::swap(bare.radiance_sh, file->radiance_sh);
+      std::swap(bare.cells, file->cells);
+      std::swap(bare.visibility, file->visibility);
+    };
+    swapIn();
+    result->evaluation_after = evaluateHeldOut(held_out, bare);
+    swapIn();
     if (!settings.prioritized()) result->evaluation_before = result->evaluation_after;
   }
   if (settings.dering) {
@@ -977,8 +987,7 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   HeldOut held_out;
   PB_RETURN_IF_ERROR(bakeHeldOut(p.scene, *p.tracer, settings.bake, settings.evaluate_points, &held_out));
   result->bake_seconds = secondsSince(merge_start);
-  PB_RETURN_IF_ERROR(finishFileTail(settings, p.scene, *p.tracer, p.probes.positions, held_out, reporter,
-                                    &file, result));
+  PB_RETURN_IF_ERROR(finishFileTail(settings, p.scene, *p.tracer, held_out, reporter, &file, result));
   markStage(result, "probe file");
   closeBake(settings, p, start, reporter, &out, result);
   return writeOutputs(settings, std::move(out), reporter, result);

@@ -99,6 +99,10 @@ Status bakeHeldOut(const Scene& scene, const RayTracer& tracer, const BakeSettin
   return Status::ok();
 }
 
+ErrorSummary evaluateHeldOut(const HeldOut& held_out, const ProbeFile& file) {
+  return summarize(interpolationErrors(file, held_out.at, held_out.want, held_out.floor));
+}
+
 Status evaluateHeldOut(const HeldOut& held_out, const std::vector<glm::vec3>& positions,
                        const std::vector<ShRgb>& sh, const Visibility* visibility,
                        ErrorSummary* out) {

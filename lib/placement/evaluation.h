@@ -58,6 +58,10 @@ struct HeldOut {
 Status bakeHeldOut(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                    size_t points, HeldOut* out);
 
+// The held-out error of a file's probes, through its own cells (and depth moments, if any):
+// its L2 SH alone, as the set's below.
+ErrorSummary evaluateHeldOut(const HeldOut& held_out, const ProbeFile& file);
+
 // The held-out error of a probe set (with its depth moments, or none).
 Status evaluateHeldOut(const HeldOut& held_out, const std::vector<glm::vec3>& positions,
                        const std::vector<ShRgb>& sh, const Visibility* visibility,
