@@ -46,7 +46,9 @@ class Stager {
   }
   Status stageBytes(const std::string& target, const std::string& text) {
     return stage(target, [&](const std::string& tmp) {
-      return writeTemporary(tmp, target, std::vector<uint8_t>(text.begin(), text.end()));
+      return writeTemporaryFrom(tmp, target, [&](const ByteSink& sink) {  // no copy of the text
+        return sink(reinterpret_cast<const uint8_t*>(text.data()), text.size());
+      });
     });
   }
   void discard() {

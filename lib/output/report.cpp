@@ -8,6 +8,26 @@
 #include "output/evaluation_report.h"
 
 namespace probebake {
+namespace {
+
+// The elements of a long array, as text: each one's JSON made and dumped alone, so the report
+// of millions of probes never holds a JSON value per probe (12.2M probes: the tree alone ran a
+// 24 GB machine out of memory). The array is dumped empty at `key` and filled here.
+template <class Element>
+void spliceArray(std::string* text, const std::string& key, size_t count, const Element& element) {
+  const std::string empty = "\"" + key + "\": []";
+  const size_t at = text->find(empty);
+  if (at == std::string::npos || count == 0) return;
+  std::string items = "\"" + key + "\": [";
+  for (size_t i = 0; i < count; ++i) {
+    items += i ? ",\n  " : "\n  ";
+    items += element(i).dump();
+  }
+  items += "\n ]";
+  text->replace(at, empty.size(), items);
+}
+
+}  // namespace
 
 std::string reportJson(const PipelineSettings& settings, const PipelineResult& r,
                        const ProbeFile& file, const std::vector<Warning>& warnings) {
@@ -40,8 +60,6 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
     list.push_back(item);
   }
   const char* dims[] = {"single probe", "segments", "triangles", "tetrahedra"};
-  auto dropped = nlohmann::ordered_json::array();
-  for (const auto& d : r.dropped) dropped.push_back({d.x, d.y, d.z});
   j["probes"] = {{"count", r.probes},
                  {"placement", r.placement},
                  {"candidates", r.candidates},
@@ -61,7 +79,7 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                    {"visibility", r.probes ? double(file.visibility.chunkBytes(r.probes)) / double(r.probes) : 0.0},
                    {"punctual", r.probes ? double(punctualChunkBytes(file) + punctualSourceChunkBytes(file) + shadowMapChunkBytes(file)) / double(r.probes) : 0.0},
                    {"cells", r.probes ? double(file.cells.vertices.size() * 32) / double(r.probes) : 0.0}}},
-                 {"dropped_positions", dropped},
+                 {"dropped_positions", nlohmann::ordered_json::array()},  // spliced in below
                  {"cells", {{"dimension", r.cells.dimension},
                             {"kind", dims[std::min<uint32_t>(r.cells.dimension, 3)]},
                             {"count", file.cells.vertices.size()},
@@ -69,22 +87,13 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                             {"unused_probes", r.cells.unused_probes}}}};
   uint64_t samples = 0, fewest = UINT64_MAX, most = 0;
   double worst = 0, mean = 0;
-  auto& per = j["per_probe"] = nlohmann::ordered_json::array();
-  for (size_t i = 0; i < file.stats.size(); ++i) {
-    const auto& s = file.stats[i];
+  j["per_probe"] = nlohmann::ordered_json::array();  // spliced in below
+  for (const auto& s : file.stats) {
     samples += s.samples;
     fewest = std::min<uint64_t>(fewest, s.samples);
     most = std::max<uint64_t>(most, s.samples);
     worst = std::max(worst, double(s.irradiance_error));
     mean += s.irradiance_error;
-    per.push_back({{"id", i},
-                   {"position", file.positions[i]},
-                   {"flags", s.flags},
-                   {"relocated", (s.flags & kProbeRelocated) != 0},
-                   {"offset", s.offset},
-                   {"samples", s.samples},
-                   {"irradiance_error", s.irradiance_error},
-                   {"window", s.window}});
   }
   if (!file.stats.empty()) mean /= double(file.stats.size());
   j["bake"] = {{"paths", samples},
@@ -133,7 +142,24 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                        {"final", summary(r.evaluation_after)},
                        {"end_to_end", endToEndJson(r.end_to_end, r.end_to_end_settings, false)}};
   j["metadata"] = file.metadata;
-  return j.dump(1) + "\n";
+  std::string text = j.dump(1);
+  spliceArray(&text, "dropped_positions", r.dropped.size(), [&](size_t i) {
+    const glm::vec3& d = r.dropped[i];
+    return nlohmann::ordered_json::array({d.x, d.y, d.z});
+  });
+  spliceArray(&text, "per_probe", file.stats.size(), [&](size_t i) {
+    const auto& s = file.stats[i];
+    return nlohmann::ordered_json{{"id", i},
+                                  {"position", file.positions[i]},
+                                  {"flags", s.flags},
+                                  {"relocated", (s.flags & kProbeRelocated) != 0},
+                                  {"offset", s.offset},
+                                  {"samples", s.samples},
+                                  {"irradiance_error", s.irradiance_error},
+                                  {"window", s.window}};
+  });
+  text.push_back('\n');
+  return text;
 }
 
 std::string placementJson(const Placement& placed) {
