@@ -182,7 +182,6 @@ Status planMemoryStage(const PipelineSettings& settings, const Scene& scene, con
   return Status::ok();
 }
 
-
 // Errors name the file the probes came from: the positions file, or the scene.
 std::string probeSource(const PipelineSettings& settings, const Placement& placed) {
   return placed.mode == PlacementMode::kPositions ? settings.positions_path : settings.scene_path;
@@ -911,8 +910,10 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   const size_t n = p.probes.size();
   result->memory_estimate = streamedMergeBytes(n, plan.cells, *std::max_element(sizes.begin(), sizes.end()),
                                                p.scene.triangles.size());
-  PB_RETURN_IF_ERROR(checkMemory("a merge of " + std::to_string(n) + " probes", result->memory_estimate,
-                                 availableMemoryBytes(), "split the plan into more shards"));
+  if (const Status fits = checkMemory("a merge of " + std::to_string(n) + " probes", result->memory_estimate,
+                                      availableMemoryBytes(), "split the plan into more shards");
+      !fits.isOk())
+    return {fits.code(), plan_path + ": " + fits.message()};
   markStage(result, "import");
 
   BakeOutputs out;
@@ -965,8 +966,10 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   markStage(result, "shards in");
   if (compactor) {
     const uint64_t bytes = uint64_t(compactor->kept()) * per * sizeof(float);
-    PB_RETURN_IF_ERROR(checkMemory("the merge's " + std::to_string(compactor->kept()) + " kept depth maps",
-                                   bytes, availableMemoryBytes(), "split nothing: lower --visibility-resolution"));
+    if (const Status fits = checkMemory("the merge's " + std::to_string(compactor->kept()) + " kept depth maps",
+                                        bytes, availableMemoryBytes(), "lower --visibility-resolution");
+        !fits.isOk())
+      return {fits.code(), plan_path + ": " + fits.message()};
     compactor->reserve(compactor->kept());
     std::vector<float> maps;
     constexpr size_t kMapsARead = 65536;
