@@ -64,6 +64,13 @@ class TwoRooms : public ::testing::Test {
     delete file_;
     delete dir_;
   }
+  // The scene again, its ray tracer and the file's probe positions (for maps of its probes).
+  static void traceable(Scene* scene, std::unique_ptr<RayTracer>* tracer, std::vector<glm::vec3>* at) {
+    Reporter quiet(Reporter::Mode::kQuiet);
+    ASSERT_TRUE(importGltf(testing::sourcePath("scenes/two_rooms.gltf"), {}, quiet, scene).isOk());
+    ASSERT_TRUE(RayTracer::build(*scene, tracer).isOk());
+    for (const auto& p : file_->positions) at->push_back({p[0], p[1], p[2]});
+  }
   static ProbeFile* file_;
   static testing::TempDir* dir_;
 };
@@ -125,12 +132,9 @@ TEST_F(TwoRooms, CompactMapsAreKeptWhereTheyChangeAWeightAndOnlyThere) {
   EXPECT_LT(vis.maps(), n) << "some probe's cells see no wall";
 
   Scene scene;
-  Reporter quiet(Reporter::Mode::kQuiet);
-  ASSERT_TRUE(importGltf(testing::sourcePath("scenes/two_rooms.gltf"), {}, quiet, &scene).isOk());
   std::unique_ptr<RayTracer> tracer;
-  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
   std::vector<glm::vec3> at;
-  for (const auto& p : file_->positions) at.push_back({p[0], p[1], p[2]});
+  ASSERT_NO_FATAL_FAILURE(traceable(&scene, &tracer, &at));
   // Every map, rounded as the file rounds them: a 2-D cell set keeps them all.
   Cells flat;
   flat.dimension = 2;
@@ -164,12 +168,9 @@ TEST_F(TwoRooms, CompactMapsAreKeptWhereTheyChangeAWeightAndOnlyThere) {
 // and index as compactVisibility over every map at once, for any split.
 TEST_F(TwoRooms, CompactingInSlicesGivesTheSameMaps) {
   Scene scene;
-  Reporter quiet(Reporter::Mode::kQuiet);
-  ASSERT_TRUE(importGltf(testing::sourcePath("scenes/two_rooms.gltf"), {}, quiet, &scene).isOk());
   std::unique_ptr<RayTracer> tracer;
-  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
   std::vector<glm::vec3> at;
-  for (const auto& p : file_->positions) at.push_back({p[0], p[1], p[2]});
+  ASSERT_NO_FATAL_FAILURE(traceable(&scene, &tracer, &at));
   const Visibility dense = computeDepthMoments(*tracer, at, 8, visibilityDistance(scene));
   const Visibility whole = compactVisibility(dense, file_->positions, file_->cells);
   const size_t n = at.size(), per = dense.floatsPerMap();

@@ -573,6 +573,17 @@ void startFromPlan(const BakePlan& plan, ProbeSet* probes, PipelineResult* resul
   *probes = keptProbes(plan.placed);
 }
 
+// What a bake that takes up a plan starts from: the inputs, the imported scene, its ray
+// tracer, and the plan's probes, placement and cells in the result.
+Status placedFromPlan(const PipelineSettings& settings, const BakePlan& plan, Reporter& reporter,
+                      PipelineResult* result, Placed* p) {
+  PB_RETURN_IF_ERROR(readInputs(settings, &p->in));
+  PB_RETURN_IF_ERROR(importScene(settings, reporter, &p->scene));
+  PB_RETURN_IF_ERROR(RayTracer::build(p->scene, &p->tracer));
+  startFromPlan(plan, &p->probes, result);
+  return Status::ok();
+}
+
 // After the probe file: the scene view (with a debug folder) and the result's counts.
 void closeBake(const PipelineSettings& settings, Placed& p, Clock::time_point start,
                Reporter& reporter, BakeOutputs* out, PipelineResult* result) {
@@ -697,10 +708,7 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
   if (reuse) {
     *plan = std::move(found);
     reporter.stage("checkpoint: " + plan_path + " taken up (placement and cells)");
-    PB_RETURN_IF_ERROR(readInputs(settings, &p.in));
-    PB_RETURN_IF_ERROR(importScene(settings, reporter, &p.scene));
-    PB_RETURN_IF_ERROR(RayTracer::build(p.scene, &p.tracer));
-    startFromPlan(*plan, &p.probes, result);
+    PB_RETURN_IF_ERROR(placedFromPlan(settings, *plan, reporter, result, &p));
   } else {
     PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &p));
     *plan = std::move(identity);
@@ -902,10 +910,7 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   markStage(result, "shards checked");
   const ThreadLimit limit(settings.threads);
   Placed p;
-  PB_RETURN_IF_ERROR(readInputs(settings, &p.in));
-  PB_RETURN_IF_ERROR(importScene(settings, reporter, &p.scene));
-  PB_RETURN_IF_ERROR(RayTracer::build(p.scene, &p.tracer));
-  startFromPlan(plan, &p.probes, result);
+  PB_RETURN_IF_ERROR(placedFromPlan(settings, plan, reporter, result, &p));
   plan.placed = Placement{};  // result->placed holds it now
   const size_t n = p.probes.size();
   result->memory_estimate = streamedMergeBytes(n, plan.cells, *std::max_element(sizes.begin(), sizes.end()),
@@ -1004,7 +1009,6 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
   *result = PipelineResult{};
   const auto start = Clock::now();
   PB_RETURN_IF_ERROR(validateSettings(settings));
-  if (shard_paths.empty()) return {ErrorCode::kUsage, plan_path + ": no shard files to merge"};
   if (streamsShards(settings))
     return streamShards(settings, plan_path, std::move(plan), shard_paths, start, reporter, result);
   // The whole-set stages hold every probe's bake and map: the one-machine bake's peak (its
@@ -1024,10 +1028,7 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
                  std::to_string(plan.probes()) + " probes");
   const ThreadLimit limit(settings.threads);
   Placed placed;
-  PB_RETURN_IF_ERROR(readInputs(settings, &placed.in));
-  PB_RETURN_IF_ERROR(importScene(settings, reporter, &placed.scene));
-  PB_RETURN_IF_ERROR(RayTracer::build(placed.scene, &placed.tracer));
-  startFromPlan(plan, &placed.probes, result);
+  PB_RETURN_IF_ERROR(placedFromPlan(settings, plan, reporter, result, &placed));
   BakeOutputs out;
   markStage(result, "import");
   PB_RETURN_IF_ERROR(mergeStage(settings, placed, std::move(plan.cells), std::move(shards),

@@ -18,13 +18,12 @@ constexpr char kShardMagic[8] = {'P', 'B', 'S', 'H', 'A', 'R', 'D', '\n'};
 constexpr uint32_t kFormat = 1;
 constexpr const char* kTool = "probebake " PROBEBAKE_VERSION;
 
-// Puts values in order: into bytes() (the default), or with a sink, handed on in pieces of
-// about 1 MiB as they are put (large vectors straight from their own storage), so a file of
-// any size is written without a copy of it in memory.
+// Puts values in order, handing them to its sink in pieces of about 1 MiB (large vectors
+// straight from their own storage), so a file of any size is written without a copy of it in
+// memory.
 class Writer {
  public:
   using Sink = std::function<void(const uint8_t* data, size_t size)>;
-  Writer() = default;
   explicit Writer(Sink sink) : sink_(std::move(sink)) {}
   template <class T>
   void put(const T& v) {
@@ -41,28 +40,22 @@ class Writer {
     put(uint64_t(s.size()));
     append(reinterpret_cast<const uint8_t*>(s.data()), s.size());
   }
-  // The checksum over everything before it, last.
-  std::vector<uint8_t> finish() {
-    put(crc32c(bytes_.data(), bytes_.size()));
-    return std::move(bytes_);
-  }
-  // With a sink: what is still held goes on.
+  // What is still held goes on.
   void drain() {
-    if (sink_ && !bytes_.empty()) sink_(bytes_.data(), bytes_.size());
+    if (!bytes_.empty()) sink_(bytes_.data(), bytes_.size());
     bytes_.clear();
   }
-  std::vector<uint8_t>& bytes() { return bytes_; }
 
  private:
   static constexpr size_t kPiece = size_t(1) << 20;
   void append(const uint8_t* p, size_t n) {
-    if (sink_ && n >= kPiece) {  // straight from the caller's storage
+    if (n >= kPiece) {  // straight from the caller's storage
       drain();
       sink_(p, n);
       return;
     }
     bytes_.insert(bytes_.end(), p, p + n);
-    if (sink_ && bytes_.size() >= kPiece) drain();
+    if (bytes_.size() >= kPiece) drain();
   }
   Sink sink_;
   std::vector<uint8_t> bytes_;
