@@ -66,6 +66,16 @@ set_tests_properties(scale_smoke PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME kill_during_write
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 
+# Probes read where they sit (given positions, markers) at default settings: within 3
+# standard errors of a furnace's and a sky's closed form, standard errors <= 0.5% of the peak;
+# markers equal given positions; `evaluate --at-probes`.
+add_test(NAME authored_probes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/authored_probes_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
+# Every bundled scene bakes at every quality preset.
+add_test(NAME bundled_scenes_every_preset
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/presets_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
 # Sharded bakes: plan + shards + merge equal the one-machine bake for any N; merge refusals;
 # a killed shard and a killed checkpointed bake resumed.
 add_test(NAME sharded_bake

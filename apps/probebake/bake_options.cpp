@@ -65,7 +65,9 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
       ->default_val(s.end_to_end_rounds)->check(CLI::Range(1u, 16u));
   cl->target_error = app.add_option("--noise-target", s.bake.target_error,
                                     "stop each probe when its relative irradiance standard error "
-                                    "is this low (default: the quality preset's)")
+                                    "is this low (default: the quality preset's; probes read where they sit, at "
+                                    "markers and --positions, get a twentieth of the end-to-end target: 0.5% at "
+                                    "the default)")
                          ->check(CLI::Range(0.0f, 1.0f));
   cl->min_samples = app.add_option("--min-samples", s.bake.min_samples,
                                    "paths per probe before the first check (default: the preset's)")
@@ -246,6 +248,11 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   if (cl->target_error->count() == 0) s.bake.target_error = preset.target_error;
   if (cl->min_samples->count() == 0) s.bake.min_samples = preset.min_samples;
   if (cl->max_samples->count() == 0) s.bake.max_samples = preset.max_samples;
+  // Probes read where they sit get the preset's tighter target, unless a noise target or a
+  // path cap was given: then every probe has the one given.
+  s.bake.authored_target_error = cl->target_error->count() == 0 ? preset.authored_noise_target : 0.0f;
+  s.bake.authored_max_samples =
+      cl->target_error->count() == 0 && cl->max_samples->count() == 0 ? preset.authored_max_samples : 0;
   if (cl->visibility->count() == 0) s.visibility_resolution = preset.visibility_resolution;
   // A fixed sample count, given positions or a reference to match mean the probe set is the
   // user's: no target rounds unless asked for.

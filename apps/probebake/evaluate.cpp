@@ -26,10 +26,17 @@ int runEvaluateVerb(int argc, char** argv) {
   app.add_option("scene", r.scene.scene_path, "the glTF scene it was baked from")->required();
   app.add_option("--points", r.points_path,
                  "JSON positions file of points to measure at (default: held-out free-air points)");
+  app.add_flag("--at-probes", r.at_probes,
+               "measure at the file's own probe positions: each point reads its own probe, so "
+               "the error is the probe's encoding and noise (markers, --positions)")
+      ->excludes("--points");
   app.add_option("--count", r.end_to_end.points, "held-out points when --points is not given")
       ->default_val(r.end_to_end.points)->check(CLI::Range(size_t(1), size_t(1) << 20));
-  app.add_option("--samples", r.end_to_end.samples, "paths per point for its exact irradiance")
-      ->default_val(r.end_to_end.samples)->check(CLI::Range(1u, 1u << 24));
+  CLI::Option* samples =
+      app.add_option("--samples", r.end_to_end.samples,
+                     "paths per point for its exact irradiance (with --at-probes: 131072, for a "
+                     "truth less noisy than probes baked to 0.5%)")
+          ->default_val(r.end_to_end.samples)->check(CLI::Range(1u, 1u << 24));
   app.add_option("--seed", r.end_to_end.seed, "seed of the held-out points and their bakes")
       ->default_val(r.end_to_end.seed);
   app.add_option("--sky", sky, "constant sky radiance r,g,b, as the bake had it")->default_val(sky);
@@ -55,6 +62,7 @@ int runEvaluateVerb(int argc, char** argv) {
   app.add_flag("--all-points", all_points, "list every point in the JSON, not just the worst");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   if (const auto stop = parseCommandLine(app, argc, argv, "evaluate")) return *stop;
+  if (r.at_probes && samples->count() == 0) r.end_to_end.samples = 131072;
   float rgb[3];
   if (!parseTriple(sky, rgb) || !(rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0))
     return usageError("evaluate", "--sky '" + sky + "': expected three finite numbers >= 0");

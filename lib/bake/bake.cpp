@@ -117,7 +117,13 @@ class HighBandTally {
 ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t probe_id) {
   Rng rng = probeStream(c.settings.seed, probe_id);
   const bool adaptive = c.settings.target_error > 0;
-  const uint32_t max_n = std::max<uint32_t>(1, adaptive ? c.settings.max_samples : c.settings.samples);
+  const bool authored = adaptive && c.settings.authored && probe_id < c.settings.authored->size() &&
+                        (*c.settings.authored)[probe_id] && c.settings.authored_target_error > 0;
+  const double target_error = authored ? c.settings.authored_target_error : c.settings.target_error;
+  const uint32_t max_n = std::max<uint32_t>(
+      1, !adaptive ? c.settings.samples
+                   : authored ? std::max(c.settings.authored_max_samples, c.settings.max_samples)
+                              : c.settings.max_samples);
   const uint32_t min_n = adaptive ? std::clamp<uint32_t>(c.settings.min_samples, 2, max_n) : max_n;
   constexpr uint32_t kBatch = 64;  // convergence is checked every kBatch samples after min_n
   double axis_basis[6][kShCoefficients];
@@ -179,7 +185,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   for (uint32_t k = 0; k < max_n; ++k) {
     if (k >= min_n && (k - min_n) % kBatch == 0) {
       double se, le;
-      if (relativeError(k, &se, &le) <= double(c.settings.target_error)) break;
+      if (relativeError(k, &se, &le) <= target_error) break;
     }
     n = k + 1;
     double contrib[kShFloats] = {};

@@ -39,6 +39,12 @@ struct BakeSettings {
   float target_error = 0.01f;
   uint32_t min_samples = 256;
   uint32_t max_samples = 16384;
+  // Probes whose value is read where they sit (placed at a point the user chose): those with
+  // (*authored)[first_probe_id + i] != 0 converge to authored_target_error instead, with at
+  // most authored_max_samples paths. Null, or an id past its end: the targets above.
+  const std::vector<uint8_t>* authored = nullptr;
+  float authored_target_error = 0;
+  uint32_t authored_max_samples = 0;
   uint64_t seed = 0;
   // Probe i of a bake draws random stream first_probe_id + i: a shard's slice of a probe set
   // draws exactly what the whole set's bake draws for the same probes.

@@ -66,7 +66,8 @@ bool linearWeights(const std::vector<glm::vec3>& positions, size_t i, const std:
 }  // namespace
 
 void denoiseProbes(const RayTracer& tracer, const std::vector<glm::vec3>& positions, const Cells& cells,
-                   std::vector<ProbeBake>* baked, DenoiseStats* stats) {
+                   std::vector<ProbeBake>* baked, DenoiseStats* stats,
+                   const std::vector<uint8_t>* keep) {
   const size_t n = baked->size();
   *stats = DenoiseStats{};
   stats->probes = n;
@@ -85,6 +86,7 @@ void denoiseProbes(const RayTracer& tracer, const std::vector<glm::vec3>& positi
     std::vector<uint32_t> nb;
     std::vector<double> w;
     for (size_t i = begin; i != end; ++i) {
+      if (keep && i < keep->size() && (*keep)[i]) continue;
       nb.clear();
       for (size_t c = in.first[i]; c < in.first[i + 1]; ++c)
         for (uint32_t v : cells.vertices[in.cells[c]])

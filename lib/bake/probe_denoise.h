@@ -47,7 +47,11 @@ struct DenoiseStats {
   double variance_kept = 1;  // mean over shrunk probes and coefficients of s'^2 / s^2
 };
 
+// `keep`: probes with a non-zero entry are left as baked (they are read where they sit, and
+// were baked to their own tighter noise target: BakeSettings::authored); they still inform
+// their neighbours' fits. Null, or an index past its end: every probe may be shrunk.
 void denoiseProbes(const RayTracer& tracer, const std::vector<glm::vec3>& positions, const Cells& cells,
-                   std::vector<ProbeBake>* baked, DenoiseStats* stats);
+                   std::vector<ProbeBake>* baked, DenoiseStats* stats,
+                   const std::vector<uint8_t>* keep = nullptr);
 
 }  // namespace probebake

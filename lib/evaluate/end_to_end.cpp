@@ -203,7 +203,17 @@ PointError measurePoint(const Scene& scene, const RayTracer& tracer, const Probe
   e.exact = exact;
   e.exact_stderr = direct.irradiance_stderr;
   e.file = e_file;
-  e.cause = largest == e.leak ? "leak" : largest == e.representation ? "representation" : "interpolation";
+  // At a probe's own position it reads that probe alone: what is left beside the encoding is
+  // the two estimates' noise, the probe's and the truth's, not interpolation.
+  bool on_probe = false;
+  for (uint32_t k = 0; k < w.count; ++k) {
+    const auto& q = file.positions[w.probes[k]];
+    on_probe = on_probe || (w.weights[k] == 1.0f && glm::vec3(q[0], q[1], q[2]) == p);
+  }
+  e.cause = largest == e.leak               ? "leak"
+            : largest == e.representation   ? "representation"
+            : on_probe                      ? "noise, at a probe"
+                                            : "interpolation";
   if (!e.inside) e.cause += ", outside the hull";
   if (e.shadow_edge) e.cause += ", shadow edge";
   if (e.near_emitter) e.cause += ", near an emitter";

@@ -29,8 +29,17 @@ constexpr uint64_t kRoundProbeStreams = uint64_t(1) << 40;  // past any probe se
 std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer, const Bounds& box,
                                     const std::vector<glm::vec3>& probes, const glm::vec3& p) {
   std::vector<glm::vec3> out;
+  float nearest2 = INFINITY;
+  for (const glm::vec3& q : probes) nearest2 = std::min(nearest2, glm::dot(q - p, q - p));
+  // A point on a probe reads that probe alone: one more there would coincide with it.
+  if (!(nearest2 > 0)) return out;
+  const float a = std::isfinite(nearest2) ? 0.5f * std::sqrt(nearest2) : 0.0f;
+  // Nor beside one: the point clamped onto the box can land on a probe of its outer layer.
+  const float apart2 = 0.01f * a * a;
   auto add = [&](const glm::vec3& q) {
     if (glm::any(glm::lessThan(q, box.min)) || glm::any(glm::greaterThan(q, box.max))) return;
+    for (const glm::vec3& o : probes)
+      if (glm::dot(o - q, o - q) < apart2) return;
     const glm::vec3 d = q - p;
     const float len = glm::length(d);
     Hit hit;
@@ -39,10 +48,7 @@ std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer,
     out.push_back(q);
   };
   add(glm::clamp(p, box.min, box.max));
-  float nearest2 = INFINITY;
-  for (const glm::vec3& q : probes) nearest2 = std::min(nearest2, glm::dot(q - p, q - p));
-  if (!std::isfinite(nearest2) || !(nearest2 > 0)) return out;
-  const float a = 0.5f * std::sqrt(nearest2);
+  if (!(a > 0)) return out;
   for (int corner = 0; corner < 8; ++corner)
     add(p + a * glm::vec3(corner & 1 ? 1.0f : -1.0f, corner & 2 ? 1.0f : -1.0f,
                           corner & 4 ? 1.0f : -1.0f));
@@ -113,7 +119,7 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
       // The same file with only the SH (and the orders they choose) denoised: the cells,
       // depth maps, lobes and shadow maps do not depend on them.
       ProbeSet set = *probes;
-      denoiseProbes(tracer, set.positions, file.cells, &set.baked, &denoised->stats);
+      denoiseProbes(tracer, set.positions, file.cells, &set.baked, &denoised->stats, settings.authored);
       // Measured in `file` itself, its SH and orders swapped for the denoised ones and back:
       // a copy of the file would hold every depth map twice.
       std::vector<ShRgb> sh = set.radianceSh();

@@ -33,6 +33,8 @@ struct TargetSettings {
   bool punctual_lobes = false;  // the file stores exact punctual lobes (chunk PNC0)
   uint32_t shadow_map_resolution = 0;  // and the suns' shadow maps (chunk PSM0)
   DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
+  // Probes the denoised set leaves as baked (denoiseProbes' `keep`), or null.
+  const std::vector<uint8_t>* authored = nullptr;
 };
 
 struct TargetRound {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "output/provenance.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -83,6 +84,14 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "target_error=" << formatFloat(b.target_error) << "\n"
     << "min_samples=" << b.min_samples << "\n"
     << "max_samples=" << b.max_samples << "\n"
+    << "authored_noise_target=" << formatFloat(b.target_error > 0 ? b.authored_target_error : 0) << "\n"
+    << "authored_max_samples="
+    << (b.target_error > 0 && b.authored_target_error > 0 ? std::max(b.authored_max_samples, b.max_samples) : 0)
+    << "\n"
+    << "end_to_end_target=" << formatFloat(float(settings.end_to_end_target)) << "\n"
+    << "sh_order=" << nameOf(kShOrderModes, settings.sh_order) << "\n"
+    << "sh_order_error=" << formatFloat(float(settings.sh_order_error)) << "\n"
+    << "sh_half=" << (settings.sh_half ? "on" : "off") << "\n"
     << "next_event=" << nextEventName(b) << "\n"
     << "directions=" << (b.lowDiscrepancy() ? "r2" : "random") << "\n"
     << "clamp=" << formatFloat(b.clamp) << "\n"

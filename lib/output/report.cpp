@@ -100,6 +100,8 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                {"paths_per_probe", {{"min", file.stats.empty() ? 0 : fewest}, {"max", most}}},
                {"irradiance_error", {{"mean", mean}, {"worst", worst}}},
                {"target_error", settings.bake.target_error},
+               {"authored_noise_target",
+                settings.bake.target_error > 0 ? settings.bake.authored_target_error : 0.0f},
                {"rays", r.rays},
                {"seconds", r.bake_seconds},
                {"total_seconds", r.total_seconds},

@@ -271,11 +271,17 @@ Status cacheStage(const PipelineSettings& settings, const Scene& scene, const Ra
 // Probes [slice->begin, slice->end) of `positions`, baked (with the shared cache, or none),
 // and their depth maps. Feedback passes read every probe: only a slice of all of them.
 Status sliceStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                  const std::vector<glm::vec3>& positions, const Cells& cells,
+                  const ProbeSet& probes, const Placement& placed, const Cells& cells,
                   const RadianceCache* cache, Reporter& reporter, BakedSlice* slice) {
   const auto start = Clock::now();
+  const std::vector<glm::vec3>& positions = probes.positions;
   BakeSettings b = probeBakeSettings(settings);
   b.first_probe_id = slice->begin;
+  const std::vector<uint8_t> authored = authoredProbes(probes, placed, settings.fixedSet());
+  b.authored = &authored;
+  const size_t authored_count =
+      size_t(std::count(authored.begin() + std::ptrdiff_t(slice->begin),
+                        authored.begin() + std::ptrdiff_t(slice->end), uint8_t(1)));
   if (cache) {
     b.cache = cache;
     b.cache_depth = slice->cache_mode == RadianceCacheMode::kHit ? 0 : 1;
@@ -291,7 +297,16 @@ Status sliceStage(const PipelineSettings& settings, const Scene& scene, const Ra
                  (b.target_error > 0 ? std::to_string(b.min_samples) + ".." +
                                            std::to_string(b.max_samples) +
                                            " samples to a relative error of " +
-                                           std::to_string(b.target_error).substr(0, 6)
+                                           std::to_string(b.target_error).substr(0, 6) +
+                                           (authored_count > 0 && b.authored_target_error > 0
+                                                ? " (" + std::to_string(authored_count) +
+                                                      " read where they sit: " +
+                                                      std::to_string(b.authored_target_error).substr(0, 6) +
+                                                      ", at most " +
+                                                      std::to_string(std::max(b.authored_max_samples,
+                                                                              b.max_samples)) +
+                                                      ")"
+                                                : std::string())
                                      : std::to_string(b.samples) + " samples"));
   uint64_t rays = 0;
   const Status s = settings.feedback_passes > 0
@@ -351,6 +366,8 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.punctual_lobes = settings.storesLobes();
   t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
+  const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, false);
+  t.authored = &authored;
   // The probes a round adds are baked as the others were, through the same radiance cache:
   // the one the bake built, or (a merge of shards has none in memory) built again here, the
   // same bytes from the same scene and seed. With full paths instead, an added probe in the
@@ -408,7 +425,8 @@ Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, R
     probes->baked = std::move(denoised->baked);
     ds = denoised->stats;
   } else {
-    denoiseProbes(tracer, probes->positions, cells, &probes->baked, &ds);
+    const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, settings.fixedSet());
+    denoiseProbes(tracer, probes->positions, cells, &probes->baked, &ds, &authored);
   }
   result->denoised = true;
   reporter.stage("denoise: " + std::to_string(ds.shrunk) + " of " + std::to_string(ds.probes) +
@@ -745,7 +763,7 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
     slice.cache_mode = shared.cache_mode;
     slice.cache = shared.cache;
     slice.cache_seconds = shared.cache_seconds;
-    PB_RETURN_IF_ERROR(sliceStage(settings, p.scene, *p.tracer, p.probes.positions, plan->cells,
+    PB_RETURN_IF_ERROR(sliceStage(settings, p.scene, *p.tracer, p.probes, result->placed, plan->cells,
                                   cache.get(), reporter, &slice));
     PB_RETURN_IF_ERROR(writeShardFile(path, slice));
     slices->push_back(std::move(slice));
@@ -779,7 +797,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.size(),
                                   reporter, &cache, &all));
     markStage(result, "radiance cache");
-    PB_RETURN_IF_ERROR(sliceStage(settings, placed.scene, *placed.tracer, placed.probes.positions,
+    PB_RETURN_IF_ERROR(sliceStage(settings, placed.scene, *placed.tracer, placed.probes, result->placed,
                                   plan.cells, cache.get(), reporter, &all));
     markStage(result, "bake and depth maps");
     slices.push_back(std::move(all));
@@ -829,7 +847,7 @@ Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_
                                  needed, availableMemoryBytes(), "split the plan into more shards"));
   std::unique_ptr<RadianceCache> cache;
   PB_RETURN_IF_ERROR(cacheStage(settings, scene, *tracer, probes.size(), reporter, &cache, slice));
-  return sliceStage(settings, scene, *tracer, probes.positions, plan.cells, cache.get(), reporter, slice);
+  return sliceStage(settings, scene, *tracer, probes, plan.placed, plan.cells, cache.get(), reporter, slice);
 }
 
 Status checkShards(const std::string& plan_path, const BakePlan& plan,
@@ -1122,7 +1140,9 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   PB_RETURN_IF_ERROR(importScene(request.scene, reporter, &scene));
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
-  if (request.points_path.empty())
+  if (request.at_probes)
+    for (const auto& p : decoded.file.positions) points.emplace_back(p[0], p[1], p[2]);
+  else if (request.points_path.empty())
     points = heldOutPoints(scene, *tracer, request.end_to_end.points, request.end_to_end.seed);
   if (points.empty())
     return {ErrorCode::kBadInput, request.scene.scene_path + ": no free-air point to evaluate at"};

@@ -73,6 +73,9 @@ struct EvaluateRequest {
   // bake's estimator and bounces, threads.
   PipelineSettings scene;
   std::string points_path;  // a positions file; empty: heldOutPoints
+  // Measure at the file's own probe positions instead: each reads its own probe, so the error
+  // is its encoding and its noise, no interpolation (what an engine shows where it sits).
+  bool at_probes = false;
   EndToEndSettings end_to_end;
   int slice_columns = 0;    // > 0: also an error slice this many points wide
   float slice_y = NAN;      // its height (NaN: the middle of the scene bounds)

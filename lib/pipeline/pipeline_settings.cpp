@@ -33,13 +33,24 @@ BakeSettings probeBakeSettings(const PipelineSettings& settings) {
   return b;
 }
 
+// A probe the user placed is read where it sits, so nothing but its noise and its encoding
+// stands between it and the truth: its noise target is the noise share of the end-to-end
+// target, a twentieth (0.5% of the peak at the default, 0.3% at final; draft, which has no
+// target, 2%). The bake's standard error is the plain Monte Carlo one, which overstates the
+// stratified estimator's: at the 0.5% target the shared Cycles points (scripts/
+// compare_reference.py --exact, 92 probes) came within 0.46% RMS and 2.0% max of the peak,
+// against 1.59% and 9.4% at the grid's 5%. Paths are capped well above the grid's, since a
+// noisy furnace (albedo 0.5) still has a 0.95% error at 32768, and the bundled one 0.56% at 65536.
+constexpr float kAuthoredNoiseShare = 1.0f / 20;
+
 QualityPreset qualityPreset(Quality q) {
   switch (q) {
-    case Quality::kDraft: return {8, 0, 0, 0.05f, 64, 2048, 8, 0.0f};
-    case Quality::kDefault: return {24, 1, 1, 0.05f, 128, 8192, 16, 0.10f};
-    case Quality::kFinal: return {32, 1, 1, 0.03f, 256, 16384, 16, 0.06f};
+    case Quality::kDraft: return {8, 0, 0, 0.05f, 64, 2048, 8, 0.0f, 0.02f, 8192};
+    case Quality::kDefault: break;
+    case Quality::kFinal:
+      return {32, 1, 1, 0.03f, 256, 16384, 16, 0.06f, 0.06f * kAuthoredNoiseShare, 262144};
   }
-  return {24, 1, 1, 0.05f, 128, 8192, 16, 0.10f};
+  return {24, 1, 1, 0.05f, 128, 8192, 16, 0.10f, 0.10f * kAuthoredNoiseShare, 131072};
 }
 namespace {
 

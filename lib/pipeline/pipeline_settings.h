@@ -47,6 +47,10 @@ struct QualityPreset {
   uint32_t min_samples, max_samples;
   uint32_t visibility_resolution;  // depth-moment map per probe, texels per side
   float end_to_end_target;         // p95 of the per-point max error; 0: no target rounds
+  // Probes read where they sit (authored at a point, or a fixed set: BakeSettings::authored):
+  // their noise target, the noise share of the end-to-end target, and their path cap.
+  float authored_noise_target;
+  uint32_t authored_max_samples;
 };
 QualityPreset qualityPreset(Quality q);
 
@@ -107,6 +111,8 @@ struct PipelineSettings {
   std::vector<std::string> plan_inputs;
 
   bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
+  // No stage after the bake adds probes: the placed set is the file's.
+  bool fixedSet() const { return !prioritized() && !(end_to_end_target > 0); }
 };
 
 // The bake settings of the probes themselves: settings.bake, plus the exact irradiance and

@@ -42,6 +42,20 @@ ProbeSet keptProbes(const Placement& placed) {
   return set;
 }
 
+std::vector<uint8_t> authoredProbes(const ProbeSet& probes, const Placement& placed, bool fixed_set) {
+  const bool authored_mode = placed.mode == PlacementMode::kMarkers ||
+                             placed.mode == PlacementMode::kVolumes ||
+                             placed.mode == PlacementMode::kPositions;
+  std::vector<uint8_t> out(probes.size(), 0);
+  for (size_t i = 0; i < probes.size(); ++i) {
+    const int64_t r = probes.records[i];
+    const ProbeSource source = r >= 0 ? placed.probes[size_t(r)].source : ProbeSource::kRefined;
+    out[i] = source == ProbeSource::kMarker || source == ProbeSource::kPositions ||
+             (fixed_set && authored_mode && source != ProbeSource::kRefined);
+  }
+  return out;
+}
+
 void recordPriority(const std::vector<int64_t>& pruned, Placement* placed, ProbeSet* probes) {
   for (int64_t r : pruned) placed->probes[size_t(r)].status = ProbeStatus::kPruned;
   for (size_t i = 0; i < probes->size(); ++i) {

@@ -29,6 +29,11 @@ struct ProbeSet {
 // The kept candidates of a placement, in record order.
 ProbeSet keptProbes(const Placement& placed);
 
+// Per probe, whether its value is read where it sits (BakeSettings::authored): placed at a
+// point the user chose (a marker, a given position), or, with `fixed_set` (no stage after the
+// bake adds probes), any probe of an authored placement (markers, volumes, positions).
+std::vector<uint8_t> authoredProbes(const ProbeSet& probes, const Placement& placed, bool fixed_set);
+
 // After probe priority: marks the `pruned` records and gives each probe added by refinement
 // a record of its own (source refined).
 void recordPriority(const std::vector<int64_t>& pruned, Placement* placed, ProbeSet* probes);
