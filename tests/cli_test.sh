@@ -104,6 +104,11 @@ bash -c 'ln -s "$1/victim" "$1/.planted.bin.tmp-$$" && exec "$2" -q "$3" -o "$1/
 expect 64 "spacing is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --spacing nan
 expect 64 "clamp is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --clamp nan
 expect 64 "NaN" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --fail nan
+# A negative threshold would fail identical files: refused.
+expect 64 "negative" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --fail -1
+expect 64 "negative" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --hardfail -0.5
+# A NaN SH-order error would pass the range check and change the output unrecorded: refused.
+expect 64 "SH-order error" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/nan.bin" --sh-order-error nan
 
 # "-" sends the probe file or the report to stdout (the same bytes as the file); not both.
 "$PB" -q "$SRC/scenes/furnace_box.gltf" -o - --samples 8 >"$T/stdout.bin" || fail "-o -"

@@ -54,7 +54,8 @@ int runCompareVerb(int argc, char** argv) {
   app.add_flag("--json", json, "print the verdict and its numbers as JSON (schema probebake.compare/1)");
   if (const auto stop = parseCommandLine(app, argc, argv, "compare")) return *stop;
   for (double v : {fail, fail_percent, hard_fail, warn, warn_percent})
-    if (std::isnan(v)) return usageError("compare", "a threshold is NaN; thresholds are numbers");
+    if (!(v >= 0))
+      return usageError("compare", "a threshold is negative or NaN; thresholds are numbers >= 0");
   DecodeResult a, b;
   int code = 0;
   if (!loadProbeFile(a_path, &a, nullptr, &code) || !loadProbeFile(b_path, &b, nullptr, &code))

@@ -115,7 +115,9 @@ Status validateSettings(const PipelineSettings& s) {
       {"clamp", s.bake.clamp},                  {"environment intensity", s.env_intensity},
       {"environment rotation", s.env_rotation}, {"prune error", s.priority.prune_error},
       {"refine error", s.priority.refine_error},
-      {"end-to-end target", s.end_to_end_target}};
+      {"end-to-end target", s.end_to_end_target},
+      {"authored noise target", s.bake.authored_target_error},
+      {"SH-order error", float(s.sh_order_error)}};
   for (const auto& [what, v] : numbers)
     if (!std::isfinite(v)) return {ErrorCode::kUsage, std::string("the ") + what + " is not a finite number"};
   if (s.output_path.empty()) return {ErrorCode::kUsage, "no output probe file given"};
