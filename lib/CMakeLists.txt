@@ -31,6 +31,7 @@ add_library(probebake_lib STATIC
   bake/next_event.cpp
   bake/path.cpp
   bake/radiance_cache.cpp
+  bake/cache_check.cpp
   bake/dering.cpp
   bake/probe_denoise.cpp
   bake/lights.cpp

@@ -10,6 +10,8 @@
   open_sky.gltf     20 m ground plane (albedo 0.5) with three boxes, meant for --sky r,g,b.
   sunlit_object.gltf  a block and a low wall on an 8 m floor under a 40-degree sun (3 lux),
                     meant for --sky r,g,b: sharp shadow edges, the end-to-end reference scene.
+  window_room.gltf  a closed 6 x 3 x 5 m room with a window, a table and a low sun (20 lux)
+                    through the window, meant for --sky 1,1,1: a sharp sunlit floor patch.
   two_rooms.gltf    two closed 2 x 2 x 2 m rooms side by side, split by a 2 cm wall at x = 0;
                     only the left room (x < 0) has a ceiling light: the light-leak test.
 
@@ -246,13 +248,19 @@ def sunlit_object():
     block = b.mesh("block", [(grey, list(cube.values()))])
     b.node("block", block, translation=[0.0, 0.0, 0.0], rotation=quat_y(20), scale=[1.0, 1.6, 1.0])
     b.node("wall", block, translation=[-1.8, 0.0, 0.5], scale=[0.2, 0.8, 2.5])
+    add_sun(b, 3.0, 40.0, 30.0)
+    b.write("sunlit_object.gltf")
+
+
+def add_sun(b, lux, elevation, azimuth):
+    """A directional light of `lux`, `elevation` degrees above the horizon: it travels along
+    the node's -Z, turned down about X, then `azimuth` about Y, so it comes from above +z
+    and falls towards -z (and -x for a positive azimuth)."""
     g = b.gltf
     g.setdefault("extensionsUsed", []).append("KHR_lights_punctual")
     g["extensions"] = {"KHR_lights_punctual": {"lights": [
-        {"type": "directional", "color": [1.0, 0.95, 0.9], "intensity": 3.0, "name": "sun"}]}}
-    # The light travels along the node's -Z: turned 40 degrees down about X, then 30 about Y,
-    # so it comes from above +z and falls towards -z and -x.
-    el, az = math.radians(40.0) / 2, math.radians(30.0) / 2
+        {"type": "directional", "color": [1.0, 0.95, 0.9], "intensity": lux, "name": "sun"}]}}
+    el, az = math.radians(elevation) / 2, math.radians(azimuth) / 2
     qx = [-math.sin(el), 0.0, 0.0, math.cos(el)]
     qy = [0.0, math.sin(az), 0.0, math.cos(az)]
     q = [qy[3] * qx[0] + qy[0] * qx[3] + qy[1] * qx[2] - qy[2] * qx[1],
@@ -263,7 +271,32 @@ def sunlit_object():
     g["nodes"][n]["translation"] = [0.0, 5.0, 0.0]
     g["nodes"][n]["rotation"] = q
     g["nodes"][n]["extensions"] = {"KHR_lights_punctual": {"light": 0}}
-    b.write("sunlit_object.gltf")
+
+
+def window_room():
+    """A closed 6 x 3 x 5 m room (walls 0.75, floor 0.45, ceiling 0.8) with a 1.2 x 1.2 m
+    window in its +z wall and a table (a 1 x 0.75 x 0.7 m block), lit by a sun 25 degrees up
+    (20 lux) through the window and meant for --sky 1,1,1: a sunlit floor patch with hard
+    edges, about 25 times brighter than the floor beside it, the brightest thing in the room."""
+    b = Builder()
+    wall = b.material("wall", (0.75, 0.75, 0.72))
+    floor = b.material("floor", (0.5, 0.45, 0.4))
+    ceiling = b.material("ceiling", (0.8, 0.8, 0.8))
+    wood = b.material("table", (0.6, 0.5, 0.4))
+    room = box_quads([-3.0, 0.0, -2.5], [3.0, 3.0, 2.5], inward=True)
+    # The +z wall (normal -z inside) around the window x in [-0.6, 0.6], y in [0.9, 2.1].
+    z = 2.5
+    def wall_quad(x0, x1, y0, y1):
+        return ([[x0, y0, z], [x0, y1, z], [x1, y1, z], [x1, y0, z]], [0, 0, -1])
+    window_wall = [wall_quad(-3.0, 3.0, 0.0, 0.9), wall_quad(-3.0, 3.0, 2.1, 3.0),
+                   wall_quad(-3.0, -0.6, 0.9, 2.1), wall_quad(0.6, 3.0, 0.9, 2.1)]
+    b.node("room", b.mesh("room", [
+        (wall, [room["-x"], room["+x"], room["-z"]] + window_wall),
+        (floor, [room["-y"]]), (ceiling, [room["+y"]])]))
+    table = box_quads([1.3, 0.0, -1.35], [2.3, 0.75, -0.65], inward=False)
+    b.node("table", b.mesh("table", [(wood, list(table.values()))]))
+    add_sun(b, 20.0, 25.0, 15.0)
+    b.write("window_room.gltf")
 
 
 if __name__ == "__main__":
@@ -274,3 +307,4 @@ if __name__ == "__main__":
     two_rooms()
     point_light_room()
     sunlit_object()
+    window_room()

@@ -7,7 +7,7 @@
 for scene in "$SRC"/scenes/*.gltf; do
   name=$(basename "$scene" .gltf)
   sky=()
-  case $name in open_sky | sunlit_object) sky=(--sky 1,1,1) ;; esac
+  case $name in open_sky | sunlit_object | window_room) sky=(--sky 1,1,1) ;; esac
   for q in draft default final; do
     if ! "$PB" -q "$scene" -o "$T/$name.$q.bin" --quality "$q" "${sky[@]}" 2>"$T/err"; then
       fail "$name at $q: $(head -c 300 "$T/err")"

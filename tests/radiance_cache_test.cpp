@@ -332,5 +332,108 @@ TEST(RadianceCache, AnEmissiveQuadIsSeenExactlyAsWithoutIt) {
   }
 }
 
+// A closed 2 x 2 x 2 m box (albedo 0.7, sky black) with a 0.5 m square hole in its ceiling and
+// a sun through it: the only light in the box is a sunlit floor patch with hard edges, about 40
+// times brighter than the floor beside it.
+Scene sunThroughAHole() {
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.7f)));
+  testing::addBox(&s, {-1, 0, -1}, {1, 2, 1}, 0, true);
+  // The ceiling (y = 2, the box's +y face) again without the hole: remove the two triangles
+  // addBox made for it and add four quads around [-0.25, 0.25]^2, facing down.
+  Scene holed;
+  holed.materials = s.materials;
+  auto quad = [&](float x0, float x1, float z0, float z1) {
+    holed.addTriangle({x0, 2, z0}, {x1, 2, z1}, {x1, 2, z0}, 0);
+    holed.addTriangle({x0, 2, z0}, {x0, 2, z1}, {x1, 2, z1}, 0);
+  };
+  const float h = 0.25f;
+  quad(-1, 1, -1, -h);
+  quad(-1, 1, h, 1);
+  quad(-1, -h, -h, h);
+  quad(h, 1, -h, h);
+  for (size_t t = 0; t < s.triangles.size(); ++t) {
+    const glm::uvec3& tri = s.triangles[t];
+    const glm::vec3 a = s.vertices[tri.x], b = s.vertices[tri.y], c = s.vertices[tri.z];
+    if (a.y == 2 && b.y == 2 && c.y == 2) continue;  // the old ceiling
+    holed.addTriangle(a, b, c, 0);
+  }
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = glm::normalize(glm::vec3(0.15f, -1.0f, 0.1f));
+  sun.intensity = glm::vec3(10.0f);
+  holed.lights.push_back(sun);
+  return holed;
+}
+
+// The cache beside and far from a sunlit patch, at the default cell size: probes baked through
+// caches of 4 seeds and with full paths, at equal paths. A cache's error is shared by every
+// probe that reads it, so one seed's error is not a bias but the cache's own noise, which no
+// number of probe paths averages away. Two checks: the mean over the seeds is within 3
+// standard errors of full paths at every axis of every point (its error: the seeds' spread and
+// the full bake's); and the seeds' spread, averaged over the points and axes, is at most 1% of
+// each point's peak. With the punctual lights in the cells (before they were read at each read
+// point) that spread was 1.97%, and single seeds were up to 9% of the peak off.
+TEST(RadianceCache, ASunlitPatchThroughAHoleHasNoBiasBesideItOrFarFromIt) {
+  const Scene s = sunThroughAHole();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  // The patch is about [-0.05, 0.55] x [-0.05, 0.45] on the floor.
+  const std::vector<glm::vec3> at = {{0.25f, 0.15f, 0.2f},   {-0.2f, 0.15f, 0.2f},   {0.25f, 0.15f, -0.3f},
+                                     {0.8f, 0.15f, 0.8f},    {-0.85f, 0.15f, -0.85f}, {-0.85f, 1.85f, 0.85f},
+                                     {0.0f, 1.0f, -0.85f},   {0.25f, 1.0f, 0.2f}};
+  const std::vector<glm::vec3> axes = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  BakeSettings b;
+  b.samples = 65536;
+  b.target_error = 0;
+  b.seed = 5;
+  b.irradiance_normals = &axes;
+  b.cache_depth = 1;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  std::vector<ProbeBake> full;
+  ASSERT_TRUE(bakeProbes(s, *tracer, at, b, quiet, &full, nullptr).isOk());
+  constexpr int kSeeds = 4;
+  std::vector<std::vector<ProbeBake>> cached(kSeeds);
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    RadianceCacheSettings cs;
+    cs.seed = uint64_t(seed + 1);
+    std::unique_ptr<RadianceCache> cache;
+    ASSERT_TRUE(RadianceCache::build(s, *tracer, BakeSettings{}, cs, &cache).isOk());
+    BakeSettings bc = b;
+    bc.cache = cache.get();
+    ASSERT_TRUE(bakeProbes(s, *tracer, at, bc, quiet, &cached[size_t(seed)], nullptr).isOk());
+  }
+  double worst = 0, worst_z = 0, spread_sum = 0;
+  int spread_n = 0;
+  for (size_t i = 0; i < at.size(); ++i) {
+    float peak = 0;
+    for (const glm::vec3& e : full[i].irradiance) peak = std::max(peak, e.x);
+    ASSERT_GT(peak, 0);
+    for (size_t k = 0; k < axes.size(); ++k) {
+      double sum = 0, sq = 0;
+      for (const auto& c : cached) {
+        sum += c[i].irradiance[k].x;
+        sq += double(c[i].irradiance[k].x) * c[i].irradiance[k].x;
+      }
+      const double mean = sum / kSeeds;
+      const double spread2 = std::max(0.0, (sq - kSeeds * mean * mean) / (kSeeds - 1)) / kSeeds;
+      const double se = std::sqrt(spread2 + double(full[i].irradiance_stderr[k].x) * full[i].irradiance_stderr[k].x);
+      const double d = mean - full[i].irradiance[k].x;
+      worst = std::max(worst, std::abs(d) / peak);
+      worst_z = std::max(worst_z, std::abs(d) / se);
+      EXPECT_LE(std::abs(d), 3 * se) << "point " << i << " axis " << k << ": cached (mean of " << kSeeds
+                                      << " caches) " << mean << ", full " << full[i].irradiance[k].x << " ("
+                                      << 100 * d / peak << "% of the peak)";
+      spread_sum += std::sqrt(spread2 * kSeeds) / peak;
+      ++spread_n;
+    }
+  }
+  const double spread = spread_sum / spread_n;
+  EXPECT_LE(spread, 0.01) << "the caches' own noise, shared by every probe that reads them";
+  std::printf("sunlit patch: the caches' mean at most %.2f%% of the peak from full paths (%.2f standard "
+              "errors); one cache's noise %.2f%% of the peak on average\n",
+              100 * worst, worst_z, 100 * spread);
+}
+
 }  // namespace
 }  // namespace probebake

@@ -25,10 +25,8 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDi
   return c.scene.surface(s.triangle, s.u, s.v).emission / *pdf;
 }
 
-void addDirectLight(const PathContext& c, const glm::vec3& p, const glm::vec3& ns,
-                    const SampleDims& u, uint32_t dim, bool mis, const glm::vec3& scale,
-                    glm::vec3* sum) {
-  constexpr float kInvPiF = float(kInvPi);
+void addPunctualLight(const PathContext& c, const glm::vec3& p, const glm::vec3& ns,
+                      const glm::vec3& scale, glm::vec3* sum) {
   for (const auto& light : c.scene.lights) {
     glm::vec3 wl;
     float dist;
@@ -37,6 +35,13 @@ void addDirectLight(const PathContext& c, const glm::vec3& p, const glm::vec3& n
     if (cos_x > 0 && (e.x > 0 || e.y > 0 || e.z > 0) && visible(c, p, wl, dist))
       *sum += scale * e * cos_x;
   }
+}
+
+void addDirectLight(const PathContext& c, const glm::vec3& p, const glm::vec3& ns,
+                    const SampleDims& u, uint32_t dim, bool mis, const glm::vec3& scale,
+                    glm::vec3* sum, bool punctual) {
+  constexpr float kInvPiF = float(kInvPi);
+  if (punctual) addPunctualLight(c, p, ns, scale, sum);
   if (c.light_sampling) {
     glm::vec3 wl;
     float pdf;

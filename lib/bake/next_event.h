@@ -113,8 +113,14 @@ glm::vec3 sampleEmitter(const PathContext& c, const glm::vec3& x, const SampleDi
 // With `mis` the two samples carry their power-heuristic weight against cosine BSDF sampling
 // (whose hits on emitters and the map count the rest); without, weight 1 (nothing else will
 // find those lights from p). scale = throughput x albedo/pi gives the reflected radiance.
+// Without `punctual`, the punctual lights are left out (a radiance cache's cells hold the
+// rest: addPunctualLight adds them where the cache is read).
 void addDirectLight(const PathContext& c, const glm::vec3& p, const glm::vec3& ns,
                     const SampleDims& u, uint32_t dim, bool mis, const glm::vec3& scale,
-                    glm::vec3* sum);
+                    glm::vec3* sum, bool punctual = true);
+
+// The punctual lights alone, exactly (one shadow ray each), as addDirectLight adds them.
+void addPunctualLight(const PathContext& c, const glm::vec3& p, const glm::vec3& ns,
+                      const glm::vec3& scale, glm::vec3* sum);
 
 }  // namespace probebake

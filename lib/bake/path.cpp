@@ -57,7 +57,10 @@ glm::vec3 incomingRadiance(const PathContext& c, glm::vec3 origin, glm::vec3 dir
       glm::vec3 direct, rest;
       if (gather) gather->reads = 1;
       if (c.settings.cache->lookup(x, ns, &direct, &rest)) {
+        // The punctual lights' hard shadows (a sunlit patch) are exact at x: a cell's mean
+        // would carry a lit part's light over its shadowed part (radiance_cache.h).
         radiance += throughput * f * (direct + rest);
+        addPunctualLight(c, p, ns, throughput * f, &radiance);
         break;
       }
       if (gather) reading = true, gather->continued = 1;

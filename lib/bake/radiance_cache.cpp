@@ -391,7 +391,7 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
           // Direct light: light samples and the cosine ray's hits on lights, combined by MIS
           // (a light sample alone has an unbounded tail near an emitter's edge).
           if (sample_direct)
-            addDirectLight(c, a.p, a.ns, dims, kDimBounce, true, glm::vec3(1.0f), &direct);
+            addDirectLight(c, a.p, a.ns, dims, kDimBounce, true, glm::vec3(1.0f), &direct, false);
           // The gather: the path reads the cache at its first hit, and where a read fails,
           // at each vertex after (path.h); only the bounce cap loses light. Before the reads
           // went on, 15% of shared zdm2's failed and the cache came out 10.7% RMS dark end

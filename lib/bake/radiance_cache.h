@@ -5,8 +5,15 @@
 //
 // Each cell gathers from up to `anchors` surface points inside it (area-sampled, both sides of
 // every triangle). Per cell it holds
-//   direct: what next-event estimation finds (punctual lights, emitters, an environment map),
-//           averaged over every pass;
+//   direct: what next-event estimation finds of the emitters and an environment map,
+//           averaged over every pass. Not the punctual lights: a reader adds their light at
+//           its own point, exactly (addPunctualLight). Their hard shadows are what a cell's
+//           mean over its few fixed anchors gets wrong: a cell across a sunlit patch's edge
+//           holds whatever share of its anchors fell in the light, the same for every probe,
+//           so the patch's whole reflected light came out a few percent off from one seed
+//           to the next (the bundled window room: the mean irradiance at 7 points in shade
+//           -1.3% to +2.8% against full paths over 4 seeds, +2% to +7.7% with cells twice
+//           as large; with the punctual light exact at each read, -0.8% to +0.2%);
 //   rest:   everything else: light reflected at least once, and a constant sky.
 // Passes are a Jacobi iteration over bounces: pass k gathers, from each anchor, one cosine ray
 // whose hit returns its albedo x the previous pass's direct + rest there; pass 0 gives the sky
@@ -71,6 +78,10 @@ struct RadianceCacheStats {
   float lost_reads = 0;
   // Of those, the share that found none at first and went on to further bounces.
   float continued_reads = 0;
+  // Auto mode's bias check (bake/cache_check.h): probes checked (0: none), paths each, the
+  // mean relative difference of their irradiance through the cache and its standard error.
+  uint32_t check_probes = 0, check_paths = 0;
+  float check_difference = 0, check_error = 0;
 };
 
 // The rays a cache over `scene` is expected to trace (its cells, about two per cell face of

@@ -124,6 +124,12 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                                    {"rays", r.cache.rays},
                                    {"seconds", r.cache_seconds},
                                    {"missing_bounces", r.cache.tail_estimate}};
+  if (r.cache.check_probes > 0)
+    j["bake"]["radiance_cache_check"] = {{"probes", r.cache.check_probes},
+                                         {"paths", r.cache.check_paths},
+                                         {"difference", r.cache.check_difference},
+                                         {"standard_error", r.cache.check_error},
+                                         {"kept", r.cache_mode != RadianceCacheMode::kOff}};
   auto summary = [](const ErrorSummary& e) {
     return nlohmann::ordered_json{{"checkpoints", e.count}, {"mean", e.mean}, {"rms", e.rms}, {"median", e.median},
                                   {"p95", e.p95}, {"max", e.max}};

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "bake/cache_check.h"
 #include "bake/dering.h"
 #include "bake/probe_denoise.h"
 #include "bake/ray_tracer.h"
@@ -226,13 +227,53 @@ RadianceCacheMode resolveCacheMode(const PipelineSettings& settings, const Scene
              : RadianceCacheMode::kOff;
 }
 
+std::string formatPercent(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g%%", 100 * v);
+  return b;
+}
+
 constexpr float kMaxLostCacheReads = 0.02f;
+constexpr uint32_t kCacheCheckProbes = 8;
+
+// Auto's bias check of a cache it built (bake/cache_check.h): 8 probes, at equal paths through
+// it and without, at most 5% of the bake's expected paths (256 to 4096 each); a difference
+// beyond their noise turns the cache off. Every shard of a plan checks the same probes alike.
+Status cacheCheckStage(const Scene& scene, const RayTracer& tracer,
+                       const std::vector<glm::vec3>& positions, BakeSettings b,
+                       RadianceCacheMode mode, uint64_t paths, Reporter& reporter,
+                       std::unique_ptr<RadianceCache>* cache, BakedSlice* slice) {
+  b.cache = cache->get();
+  b.cache_depth = mode == RadianceCacheMode::kHit ? 0 : 1;
+  const uint64_t budget = positions.size() * paths / 20 / (2 * kCacheCheckProbes);
+  const uint32_t check_paths = uint32_t(std::clamp<uint64_t>(budget, 256, 4096));
+  CacheCheck check;
+  PB_RETURN_IF_ERROR(checkCacheBias(scene, tracer, positions, b, kCacheCheckProbes, check_paths, &check));
+  RadianceCacheStats& st = slice->cache;
+  st.check_probes = check.probes;
+  st.check_paths = check.paths;
+  st.check_difference = float(check.difference);
+  st.check_error = float(check.standard_error);
+  const std::string measured = std::to_string(check.probes) + " probes at " +
+                               std::to_string(check.paths) + " paths, through the cache " +
+                               formatPercent(check.difference) + " +- " +
+                               formatPercent(check.standard_error) + " against full paths";
+  if (!check.biased()) {
+    reporter.stage("radiance cache: bias check: " + measured + " (kept)");
+    return Status::ok();
+  }
+  reporter.stage("radiance cache: off (auto: bias check: " + measured + ", beyond 3 standard errors)");
+  cache->reset();
+  slice->cache_mode = RadianceCacheMode::kOff;
+  return Status::ok();
+}
 
 // The radiance cache the probes' paths share, when the bake uses one (*cache stays null
 // otherwise). `probes` is the whole set's count, so every shard of a plan decides alike.
 Status cacheStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                  size_t probes, Reporter& reporter, std::unique_ptr<RadianceCache>* cache,
-                  BakedSlice* slice) {
+                  const std::vector<glm::vec3>& positions, Reporter& reporter,
+                  std::unique_ptr<RadianceCache>* cache, BakedSlice* slice) {
+  const size_t probes = positions.size();
   const BakeSettings b = probeBakeSettings(settings);
   uint64_t expected = 0, paths = 0;
   const RadianceCacheMode mode = resolveCacheMode(settings, scene, probes, b, &expected, &paths);
@@ -265,7 +306,8 @@ Status cacheStage(const PipelineSettings& settings, const Scene& scene, const Ra
                  std::to_string(100.0 * st.continued_reads).substr(0, 4) + "% of reads continued, " +
                  std::to_string(100.0 * st.lost_reads).substr(0, 4) + "% lost) in " +
                  std::to_string(slice->cache_seconds).substr(0, 5) + " s");
-  return Status::ok();
+  if (settings.radiance_cache != RadianceCacheMode::kAuto) return Status::ok();
+  return cacheCheckStage(scene, tracer, positions, b, mode, paths, reporter, cache, slice);
 }
 
 // Probes [slice->begin, slice->end) of `positions`, baked (with the shared cache, or none),
@@ -392,11 +434,6 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   return validateProbeCount(settings, probes->size());
 }
 
-std::string formatPercent(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g%%", 100 * v);
-  return b;
-}
 
 // Denoising between probes (bake/probe_denoise.h): on, or auto when the target's last round
 // measured the denoised set (`denoised`, which it made) closer to the truth at its points, in
@@ -750,7 +787,7 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
       continue;
     }
     if (!cache_built) {
-      PB_RETURN_IF_ERROR(cacheStage(settings, p.scene, *p.tracer, p.probes.size(), reporter, &cache, &shared));
+      PB_RETURN_IF_ERROR(cacheStage(settings, p.scene, *p.tracer, p.probes.positions, reporter, &cache, &shared));
       cache_built = true;
     }
     slice = BakedSlice{};
@@ -794,7 +831,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan));
     BakedSlice all;
     all.end = placed.probes.size();
-    PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.size(),
+    PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.positions,
                                   reporter, &cache, &all));
     markStage(result, "radiance cache");
     PB_RETURN_IF_ERROR(sliceStage(settings, placed.scene, *placed.tracer, placed.probes, result->placed,
@@ -846,7 +883,7 @@ Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_
                                      " (" + std::to_string(slice->end - slice->begin) + " probes)",
                                  needed, availableMemoryBytes(), "split the plan into more shards"));
   std::unique_ptr<RadianceCache> cache;
-  PB_RETURN_IF_ERROR(cacheStage(settings, scene, *tracer, probes.size(), reporter, &cache, slice));
+  PB_RETURN_IF_ERROR(cacheStage(settings, scene, *tracer, probes.positions, reporter, &cache, slice));
   return sliceStage(settings, scene, *tracer, probes, plan.placed, plan.cells, cache.get(), reporter, slice);
 }
 

@@ -15,7 +15,7 @@ namespace {
 
 constexpr char kPlanMagic[8] = {'P', 'B', 'P', 'L', 'A', 'N', '\r', '\n'};
 constexpr char kShardMagic[8] = {'P', 'B', 'S', 'H', 'A', 'R', 'D', '\n'};
-constexpr uint32_t kFormat = 1;
+constexpr uint32_t kFormat = 2;  // 2: a shard holds its cache's bias check
 constexpr const char* kTool = "probebake " PROBEBAKE_VERSION;
 
 // Puts values in order, handing them to its sink in pieces of about 1 MiB (large vectors
@@ -237,6 +237,10 @@ void putShard(Writer& w, const BakedSlice& s) {
   w.put(s.cache.rays);
   w.put(s.cache.cell_size);
   w.put(s.cache.tail_estimate);
+  w.put(s.cache.check_probes);
+  w.put(s.cache.check_paths);
+  w.put(s.cache.check_difference);
+  w.put(s.cache.check_error);
   w.put(s.rays);
   w.put(uint64_t(s.baked.size()));
   for (const ProbeBake& b : s.baked) {
@@ -372,6 +376,10 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
   s->cache.rays = r.get<uint64_t>();
   s->cache.cell_size = r.get<float>();
   s->cache.tail_estimate = r.get<float>();
+  s->cache.check_probes = r.get<uint32_t>();
+  s->cache.check_paths = r.get<uint32_t>();
+  s->cache.check_difference = r.get<float>();
+  s->cache.check_error = r.get<float>();
   s->rays = r.get<uint64_t>();
   const uint64_t n = r.get<uint64_t>();
   if (!r.ok() || s->end < s->begin || n != s->end - s->begin ||
