@@ -15,28 +15,15 @@ import csv
 import json
 import math
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 
-from chart_util import add_reference_args
+from chart_util import add_reference_args, machine, write_page
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 PRESETS = ("draft", "default", "final")
-
-
-def machine():
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return "%s, %d threads, %s" % (cpu, os.cpu_count() or 0, platform.system())
 
 
 def main():
@@ -98,10 +85,7 @@ def main():
         cells.append("%.2f%% / %.2f%%" % (100 * math.sqrt(sum(x * x for x in e) / len(e)),
                                           100 * max(abs(x) for x in e)) if e else "-")
     lines.append("| **all** | %d | %s |" % (len(every["default"]) // 18, " | ".join(cells)))
-    lines.append("")
-    with open(a.out, "w") as f:
-        f.write("\n".join(lines))
-    print("\n".join(lines))
+    write_page(a.out, lines)
     return 0
 
 

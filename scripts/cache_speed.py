@@ -15,12 +15,11 @@ earlier build), for the change's cost.
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 
-from chart_util import add_probebake_arg
+from chart_util import add_probebake_arg, machine, write_page
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -45,18 +44,6 @@ def bake(pb, scene, sky, mode, tmp):
     return {"seconds": b["seconds"], "rays": b["rays"], "probes": j["probes"]["count"],
             "mode": b.get("radiance_cache", {}).get("mode", "off"),
             "check": b.get("radiance_cache_check")}
-
-
-def machine():
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return "%s, %d threads, %s" % (cpu, os.cpu_count() or 0, platform.system())
 
 
 def main():
@@ -98,10 +85,7 @@ def main():
                 row += " %.2f |" % bake(a.baseline, scene, sky, "auto", tmp)["seconds"]
             lines.append(row)
             print(row, file=sys.stderr)
-    lines.append("")
-    with open(a.out, "w") as f:
-        f.write("\n".join(lines))
-    print("\n".join(lines))
+    write_page(a.out, lines)
     return 0
 
 

@@ -56,3 +56,24 @@ def save_chart(fig, axes, out, legend_size=8, dpi=None):
     fig.tight_layout()
     fig.savefig(out + ".png", **({"dpi": dpi} if dpi else {}))
     print("wrote %s.csv and %s.png" % (out, out))
+
+
+def machine():
+    """This machine as a docs table states it: CPU model, threads, system."""
+    import platform
+    cpu = "unknown CPU"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return "%s, %d threads, %s" % (cpu, os.cpu_count() or 0, platform.system())
+
+
+def write_page(path, lines):
+    """A docs page of these lines, written and printed."""
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
