@@ -159,6 +159,15 @@ cmp -s "$T/cfg.bin" "$T/cli.bin" || fail "--config gave another bake than the sa
 cmp -s "$T/cfg2.bin" "$T/cfg.bin" && fail "the command line did not win over --config"
 printf 'sampels = 8\n' >"$T/typo.toml"
 expect 64 "sampels" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg3.bin" --config "$T/typo.toml"
+# A config file is an input like the others: missing or unreadable 74, naming it; a FIFO or a
+# device refused at once (no hang, no unbounded read), and so is one over 1 MiB.
+expect 74 "missing.toml" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config "$T/missing.toml"
+mkfifo "$T/fifo.toml"
+expect 74 "not a regular file" -- timeout 20 "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config "$T/fifo.toml"
+expect 74 "not a regular file" -- timeout 20 "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config=/dev/zero
+head -c 1100000 /dev/zero | tr '\0' '#' >"$T/big.toml"
+expect 74 "larger than 1 MiB" -- "$PB" plan "$SRC/scenes/furnace_box.gltf" -o "$T/p.pbp" --config "$T/big.toml"
+[ -e "$T/cfg4.bin" ] && fail "a refused config left an output"
 # The man page names every long option --help lists.
 "$PB" --help >"$T/help.txt"
 python3 - "$T/help.txt" "$SRC/docs/probebake.1" <<'PY' || fail "docs/probebake.1 lacks options"
@@ -231,6 +240,13 @@ d = json.load(sys.stdin)
 assert abs(sum(w["weight"] for w in d["weights"]) - 1) < 1e-5, d["weights"]
 assert d["irradiance"]["n"]["normal"] == [0, 1, 0]' || fail "sample --json"
 expect 64 "--at" -- "$PB" sample "$T/a.bin" --at 1,2
+# A normal is a direction at any length a float holds: 1e30 and 1e-30 are +X.
+for n in 1e30,0,0 1e-30,0,0; do
+  "$PB" sample "$T/a.bin" --at 0,0.3,0.1 --normal "$n" --json | python3 -c '
+import json, sys
+assert json.load(sys.stdin)["irradiance"]["n"]["normal"] == [1, 0, 0]' || fail "sample --normal $n"
+done
+expect 64 "non-zero" -- "$PB" sample "$T/a.bin" --at 0,0.3,0.1 --normal 0,0,0
 expect 65 "trunc.bin" -- "$PB" sample "$T/trunc.bin" --at 0,0,0
 
 # compare: idiff's exit codes (0 pass, 1 warn, 2 fail, 3 not comparable, 4 unreadable).
@@ -292,6 +308,10 @@ PY
 expect 65 "trunc.bin" -- "$PB" evaluate "$T/trunc.bin" "$SRC/scenes/cornell_box.gltf"
 expect 65 "broken.gltf" -- "$PB" evaluate "$T/a.bin" "$T/broken.gltf"
 expect 64 "--count" -- "$PB" evaluate "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 0
+# The slice is a file: '-' is refused (no file named '-'), and so is a height that is not finite.
+expect 64 "--slice -" -- "$PB" evaluate "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 2 --slice -
+[ -e ./- ] && { rm -f ./-; fail "evaluate --slice - made a file named '-'"; }
+expect 64 "--slice-y" -- "$PB" evaluate "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --slice "$T/s.exr" --slice-y inf
 
 # The radiance cache is the same bytes for any thread count too, and is named in the settings.
 for t in 1 2; do

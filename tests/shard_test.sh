@@ -97,6 +97,14 @@ sed -i 's/"name"/"name" /' moved.gltf
 [ $? -eq 64 ] && [ ! -e fb.bin ] || fail "checkpoint with feedback passes: $(cat err.txt)"
 "$PB" bake-shard $P.pbp --shard 3/3 -o bad 2>err.txt
 [ $? -eq 64 ] || fail "--shard 3/3 accepted"
+# A shard goes to a file: -o - is refused and makes no file named '-'.
+"$PB" bake-shard $P.pbp --shard 0/3 -o - 2>err.txt
+[ $? -eq 64 ] && [ ! -e ./- ] || fail "bake-shard -o - accepted"
+# Only digits, a slash, digits: a sign or a space is refused.
+for s in " 0/2" "+0/2" "-0/2" "0/+2" "0/2 " "0//2" "/2" "0/"; do
+  "$PB" bake-shard $P.pbp --shard "$s" -o bad 2>err.txt
+  [ $? -eq 64 ] && [ ! -e bad ] || fail "--shard '$s' accepted"
+done
 
 # Memory: a plan checks only its own peak, so a bake too large for one machine (a 2.5 GB
 # address-space limit, 744k probes with 16x16 maps: a shard of all of them ~3.1 GB) is

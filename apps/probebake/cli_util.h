@@ -4,7 +4,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -29,10 +33,46 @@ inline int usageError(const std::string& verb, const std::string& message) {
   return kExitUsage;
 }
 
+// A --config file is read as the other inputs are: a regular file (a FIFO would block, a
+// device never end) of at most 1 MiB, or one error line and exit 74 before the parser reads it.
+inline constexpr off_t kMaxConfigBytes = off_t(1) << 20;
+inline std::optional<int> checkConfigFile(const CLI::App& app, int argc, char** argv) {
+  if (!app.get_option_no_throw("--config")) return std::nullopt;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    std::string path;
+    if (a == "--config" && i + 1 < argc)
+      path = argv[i + 1];
+    else if (a.rfind("--config=", 0) == 0)
+      path = a.substr(9);
+    else
+      continue;
+    struct stat st {};
+    std::string problem;
+    if (::stat(path.c_str(), &st) != 0)
+      problem = std::string("cannot open the config file: ") + std::strerror(errno);
+    else if (!S_ISREG(st.st_mode))
+      problem = "the config file is not a regular file";
+    else if (st.st_size > kMaxConfigBytes)
+      problem = "the config file is larger than 1 MiB";
+    else if (FILE* f = std::fopen(path.c_str(), "rb"))
+      std::fclose(f);
+    else
+      problem = std::string("cannot read the config file: ") + std::strerror(errno);
+    if (!problem.empty()) {
+      std::fprintf(stderr, "error: %s: %s\n", path.c_str(), problem.c_str());
+      return kExitIo;
+    }
+  }
+  return std::nullopt;
+}
+
 // Parses the command line of `verb` ("" for the bake). Returns the exit code when the program
-// should stop here: 0 after --help or --version, 64 (one error line) on a bad command line.
+// should stop here: 0 after --help or --version, 64 (one error line) on a bad command line,
+// 74 for a config file that cannot be read (checkConfigFile).
 inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv,
                                            const std::string& verb) {
+  if (const auto stop = checkConfigFile(app, argc, argv)) return stop;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

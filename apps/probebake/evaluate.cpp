@@ -4,6 +4,7 @@
 // (lib/evaluate/end_to_end.h). Prints a summary; --json and --csv write the details.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 
 #include "cli_util.h"
@@ -70,6 +71,9 @@ int runEvaluateVerb(int argc, char** argv) {
   if (!json_path.empty() && json_path == csv_path)
     return usageError("evaluate", "--json and --csv name the same file");
   if (slice_path.empty()) r.slice_columns = 0;
+  if (slice_path == kStdout) return usageError("evaluate", "--slice -: the slice is an EXR file, not stdout");
+  if (!std::isnan(r.slice_y) && !std::isfinite(r.slice_y))
+    return usageError("evaluate", "--slice-y: expected a finite height");
   Reporter reporter(Reporter::modeForStderr(quiet));
   EndToEndResult result;
   Image slice;

@@ -33,10 +33,11 @@ int runSampleVerb(int argc, char** argv) {
   std::vector<std::pair<std::string, std::array<float, 3>>> normals;
   if (!normal.empty()) {
     const bool ok = parseTriple(normal, n);
-    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    // In double: the squares of 1e30 or 1e-30 leave a float's range, the direction does not.
+    const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
     if (!ok || !(len > 0) || !std::isfinite(len))
-      return usageError("sample", "--normal '" + normal + "': expected a non-zero direction");
-    normals.push_back({"n", {n[0] / len, n[1] / len, n[2] / len}});
+      return usageError("sample", "--normal '" + normal + "': expected a finite non-zero direction");
+    normals.push_back({"n", {float(n[0] / len), float(n[1] / len), float(n[2] / len)}});
   } else {
     normals = {{"+X", {1, 0, 0}}, {"-X", {-1, 0, 0}}, {"+Y", {0, 1, 0}},
                {"-Y", {0, -1, 0}}, {"+Z", {0, 0, 1}}, {"-Z", {0, 0, -1}}};

@@ -79,6 +79,12 @@ Status checkInputs(const std::string& plan_path, const BakePlan& plan, const Pip
 
 // --shard I/N, I from 0.
 bool parseShard(const std::string& text, uint32_t* index, uint32_t* count) {
+  // Digits, a slash, digits: nothing else (sscanf alone takes a sign or leading space).
+  const size_t slash_at = text.find('/');
+  if (slash_at == std::string::npos || slash_at == 0 || slash_at + 1 == text.size() ||
+      text.find_first_not_of("0123456789/") != std::string::npos ||
+      text.find('/', slash_at + 1) != std::string::npos || slash_at > 6 || text.size() - slash_at > 7)
+    return false;
   unsigned long i = 0, n = 0;
   char slash = 0, extra = 0;
   if (std::sscanf(text.c_str(), "%lu%c%lu%c", &i, &slash, &n, &extra) != 3 || slash != '/') return false;
@@ -168,6 +174,7 @@ int runBakeShardVerb(int argc, char** argv) {
   uint32_t index = 0, count = 1;
   if (!parseShard(shard, &index, &count))
     return usageError("bake-shard", "--shard '" + shard + "': expected I/N with 0 <= I < N");
+  if (output == kStdout) return usageError("bake-shard", "-o -: a shard is written to a file, not to stdout");
   BakePlan plan;
   PipelineSettings s;
   Status st = loadPlan(plan_path, &plan, &s);
