@@ -5,14 +5,16 @@
 #include <cmath>
 
 #include "core/progress.h"
+#include "probebake/constants.h"
 
 namespace probebake {
 namespace {
 
 constexpr uint64_t kCacheCheckStreams = uint64_t(1) << 62;
 
+// Of coefficient i's three channels (probebake/constants.h's weights).
 double luminanceOf(const ShRgb& sh, int i) {
-  return 0.2126 * sh[size_t(3 * i)] + 0.7152 * sh[size_t(3 * i + 1)] + 0.0722 * sh[size_t(3 * i + 2)];
+  return luminance<double>(sh[size_t(3 * i)], sh[size_t(3 * i + 1)], sh[size_t(3 * i + 2)]);
 }
 
 }  // namespace
