@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: AGPL-3.0-or-later
-"""The README's scale table: default-quality bakes of the generated scale scenes
+"""The scale table (docs/scale.md): default-quality bakes of the generated scale scenes
 (scripts/make_scale_scenes.py) at about 10k, 100k and 1M probes, each with --report; prints
 probes, triangles, peak memory, the time of each stage and bytes per probe as Markdown, and
 keeps the reports and logs in the scale folder (docs/scale.csv gets the rows).

@@ -92,7 +92,7 @@ TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
 }
 
 TEST(RadianceCache, ANearlyWhiteFurnaceGetsItsHundredsOfBounces) {
-  // rho = 0.95: the k-th bounce carries 0.95^k, so 64 passes (the cap until session 15)
+  // rho = 0.95: the k-th bounce carries 0.95^k, so 64 passes (the cap before it was 1024)
   // left 3.7% of the rest out. The warm-up now runs until the missing tail, measured from the
   // passes' own decay, is below 0.1%, at one ray a pass.
   const float rho = 0.95f, le = 0.05f;
