@@ -122,7 +122,7 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
   const double target_error = authored ? c.settings.authored_target_error : c.settings.target_error;
   const uint32_t max_n = std::max<uint32_t>(
       1, !adaptive ? c.settings.samples
-                   : authored ? std::max(c.settings.authored_max_samples, c.settings.max_samples)
+                   : authored ? c.settings.authoredCap()
                               : c.settings.max_samples);
   const uint32_t min_n = adaptive ? std::clamp<uint32_t>(c.settings.min_samples, 2, max_n) : max_n;
   constexpr uint32_t kBatch = 64;  // convergence is checked every kBatch samples after min_n

@@ -2,6 +2,7 @@
 // Path tracing from each probe and projection of the incoming radiance onto L2 SH.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -45,6 +46,8 @@ struct BakeSettings {
   const std::vector<uint8_t>* authored = nullptr;
   float authored_target_error = 0;
   uint32_t authored_max_samples = 0;
+  // The path cap of those probes: never below the others'.
+  uint32_t authoredCap() const { return std::max(authored_max_samples, max_samples); }
   uint64_t seed = 0;
   // Probe i of a bake draws random stream first_probe_id + i: a shard's slice of a probe set
   // draws exactly what the whole set's bake draws for the same probes.

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "output/provenance.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -86,7 +85,7 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "max_samples=" << b.max_samples << "\n"
     << "authored_noise_target=" << formatFloat(b.target_error > 0 ? b.authored_target_error : 0) << "\n"
     << "authored_max_samples="
-    << (b.target_error > 0 && b.authored_target_error > 0 ? std::max(b.authored_max_samples, b.max_samples) : 0)
+    << (b.target_error > 0 && b.authored_target_error > 0 ? b.authoredCap() : 0)
     << "\n"
     << "end_to_end_target=" << formatFloat(float(settings.end_to_end_target)) << "\n"
     << "sh_order=" << nameOf(kShOrderModes, settings.sh_order) << "\n"

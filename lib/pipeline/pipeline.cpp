@@ -269,7 +269,7 @@ Status cacheCheckStage(const Scene& scene, const RayTracer& tracer,
 }
 
 // The radiance cache the probes' paths share, when the bake uses one (*cache stays null
-// otherwise). `probes` is the whole set's count, so every shard of a plan decides alike.
+// otherwise). `positions` are the whole set's, so every shard of a plan decides (and checks) alike.
 Status cacheStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                   const std::vector<glm::vec3>& positions, Reporter& reporter,
                   std::unique_ptr<RadianceCache>* cache, BakedSlice* slice) {
@@ -345,8 +345,7 @@ Status sliceStage(const PipelineSettings& settings, const Scene& scene, const Ra
                                                       " read where they sit: " +
                                                       std::to_string(b.authored_target_error).substr(0, 6) +
                                                       ", at most " +
-                                                      std::to_string(std::max(b.authored_max_samples,
-                                                                              b.max_samples)) +
+                                                      std::to_string(b.authoredCap()) +
                                                       ")"
                                                 : std::string())
                                      : std::to_string(b.samples) + " samples"));
@@ -408,7 +407,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.punctual_lobes = settings.storesLobes();
   t.shadow_map_resolution = settings.shadow_map_resolution;
   t.moment_cache = &moment_cache;
-  const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, false);
+  const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, settings.fixedSet());
   t.authored = &authored;
   // The probes a round adds are baked as the others were, through the same radiance cache:
   // the one the bake built, or (a merge of shards has none in memory) built again here, the
@@ -433,7 +432,6 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   for (const auto& r : result->target_rounds) result->added += r.added;
   return validateProbeCount(settings, probes->size());
 }
-
 
 // Denoising between probes (bake/probe_denoise.h): on, or auto when the target's last round
 // measured the denoised set (`denoised`, which it made) closer to the truth at its points, in
