@@ -59,10 +59,18 @@ add_library(probebake_lib STATIC
   output/provenance.cpp
   output/report.cpp
   output/scene_view.cpp
-  # pipeline/: settings, their validation, and the stages in order
+  # settings/: what a bake is asked (the quality presets resolved) and what it did
+  settings/pipeline_settings.cpp
+  # pipeline/: the settings' checks, the stages, and the drivers that run them in order
+  pipeline/validate_settings.cpp
+  pipeline/stages.cpp
+  pipeline/memory_model.cpp
+  pipeline/shard_plan.cpp
+  pipeline/streamed_merge.cpp
+  pipeline/dry_run.cpp
+  pipeline/evaluate_file.cpp
   pipeline/pipeline.cpp
   pipeline/plan_file.cpp
-  pipeline/pipeline_settings.cpp
 )
 add_library(probebake::lib ALIAS probebake_lib)
 target_include_directories(probebake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,7 +3,7 @@
 # Refactor check: bakes every bundled scene under a spread of settings (default bake, priority,
 # evaluation, feedback, dering, float16, debug probes, reference atlas, report) at 1 and 2
 # threads with probebake binary A and binary B, and fails on any byte that differs. The
-# report's timing fields are the only ones removed before comparing.
+# report's timing and peak-memory fields (which vary run to run) are the only ones removed.
 #   scripts/same_bytes.sh OLD_PROBEBAKE NEW_PROBEBAKE [scene ...]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,6 +14,7 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 variants=(
   "--samples 64"
+  "--max-samples 512 --min-samples 64"
   "--samples 64 --adaptive-levels 1 --prune-error 0.05 --refine-error 0.2 --evaluate 64 --max-probes 3000"
   "--samples 32 --feedback-passes 2 --dering --sh-half --visibility-resolution 4"
   "--min-samples 32 --max-samples 256 --estimator nee --clamp 50 --debug-probe 0 --debug-probe 1 --png --view auto"
@@ -26,7 +27,7 @@ run() {  # bin out args...
   (cd "$ROOT" && "$bin" -q "$@" -o "$out/probes.bin" --debug-dir "$out/debug" \
       --report "$out/report.json") >"$out/stdout" 2>"$out/stderr"
   echo "rc=$?" >>"$out/stdout"
-  [ -f "$out/report.json" ] && sed -i -E '/"(seconds|total_seconds)":/d' "$out/report.json"
+  [ -f "$out/report.json" ] && sed -i -E '/"(seconds|total_seconds|peak_bytes)":/d' "$out/report.json"
 }
 for scene in "${scenes[@]}"; do
   for v in "${!variants[@]}"; do

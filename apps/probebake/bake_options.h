@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/progress.h"
-#include "pipeline/pipeline_settings.h"
+#include "settings/pipeline_settings.h"
 
 namespace probebake {
 

@@ -12,7 +12,7 @@
 #include "core/image_io.h"
 #include "exit_codes.h"
 #include "output/evaluation_report.h"
-#include "pipeline/pipeline.h"
+#include "pipeline/evaluate_file.h"
 #include "verbs.h"
 
 namespace probebake {

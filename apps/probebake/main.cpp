@@ -16,6 +16,7 @@
 #include "bake_options.h"
 #include "cli_util.h"
 #include "exit_codes.h"
+#include "pipeline/dry_run.h"
 #include "pipeline/pipeline.h"
 #include "verbs.h"
 

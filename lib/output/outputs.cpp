@@ -110,6 +110,20 @@ Status stageAll(const PipelineSettings& settings, BakeOutputs& out, const Report
 
 }  // namespace
 
+std::vector<std::string> outputPaths(const PipelineSettings& s) {
+  std::vector<std::string> out = {s.output_path};
+  if (!s.debug_dir.empty()) {
+    for (const auto& name : debugImageNames(s.debug_probes, !s.reference_path.empty())) {
+      const std::string exr = (std::filesystem::path(s.debug_dir) / name).string();
+      out.push_back(exr);
+      if (s.png) out.push_back(exr.substr(0, exr.size() - 4) + ".png");
+    }
+    out.push_back((std::filesystem::path(s.debug_dir) / "placement.json").string());
+  }
+  if (!s.report_path.empty()) out.push_back(s.report_path);
+  return out;
+}
+
 Status writeOutputs(const PipelineSettings& settings, BakeOutputs out,
                     const Reporter& reporter, PipelineResult* result) {
   // Never write what the reader refuses: non-finite SH or depth moments come from inputs

@@ -10,8 +10,8 @@
 
 #include "core/image_io.h"
 #include "core/progress.h"
-#include "pipeline/pipeline_result.h"
-#include "pipeline/pipeline_settings.h"
+#include "settings/pipeline_result.h"
+#include "settings/pipeline_settings.h"
 #include "probebake/probe_file.h"
 
 namespace probebake {
@@ -21,6 +21,9 @@ struct BakeOutputs {
   Image view;                 // view.exr (only with a debug folder)
   ProbeFile reference;        // the reference probe file (only with one)
 };
+
+// The files a bake writes, in commit order (probes.bin first).
+std::vector<std::string> outputPaths(const PipelineSettings& settings);
 
 // Appends the final paths to result->written, in commit order.
 Status writeOutputs(const PipelineSettings& settings, BakeOutputs outputs,

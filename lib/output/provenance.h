@@ -7,7 +7,7 @@
 #include <string>
 
 #include "import/scene.h"
-#include "pipeline/pipeline_settings.h"
+#include "settings/pipeline_settings.h"
 #include "placement/placement.h"
 
 namespace probebake {

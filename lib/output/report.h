@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "core/progress.h"
-#include "pipeline/pipeline_result.h"
-#include "pipeline/pipeline_settings.h"
+#include "settings/pipeline_result.h"
+#include "settings/pipeline_settings.h"
 #include "probebake/probe_file.h"
 
 namespace probebake {

@@ -119,15 +119,5 @@ struct PipelineSettings {
 // bands 4 and 6 when the SH order is not fixed at L2.
 BakeSettings probeBakeSettings(const PipelineSettings& settings);
 
-// Every check that needs no scene: conflicting settings (kUsage), inputs that are missing or
-// not regular files (kIo), outputs that would overwrite an input, each other, or something
-// that is not a regular file (kUsage). Messages speak of settings, not of command-line flags.
-Status validateSettings(const PipelineSettings& settings);
-
-// The checks that need the final probe count: debug probe ids (kUsage).
-Status validateProbeCount(const PipelineSettings& settings, size_t probes);
-
-// The files a bake writes, in commit order (probes.bin first).
-std::vector<std::string> outputPaths(const PipelineSettings& settings);
 
 }  // namespace probebake

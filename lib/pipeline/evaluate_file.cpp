@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "pipeline/evaluate_file.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "bake/cache_check.h"
+#include "bake/dering.h"
+#include "bake/probe_denoise.h"
+#include "bake/ray_tracer.h"
+#include "bake/shadow_map.h"
+#include "bake/visibility.h"
+#include "core/atomic_file.h"
+#include "core/memory_budget.h"
+#include "core/parallel.h"
+#include "evaluate/refine_to_target.h"
+#include "import/environment.h"
+#include "import/positions_file.h"
+#include "output/provenance.h"
+#include "output/scene_view.h"
+#include "pipeline/memory_model.h"
+#include "pipeline/shard_plan.h"
+#include "pipeline/validate_settings.h"
+#include "placement/evaluation.h"
+#include "placement/priority.h"
+#include "placement/probe_set.h"
+#include "pipeline/stages.h"
+
+namespace probebake {
+
+Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEndResult* result,
+                     Image* slice) {
+  const ThreadLimit limit(request.scene.threads);
+  std::vector<uint8_t> bytes;
+  PB_RETURN_IF_ERROR(readFile(request.probes_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
+  DecodeResult decoded = decodeProbeFile(bytes.data(), bytes.size());
+  if (!decoded.ok) return {ErrorCode::kBadInput, request.probes_path + ": " + decoded.error};
+  if (decoded.file.cells.vertices.empty())
+    return {ErrorCode::kBadInput, request.probes_path + ": the file has no cells to interpolate in"};
+  std::vector<glm::vec3> points;
+  if (!request.points_path.empty())
+    PB_RETURN_IF_ERROR(readPositionsFile(request.points_path, &points));
+  Scene scene;
+  PB_RETURN_IF_ERROR(importScene(request.scene, reporter, &scene));
+  std::unique_ptr<RayTracer> tracer;
+  PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+  if (request.at_probes)
+    for (const auto& p : decoded.file.positions) points.emplace_back(p[0], p[1], p[2]);
+  else if (request.points_path.empty())
+    points = heldOutPoints(scene, *tracer, request.end_to_end.points, request.end_to_end.seed);
+  if (points.empty())
+    return {ErrorCode::kBadInput, request.scene.scene_path + ": no free-air point to evaluate at"};
+  reporter.stage("evaluate: " + std::to_string(points.size()) + " points, " +
+                 std::to_string(request.end_to_end.samples) + " paths each");
+  PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake,
+                                      request.end_to_end, result));
+  if (request.slice_columns > 0 && slice) {
+    const float y = std::isnan(request.slice_y)
+                        ? 0.5f * (scene.bounds.min.y + scene.bounds.max.y) : request.slice_y;
+    const SliceGrid grid = endToEndSliceGrid(scene, *tracer, y, request.slice_columns);
+    reporter.stage("evaluate: slice of " + std::to_string(grid.points.size()) + " points at y = " +
+                   formatFloat(y));
+    EndToEndResult at_slice;
+    if (!grid.points.empty())
+      PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, grid.points,
+                                          request.scene.bake, request.end_to_end, &at_slice));
+    *slice = endToEndSliceImage(grid, at_slice,
+                                {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
+                                 {"probebake:probes", request.probes_path}});
+  }
+  return Status::ok();
+}
+
+}  // namespace probebake

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "pipeline/shard_plan.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+
+namespace probebake {
+
+Status planIdentity(const PipelineSettings& settings, BakePlan* plan) {
+  plan->args = settings.plan_args;
+  // The scene is an input, not a setting: a plan of other scene bytes is another plan.
+  std::vector<std::string> options = settings.plan_args;
+  const auto scene = std::find(options.begin(), options.end(), settings.scene_path);
+  if (scene != options.end()) options.erase(scene);
+  plan->settings_id = planSettingsId(options);
+  std::vector<std::string> inputs = {settings.scene_path, settings.positions_path, settings.env_path,
+                                     settings.reference_path};
+  inputs.insert(inputs.end(), settings.plan_inputs.begin(), settings.plan_inputs.end());
+  return hashInputFiles(inputs, &plan->inputs_id);
+}
+
+std::string shardPath(const std::string& dir, uint32_t index) {
+  return (std::filesystem::path(dir) / ("shard." + std::to_string(index) + ".bin")).string();
+}
+
+uint32_t checkpointShards(size_t probes) {
+  return uint32_t(std::clamp<size_t>((probes + 2047) / 2048, 1, 256));
+}
+
+Status checkShards(const std::string& plan_path, const BakePlan& plan,
+                   const std::vector<std::string>& paths, const std::vector<BakedSlice>& shards) {
+  if (shards.empty()) return {ErrorCode::kUsage, plan_path + ": no shard files to merge"};
+  const uint32_t count = shards[0].count;
+  std::vector<size_t> seen(count, SIZE_MAX);
+  const size_t probes = plan.probes();
+  for (size_t k = 0; k < shards.size(); ++k) {
+    const BakedSlice& s = shards[k];
+    if (s.settings_id != plan.settings_id)
+      return {ErrorCode::kBadInput, paths[k] + ": baked with other settings than " + plan_path};
+    if (s.plan_id != plan.plan_id)
+      return {ErrorCode::kBadInput, paths[k] + ": from another plan than " + plan_path +
+                                        " (another scene, placement or cells)"};
+    if (s.count != count)
+      return {ErrorCode::kBadInput, paths[k] + ": a shard of " + std::to_string(s.count) +
+                                        ", but " + paths[0] + " is a shard of " + std::to_string(count)};
+    if (s.begin != shardBegin(probes, s.index, count) || s.end != shardBegin(probes, s.index + 1, count))
+      return {ErrorCode::kBadInput, paths[k] + ": its probes are not shard " + std::to_string(s.index) +
+                                        " of " + std::to_string(count) + " of " + plan_path};
+    if (seen[s.index] != SIZE_MAX)
+      return {ErrorCode::kBadInput, paths[k] + ": shard " + std::to_string(s.index) + " of " +
+                                        std::to_string(count) + " again (also " + paths[seen[s.index]] + ")"};
+    seen[s.index] = k;
+  }
+  for (uint32_t i = 0; i < count; ++i)
+    if (seen[i] == SIZE_MAX)
+      return {ErrorCode::kBadInput, plan_path + ": shard " + std::to_string(i) + " of " +
+                                        std::to_string(count) + " is missing"};
+  return Status::ok();
+}
+
+bool streamsShards(const PipelineSettings& s) {
+  return !s.prioritized() && !(s.end_to_end_target > 0) && s.denoise != DenoiseMode::kOn;
+}
+
+}  // namespace probebake

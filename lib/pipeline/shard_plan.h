@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The rules of a sharded or checkpointed bake (docs/scale.md): a plan's identity, how a
+// checkpointed bake splits its probes, where its slices go, which shards a merge takes, and
+// when a merge can stream them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "pipeline/plan_file.h"
+#include "settings/pipeline_settings.h"
+
+namespace probebake {
+
+// The plan's identity: its options and its inputs' bytes.
+Status planIdentity(const PipelineSettings& settings, BakePlan* plan);
+
+// A checkpointed bake's slice `index`, in its folder.
+std::string shardPath(const std::string& dir, uint32_t index);
+
+// How many slices a checkpointed bake writes: about 2048 probes each, at most 256.
+uint32_t checkpointShards(size_t probes);
+
+// Each refusal (kBadInput) names the shard file: other settings, another plan, another split,
+// twice the same shard; or the plan when a shard is missing.
+Status checkShards(const std::string& plan_path, const BakePlan& plan,
+                   const std::vector<std::string>& paths, const std::vector<BakedSlice>& shards);
+
+// Whether a merge streams its shards: no stage after the bake reads every probe's bake at
+// once (probe priority, the end-to-end target's rounds and denoising do).
+bool streamsShards(const PipelineSettings& s);
+
+}  // namespace probebake
