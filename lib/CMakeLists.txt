@@ -44,6 +44,7 @@ add_library(probebake_lib STATIC
   placement/placement.cpp
   placement/priority.cpp
   placement/probe_set.cpp
+  placement/probe_file_builder.cpp
   placement/validity.cpp
   # cells/: tetrahedralization (TetGen in a forked child)
   cells/tetrahedralize.cpp

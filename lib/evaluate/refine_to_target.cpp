@@ -57,28 +57,33 @@ std::vector<glm::vec3> refineAround(const Scene& scene, const RayTracer& tracer,
 
 // The file's per-probe SH orders and bands 4 and 6, from the probes' bakes.
 void shOrdersFor(const ProbeSet& probes, const TargetSettings& settings, ProbeFile* file) {
-  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
-             settings.punctual_lobes, &file->sh_order, &file->sh_high);
+  const ProbeFileLayout& l = settings.layout;
+  shOrdersOf(probes.baked, evaluationNormals(), l.sh_order, l.sh_order_error, l.lobes, &file->sh_order,
+             &file->sh_high);
 }
 
 }  // namespace
 
 Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes,
                       const TargetSettings& settings, const Cells* cells, ProbeFile* file) {
-  Visibility moments;
-  if (settings.visibility_resolution > 0 && settings.moment_cache)
-    moments = settings.moment_cache->of(probes.positions);
-  else if (settings.visibility_resolution > 0)
-    moments = computeDepthMoments(tracer, probes.positions, settings.visibility_resolution,
-                                  visibilityDistance(scene));
-  PB_RETURN_IF_ERROR(interpolatableFile(probes.positions, probes.radianceSh(), nullptr, file, cells));
-  file->visibility = std::move(moments);  // moved, not copied: one set of maps besides the cache
-  for (const auto& b : probes.baked) file->stats.push_back(b.stats);
-  shOrdersFor(probes, settings, file);
-  if (settings.punctual_lobes) {
-    punctualLobesOf(scene.lights, probes.baked, file);
-    shadowMapsOf(scene, tracer, settings.shadow_map_resolution, file);
+  ProbeFileLayout layout = settings.layout;
+  layout.visibility_encoding = VisibilityEncoding::kFull;
+  layout.sh_half = false;
+  Cells own;
+  if (cells) {
+    own = *cells;
+  } else {
+    CellReport report;
+    PB_RETURN_IF_ERROR(buildCells(probes.positions, &own, &report));
   }
+  ProbeFileBuilder builder(layout, probes.positions, std::move(own), scene.lights);
+  builder.addProbes(0, probes.baked);
+  const uint32_t r = layout.visibility_resolution;
+  if (r > 0)  // moved, not copied: one set of maps besides the cache
+    builder.setMaps(settings.moment_cache ? settings.moment_cache->of(probes.positions)
+                                          : computeDepthMoments(tracer, probes.positions, r,
+                                                                visibilityDistance(scene)));
+  *file = builder.finish(scene, tracer);
   return Status::ok();
 }
 

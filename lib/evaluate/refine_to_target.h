@@ -18,6 +18,7 @@
 #include "core/status.h"
 #include "evaluate/end_to_end.h"
 #include "import/scene.h"
+#include "placement/probe_file_builder.h"
 #include "placement/probe_set.h"
 
 namespace probebake {
@@ -27,11 +28,8 @@ struct TargetSettings {
   uint32_t rounds = 4;      // measurement rounds at most
   size_t points = 128;      // held-out points per round
   uint32_t samples = 2048;  // paths per point (a noisier truth errs towards more probes)
-  uint32_t visibility_resolution = 0;  // depth maps as the file will have them
-  ShOrderMode sh_order = ShOrderMode::kAuto;
-  double sh_order_error = 0.01;
-  bool punctual_lobes = false;  // the file stores exact punctual lobes (chunk PNC0)
-  uint32_t shadow_map_resolution = 0;  // and the suns' shadow maps (chunk PSM0)
+  // What the file stores per probe; the measured file keeps its depth maps dense (float32).
+  ProbeFileLayout layout;
   DepthMomentCache* moment_cache = nullptr;  // the maps, traced once over the rounds (or null)
   // Probes the denoised set leaves as baked (denoiseProbes' `keep`), or null.
   const std::vector<uint8_t>* authored = nullptr;

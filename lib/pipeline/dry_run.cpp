@@ -32,6 +32,34 @@
 
 namespace probebake {
 
+namespace {
+
+// Calibration: up to 16 of the probes, spread over the set, at a fixed path count.
+Status calibrate(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes, BakeSettings b,
+                 DryRun* out) {
+  const size_t k = std::min<size_t>(16, probes.size());
+  std::vector<glm::vec3> sample;
+  for (size_t i = 0; i < k; ++i) sample.push_back(probes.positions[i * probes.size() / k]);
+  b.target_error = 0;
+  b.samples = std::min<uint32_t>(256, std::max<uint32_t>(1, out->paths_max));
+  b.irradiance_normals = nullptr;
+  std::vector<ProbeBake> baked;
+  uint64_t rays = 0;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  const auto start = Clock::now();
+  PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, sample, b, quiet, &baked, &rays));
+  const double seconds = std::max(1e-9, secondsSince(start));
+  const double paths = double(k) * b.samples;
+  out->calibration_probes = k;
+  out->calibration_paths = b.samples;
+  out->rays_per_path = paths > 0 ? double(rays) / paths : 0;
+  out->seconds_per_path = paths > 0 ? seconds / paths : 0;
+  out->rays_per_second = double(rays) / seconds;
+  return Status::ok();
+}
+
+}  // namespace
+
 Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out) {
   *out = DryRun{};
   PB_RETURN_IF_ERROR(validateSettings(settings));
@@ -57,25 +85,7 @@ Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out)
                        TargetSettings{}.samples;
   out->visibility_rays = uint64_t(probes.size()) * settings.visibility_resolution *
                          settings.visibility_resolution * 4;
-  // Calibration: up to 16 of the probes, spread over the set, at a fixed path count.
-  const size_t k = std::min<size_t>(16, probes.size());
-  std::vector<glm::vec3> sample;
-  for (size_t i = 0; i < k; ++i) sample.push_back(probes.positions[i * probes.size() / k]);
-  b.target_error = 0;
-  b.samples = std::min<uint32_t>(256, std::max<uint32_t>(1, out->paths_max));
-  b.irradiance_normals = nullptr;
-  std::vector<ProbeBake> baked;
-  uint64_t rays = 0;
-  Reporter quiet(Reporter::Mode::kQuiet);
-  const auto start = Clock::now();
-  PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, sample, b, quiet, &baked, &rays));
-  const double seconds = std::max(1e-9, secondsSince(start));
-  const double paths = double(k) * b.samples;
-  out->calibration_probes = k;
-  out->calibration_paths = b.samples;
-  out->rays_per_path = paths > 0 ? double(rays) / paths : 0;
-  out->seconds_per_path = paths > 0 ? seconds / paths : 0;
-  out->rays_per_second = double(rays) / seconds;
+  PB_RETURN_IF_ERROR(calibrate(scene, tracer, probes, b, out));
   const auto estimate = [&](uint32_t per_probe, uint64_t* r, double* t) {
     const double all = double(probes.size()) * per_probe + double(out->extra_paths);
     *r = uint64_t(all * out->rays_per_path) + out->visibility_rays;

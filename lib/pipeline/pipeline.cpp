@@ -35,11 +35,10 @@ namespace probebake {
 
 namespace {
 
-// A checkpointed one-machine bake (settings.checkpoint_dir): the plan and each slice are
-// written there as they finish, and a bake of the same options and inputs started again
-// takes up the plan and the slices it finds.
-Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter& reporter,
-                          PipelineResult* result, BakePlan* plan, std::vector<BakedSlice>* slices) {
+// A checkpointed bake's plan: the one in the folder when it is this bake's (same options and
+// inputs), else placement and cells made now and written there.
+Status checkpointPlan(const PipelineSettings& settings, Placed& p, Reporter& reporter,
+                      PipelineResult* result, BakePlan* plan) {
   std::error_code ec;
   std::filesystem::create_directories(settings.checkpoint_dir, ec);
   if (ec || !std::filesystem::is_directory(settings.checkpoint_dir))
@@ -48,20 +47,26 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
   BakePlan identity;
   PB_RETURN_IF_ERROR(planIdentity(settings, &identity));
   BakePlan found;
-  const bool reuse = std::filesystem::exists(plan_path) && readPlan(plan_path, &found).isOk() &&
-                     found.settings_id == identity.settings_id &&
-                     found.inputs_id == identity.inputs_id;
-  if (reuse) {
+  if (std::filesystem::exists(plan_path) && readPlan(plan_path, &found).isOk() &&
+      found.settings_id == identity.settings_id && found.inputs_id == identity.inputs_id) {
     *plan = std::move(found);
     reporter.stage("checkpoint: " + plan_path + " taken up (placement and cells)");
-    PB_RETURN_IF_ERROR(placedFromPlan(settings, *plan, reporter, result, &p));
-  } else {
-    PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &p));
-    *plan = std::move(identity);
-    PB_RETURN_IF_ERROR(planStage(settings, p, reporter, result, plan));
-    sealPlan(plan);
-    PB_RETURN_IF_ERROR(writePlanFile(plan_path, *plan));
+    return placedFromPlan(settings, *plan, reporter, result, &p);
   }
+  PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &p));
+  *plan = std::move(identity);
+  PB_RETURN_IF_ERROR(planStage(settings, p, reporter, result, plan, false));
+  sealPlan(plan);
+  return writePlanFile(plan_path, *plan);
+}
+
+// A checkpointed one-machine bake (settings.checkpoint_dir): the plan and each slice are
+// written there as they finish, and a bake of the same options and inputs started again
+// takes up the plan and the slices it finds. The cache is built once, for the first slice
+// baked, and counted once (its stats ride on every slice).
+Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter& reporter,
+                          PipelineResult* result, BakePlan* plan, std::vector<BakedSlice>* slices) {
+  PB_RETURN_IF_ERROR(checkpointPlan(settings, p, reporter, result, plan));
   const uint32_t count = checkpointShards(p.probes.size());
   std::unique_ptr<RadianceCache> cache;
   BakedSlice shared;
@@ -77,17 +82,10 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
       ++reused;
       continue;
     }
-    if (!cache_built) {
+    if (!cache_built)
       PB_RETURN_IF_ERROR(cacheStage(settings, p.scene, *p.tracer, p.probes.positions, reporter, &cache, &shared));
-      cache_built = true;
-    }
-    slice = BakedSlice{};
-    slice.plan_id = plan->plan_id;
-    slice.settings_id = plan->settings_id;
-    slice.index = i;
-    slice.count = count;
-    slice.begin = shardBegin(p.probes.size(), i, count);
-    slice.end = shardBegin(p.probes.size(), i + 1, count);
+    cache_built = true;
+    slice = sliceOf(*plan, p.probes.size(), i, count);
     slice.cache_mode = shared.cache_mode;
     slice.cache = shared.cache;
     slice.cache_seconds = shared.cache_seconds;
@@ -98,9 +96,35 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
   }
   reporter.stage("checkpoint: " + std::to_string(reused) + " of " + std::to_string(count) +
                  " slices taken up from " + settings.checkpoint_dir);
-  // The cache is counted once (its stats ride on every slice).
   for (size_t i = 1; i < slices->size(); ++i) (*slices)[i].cache_seconds = 0;
   return Status::ok();
+}
+
+// A merge that holds every shard's probes at once: what probe priority, target rounds and
+// denoising read.
+Status mergeWholeSet(const PipelineSettings& settings, const std::string& plan_path, BakePlan plan,
+                     const std::vector<std::string>& shard_paths, Clock::time_point start,
+                     Reporter& reporter, BakeOutputs* out, PipelineResult* result) {
+  // The whole-set stages hold every probe's bake and map: the one-machine bake's peak (its
+  // probes' share; the scene's is not known before the import).
+  const Status fits = checkMemory("a merge of " + std::to_string(plan.probes()) +
+                                      " probes that runs probe priority, target rounds or denoising",
+                                  estimatedBakeBytes(settings, plan.probes(), 0), availableMemoryBytes(),
+                                  "a merge streams its shards only without them");
+  if (!fits.isOk()) return {fits.code(), plan_path + ": " + fits.message()};
+  std::vector<BakedSlice> shards(shard_paths.size());
+  for (size_t k = 0; k < shard_paths.size(); ++k) PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k]));
+  PB_RETURN_IF_ERROR(checkShards(plan_path, plan, shard_paths, shards));
+  std::sort(shards.begin(), shards.end(),
+            [](const BakedSlice& a, const BakedSlice& b) { return a.index < b.index; });
+  for (size_t i = 1; i < shards.size(); ++i) shards[i].cache_seconds = 0;
+  reporter.stage("merge: " + std::to_string(shards.size()) + " shards of " +
+                 std::to_string(plan.probes()) + " probes");
+  Placed placed;
+  PB_RETURN_IF_ERROR(placedFromPlan(settings, plan, reporter, result, &placed));
+  markStage(result, "import");
+  return mergeStage(settings, placed, std::move(plan.cells), std::move(shards),
+                                nullptr, start, reporter, out, result);
 }
 
 }  // namespace
@@ -119,7 +143,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     markStage(result, "bake and depth maps (checkpointed slices)");
   } else {
     PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
-    PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan));
+    PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan, false));
     BakedSlice all;
     all.end = placed.probes.size();
     PB_RETURN_IF_ERROR(cacheStage(settings, placed.scene, *placed.tracer, placed.probes.positions,
@@ -155,19 +179,13 @@ Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* 
 
 Status bakeShard(const PipelineSettings& settings, const BakePlan& plan, uint32_t index,
                  uint32_t count, Reporter& reporter, BakedSlice* slice) {
-  *slice = BakedSlice{};
   const ThreadLimit limit(settings.threads);
   Scene scene;
   PB_RETURN_IF_ERROR(importScene(settings, reporter, &scene));
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
   const ProbeSet probes = keptProbes(plan.placed);
-  slice->plan_id = plan.plan_id;
-  slice->settings_id = plan.settings_id;
-  slice->index = index;
-  slice->count = count;
-  slice->begin = shardBegin(probes.size(), index, count);
-  slice->end = shardBegin(probes.size(), index + 1, count);
+  *slice = sliceOf(plan, probes.size(), index, count);
   const uint64_t needed = shardBytes(settings, plan, size_t(slice->end - slice->begin),
                                      scene.triangles.size());
   PB_RETURN_IF_ERROR(checkMemory("shard " + std::to_string(index) + " of " + std::to_string(count) +
@@ -184,30 +202,12 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
   *result = PipelineResult{};
   const auto start = Clock::now();
   PB_RETURN_IF_ERROR(validateSettings(settings));
-  if (streamsShards(settings))
-    return streamShards(settings, plan_path, std::move(plan), shard_paths, start, reporter, result);
-  // The whole-set stages hold every probe's bake and map: the one-machine bake's peak (its
-  // probes' share; the scene's is not known before the import).
-  const Status fits = checkMemory("a merge of " + std::to_string(plan.probes()) +
-                                      " probes that runs probe priority, target rounds or denoising",
-                                  estimatedBakeBytes(settings, plan.probes(), 0), availableMemoryBytes(),
-                                  "a merge streams its shards only without them");
-  if (!fits.isOk()) return {fits.code(), plan_path + ": " + fits.message()};
-  std::vector<BakedSlice> shards(shard_paths.size());
-  for (size_t k = 0; k < shard_paths.size(); ++k) PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k]));
-  PB_RETURN_IF_ERROR(checkShards(plan_path, plan, shard_paths, shards));
-  std::sort(shards.begin(), shards.end(),
-            [](const BakedSlice& a, const BakedSlice& b) { return a.index < b.index; });
-  for (size_t i = 1; i < shards.size(); ++i) shards[i].cache_seconds = 0;
-  reporter.stage("merge: " + std::to_string(shards.size()) + " shards of " +
-                 std::to_string(plan.probes()) + " probes");
   const ThreadLimit limit(settings.threads);
-  Placed placed;
-  PB_RETURN_IF_ERROR(placedFromPlan(settings, plan, reporter, result, &placed));
   BakeOutputs out;
-  markStage(result, "import");
-  PB_RETURN_IF_ERROR(mergeStage(settings, placed, std::move(plan.cells), std::move(shards),
-                                nullptr, start, reporter, &out, result));
+  if (streamsShards(settings))
+    PB_RETURN_IF_ERROR(streamShards(settings, plan_path, std::move(plan), shard_paths, start, reporter, &out, result));
+  else
+    PB_RETURN_IF_ERROR(mergeWholeSet(settings, plan_path, std::move(plan), shard_paths, start, reporter, &out, result));
   return writeOutputs(settings, std::move(out), reporter, result);
 }
 

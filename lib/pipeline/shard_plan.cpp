@@ -63,4 +63,15 @@ bool streamsShards(const PipelineSettings& s) {
   return !s.prioritized() && !(s.end_to_end_target > 0) && s.denoise != DenoiseMode::kOn;
 }
 
+BakedSlice sliceOf(const BakePlan& plan, size_t probes, uint32_t index, uint32_t count) {
+  BakedSlice slice;
+  slice.plan_id = plan.plan_id;
+  slice.settings_id = plan.settings_id;
+  slice.index = index;
+  slice.count = count;
+  slice.begin = shardBegin(probes, index, count);
+  slice.end = shardBegin(probes, index + 1, count);
+  return slice;
+}
+
 }  // namespace probebake

@@ -24,6 +24,10 @@ std::string shardPath(const std::string& dir, uint32_t index);
 // How many slices a checkpointed bake writes: about 2048 probes each, at most 256.
 uint32_t checkpointShards(size_t probes);
 
+// Slice `index` of `count` of a plan of `probes` probes, before its bake: its identity and
+// its probes [begin, end).
+BakedSlice sliceOf(const BakePlan& plan, size_t probes, uint32_t index, uint32_t count);
+
 // Each refusal (kBadInput) names the shard file: other settings, another plan, another split,
 // twice the same shard; or the plan when a shard is missing.
 Status checkShards(const std::string& plan_path, const BakePlan& plan,

@@ -27,6 +27,7 @@
 #include "pipeline/validate_settings.h"
 #include "placement/evaluation.h"
 #include "placement/priority.h"
+#include "placement/probe_file_builder.h"
 #include "placement/probe_set.h"
 
 namespace probebake {
@@ -210,11 +211,7 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   TargetSettings t;
   t.target = settings.end_to_end_target;
   t.rounds = settings.end_to_end_rounds;
-  t.visibility_resolution = settings.visibility_resolution;
-  t.sh_order = settings.sh_order;
-  t.sh_order_error = settings.sh_order_error;
-  t.punctual_lobes = settings.storesLobes();
-  t.shadow_map_resolution = settings.shadow_map_resolution;
+  t.layout = probeFileLayout(settings);
   t.moment_cache = &moment_cache;
   const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, settings.fixedSet());
   t.authored = &authored;
@@ -279,30 +276,20 @@ Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, R
   return Status::ok();
 }
 
-void assignShOrders(const PipelineSettings& settings, const ProbeSet& probes, Reporter& reporter,
-                    ProbeFile* file, PipelineResult* result) {
-  shOrdersOf(probes.baked, evaluationNormals(), settings.sh_order, settings.sh_order_error,
-             settings.storesLobes(), &file->sh_order, &file->sh_high);
-  reportShOrders(*file, reporter, result);
-}
-
-// Depth moments, the held-out evaluation with them, the ringing window, provenance.
+// The probe file of the final set (its SH orders, lobes, depth maps), then finishFileTail.
 Status finishFile(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
-                  const ProbeSet& probes, const HeldOut& held_out, DepthMomentCache& moment_cache,
-                  Reporter& reporter, ProbeFile* file, PipelineResult* result) {
-  file->sh_half = settings.sh_half;
-  assignShOrders(settings, probes, reporter, file, result);
-  if (settings.storesLobes()) {
-    punctualLobesOf(scene.lights, probes.baked, file);
-    shadowMapsOf(scene, tracer, settings.shadow_map_resolution, file);
-  }
+                  const ProbeSet& probes, Cells cells, const HeldOut& held_out,
+                  DepthMomentCache& moment_cache, Reporter& reporter, ProbeFile* file,
+                  PipelineResult* result) {
+  ProbeFileBuilder builder(probeFileLayout(settings), probes.positions, std::move(cells), scene.lights);
+  builder.addProbes(0, probes.baked, &probes.records, &result->placed);
   if (settings.visibility_resolution > 0) {
-    file->visibility = moment_cache.of(probes.positions);
+    builder.setMaps(moment_cache.of(probes.positions));
     moment_cache.clear();  // the file holds every map now
-    if (settings.visibility_encoding == VisibilityEncoding::kCompact)
-      file->visibility = compactVisibility(std::move(file->visibility), file->positions, file->cells);
-    reportVisibility(settings, *file, reporter);
   }
+  *file = builder.finish(scene, tracer);
+  reportShOrders(*file, reporter, result);
+  if (settings.visibility_resolution > 0) reportVisibility(settings, *file, reporter);
   return finishFileTail(settings, scene, tracer, held_out, reporter, file, result);
 }
 
@@ -316,6 +303,19 @@ void startFromPlan(const BakePlan& plan, ProbeSet* probes, PipelineResult* resul
 }
 
 }  // namespace
+
+ProbeFileLayout probeFileLayout(const PipelineSettings& settings) {
+  ProbeFileLayout l;
+  l.sh_order = settings.sh_order;
+  l.sh_order_error = settings.sh_order_error;
+  l.order_normals = &evaluationNormals();
+  l.lobes = settings.storesLobes();
+  l.shadow_map_resolution = settings.shadow_map_resolution;
+  l.sh_half = settings.sh_half;
+  l.visibility_resolution = settings.visibility_resolution;
+  l.visibility_encoding = settings.visibility_encoding;
+  return l;
+}
 
 Status readInputs(const PipelineSettings& settings, Inputs* in) {
   if (!settings.positions_path.empty())
@@ -630,9 +630,8 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
   PB_RETURN_IF_ERROR(denoiseStage(settings, tracer, reporter, &probes, cells, &denoised, result));
   result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
 
-  out->file = probeFileFrom(probes, result->placed, std::move(cells));
-  PB_RETURN_IF_ERROR(
-      finishFile(settings, scene, tracer, probes, held_out, moments, reporter, &out->file, result));
+  PB_RETURN_IF_ERROR(finishFile(settings, scene, tracer, probes, std::move(cells), held_out, moments,
+                                reporter, &out->file, result));
   markStage(result, "probe file");
   closeBake(settings, p, start, reporter, out, result);
   return Status::ok();

@@ -17,6 +17,7 @@
 #include "output/outputs.h"
 #include "pipeline/plan_file.h"
 #include "placement/evaluation.h"
+#include "placement/probe_file_builder.h"
 #include "placement/probe_set.h"
 #include "settings/pipeline_result.h"
 #include "settings/pipeline_settings.h"
@@ -43,6 +44,9 @@ struct Placed {
   std::unique_ptr<RayTracer> tracer;
   ProbeSet probes;
 };
+
+// What the file stores per probe, from the settings.
+ProbeFileLayout probeFileLayout(const PipelineSettings& settings);
 
 Status readInputs(const PipelineSettings& settings, Inputs* in);
 

@@ -52,9 +52,9 @@ Status checkOutput(const std::string& path, const std::string& debug_dir) {
   return Status::ok();
 }
 
-}  // namespace
 
-Status validateSettings(const PipelineSettings& s) {
+// Settings that contradict each other, or numbers that are not finite.
+Status checkConflicts(const PipelineSettings& s) {
   if (s.scene_path.empty()) return {ErrorCode::kUsage, "no scene given"};
   const std::pair<const char*, float> numbers[] = {
       {"spacing", s.placement.grid.spacing},    {"target error", s.bake.target_error},
@@ -96,6 +96,13 @@ Status validateSettings(const PipelineSettings& s) {
     return {ErrorCode::kUsage, "probe feedback passes read every probe at once: a checkpointed "
                                "bake, which bakes slices, cannot use them"};
 
+  return Status::ok();
+}
+
+}  // namespace
+
+Status validateSettings(const PipelineSettings& s) {
+  PB_RETURN_IF_ERROR(checkConflicts(s));
   PB_RETURN_IF_ERROR(checkInput("scene", s.scene_path));
   PB_RETURN_IF_ERROR(checkInput("positions file", s.positions_path));
   PB_RETURN_IF_ERROR(checkInput("environment map", s.env_path));

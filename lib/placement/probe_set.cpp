@@ -68,26 +68,4 @@ void recordPriority(const std::vector<int64_t>& pruned, Placement* placed, Probe
   }
 }
 
-void appendToFile(const std::vector<int64_t>& records, size_t first,
-                  const std::vector<ProbeBake>& baked, const Placement& placed, ProbeFile* file) {
-  for (size_t k = 0; k < baked.size(); ++k) {
-    file->radiance_sh.push_back(baked[k].radiance_sh);
-    file->stats.push_back(baked[k].stats);
-    const PlacedProbe& record = placed.probes[size_t(records[first + k])];
-    if (record.status == ProbeStatus::kRelocated) {
-      const glm::vec3 offset = record.position - record.candidate;
-      file->stats.back().flags |= kProbeRelocated;
-      file->stats.back().offset = {offset.x, offset.y, offset.z};
-    }
-  }
-}
-
-ProbeFile probeFileFrom(const ProbeSet& probes, const Placement& placed, Cells cells) {
-  ProbeFile file;
-  for (const glm::vec3& p : probes.positions) file.positions.push_back({p.x, p.y, p.z});
-  appendToFile(probes.records, 0, probes.baked, placed, &file);
-  file.cells = std::move(cells);
-  return file;
-}
-
 }  // namespace probebake

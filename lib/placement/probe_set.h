@@ -38,13 +38,4 @@ std::vector<uint8_t> authoredProbes(const ProbeSet& probes, const Placement& pla
 // a record of its own (source refined).
 void recordPriority(const std::vector<int64_t>& pruned, Placement* placed, ProbeSet* probes);
 
-// Positions, radiance SH and per-probe stats (with the relocation flag and offset from each
-// probe's record) and the given cells, as a probe file; visibility, window and metadata are
-// the caller's.
-ProbeFile probeFileFrom(const ProbeSet& probes, const Placement& placed, Cells cells);
-// The SH and stats of probes [first, first + baked.size()) of the set whose `records` these
-// are (a slice of it, baked), appended to `file` (whose positions are the caller's).
-void appendToFile(const std::vector<int64_t>& records, size_t first,
-                  const std::vector<ProbeBake>& baked, const Placement& placed, ProbeFile* file);
-
 }  // namespace probebake
