@@ -62,6 +62,7 @@ add_library(probebake_lib STATIC
   output/scene_view.cpp
   # settings/: what a bake is asked (the quality presets resolved) and what it did
   settings/pipeline_settings.cpp
+  settings/quality.cpp
   # pipeline/: the settings' checks, the stages, and the drivers that run them in order
   pipeline/validate_settings.cpp
   pipeline/stages.cpp

@@ -32,12 +32,13 @@ add_executable(probebake_tests
   placement_test.cpp
   priority_test.cpp
   probe_denoise_test.cpp
+  settings_test.cpp
   tetrahedralize_test.cpp
   validity_test.cpp
   visibility_test.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(probebake_tests PRIVATE probebake::lib GTest::gtest GTest::gtest_main
+target_link_libraries(probebake_tests PRIVATE probebake::lib probebake_cli GTest::gtest GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(probebake_tests PRIVATE
   PROBEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

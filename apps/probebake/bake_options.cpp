@@ -4,37 +4,30 @@
 #include <cmath>
 
 #include "cli_util.h"
+#include "option_groups.h"
 
 namespace probebake {
 
 void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   PipelineSettings& s = cl->settings;
-  std::string& placement = cl->placement;
-  std::string& view = cl->view;
-  std::string& estimator = cl->estimator;
-  std::string& sky = cl->sky;
-  size_t& max_probes = cl->max_probes;
-  bool& no_validity = cl->no_validity;
-  bool& quiet = cl->quiet;
+  PresetOverrides& given = cl->given;
   app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
   app.add_option("-o,--output", s.output_path, "probe file to write")->required();
   app.add_option("--spacing", s.placement.grid.spacing,
                  "light-grid spacing in scene units (default: longest extent / --grid-divisions); the finest "
                  "spacing with --adaptive-levels; volumes without their own spacing use it")
       ->check(CLI::PositiveNumber);
-  app.add_option("--placement", placement,
-                 "where probes go: grid (over the scene bounds), markers (authored probe nodes), "
-                 "volumes (authored volume grids + markers), positions (--positions); auto = "
-                 "positions if given, else the scene's volumes and markers if it has any, else grid")
-      ->default_val(placement)
-      ->check(CLI::IsMember(namesOf(kPlacementModes)));
-  cl->adaptive = app.add_option("--adaptive-levels", s.placement.adaptive_levels,
+  addEnumOption(app, "--placement", &s.placement.mode, kPlacementModes,
+                "where probes go: grid (over the scene bounds), markers (authored probe nodes), "
+                "volumes (authored volume grids + markers), positions (--positions); auto = "
+                "positions if given, else the scene's volumes and markers if it has any, else grid");
+  app.add_option("--adaptive-levels", given.adaptive_levels,
                                 "grid placement: L octree levels, probes at --spacing near surfaces "
                                 "and up to 2^L x coarser in empty space (0 = uniform grid; default: "
                                 "the quality preset's, on the scene grid only; given, also inside "
                                 "authored volumes)")
                      ->check(CLI::Range(0u, 8u));
-  cl->features = app.add_option("--feature-levels", s.placement.feature_levels,
+  app.add_option("--feature-levels", given.feature_levels,
                                 "grid placement with --adaptive-levels: F more octree levels where "
                                 "surfaces meet (edges, corners, objects on a floor) and beside "
                                 "lights (emissive surfaces), down to --spacing / 2^F there "
@@ -42,20 +35,19 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                      ->check(CLI::Range(0u, 4u));
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
-  cl->samples = app.add_option("--samples", s.bake.samples,
+  app.add_option("--samples", given.samples,
                                  "fixed paths per probe (turns off --noise-target, and the preset's --target-error)")
                       ->check(CLI::Range(1u, 1u << 24));
-  app.add_option("--quality", cl->quality,
-                 "preset trading bake time for end-to-end error (README \"Quality presets\"): "
-                 "draft, default, final; sets --grid-divisions, --adaptive-levels, --target-error, --noise-target, "
-                 "--min-samples, --max-samples and --visibility-resolution unless they are given")
-      ->default_val(cl->quality)
-      ->check(CLI::IsMember(namesOf(kQualities)));
-  cl->divisions = app.add_option("--grid-divisions", s.placement.grid.divisions,
+  addEnumOption(app, "--quality", &cl->quality, kQualities,
+                "preset trading bake time for end-to-end error (docs/accuracy.md): draft, default, "
+                "final; sets --grid-divisions, --adaptive-levels, --feature-levels, --target-error, "
+                "--noise-target, --min-samples, --max-samples and --visibility-resolution unless "
+                "they are given");
+  app.add_option("--grid-divisions", given.divisions,
                                  "grid cells along the scene's longest axis when --spacing is "
                                  "not given (default: the quality preset's)")
                       ->check(CLI::Range(1u, 4096u));
-  cl->end_to_end = app.add_option("--target-error", s.end_to_end_target,
+  app.add_option("--target-error", given.end_to_end_target,
                                   "end-to-end target: the p95 over held-out points of each "
                                   "point's max |E - E_exact| / peak; rounds of measurement add "
                                   "probes where it is missed (default: the preset's; 0 = off; "
@@ -63,16 +55,16 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                        ->check(CLI::Range(0.0, 1.0));
   app.add_option("--target-rounds", s.end_to_end_rounds, "end-to-end target: measurement rounds at most")
       ->default_val(s.end_to_end_rounds)->check(CLI::Range(1u, 16u));
-  cl->target_error = app.add_option("--noise-target", s.bake.target_error,
+  app.add_option("--noise-target", given.noise_target,
                                     "stop each probe when its relative irradiance standard error "
                                     "is this low (default: the quality preset's; probes read where they sit, at "
                                     "markers and --positions, get a twentieth of the end-to-end target: 0.5% at "
                                     "the default)")
                          ->check(CLI::Range(0.0f, 1.0f));
-  cl->min_samples = app.add_option("--min-samples", s.bake.min_samples,
+  app.add_option("--min-samples", given.min_samples,
                                    "paths per probe before the first check (default: the preset's)")
                         ->check(CLI::Range(2u, 1u << 24));
-  cl->max_samples = app.add_option("--max-samples", s.bake.max_samples,
+  app.add_option("--max-samples", given.max_samples,
                                    "paths per probe at most (default: the preset's)")
                         ->check(CLI::Range(2u, 1u << 24));
   app.add_option("--seed", s.bake.seed, "random seed")->default_val(s.bake.seed);
@@ -80,19 +72,8 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                                                       "most paths earlier)")
       ->default_val(s.bake.max_bounces)
       ->check(CLI::Range(1u, 1024u));
-  app.add_option("--threads", s.threads, "worker threads (0: all cores); never changes output")
-      ->default_val(0)
-      ->check(CLI::Range(0, 4096));
-  app.add_option("--sky", sky, "constant sky radiance r,g,b in cd/m^2")->default_val(sky);
-  app.add_option("--scene,--scene-index", s.import.scene_index,
-                 "glTF scene N to bake (default: the file's default scene)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--strict", s.import.strict,
-               "a texture that cannot be decoded is an error (default: a warning, and the "
-               "material's factor alone)");
-  app.add_flag("--allow-unsupported-required", s.import.allow_unsupported_required,
-               "bake scenes whose extensionsRequired names an extension probebake cannot read "
-               "(it is ignored, with a warning)");
+  addRunOptions(app, &cl->run);
+  addSceneOptions(app, &s, &cl->scene);
   app.add_option("--prune-error", s.priority.prune_error,
                  "probe priority: after the bake, drop probes whose neighbours predict them within "
                  "this relative irradiance error (leave-one-out); 0 = off")
@@ -103,8 +84,8 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "interpolation by more than this; 0 = off")
       ->default_val(0)
       ->check(CLI::Range(0.0f, 10.0f));
-  app.add_option("--max-probes", max_probes, "at most this many probes (placement and refinement)")
-      ->default_val(max_probes)
+  app.add_option("--max-probes", cl->max_probes, "at most this many probes (placement and refinement)")
+      ->default_val(cl->max_probes)
       ->check(CLI::Range(size_t(1), size_t(50000000)));
   app.add_option("--evaluate", s.evaluate_points,
                  "bake N held-out checkpoints and report the interpolation error there")
@@ -112,35 +93,29 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
       ->check(CLI::Range(size_t(0), size_t(100000)));
   app.add_option("--debug-dir", s.debug_dir,
                  "write EXR debug images here: sphere_atlas, view, slice_x/y/z, and placement.json");
-  app.add_flag("--no-validity", no_validity,
+  app.add_flag("--no-validity", cl->no_validity,
                "keep grid and volume probes that lie inside geometry (default: relocate or drop them)");
-  app.add_option("--view", view,
-                 "with --debug-dir: view.exr from the scene's first glTF camera (camera, the "
-                 "default; automatic when it has none) or always from the automatic one (auto)")
-      ->default_val(view)
-      ->check(CLI::IsMember(namesOf(kViewFroms)));
+  addEnumOption(app, "--view", &s.view, kViewFroms,
+                "with --debug-dir: view.exr from the scene's first glTF camera (camera, the "
+                "default; automatic when it has none) or always from the automatic one (auto)");
   app.add_flag("--png", s.png, "also tone-mapped PNG previews beside the debug EXRs");
   app.add_option("--debug-probe", s.debug_probes,
                  "with --debug-dir: irradiance map probe_<id>.exr of these probes");
   app.add_option("--reference", s.reference_path,
                  "with --debug-dir: error_atlas.exr against this probe file (same positions)");
-  app.add_option("--estimator", estimator,
-                 "plain (random directions, no light sampling), ld (low-discrepancy directions), "
-                 "nee (+ light sampling), mis (+ multiple importance sampling)")
-      ->default_val(estimator)
-      ->check(CLI::IsMember(namesOf(kEstimators)));
+  addEnumOption(app, "--estimator", &s.bake.estimator, kEstimators,
+                "plain (random directions, no light sampling), ld (low-discrepancy directions), "
+                "nee (+ light sampling), mis (+ multiple importance sampling)");
   app.add_option("--feedback-passes", s.feedback_passes,
                  "indirect light from the previous pass's probes (DDGI-style), K passes; 0 = "
                  "full path tracing")
       ->default_val(0)
       ->check(CLI::Range(0u, 64u));
-  app.add_option("--radiance-cache", cl->radiance_cache,
+  addEnumOption(app, "--radiance-cache", &s.radiance_cache, kRadianceCacheModes,
                  "a cache of surface irradiance shared by every probe's paths (README \"Radiance "
                  "cache\"): auto (bounce when it costs no more rays than the probes' paths), off "
                  "(full paths), bounce (paths end one bounce after the probe's first hit), hit (at the "
-                 "first hit: fastest, the cache's blur unfiltered)")
-      ->default_val(cl->radiance_cache)
-      ->check(CLI::IsMember(namesOf(kRadianceCacheModes)));
+                 "first hit: fastest, the cache's blur unfiltered)");
   app.add_option("--cache-resolution", s.cache.resolution,
                  "radiance cache cells along the scene's longest extent")
       ->default_val(s.cache.resolution)
@@ -150,55 +125,38 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "recorded in the file); 0 = off")
       ->default_val(0)
       ->check(CLI::Range(0.0f, 1e30f));
-  app.add_option("--env", s.env_path,
-                             "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, "
-                             "image centre towards -Z), importance-sampled");
-  app.add_option("--env-intensity", s.env_intensity, "scale of the environment map")
-      ->default_val(1.0f)
-      ->check(CLI::Range(0.0f, 1e30f));
-  app.add_option("--env-rotation", s.env_rotation, "rotation of the map about +Y, degrees")
-      ->default_val(0.0f)
-      ->check(CLI::Range(-36000.0f, 36000.0f));
-  cl->visibility = app.add_option("--visibility-resolution", s.visibility_resolution,
+  app.add_option("--visibility-resolution", given.visibility_resolution,
                                   "per-probe depth-moment map (R x R texels) that lets the run "
                                   "time ignore probes behind walls; 0 = none (default: the "
                                   "preset's)")
                        ->check(CLI::Range(0u, 64u));
-  app.add_option("--visibility-encoding", cl->visibility_encoding,
+  addEnumOption(app, "--visibility-encoding", &s.visibility_encoding, kVisibilityEncodings,
                  "how the file stores the depth maps: compact (float16, only the probes whose "
                  "cells something occludes; file 1.2, chunk VIS1) or full (float32, every probe; "
-                 "chunk VIS0, for readers of file 1.1)")
-      ->default_val(cl->visibility_encoding)
-      ->check(CLI::IsMember(namesOf(kVisibilityEncodings)));
-  app.add_option("--punctual", cl->punctual,
+                 "chunk VIS0, for readers of file 1.1)");
+  addEnumOption(app, "--punctual", &s.punctual, kPunctualStorages,
                  "point, spot and sun lights seen from a probe: exact (also stored beside the SH, "
                  "chunk PNC0, so a reader of it adds what the bands miss of them: file 1.2) or sh "
-                 "(only in the SH); --dering implies sh")
-      ->default_val(cl->punctual)
-      ->check(CLI::IsMember(namesOf(kPunctualStorages)));
+                 "(only in the SH); --dering implies sh");
   app.add_option("--shadow-map-resolution", s.shadow_map_resolution,
                  "texels along the longer side of each sun's shadow map, stored with the exact "
                  "punctual lights (chunk PSM0, file 1.3) so a reader takes the sun's shadow at the "
                  "point from it; 0: none (interpolated between probes)")
       ->default_val(s.shadow_map_resolution)
       ->check(CLI::Range(0u, 16384u));
-  app.add_option("--denoise", cl->denoise,
+  addEnumOption(app, "--denoise", &s.denoise, kDenoiseModes,
                  "shrink each probe's Monte Carlo SH towards what its cell neighbours predict "
                  "for it, where they agree within the noise (README \"Denoising between probes\"): "
                  "auto (when the end-to-end target's last round measures it closer to the truth), "
-                 "on, off")
-      ->default_val(cl->denoise)
-      ->check(CLI::IsMember(namesOf(kDenoiseModes)));
+                 "on, off");
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
   app.add_flag("--sh-half", s.sh_half, "store SH as float16 (half the size, ~3 digits)");
-  app.add_option("--sh-order", cl->sh_order,
+  addEnumOption(app, "--sh-order", &s.sh_order, kShOrderModes,
                  "per-probe SH order: auto (bands 4 and 6 only where L2 misses the probe's exact "
                  "irradiance by more than --sh-order-error; probes that need only bands 0 or 0-1 "
-                 "marked 0 or 1), or 2, 4, 6 for every probe")
-      ->default_val(cl->sh_order)
-      ->check(CLI::IsMember(namesOf(kShOrderModes)));
+                 "marked 0 or 1), or 2, 4, 6 for every probe");
   app.add_option("--sh-order-error", s.sh_order_error,
                  "auto SH order: the representation error (of the probe's peak irradiance) that "
                  "L2 may leave before band 4 is stored")
@@ -209,8 +167,6 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "bake started again takes them up (README \"Sharded bakes\")");
   app.add_option("--report", s.report_path,
                  "write a JSON report: scene counts, warnings, per-probe samples and error");
-  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
-  app.add_flag("-v,--verbose", cl->verbose, "stage lines carry the seconds since the start");
   app.add_flag("--dry-run", cl->dry_run,
                "place the probes and estimate the bake (probes, paths, rays, memory, time from "
                "a short calibration bake) as JSON on stdout; write nothing");
@@ -218,71 +174,16 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "read options from a TOML file (key = value, the long option names without "
                  "dashes; the command line wins)");
   app.allow_config_extras(CLI::config_extras_mode::error);  // a misspelt key is an error
-  app.add_option("--progress", cl->progress,
-                 "how progress goes to stderr: auto (a bar on a terminal, else lines), bar, "
-                 "lines, or json (one JSON object per line: stage, warning and progress "
-                 "events, for pipelines)")
-      ->default_val(cl->progress)
-      ->check(CLI::IsMember({"auto", "bar", "lines", "json"}));
-}
-
-Reporter::Mode reporterMode(const BakeCommandLine& cl) {
-  if (cl.quiet) return Reporter::Mode::kQuiet;
-  if (cl.progress == "json") return Reporter::Mode::kJson;
-  if (cl.progress == "bar") return Reporter::Mode::kBar;
-  if (cl.progress == "lines") return Reporter::Mode::kLines;
-  return Reporter::modeForStderr(false);
 }
 
 bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   PipelineSettings& s = cl->settings;
-  Quality quality = Quality::kDefault;
-  parseName(kQualities, cl->quality, &quality);
-  const QualityPreset preset = qualityPreset(quality);
-  if (cl->divisions->count() == 0) s.placement.grid.divisions = preset.divisions;
-  if (cl->features->count() == 0) s.placement.feature_levels = preset.feature_levels;
-  if (cl->adaptive->count() == 0) {
-    s.placement.adaptive_levels = preset.adaptive_levels;
-    s.placement.adaptive_volumes = false;  // an authored volume's grid stays as authored
-  }
-  if (cl->target_error->count() == 0) s.bake.target_error = preset.target_error;
-  if (cl->min_samples->count() == 0) s.bake.min_samples = preset.min_samples;
-  if (cl->max_samples->count() == 0) s.bake.max_samples = preset.max_samples;
-  // Probes read where they sit get the preset's tighter target, unless a noise target or a
-  // path cap was given: then every probe has the one given.
-  s.bake.authored_target_error = cl->target_error->count() == 0 ? preset.authored_noise_target : 0.0f;
-  s.bake.authored_max_samples =
-      cl->target_error->count() == 0 && cl->max_samples->count() == 0 ? preset.authored_max_samples : 0;
-  if (cl->visibility->count() == 0) s.visibility_resolution = preset.visibility_resolution;
-  // A fixed sample count, given positions or a reference to match mean the probe set is the
-  // user's: no target rounds unless asked for.
-  if (cl->end_to_end->count() == 0)
-    s.end_to_end_target = cl->samples->count() > 0 || !s.positions_path.empty() ||
-                                  !s.reference_path.empty()
-                              ? 0.0
-                              : preset.end_to_end_target;
-  if (cl->samples->count() > 0) s.bake.target_error = 0.0f;
+  applyQuality(cl->quality, cl->given, &s);
   s.placement.validity = !cl->no_validity;
   s.placement.grid.max_probes = cl->max_probes;
   s.priority.max_probes = cl->max_probes;
-  // The parser checked each name against the same tables.
-  parseName(kPlacementModes, cl->placement, &s.placement.mode);
-  parseName(kViewFroms, cl->view, &s.view);
-  parseName(kEstimators, cl->estimator, &s.bake.estimator);
-  parseName(kRadianceCacheModes, cl->radiance_cache, &s.radiance_cache);
-  parseName(kDenoiseModes, cl->denoise, &s.denoise);
-  parseName(kVisibilityEncodings, cl->visibility_encoding, &s.visibility_encoding);
-  parseName(kPunctualStorages, cl->punctual, &s.punctual);
-  parseName(kShOrderModes, cl->sh_order, &s.sh_order);
-  float rgb[3];
-  const bool ok = parseTriple(cl->sky, rgb);
-  s.import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
-  if (!ok || !(rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0) ||
-      !std::isfinite(rgb[0] + rgb[1] + rgb[2])) {
-    *error = "--sky '" + cl->sky + "': expected three finite numbers >= 0, as r,g,b";
-    return false;
-  }
-  return true;
+  s.threads = cl->run.threads;
+  return finishSceneOptions(cl->scene, &s, error);
 }
 
 }  // namespace probebake

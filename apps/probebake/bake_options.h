@@ -1,42 +1,35 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The bake's command line: every option, its help text and its range, onto PipelineSettings.
-// Checks that need more than one option live in lib/ (validateSettings), where they also
-// hold for callers other than this app.
+// The bake's command line: every option, its help text and its range, onto PipelineSettings
+// (the run and scene groups from option_groups.h). The preset's settings are bound to
+// PresetOverrides, so what was given is what is set; applyQuality resolves the rest. Checks
+// that need more than one option live in lib/ (validateSettings), where they also hold for
+// callers other than this app.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 #include <string>
 
-#include "core/progress.h"
+#include "option_groups.h"
 #include "settings/pipeline_settings.h"
 
 namespace probebake {
 
 struct BakeCommandLine {
   PipelineSettings settings;
-  std::string placement = "auto", view = "camera", estimator = "mis", sky = "0,0,0";
-  std::string radiance_cache = "auto";
-  std::string denoise = "auto";
-  std::string visibility_encoding = "compact";
-  std::string punctual = "exact";
+  Quality quality = Quality::kDefault;
+  PresetOverrides given;
+  RunOptions run;
+  SceneOptions scene;
   size_t max_probes = PlacementSettings{}.grid.max_probes;
-  bool no_validity = false, quiet = false, verbose = false, dry_run = false;
-  std::string progress = "auto";
-  std::string quality = "default", sh_order = "auto";
-  CLI::Option* samples = nullptr;
-  CLI::Option *target_error = nullptr, *min_samples = nullptr, *max_samples = nullptr,
-              *divisions = nullptr, *visibility = nullptr, *adaptive = nullptr, *features = nullptr,
-              *end_to_end = nullptr;
+  bool no_validity = false, dry_run = false;
 };
 
 void addBakeOptions(CLI::App& app, BakeCommandLine* cl);
 
-// -q, --progress: how the bake talks on stderr.
-Reporter::Mode reporterMode(const BakeCommandLine& cl);
-
-// After parsing: names to enums, the sky colour, options that set several settings. Returns
-// false with a message naming the option on a value the parser could not check.
+// After parsing: the preset with what was given, the options that set several settings, the
+// sky colour. Returns false with a message naming the option on a value the parser could not
+// check.
 bool finishBakeOptions(BakeCommandLine* cl, std::string* error);
 
 }  // namespace probebake

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "cli_util.h"
+#include "option_groups.h"
 #include "core/atomic_file.h"
 #include "core/image_io.h"
 #include "exit_codes.h"
@@ -21,8 +22,10 @@ int runEvaluateVerb(int argc, char** argv) {
                "where no probe sits.",
                "probebake evaluate"};
   EvaluateRequest r;
-  std::string json_path, csv_path, sky = "0,0,0";
-  bool all_points = false, quiet = false;
+  std::string json_path, csv_path;
+  SceneOptions scene;
+  RunOptions run;
+  bool all_points = false;
   app.add_option("probes", r.probes_path, "probes.bin to measure")->required();
   app.add_option("scene", r.scene.scene_path, "the glTF scene it was baked from")->required();
   app.add_option("--points", r.points_path,
@@ -40,17 +43,8 @@ int runEvaluateVerb(int argc, char** argv) {
           ->default_val(r.end_to_end.samples)->check(CLI::Range(1u, 1u << 24));
   app.add_option("--seed", r.end_to_end.seed, "seed of the held-out points and their bakes")
       ->default_val(r.end_to_end.seed);
-  app.add_option("--sky", sky, "constant sky radiance r,g,b, as the bake had it")->default_val(sky);
-  app.add_option("--env", r.scene.env_path, "equirectangular environment map, as the bake had it")
-      ->check(CLI::ExistingFile);
-  app.add_option("--env-intensity", r.scene.env_intensity, "scale of the environment map")
-      ->default_val(r.scene.env_intensity);
-  app.add_option("--env-rotation", r.scene.env_rotation, "rotation of the map about +Y, degrees")
-      ->default_val(r.scene.env_rotation);
-  app.add_option("--scene-index", r.scene.import.scene_index, "glTF scene to load")
-      ->default_val(r.scene.import.scene_index);
-  app.add_option("--threads", r.scene.threads, "worker threads (0: all cores); never changes output")
-      ->default_val(0)->check(CLI::NonNegativeNumber);
+  addSceneOptions(app, &r.scene, &scene);
+  addRunOptions(app, &run);
   app.add_option("--json", json_path, "write the evaluation as JSON to this file ('-': stdout)");
   app.add_option("--csv", csv_path, "write one row per point to this CSV file ('-': stdout)");
   std::string slice_path;
@@ -61,20 +55,18 @@ int runEvaluateVerb(int argc, char** argv) {
   app.add_option("--slice-columns", r.slice_columns, "slice width in points")
       ->default_val(64)->check(CLI::Range(2, 1024));
   app.add_flag("--all-points", all_points, "list every point in the JSON, not just the worst");
-  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   if (const auto stop = parseCommandLine(app, argc, argv, "evaluate")) return *stop;
   if (r.at_probes && samples->count() == 0) r.end_to_end.samples = 131072;
-  float rgb[3];
-  if (!parseTriple(sky, rgb) || !(rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0))
-    return usageError("evaluate", "--sky '" + sky + "': expected three finite numbers >= 0");
-  r.scene.import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
+  std::string error;
+  if (!finishSceneOptions(scene, &r.scene, &error)) return usageError("evaluate", error);
+  r.scene.threads = run.threads;
   if (!json_path.empty() && json_path == csv_path)
     return usageError("evaluate", "--json and --csv name the same file");
   if (slice_path.empty()) r.slice_columns = 0;
   if (slice_path == kStdout) return usageError("evaluate", "--slice -: the slice is an EXR file, not stdout");
   if (!std::isnan(r.slice_y) && !std::isfinite(r.slice_y))
     return usageError("evaluate", "--slice-y: expected a finite height");
-  Reporter reporter(Reporter::modeForStderr(quiet));
+  Reporter reporter(reporterMode(run), run.verbose);
   EndToEndResult result;
   Image slice;
   Status s = runEvaluation(r, reporter, &result, &slice);
@@ -89,7 +81,7 @@ int runEvaluateVerb(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", s.message().c_str());
     return exitCodeFor(s.code());
   }
-  if (!quiet && json_path != "-" && csv_path != "-") {
+  if (!run.quiet && json_path != "-" && csv_path != "-") {
     std::printf("%s: %zu points (%zu outside the hull): end-to-end RMS %.2f%%, max %.2f%% of the "
                 "point's peak; per point p95 of the max %.2f%%\n",
                 r.probes_path.c_str(), result.points.size(), result.outside_hull, 100 * result.rms,

@@ -101,7 +101,7 @@ int run(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   cl.settings.bake.cancel = &g_interrupted;
-  Reporter reporter(reporterMode(cl), cl.verbose);
+  Reporter reporter(reporterMode(cl.run), cl.run.verbose);
   if (cl.dry_run) return printDryRun(cl.settings, reporter);
   PipelineResult result;
   const Status status = runPipeline(cl.settings, reporter, &result);  // validates first

@@ -94,18 +94,6 @@ bool parseShard(const std::string& text, uint32_t* index, uint32_t* count) {
   return true;
 }
 
-struct RunOptions {
-  int threads = 0;
-  bool quiet = false, verbose = false;
-};
-
-void addRunOptions(CLI::App& app, RunOptions* r) {
-  app.add_option("--threads", r->threads, "worker threads (0: all cores); never changes output")
-      ->default_val(0)->check(CLI::Range(0, 4096));
-  app.add_flag("-q,--quiet", r->quiet, "print nothing but errors");
-  app.add_flag("-v,--verbose", r->verbose, "stage lines carry the seconds since the start");
-}
-
 Status loadPlan(const std::string& path, BakePlan* plan, PipelineSettings* settings) {
   PB_RETURN_IF_ERROR(readPlan(path, plan));
   PB_RETURN_IF_ERROR(settingsFromPlan(path, *plan, settings));
@@ -151,7 +139,7 @@ int runPlanVerb(int argc, char** argv) {
   s.plan_args = planArgs(argc, argv);
   if (!app.get_option("--config")->empty())
     s.plan_inputs.push_back(app.get_option("--config")->as<std::string>());
-  Reporter reporter(reporterMode(cl), cl.verbose);
+  Reporter reporter(reporterMode(cl.run), cl.run.verbose);
   BakePlan plan;
   PipelineResult result;
   Status st = planBake(s, reporter, &plan, &result);
@@ -180,7 +168,7 @@ int runBakeShardVerb(int argc, char** argv) {
   Status st = loadPlan(plan_path, &plan, &s);
   if (!st.isOk()) return fail(st);
   s.threads = run.threads;
-  Reporter reporter(Reporter::modeForStderr(run.quiet), run.verbose);
+  Reporter reporter(reporterMode(run), run.verbose);
   BakedSlice slice;
   st = bakeShard(s, plan, index, count, reporter, &slice);
   if (st.code() == ErrorCode::kNoMemory) st = {st.code(), plan_path + ": " + st.message()};
@@ -217,7 +205,7 @@ int runMergeVerb(int argc, char** argv) {
   s.report_path = outputs.report_path;
   s.png = png;
   s.threads = run.threads;
-  Reporter reporter(Reporter::modeForStderr(run.quiet), run.verbose);
+  Reporter reporter(reporterMode(run), run.verbose);
   PipelineResult result;
   st = mergeShards(s, plan_path, std::move(plan), shards, reporter, &result);
   if (!st.isOk()) return fail(st);

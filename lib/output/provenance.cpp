@@ -77,17 +77,18 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
   const PrioritySettings& pr = settings.priority;
   const bool validity = settings.placement.validity && placed.mode != PlacementMode::kPositions;
   std::ostringstream t;
-  t << "placement=" << placementModeName(placed.mode) << "\n"
+  t << "quality=" << nameOf(kQualities, settings.quality) << "\n"
+    << "placement=" << placementModeName(placed.mode) << "\n"
     << "spacing=" << formatFloat(placed.spacing) << "\n"
     << "samples=" << (b.target_error > 0 ? 0 : b.samples) << "\n"
-    << "target_error=" << formatFloat(b.target_error) << "\n"
+    << "noise_target=" << formatFloat(b.target_error) << "\n"
     << "min_samples=" << b.min_samples << "\n"
     << "max_samples=" << b.max_samples << "\n"
     << "authored_noise_target=" << formatFloat(b.target_error > 0 ? b.authored_target_error : 0) << "\n"
     << "authored_max_samples="
     << (b.target_error > 0 && b.authored_target_error > 0 ? b.authoredCap() : 0)
     << "\n"
-    << "end_to_end_target=" << formatFloat(float(settings.end_to_end_target)) << "\n"
+    << "end_to_end_target=" << formatFloat(float(settings.endToEndTarget())) << "\n"
     << "sh_order=" << nameOf(kShOrderModes, settings.sh_order) << "\n"
     << "sh_order_error=" << formatFloat(float(settings.sh_order_error)) << "\n"
     << "sh_half=" << (settings.sh_half ? "on" : "off") << "\n"
@@ -117,10 +118,9 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "; exact punctual at the probe\n"
     << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
     << formatFloat(scene.sky.z) << "\n";
-  if (cache_used != RadianceCacheMode::kOff)  // named only when used
-    t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n"
-      << "cache_resolution=" << settings.cache.resolution << "\n";
-  if (denoised) t << "denoise=on\n";  // named only when applied
+  t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
+  if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";
+  t << "denoise=" << (denoised ? "on" : "off") << "\n";  // as applied
   return t.str();
 }
 

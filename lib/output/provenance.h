@@ -17,7 +17,9 @@ namespace probebake {
 std::string sceneHash(const Scene& scene);
 
 // "key=value" lines of every setting that changes the output bytes, as resolved for this
-// scene (the placement auto picked, the spacing used, the sky, the radiance cache used).
+// scene: the quality preset, the placement auto picked, the spacing used, the noise and
+// end-to-end targets, the sky, the radiance cache as used (auto resolved, after its bias
+// check) and whether denoising was applied.
 std::string settingsText(const PipelineSettings& settings, const Placement& placed,
                          const Scene& scene, RadianceCacheMode cache_used, bool denoised);
 

@@ -137,7 +137,7 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
   auto rounds = nlohmann::ordered_json::array();
   for (const auto& t : r.target_rounds)
     rounds.push_back({{"probes", t.probes}, {"p95", t.p95}, {"rms", t.rms}, {"added", t.added}});
-  j["end_to_end_target"] = {{"p95_target", settings.end_to_end_target}, {"rounds", rounds}};
+  j["end_to_end_target"] = {{"p95_target", settings.endToEndTarget()}, {"rounds", rounds}};
   j["priority"] = {{"prune_error", settings.priority.prune_error},
                    {"refine_error", settings.priority.refine_error},
                    {"pruned", r.pruned},

@@ -80,7 +80,7 @@ Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out)
   BakeSettings b = probeBakeSettings(settings);
   out->paths_min = b.target_error > 0 ? b.min_samples : b.samples;
   out->paths_max = b.target_error > 0 ? b.max_samples : b.samples;
-  if (settings.end_to_end_target > 0)
+  if (settings.endToEndTarget() > 0)
     out->extra_paths = uint64_t(settings.end_to_end_rounds) * TargetSettings{}.points *
                        TargetSettings{}.samples;
   out->visibility_rays = uint64_t(probes.size()) * settings.visibility_resolution *

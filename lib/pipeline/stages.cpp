@@ -207,9 +207,9 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
 Status targetStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                    DepthMomentCache& moment_cache, const RadianceCache* built, Reporter& reporter,
                    ProbeSet* probes, Cells* cells, DenoisedSet* denoised, PipelineResult* result) {
-  if (!(settings.end_to_end_target > 0)) return Status::ok();
+  if (!(settings.endToEndTarget() > 0)) return Status::ok();
   TargetSettings t;
-  t.target = settings.end_to_end_target;
+  t.target = settings.endToEndTarget();
   t.rounds = settings.end_to_end_rounds;
   t.layout = probeFileLayout(settings);
   t.moment_cache = &moment_cache;

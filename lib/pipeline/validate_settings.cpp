@@ -61,7 +61,7 @@ Status checkConflicts(const PipelineSettings& s) {
       {"clamp", s.bake.clamp},                  {"environment intensity", s.env_intensity},
       {"environment rotation", s.env_rotation}, {"prune error", s.priority.prune_error},
       {"refine error", s.priority.refine_error},
-      {"end-to-end target", s.end_to_end_target},
+      {"end-to-end target", float(s.end_to_end_target.value_or(0))},
       {"authored noise target", s.bake.authored_target_error},
       {"SH-order error", float(s.sh_order_error)}};
   for (const auto& [what, v] : numbers)
@@ -84,10 +84,10 @@ Status checkConflicts(const PipelineSettings& s) {
   if (s.debug_dir.empty() && (!s.debug_probes.empty() || !s.reference_path.empty() || s.png))
     return {ErrorCode::kUsage, "debug probe maps, a reference atlas and PNG previews need a "
                                "debug folder"};
-  if (s.end_to_end_target > 0 && !s.reference_path.empty())
+  if (s.endToEndTarget() > 0 && !s.reference_path.empty())
     return {ErrorCode::kUsage, "an end-to-end target adds probes, so the set cannot match a "
                                "reference probe file; turn the target off"};
-  if (s.end_to_end_target > 0 && s.feedback_passes > 0)
+  if (s.endToEndTarget() > 0 && s.feedback_passes > 0)
     return {ErrorCode::kUsage, "an end-to-end target does not combine with probe feedback passes"};
   if ((s.radiance_cache == RadianceCacheMode::kBounce || s.radiance_cache == RadianceCacheMode::kHit) &&
       s.feedback_passes > 0)

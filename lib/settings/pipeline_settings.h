@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "import/gltf_import.h"
 #include "placement/placement.h"
 #include "placement/priority.h"
+#include "settings/quality.h"
 
 namespace probebake {
 
@@ -25,36 +27,18 @@ enum class ViewFrom { kSceneCamera, kAutomatic };
 inline constexpr EnumName<ViewFrom> kViewFroms[] = {{ViewFrom::kSceneCamera, "camera"},
                                                     {ViewFrom::kAutomatic, "auto"}};
 
-// Quality presets: one word for a build pipeline to trade bake time for end-to-end error
-// (README "Quality presets" gives each one's measured error and time). A preset sets the
-// grid's divisions, the per-probe noise target and sample range, the depth-map resolution and
-// the end-to-end target; an explicit setting of any of them wins.
-enum class Quality { kDraft, kDefault, kFinal };
-inline constexpr EnumName<Quality> kQualities[] = {
-    {Quality::kDraft, "draft"}, {Quality::kDefault, "default"}, {Quality::kFinal, "final"}};
-
 // Punctual lights a probe sees: also stored exactly beside the SH (chunk PNC0,
 // probebake/punctual.h), or only in the SH.
 enum class PunctualStorage { kExact, kSh };
 inline constexpr EnumName<PunctualStorage> kPunctualStorages[] = {{PunctualStorage::kExact, "exact"},
                                                                   {PunctualStorage::kSh, "sh"}};
 
-struct QualityPreset {
-  uint32_t divisions;  // grid cells along the scene's longest axis (the finest, when adaptive)
-  uint32_t adaptive_levels;  // octree levels of the scene grid (0: uniform)
-  uint32_t feature_levels;   // and more where planes meet (PlacementSettings::feature_levels)
-  float target_error;  // per-probe relative noise target
-  uint32_t min_samples, max_samples;
-  uint32_t visibility_resolution;  // depth-moment map per probe, texels per side
-  float end_to_end_target;         // p95 of the per-point max error; 0: no target rounds
-  // Probes read where they sit (authored at a point, or a fixed set: BakeSettings::authored):
-  // their noise target, the noise share of the end-to-end target, and their path cap.
-  float authored_noise_target;
-  uint32_t authored_max_samples;
-};
-QualityPreset qualityPreset(Quality q);
 
+// PipelineSettings{} is the default preset's bake; applyQuality sets another preset, with
+// what a user gave of the preset's settings. The command line only overrides.
 struct PipelineSettings {
+  PipelineSettings();
+  Quality quality = Quality::kDefault;  // the preset the settings below were resolved from
   std::string scene_path;
   std::string output_path;
   std::string debug_dir;       // empty: no debug images
@@ -80,7 +64,10 @@ struct PipelineSettings {
   double sh_order_error = 0.01;
   // End-to-end target (lib/evaluate/refine_to_target.h): after the bake, rounds of held-out
   // measurement that add probes where the p95 of the per-point max error misses it. 0: off.
-  double end_to_end_target = 0;
+  // Unset: the preset's, except 0 when the probe set is the user's (fixed path counts, given
+  // positions, a reference to match). endToEndTarget() resolves it.
+  std::optional<double> end_to_end_target;
+  double endToEndTarget() const;
   uint32_t end_to_end_rounds = 4;
   DenoiseMode denoise = DenoiseMode::kAuto;  // shrink probes towards their neighbours (lib/bake/probe_denoise.h)
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
@@ -112,12 +99,23 @@ struct PipelineSettings {
 
   bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
   // No stage after the bake adds probes: the placed set is the file's.
-  bool fixedSet() const { return !prioritized() && !(end_to_end_target > 0); }
+  bool fixedSet() const { return !prioritized() && !(endToEndTarget() > 0); }
 };
 
 // The bake settings of the probes themselves: settings.bake, plus the exact irradiance and
 // bands 4 and 6 when the SH order is not fixed at L2.
 BakeSettings probeBakeSettings(const PipelineSettings& settings);
 
+
+}  // namespace probebake
+
+namespace probebake {
+
+// Preset `q`'s values into *s, but for the ones in `given`: grid divisions, octree and feature
+// levels, noise target and sample range, the authored probes' target and cap (none when a
+// noise target or a path cap is given), depth-map resolution, end-to-end target. Fixed
+// `samples` turn the noise target off. An authored volume's grid stays as authored unless
+// the octree levels are given.
+void applyQuality(Quality q, const PresetOverrides& given, PipelineSettings* s);
 
 }  // namespace probebake

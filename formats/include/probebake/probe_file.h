@@ -19,7 +19,7 @@
 namespace probebake {
 
 constexpr uint16_t kProbeFileVersionMajor = 1;
-constexpr uint16_t kProbeFileVersionMinor = 3;  // 1.1: optional chunk SHX0 (bands 4, 6); 1.2: VIS1, SHN0, PNC0; 1.3: PNL0
+constexpr uint16_t kProbeFileVersionMinor = 4;  // 1.1: optional chunk SHX0 (bands 4, 6); 1.2: VIS1, SHN0, PNC0; 1.3: PNL0; 1.4: META names the preset, noise target, cache and denoising
 
 // Deringing window applied to the stored SH (header byte; SPEC.md).
 enum class ShWindow : uint8_t {

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "option_groups.h"
+
+#include <cmath>
+
+#include "cli_util.h"
+
+namespace probebake {
+
+void addRunOptions(CLI::App& app, RunOptions* run) {
+  app.add_option("--threads", run->threads, "worker threads (0: all cores); never changes output")
+      ->default_val(0)
+      ->check(CLI::Range(0, 4096));
+  app.add_flag("-q,--quiet", run->quiet, "print nothing but errors");
+  app.add_flag("-v,--verbose", run->verbose, "stage lines carry the seconds since the start");
+  addEnumOption(app, "--progress", &run->progress, kProgressModes,
+                "how progress goes to stderr: auto (a bar on a terminal, else lines), bar, lines, "
+                "or json (one JSON object per line: stage, warning and progress events, for "
+                "pipelines)");
+}
+
+Reporter::Mode reporterMode(const RunOptions& run) {
+  if (run.quiet) return Reporter::Mode::kQuiet;
+  switch (run.progress) {
+    case ProgressMode::kJson: return Reporter::Mode::kJson;
+    case ProgressMode::kBar: return Reporter::Mode::kBar;
+    case ProgressMode::kLines: return Reporter::Mode::kLines;
+    case ProgressMode::kAuto: break;
+  }
+  return Reporter::modeForStderr(false);
+}
+
+void addSceneOptions(CLI::App& app, PipelineSettings* s, SceneOptions* scene) {
+  app.add_option("--scene,--scene-index", s->import.scene_index,
+                 "glTF scene N to bake (default: the file's default scene)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--strict", s->import.strict,
+               "a texture that cannot be decoded is an error (default: a warning, and the "
+               "material's factor alone)");
+  app.add_flag("--allow-unsupported-required", s->import.allow_unsupported_required,
+               "bake scenes whose extensionsRequired names an extension probebake cannot read "
+               "(it is ignored, with a warning)");
+  app.add_option("--sky", scene->sky, "constant sky radiance r,g,b in cd/m^2")->default_val(scene->sky);
+  app.add_option("--env", s->env_path,
+                 "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, image centre "
+                 "towards -Z), importance-sampled");
+  app.add_option("--env-intensity", s->env_intensity, "scale of the environment map")
+      ->default_val(s->env_intensity)
+      ->check(CLI::Range(0.0f, 1e30f));
+  app.add_option("--env-rotation", s->env_rotation, "rotation of the map about +Y, degrees")
+      ->default_val(s->env_rotation)
+      ->check(CLI::Range(-36000.0f, 36000.0f));
+}
+
+bool finishSceneOptions(const SceneOptions& scene, PipelineSettings* s, std::string* error) {
+  float rgb[3];
+  const bool ok = parseTriple(scene.sky, rgb);
+  if (!ok || !(rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0) || !std::isfinite(rgb[0] + rgb[1] + rgb[2])) {
+    *error = "--sky '" + scene.sky + "': expected three finite numbers >= 0, as r,g,b";
+    return false;
+  }
+  s->import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
+  return true;
+}
+
+}  // namespace probebake
