@@ -46,7 +46,7 @@ def main():
                 return 1
             for row in csv.DictReader(open(out)):
                 if "single_sided" in row["case"]:
-                    continue  # a convention probebake does not share (README "Conventions")
+                    continue  # a convention probebake does not share (docs/scenes_and_placement.md "Conventions")
                 table.setdefault(row["case"], {}).setdefault(q, []).append(
                     (float(row["err_over_max"]), float(row["our_rel_stderr"])))
     lines = [

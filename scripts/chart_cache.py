@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: AGPL-3.0-or-later
-"""Error against bake time with and without the radiance cache, against Cycles (README "Radiance cache").
+"""Error against bake time with and without the radiance cache, against Cycles (docs/performance.md "Radiance cache").
 
   scripts/chart_cache.py [--reference DIR] [--probebake BIN] [--divisions G] [--out docs/radiance_cache]
 

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: AGPL-3.0-or-later
-"""Error against time for the bake's estimators on the bundled Cornell box (README "How it bakes, and how well").
+"""Error against time for the bake's estimators on the bundled Cornell box (docs/performance.md "How it bakes, and how well").
 
   scripts/chart_convergence.py [--probebake BIN] [--out docs/convergence]
 

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: AGPL-3.0-or-later
-"""End-to-end error against bake time (README "Quality presets"): what an engine shows, at
+"""End-to-end error against bake time (docs/accuracy.md "Quality presets"): what an engine shows, at
 held-out free-air points, against exact irradiance, for many bake settings per scene.
 
   scripts/chart_end_to_end.py [--probebake BIN] [--out docs/end_to_end] [--scenes a.gltf,...]

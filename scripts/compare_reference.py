@@ -162,7 +162,7 @@ def main():
     for r in rows:
         by.setdefault(r["case"], []).append(r)
     # Single-sided back faces: Cycles (default) shades and emits from them, probebake treats a
-    # single-sided face as emitting from its front only (README "Conventions"), so that case
+    # single-sided face as emitting from its front only (docs/scenes_and_placement.md "Conventions"), so that case
     # measures the convention, not the estimator.
     same_convention = [r for r in rows if "single_sided" not in r["case"]]
     failed = []

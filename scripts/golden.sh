@@ -5,7 +5,7 @@
 # every case (or the named ones) and compares each output with its reference:
 #   byte-identical -> "identical" (what a same-machine rerun gives: the bake is deterministic);
 #   otherwise      -> probes.bin with `probebake compare`, EXRs with OpenImageIO's idiff, at
-#                     the case's cross-machine thresholds (README "Golden tests").
+#                     the case's cross-machine thresholds (docs/runtime_and_outputs.md "Golden tests").
 # --exact fails on any byte difference; --update rewrites the references from this build.
 # Env: PROBEBAKE (default build/apps/probebake), GOLDEN_ARGS_SED (a sed script applied to the
 # arguments, for tests that check a changed input fails).

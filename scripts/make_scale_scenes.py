@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: AGPL-3.0-or-later
-"""Writes the scale scenes (README "Scale") into a folder (default build/scale/): glTF 2.0 with
+"""Writes the scale scenes (docs/scale.md "Scale") into a folder (default build/scale/): glTF 2.0 with
 an external .bin, deterministic, generated rather than committed (the dense one is ~190 MB).
 
   rooms.gltf   an N x N grid of 4 x 3 x 4 m rooms (default 8 x 8, 32 x 32 m): 10 cm walls

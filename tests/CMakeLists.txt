@@ -48,6 +48,13 @@ gtest_discover_tests(probebake_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 
+# The option reference is written from --help (scripts/make_cli_reference.py) and is current;
+# the README is a manual (tests/readme_test.sh).
+add_test(NAME cli_reference_current
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/make_cli_reference.py $<TARGET_FILE:probebake> --check)
+add_test(NAME readme_manual
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
 # The installed package: find_package(probebake) from a separate project, formats only.
 add_test(NAME installed_package_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}

@@ -307,7 +307,7 @@ TEST(Bake, AdaptiveSamplingStopsEachProbeAtTheTargetError) {
 }
 
 TEST(Bake, TheNoiseTargetBoundsTheAxisIrradianceErrorAgainstALongBake) {
-  // The promise (README "Adaptive sampling"): a probe that stops before the cap has, at each of
+  // The promise (lib/bake/bake.h, BakeSettings): a probe that stops before the cap has, at each of
   // the 6 axis normals, a luminance irradiance standard error of at most the target times its
   // brightest axis, so the RMS error over probes and axes, relative to each probe's brightest
   // axis, is at most the target. Checked against the same probes baked with 65536 paths and

@@ -168,15 +168,7 @@ expect 74 "not a regular file" -- timeout 20 "$PB" "$SRC/scenes/furnace_box.gltf
 head -c 1100000 /dev/zero | tr '\0' '#' >"$T/big.toml"
 expect 74 "larger than 1 MiB" -- "$PB" plan "$SRC/scenes/furnace_box.gltf" -o "$T/p.pbp" --config "$T/big.toml"
 [ -e "$T/cfg4.bin" ] && fail "a refused config left an output"
-# The man page names every long option --help lists.
-"$PB" --help >"$T/help.txt"
-python3 - "$T/help.txt" "$SRC/docs/probebake.1" <<'PY' || fail "docs/probebake.1 lacks options"
-import re, sys
-options = set(re.findall(r"--[a-z0-9-]+", open(sys.argv[1]).read()))
-page = open(sys.argv[2]).read().replace("\\-", "-")
-missing = sorted(o for o in options if o not in page)
-assert not missing, missing
-PY
+# (The man page and docs/cli.md are written from --help: ctest cli_reference_current.)
 
 # export: to stdout and to a file; a corrupt probe file or unknown target refused.
 "$PB" export "$T/keep.bin" --to unity -o - >"$T/unity.json" || fail "export --to unity -o -"

@@ -28,8 +28,10 @@ PipelineSettings cornell(const std::string& out) {
   s.scene_path = testing::sourcePath("scenes/cornell_box.gltf");
   s.output_path = out;
   s.placement.grid.spacing = 0.15f;
+  s.placement.adaptive_levels = 0;  // a uniform grid, 5 x 5 x 5
+  s.placement.feature_levels = 0;
   s.bake.samples = 64;
-  s.bake.target_error = 0;
+  s.bake.target_error = 0;  // fixed paths: no target rounds either (endToEndTarget)
   return s;
 }
 

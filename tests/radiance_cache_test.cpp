@@ -66,7 +66,7 @@ TEST(RadianceCache, AFurnaceCachesPiLeDirectAndPiRhoLTheRest) {
   // error survives, amplified up to 1 / (1 - rho) = 5 here, on top of the truncated bounces
   // (at most `tail` = 1e-3). Measured: -0.2% to -0.35% over settings and seeds at 32 cells,
   // -0.03% to -0.07% at 64; through a bounce a probe sees under 0.1% of it (next test, and
-  // README "Radiance cache"). The bound is 0.5%.
+  // docs/performance.md "Radiance cache"). The bound is 0.5%.
   const float rho = 0.8f, le = 0.2f;
   const Scene s = furnace(rho, le);
   const Cached c = buildCache(s);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: AGPL-3.0-or-later
-# Sharded bakes (README "Sharded bakes"): plan + N shards + merge give the one-machine bake's
+# Sharded bakes (docs/scale.md "Sharded bakes"): plan + N shards + merge give the one-machine bake's
 # bytes for any N and thread count; merge refuses, with one line naming the file, a missing,
 # duplicated, foreign, differently set, differently split or corrupt shard; a killed shard is
 # re-run alone, and a killed checkpointed bake resumes from its finished slices.

@@ -12,7 +12,9 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   PipelineSettings& s = cl->settings;
   PresetOverrides& given = cl->given;
   app.add_option("scene", s.scene_path, "glTF 2.0 scene (.gltf or .glb)")->required();
-  app.add_option("-o,--output", s.output_path, "probe file to write")->required();
+  app.add_option("-o,--output", s.output_path,
+                 "probe file to write, replaced atomically; '-' writes it to stdout after every "
+                 "other output is committed")->required();
   app.add_option("--spacing", s.placement.grid.spacing,
                  "light-grid spacing in scene units (default: longest extent / --grid-divisions); the finest "
                  "spacing with --adaptive-levels; volumes without their own spacing use it")
@@ -112,7 +114,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
       ->default_val(0)
       ->check(CLI::Range(0u, 64u));
   addEnumOption(app, "--radiance-cache", &s.radiance_cache, kRadianceCacheModes,
-                 "a cache of surface irradiance shared by every probe's paths (README \"Radiance "
+                 "a cache of surface irradiance shared by every probe's paths (docs/performance.md \"Radiance "
                  "cache\"): auto (bounce when it costs no more rays than the probes' paths), off "
                  "(full paths), bounce (paths end one bounce after the probe's first hit), hit (at the "
                  "first hit: fastest, the cache's blur unfiltered)");
@@ -146,7 +148,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
       ->check(CLI::Range(0u, 16384u));
   addEnumOption(app, "--denoise", &s.denoise, kDenoiseModes,
                  "shrink each probe's Monte Carlo SH towards what its cell neighbours predict "
-                 "for it, where they agree within the noise (README \"Denoising between probes\"): "
+                 "for it, where they agree within the noise (docs/performance.md \"Denoising between probes\"): "
                  "auto (when the end-to-end target's last round measures it closer to the truth), "
                  "on, off");
   app.add_flag("--dering", s.dering,
@@ -164,15 +166,18 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--checkpoint", s.checkpoint_dir,
                  "write the plan and each baked slice to this folder as they finish; the same "
-                 "bake started again takes them up (README \"Sharded bakes\")");
+                 "bake started again takes them up (docs/scale.md)");
   app.add_option("--report", s.report_path,
-                 "write a JSON report: scene counts, warnings, per-probe samples and error");
+                 "write a JSON report (schema probebake.report/1, docs/schemas/): scene counts, "
+                 "warnings with their codes, cells, per-probe paths and error, stage times and "
+                 "memory; '-' writes it to stdout");
   app.add_flag("--dry-run", cl->dry_run,
                "place the probes and estimate the bake (probes, paths, rays, memory, time from "
-               "a short calibration bake) as JSON on stdout; write nothing");
+               "a short calibration bake of up to 16 probes) as JSON on stdout (schema "
+               "probebake.dryrun/1); write nothing");
   app.set_config("--config", "",
                  "read options from a TOML file (key = value, the long option names without "
-                 "dashes; the command line wins)");
+                 "dashes; the command line wins; an unknown key is an error)");
   app.allow_config_extras(CLI::config_extras_mode::error);  // a misspelt key is an error
 }
 

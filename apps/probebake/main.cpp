@@ -35,7 +35,7 @@ constexpr const char* kAbout =
     "  probebake compare a.bin b.bin [--fail F] [--failpercent P] [--hardfail H]\n"
     "  probebake evaluate probes.bin scene.gltf [--points FILE] [--json F] [--csv F]\n"
     "  probebake export probes.bin --to unity|godot|json -o OUT\n"
-    "  probebake plan scene.gltf -o plan.pbp [options]   (a sharded bake: README)\n"
+    "  probebake plan scene.gltf -o plan.pbp [options]   (a sharded bake: docs/scale.md)\n"
     "  probebake bake-shard plan.pbp --shard I/N -o shard.I.bin\n"
     "  probebake merge plan.pbp shard.*.bin -o probes.bin\n";
 

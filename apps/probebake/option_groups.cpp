@@ -16,7 +16,7 @@ void addRunOptions(CLI::App& app, RunOptions* run) {
   addEnumOption(app, "--progress", &run->progress, kProgressModes,
                 "how progress goes to stderr: auto (a bar on a terminal, else lines), bar, lines, "
                 "or json (one JSON object per line: stage, warning and progress events, for "
-                "pipelines)");
+                "pipelines; docs/schemas/progress.schema.json)");
 }
 
 Reporter::Mode reporterMode(const RunOptions& run) {

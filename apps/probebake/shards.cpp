@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The sharded bake's verbs (README "Sharded bakes"): `plan` places the probes and builds the
+// The sharded bake's verbs (docs/scale.md "Sharded bakes"): `plan` places the probes and builds the
 // cells once, `bake-shard` bakes one slice of them, `merge` checks and assembles the slices
 // into the probe file a one-machine bake of the same options writes, byte for byte.
 #include <CLI/CLI.hpp>

@@ -3,7 +3,7 @@
 // power (a CDF with binary search: deterministic, O(log n)), areas sampled uniformly; and the
 // KHR_lights_punctual falloff laws.
 //
-// Many lights (README "Scale"): in a scene of many rooms each lit by its own panel, a point
+// Many lights (docs/scale.md "Scale"): in a scene of many rooms each lit by its own panel, a point
 // sees one panel of dozens, and power alone picks an occluded one nearly every time (72% of a
 // 64-room interior's probes ran to the path cap). With a tracer and at least
 // kSpatialMinEmitters emissive triangles, the table also keeps a voxel grid over the scene:

@@ -155,7 +155,7 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
 
 // Above this many triangles the BVH is built at medium quality, not compact. Measured with
 // probebake_bench --embree/--compact on the generated 10M-triangle hall (2 threads, 576
-// probes, 256 paths each; README "Scale"): high builds in 4.3 s to a 2.40 GB peak and bakes
+// probes, 256 paths each; docs/scale.md "Scale"): high builds in 4.3 s to a 2.40 GB peak and bakes
 // 1.64 Mrays/s; medium builds in 3.5 s, 2.26 GB, 1.71 Mrays/s; compact saves 0.6-0.7 GB and
 // costs ~18% of the ray rate (1.35 and 1.32 Mrays/s), which a 24 GB machine need not pay.
 constexpr size_t kLargeSceneTriangles = 2000000;

@@ -22,7 +22,7 @@ struct Hit {
   glm::vec3 normal{0.0f};
 };
 
-// Embree's BVH build (README "Scale"): its quality (high: spatial splits, the fastest rays
+// Embree's BVH build (docs/scale.md "Scale"): its quality (high: spatial splits, the fastest rays
 // and the slowest build) and compact nodes (less memory, a little slower). Auto picks by the
 // triangle count, as measured with probebake_bench --embree on the generated 10M-triangle hall.
 struct BvhOptions {

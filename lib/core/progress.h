@@ -13,7 +13,7 @@
 namespace probebake {
 
 // A warning as it was found: which file, where in it (a JSON pointer; empty when not in a
-// document), what, and its stable code (README "Warnings": W1xx import, W2xx placement, W3xx
+// document), what, and its stable code (docs/runtime_and_outputs.md "Warnings": W1xx import, W2xx placement, W3xx
 // cells). text() is the one line a user sees: "file: /pointer: message [Wnnn]".
 struct Warning {
   std::string file, pointer, message, code;

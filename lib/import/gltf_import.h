@@ -21,7 +21,7 @@ struct ImportOptions {
   bool allow_unsupported_required = false;
 };
 
-// Probe markers and volumes come from node extras (README "Authoring probes"):
+// Probe markers and volumes come from node extras (docs/scenes_and_placement.md "Authoring probes"):
 //   "extras": {"probebake": {"probe": true}}                      a probe at the node's origin
 //   "extras": {"probebake": {"volume": true, "spacing": 0.5}}     a grid over the node's cube
 // or the flat keys probebake_probe / probebake_volume / probebake_spacing that Blender's

@@ -33,7 +33,7 @@ struct Material {
   AlphaMode alpha_mode = AlphaMode::kOpaque;
   float alpha_cutoff = 0.5f;
   // Single-sided surfaces emit from the front face only; both faces scatter light
-  // (README "Conventions": what a back-face hit means).
+  // (docs/scenes_and_placement.md "Conventions": what a back-face hit means).
   bool double_sided = false;
 
   static Material lambert(const glm::vec3& albedo, const glm::vec3& emission = glm::vec3(0.0f)) {
@@ -110,7 +110,7 @@ struct ImportCounts {
   uint64_t point_lights = 0, spot_lights = 0, directional_lights = 0;
 };
 
-// A probe volume authored in the scene (node extras, README "Authoring probes"): a grid over
+// A probe volume authored in the scene (node extras, docs/scenes_and_placement.md "Authoring probes"): a grid over
 // the node's cube [-1, 1]^3, transformed to world space.
 struct ProbeVolume {
   glm::mat4 world_from_cube{1.0f};

@@ -83,8 +83,7 @@ Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out)
   if (settings.endToEndTarget() > 0)
     out->extra_paths = uint64_t(settings.end_to_end_rounds) * TargetSettings{}.points *
                        TargetSettings{}.samples;
-  out->visibility_rays = uint64_t(probes.size()) * settings.visibility_resolution *
-                         settings.visibility_resolution * 4;
+  out->visibility_rays = uint64_t(probes.size()) * settings.visibilityTexels() * 4;
   PB_RETURN_IF_ERROR(calibrate(scene, tracer, probes, b, out));
   const auto estimate = [&](uint32_t per_probe, uint64_t* r, double* t) {
     const double all = double(probes.size()) * per_probe + double(out->extra_paths);

@@ -6,8 +6,7 @@
 namespace probebake {
 
 uint64_t estimatedBakeBytes(const PipelineSettings& settings, size_t probes, size_t triangles) {
-  const uint64_t texels = uint64_t(settings.visibility_resolution) *
-                          settings.visibility_resolution;
+  const uint64_t texels = settings.visibilityTexels();
   const uint64_t per_probe = 2304 + texels * 36;
   const uint64_t cache = settings.radiance_cache != RadianceCacheMode::kOff ? kRadianceCacheBuildBytes : 0;
   return (uint64_t(160) << 20) + uint64_t(triangles) * 300 + uint64_t(probes) * per_probe + cache;
@@ -28,7 +27,7 @@ uint64_t cellBytes(const Cells& cells) {
 
 uint64_t shardBytes(const PipelineSettings& settings, const BakePlan& plan, size_t probes,
                     size_t triangles) {
-  const uint64_t texels = uint64_t(settings.visibility_resolution) * settings.visibility_resolution;
+  const uint64_t texels = settings.visibilityTexels();
   const uint64_t held = cellBytes(plan.cells) + plan.placed.probes.size() * sizeof(PlacedProbe);
   return (uint64_t(160) << 20) + uint64_t(triangles) * 300 +
          std::max(2 * held, held + uint64_t(probes) * (1700 + texels * 8));

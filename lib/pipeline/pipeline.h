@@ -20,7 +20,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
 // replaced, or none is touched.
 Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result);
 
-// A sharded bake (README "Sharded bakes"), the one-machine bake in three steps that may run
+// A sharded bake (docs/scale.md "Sharded bakes"), the one-machine bake in three steps that may run
 // on different machines and give the same probe file:
 //  - planBake: import, placement and cells, once; settings.plan_args and plan_inputs give
 //    the plan its identity.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The working files of a sharded bake (README "Sharded bakes"). A plan holds what placement
+// The working files of a sharded bake (docs/scale.md "Sharded bakes"). A plan holds what placement
 // and cells decided, once; a shard holds one slice of the plan's probes, baked, with their
 // depth maps. They are probebake's own files between its verbs, not for engines: a shard is
 // merged only into the plan it came from, baked by the same build with the same options, and

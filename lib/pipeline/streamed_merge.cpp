@@ -74,7 +74,7 @@ Status addShards(const std::vector<std::string>& paths, const ShardIndex& ix, co
 Status keepShardMaps(const PipelineSettings& settings, const std::string& plan_path,
                      const std::vector<std::string>& paths, const ShardIndex& ix, ProbeFileBuilder* builder) {
   if (!builder->needsSecondPass()) return Status::ok();
-  const size_t per = size_t(settings.visibility_resolution) * settings.visibility_resolution * 2;
+  const size_t per = size_t(settings.visibilityTexels()) * 2;
   const uint64_t bytes = uint64_t(builder->keptMaps()) * per * sizeof(float);
   if (const Status fits = checkMemory("the merge's " + std::to_string(builder->keptMaps()) + " kept depth maps",
                                       bytes, availableMemoryBytes(), "lower --visibility-resolution");

@@ -76,6 +76,7 @@ struct PipelineSettings {
   PunctualStorage punctual = PunctualStorage::kExact;
   bool storesLobes() const { return punctual == PunctualStorage::kExact && !dering; }
   uint32_t visibility_resolution = 16;  // depth-moment map per probe (lib/visibility.h); 0: none
+  uint64_t visibilityTexels() const { return uint64_t(visibility_resolution) * visibility_resolution; }
   // Texels along the longer side of each sun's shadow map (chunk PSM0, lib/bake/shadow_map.h),
   // stored with the exact punctual lights; 0: none (the sun's shadow is interpolated).
   uint32_t shadow_map_resolution = 1024;
@@ -89,7 +90,7 @@ struct PipelineSettings {
   // `hit` (at the first hit, direct light included).
   RadianceCacheMode radiance_cache = RadianceCacheMode::kAuto;
   RadianceCacheSettings cache;
-  // A checkpointed bake (README "Sharded bakes"): the plan and the baked slices are written to
+  // A checkpointed bake (docs/scale.md "Sharded bakes"): the plan and the baked slices are written to
   // this folder as they finish, and the same bake started again takes them up. Empty: none.
   std::string checkpoint_dir;
   // A plan's identity (sharded bakes and checkpoints): the bake's options as given, and input

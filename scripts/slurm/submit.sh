@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: AGPL-3.0-or-later
-# A sharded bake on Slurm (README "Sharded bakes"): the plan here, then a job array of N
+# A sharded bake on Slurm (docs/scale.md "Sharded bakes"): the plan here, then a job array of N
 # shards and a merge job that starts when every shard succeeded.
 #   scripts/slurm/submit.sh SCENE -o probes.bin --shards N [--dir DIR] [--wait]
 #                           [--sbatch "ARGS"] [--merge-args "ARGS"] [-- BAKE OPTIONS]
