@@ -4,9 +4,14 @@
 # evaluation, feedback, dering, float16, debug probes, reference atlas, report) at 1 and 2
 # threads with probebake binary A and binary B, and fails on any byte that differs. The
 # report's timing and peak-memory fields (which vary run to run) are the only ones removed.
-#   scripts/same_bytes.sh OLD_PROBEBAKE NEW_PROBEBAKE [scene ...]
+# With --settings-may-change first, a change to the probe file's provenance is allowed: probe
+# files must match in every chunk but META (whose changed keys are listed) and EXRs in their
+# pixels (scripts/same_but_settings.py).
+#   scripts/same_bytes.sh [--settings-may-change] OLD_PROBEBAKE NEW_PROBEBAKE [scene ...]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+settings_may_change=0
+if [ "${1:-}" = "--settings-may-change" ]; then settings_may_change=1; shift; fi
 A=$(realpath "$1") B=$(realpath "$2"); shift 2
 scenes=("$@")
 [ ${#scenes[@]} -gt 0 ] || scenes=("$ROOT"/scenes/*.gltf)
@@ -37,7 +42,14 @@ for scene in "${scenes[@]}"; do
       run "$A" "$WORK/a" "${args[@]}"
       run "$B" "$WORK/b" "${args[@]}"
       n=$((n + 1))
-      if ! diff -r "$WORK/a" "$WORK/b" >/dev/null; then
+      if [ $settings_may_change -eq 1 ] && ! diff -r "$WORK/a" "$WORK/b" >/dev/null; then
+        if ! python3 "$ROOT/scripts/same_but_settings.py" "$WORK/a" "$WORK/b" >"$WORK/why"; then
+          echo "DIFFER $(basename "$scene") [${variants[$v]}] threads $t:"; cat "$WORK/why"
+          fail=$((fail + 1))
+        else
+          sort -u "$WORK/why" >>"$WORK/keys"
+        fi
+      elif ! diff -r "$WORK/a" "$WORK/b" >/dev/null; then
         echo "DIFFER $(basename "$scene") [${variants[$v]}] threads $t:"
         diff -rq "$WORK/a" "$WORK/b" | sed 's/^/    /'
         fail=$((fail + 1))
@@ -46,5 +58,6 @@ for scene in "${scenes[@]}"; do
     done
   done
 done
+[ -f "$WORK/keys" ] && sort -u "$WORK/keys"
 echo "same_bytes: $n runs, $fail differing"
 [ $fail -eq 0 ]
