@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: AGPL-3.0-or-later
 """The README's first bake, measured: bakes the bundled Cornell box at the default preset with
-a debug folder, measures the file with `probebake evaluate` (256 held-out points), converts the
+a debug folder, measures the file with `probebake evaluate` (256 held-out points in free air, 128 where objects stand), converts the
 view's tone-mapped preview to docs/first_bake.png and rewrites the README's block between its first-bake markers
 with the probes, the time and the error.
   scripts/first_bake.py [--probebake BIN]"""
@@ -36,7 +36,7 @@ def main():
         e = json.load(open(ev))
         shutil.copyfile(os.path.join(tmp, "debug", "view.png"), os.path.join(ROOT, "docs", "first_bake.png"))
         size = os.path.getsize(probes)
-    rms, p95 = 100 * e["rms"], 100 * e["per_point_max"]["p95"]
+    free, standing = e["bands"]["free_air"], e["bands"]["standing"]
     block = [BEGIN,
              "```",
              "probebake scenes/cornell_box.gltf -o probes.bin --debug-dir debug --png",
@@ -44,10 +44,14 @@ def main():
              "",
              "It places %d probes (an octree grid, finer where walls meet), bakes them in %.1f s and"
              % (report["probes"]["count"], seconds),
-             "writes a probe file of %.1f MB. Read as an engine reads it, at 256 points where no probe" % (size / 1e6),
-             "sits, it is %.2f%% RMS off exact irradiance (p95 of each point's worst normal: %.2f%%"
-             % (rms, p95),
-             "of its peak). `debug/view.png`, the scene lit by nothing but the probes:",
+             "writes a probe file of %.1f MB. Read as probebake's reader reads it, against exact" % (size / 1e6),
+             "irradiance where no probe sits, it is %.2f%% RMS off at %d points in free air (p95 of"
+             % (100 * free["rms"], free["points"]),
+             "each point's worst normal: %.2f%% of its peak) and %.2f%% RMS (p95 %.2f%%) at %d points"
+             % (100 * free["per_point_max"]["p95"], 100 * standing["rms"],
+                100 * standing["per_point_max"]["p95"], standing["points"]),
+             "where objects stand, 5-50 cm above floors and box tops. `debug/view.png`, the scene lit",
+             "by nothing but the probes:",
              "",
              "![The bundled Cornell box lit by its probes](docs/first_bake.png)",
              "",

@@ -381,6 +381,28 @@ Evaluated evaluate(const Scene& scene, const std::vector<glm::vec3>& probes,
   return ev;
 }
 
+TEST(EndToEnd, StandingPointsSit5To50CmAboveAnUpwardFacingSurfaceInFreeAir) {
+  const Scene s = testing::cornellLikeBox();
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  const std::vector<glm::vec3> points = standingPoints(s, *tracer, 64, 3);
+  ASSERT_EQ(points.size(), 64u);
+  EXPECT_EQ(points, standingPoints(s, *tracer, 64, 3));  // deterministic
+  EXPECT_NE(points, standingPoints(s, *tracer, 64, 4));
+  for (const glm::vec3& p : points) {
+    // Straight down, the surface it stands on: 5 to 50 cm below, facing up.
+    Hit hit;
+    ASSERT_TRUE(tracer->intersect(p, glm::vec3(0, -1, 0), 0.0f, INFINITY, &hit)) << p.x << "," << p.y << "," << p.z;
+    EXPECT_GE(hit.t, kStandingMin * 0.999f);
+    EXPECT_LE(hit.t, kStandingMax * 1.001f);
+  }
+  // The bands apart: free air first, standing from first_standing on.
+  size_t first = 0;
+  const std::vector<glm::vec3> both = heldOutBands(s, *tracer, 10, 6, 1, &first);
+  EXPECT_EQ(first, 10u);
+  EXPECT_EQ(both.size(), 16u);
+}
+
 TEST(EndToEnd, APointOnAProbeHasOnlyItsRepresentationError) {
   // Probes baked with the evaluation's own seed and count at the evaluation points: the file
   // gives each point its own direct L2, so interpolation and leak are 0 and the total is the

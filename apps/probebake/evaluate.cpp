@@ -34,8 +34,19 @@ int runEvaluateVerb(int argc, char** argv) {
                "measure at the file's own probe positions: each point reads its own probe, so "
                "the error is the probe's encoding and noise (markers, --positions)")
       ->excludes("--points");
-  app.add_option("--count", r.end_to_end.points, "held-out points when --points is not given")
+  app.add_option("--count", r.end_to_end.points,
+                 "held-out points in free air when --points is not given (at least 2% of the "
+                 "scene's size from any surface)")
       ->default_val(r.end_to_end.points)->check(CLI::Range(size_t(1), size_t(1) << 20));
+  addEnumOption(app, "--reader", &r.reader, kReaders,
+                "whose reading of the file is scored: probebake (what sample gives: visibility, "
+                "bands 4 and 6, exact punctual lights, sun shadow maps) or l2 (an engine's: bands "
+                "0-2, plain barycentric weights, none of the rest; what the Godot and Unity "
+                "exports carry)");
+  app.add_option("--standing", r.end_to_end.standing,
+                 "and held-out points where objects stand, 5-50 cm above upward-facing surfaces "
+                 "(reported apart as the standing band); 0: none")
+      ->default_val(r.end_to_end.standing)->check(CLI::Range(size_t(0), size_t(1) << 20));
   CLI::Option* samples =
       app.add_option("--samples", r.end_to_end.samples,
                      "paths per point for its exact irradiance (with --at-probes: 131072, for a "
@@ -74,8 +85,11 @@ int runEvaluateVerb(int argc, char** argv) {
     s = writeAtomically(slice_path, [&](const std::string& tmp) {
       return writeExrTemporary(slice, tmp, slice_path);
     });
-  if (s.isOk() && !json_path.empty())
-    s = writeOrPrint(json_path, endToEndJson(result, r.end_to_end, all_points).dump(1) + "\n");
+  if (s.isOk() && !json_path.empty()) {
+    nlohmann::ordered_json j = endToEndJson(result, r.end_to_end, all_points);
+    j["reader"] = nameOf(kReaders, r.reader);
+    s = writeOrPrint(json_path, j.dump(1) + "\n");
+  }
   if (s.isOk() && !csv_path.empty()) s = writeOrPrint(csv_path, endToEndCsv(result));
   if (!s.isOk()) {
     std::fprintf(stderr, "error: %s\n", s.message().c_str());
@@ -90,6 +104,11 @@ int runEvaluateVerb(int argc, char** argv) {
                 "leak %.2f%%; reference noise %.2f%%\n",
                 100 * result.representation, 100 * result.interpolation, 100 * result.noise,
                 100 * result.leak, 100 * result.reference_noise);
+    for (size_t b = 0; b < result.bands.size(); ++b)
+      if (result.bands[b].point_max.count > 0)
+        std::printf("  %s: %zu points, RMS %.2f%%, per point p95 of the max %.2f%%, max %.2f%%\n",
+                    kPointBandNames[b], result.bands[b].point_max.count, 100 * result.bands[b].rms,
+                    100 * result.bands[b].point_max.p95, 100 * result.bands[b].point_max.max);
     for (size_t k = 0; k < std::min<size_t>(3, result.worst.size()); ++k) {
       const PointError& e = result.points[result.worst[k]];
       std::printf("  worst: %.4g,%.4g,%.4g max %.1f%% (%s)\n", e.at.x, e.at.y, e.at.z,

@@ -7,6 +7,7 @@
 
 #include "bake/sh_order.h"
 #include "core/parallel.h"
+#include "core/sampling.h"
 #include "placement/validity.h"
 #include "probebake/interpolation.h"
 #include "probebake/irradiance_difference.h"
@@ -19,6 +20,8 @@ constexpr uint64_t kHeldOutSeed = 0x5EE0E7A1ull;  // apart from checkpoints and 
 constexpr float kMinClearance = 0.02f;           // of the scene's size
 constexpr float kEdgeWeight = 0.05f;             // probes lighter than this do not count
 constexpr double kOrderError = 0.01;             // the points' own order choice (sh_order.h)
+constexpr uint64_t kStandingSeed = 0x57A4D1C6ull;  // the standing band's own stream
+constexpr float kStandingNormalY = 0.7071f;       // within 45 degrees of +Y
 
 std::array<float, 3> arr(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 
@@ -253,6 +256,48 @@ std::vector<glm::vec3> heldOutPoints(const Scene& scene, const RayTracer& tracer
   return out;
 }
 
+std::vector<glm::vec3> standingPoints(const Scene& scene, const RayTracer& tracer, size_t n,
+                                      uint64_t seed) {
+  std::vector<glm::vec3> out;
+  const Bounds space = scene.space();
+  if (n == 0 || space.empty) return out;
+  // Upward-facing triangles (the face a probe can stand above: the front, or either of a
+  // double-sided material), by area.
+  std::vector<uint32_t> up;
+  std::vector<double> cdf;
+  double total = 0;
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+    const glm::uvec3& tri = scene.triangles[t];
+    const glm::vec3 a = scene.vertices[tri.x], b = scene.vertices[tri.y], c = scene.vertices[tri.z];
+    const glm::vec3 cross = glm::cross(b - a, c - a);
+    const float len = glm::length(cross);
+    if (!(len > 0)) continue;
+    const float ny = cross.y / len;
+    const bool two_sided = scene.materials[scene.triangle_material[t]].double_sided;
+    if (!(ny >= kStandingNormalY || (two_sided && -ny >= kStandingNormalY))) continue;
+    total += 0.5 * double(len);
+    up.push_back(t);
+    cdf.push_back(total);
+  }
+  if (up.empty()) return out;
+  Rng rng = probeStream(seed ^ kStandingSeed, 0);
+  for (size_t tries = 0; out.size() < n && tries < 40 * n; ++tries) {
+    const double pick = double(rng.next()) * total;
+    const size_t k = size_t(std::lower_bound(cdf.begin(), cdf.end(), pick) - cdf.begin());
+    const glm::uvec3& tri = scene.triangles[up[std::min(k, up.size() - 1)]];
+    float u = rng.next(), v = rng.next();
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    const glm::vec3 a = scene.vertices[tri.x];
+    const glm::vec3 s = a + u * (scene.vertices[tri.y] - a) + v * (scene.vertices[tri.z] - a);
+    const float h = kStandingMin + (kStandingMax - kStandingMin) * rng.next();
+    const glm::vec3 p = s + glm::vec3(0, h, 0);
+    const bool inside = glm::all(glm::greaterThanEqual(p, space.min)) && glm::all(glm::lessThanEqual(p, space.max));
+    if (!inside || tracer.occluded(s, glm::vec3(0, 1, 0), 1e-4f * scene.scale(), h)) continue;
+    if (backfaceShare(scene, tracer, p, 64) < 0.25f) out.push_back(p);
+  }
+  return out;
+}
+
 Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                         const std::vector<glm::vec3>& points, const BakeSettings& bake,
                         const EndToEndSettings& settings, EndToEndResult* out) {
@@ -334,6 +379,44 @@ void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFil
   order.resize(std::min<size_t>(order.size(), 10));
   out->worst = order;
   out->direct = std::move(direct);
+}
+
+ProbeFile readerView(const ProbeFile& file, Reader reader) {
+  ProbeFile view = file;
+  if (reader == Reader::kProbebake) return view;
+  view.visibility = Visibility{};
+  view.sh_order.clear();
+  view.sh_high.clear();
+  view.lobe_begin.clear();
+  view.lobes.clear();
+  view.punctual_sources.clear();
+  view.lobe_source.clear();
+  view.shadow_maps.clear();
+  return view;
+}
+
+void summarizeBands(size_t first_standing, EndToEndResult* out) {
+  std::array<std::vector<double>, 2> max;
+  std::array<double, 2> sq{};
+  for (size_t i = 0; i < out->points.size(); ++i) {
+    PointError& e = out->points[i];
+    e.band = i >= first_standing ? PointBand::kStanding : PointBand::kFreeAir;
+    const size_t b = size_t(e.band);
+    sq[b] += e.rms * e.rms;
+    max[b].push_back(e.max);
+  }
+  for (size_t b = 0; b < 2; ++b) {
+    out->bands[b].rms = max[b].empty() ? 0 : std::sqrt(sq[b] / double(max[b].size()));
+    out->bands[b].point_max = summarize(max[b]);
+  }
+}
+
+std::vector<glm::vec3> heldOutBands(const Scene& scene, const RayTracer& tracer, size_t free_air,
+                                    size_t standing, uint64_t seed, size_t* first_standing) {
+  std::vector<glm::vec3> points = heldOutPoints(scene, tracer, free_air, seed);
+  *first_standing = points.size();
+  for (const glm::vec3& p : standingPoints(scene, tracer, standing, seed)) points.push_back(p);
+  return points;
 }
 
 SliceGrid endToEndSliceGrid(const Scene& scene, const RayTracer& tracer, float y, int columns) {

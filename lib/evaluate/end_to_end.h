@@ -23,6 +23,8 @@
 // interpolation term and is reported beside it as an estimate.
 #pragma once
 
+#include <array>
+
 #include <string>
 #include <vector>
 
@@ -30,6 +32,7 @@
 
 #include "bake/bake.h"
 #include "bake/ray_tracer.h"
+#include "core/enum_names.h"
 #include "core/image_io.h"
 #include "core/status.h"
 #include "import/scene.h"
@@ -43,7 +46,8 @@ namespace probebake {
 const std::vector<glm::vec3>& evaluationNormals();
 
 struct EndToEndSettings {
-  size_t points = 256;       // held-out points when none are given
+  size_t points = 256;       // held-out points in free air when none are given
+  size_t standing = 128;     // and where objects stand (standingPoints)
   uint32_t samples = 16384;  // paths per point for its exact irradiance
   uint64_t seed = 0;         // of the held-out points and their bakes (not the file's seed)
 };
@@ -52,6 +56,27 @@ struct EndToEndSettings {
 // at least 2% of the scene's size from any surface. The same for any bake settings.
 std::vector<glm::vec3> heldOutPoints(const Scene& scene, const RayTracer& tracer, size_t n,
                                      uint64_t seed);
+
+// Where objects stand: n deterministic points kStandingMin to kStandingMax (scene units,
+// metres) above upward-facing surfaces (within 45 degrees of +Y), by area, inside the scene's
+// probe space, with nothing between the surface and the point, outside geometry.
+inline constexpr float kStandingMin = 0.05f, kStandingMax = 0.50f;
+std::vector<glm::vec3> standingPoints(const Scene& scene, const RayTracer& tracer, size_t n,
+                                      uint64_t seed);
+
+// Whose reading of the file a measurement scores: probebake's (formats/, what `sample`
+// gives: visibility, bands 4 and 6, exact punctual lights and sun shadow maps) or an L2-only
+// engine's (bands 0-2 with plain barycentric weights in the file's cells: no visibility, no
+// higher bands, no punctual lobes or shadow maps; what the Godot and Unity exports carry).
+enum class Reader { kProbebake, kL2 };
+inline constexpr EnumName<Reader> kReaders[] = {{Reader::kProbebake, "probebake"}, {Reader::kL2, "l2"}};
+// The file as `reader` reads it (a copy without what that reader ignores).
+ProbeFile readerView(const ProbeFile& file, Reader reader);
+
+// The bands a measurement reports apart: free air (heldOutPoints) and where objects stand
+// (standingPoints).
+enum class PointBand : uint8_t { kFreeAir, kStanding };
+inline constexpr const char* kPointBandNames[] = {"free_air", "standing"};
 
 struct PointError {
   glm::vec3 at{0.0f};
@@ -64,6 +89,7 @@ struct PointError {
   float clearance = 0;         // distance to the nearest surface (scene units)
   float spacing = 0;           // mean distance to the probes it interpolates
   bool near_emitter = false, near_wall = false, shadow_edge = false;
+  PointBand band = PointBand::kFreeAir;
   std::string cause;  // the largest term, then what the point is near
   // E_exact at evaluationNormals() (RGB, lux), its standard error, and what the file gives.
   std::vector<glm::vec3> exact, exact_stderr, file;
@@ -76,6 +102,13 @@ struct EndToEndResult {
   double rms = 0, max = 0;
   double representation = 0, interpolation = 0, leak = 0, noise = 0, reference_noise = 0;
   ErrorSummary point_rms, point_max;
+  // The same per band (PointBand order): RMS over its points, normals and channels, and the
+  // per-point max summarized (count 0: no point of that band).
+  struct Band {
+    double rms = 0;
+    ErrorSummary point_max;
+  };
+  std::array<Band, 2> bands;
   size_t outside_hull = 0;
   double floor = 0;  // lux: a point's errors are relative to max(its peak, floor)
   uint64_t rays = 0;
@@ -93,6 +126,14 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
 void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                      const std::vector<glm::vec3>& points, std::vector<ProbeBake> direct,
                      EndToEndResult* out);
+
+// The held-out points of both bands: `free_air` heldOutPoints, then `standing` standingPoints
+// from index *first_standing on.
+std::vector<glm::vec3> heldOutBands(const Scene& scene, const RayTracer& tracer, size_t free_air,
+                                    size_t standing, uint64_t seed, size_t* first_standing);
+// Each point's band (points from `first_standing` on stand above surfaces) and the bands'
+// summaries, into a measured result.
+void summarizeBands(size_t first_standing, EndToEndResult* out);
 
 // A slice of the end-to-end error for artists: `columns` x rows points over the scene bounds
 // (x across, z down the image, top row at -z) at height y. Points inside geometry are left

@@ -104,7 +104,9 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
     PB_RETURN_IF_ERROR(
         measurableFile(scene, tracer, *probes, settings, round == 0 ? cells : nullptr, &file));
     e2e.seed = kRoundSeed + round;
-    const std::vector<glm::vec3> points = heldOutPoints(scene, tracer, settings.points, e2e.seed);
+    size_t first_standing = 0;
+    const std::vector<glm::vec3> points =
+        heldOutBands(scene, tracer, settings.points, settings.standing, e2e.seed, &first_standing);
     if (points.empty()) break;
     EndToEndResult measured;
     PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, tracer, file, points, bake, e2e, &measured));

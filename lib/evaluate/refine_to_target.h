@@ -26,7 +26,8 @@ namespace probebake {
 struct TargetSettings {
   double target = 0;        // p95 of the per-point max end-to-end error; 0: off
   uint32_t rounds = 4;      // measurement rounds at most
-  size_t points = 128;      // held-out points per round
+  size_t points = 128;      // held-out points per round in free air
+  size_t standing = 64;     // and where objects stand (standingPoints)
   uint32_t samples = 2048;  // paths per point (a noisier truth errs towards more probes)
   // What the file stores per probe; the measured file keeps its depth maps dense (float32).
   ProbeFileLayout layout;

@@ -25,6 +25,7 @@ nlohmann::ordered_json pointJson(const PointError& e, bool irradiance) {
           {"inside_hull", e.inside},
           {"clearance", e.clearance},
           {"probe_distance", e.spacing},
+          {"band", kPointBandNames[size_t(e.band)]},
           {"cause", e.cause}};
   if (irradiance) {
     j["irradiance_exact"] = vectors(e.exact);
@@ -57,6 +58,11 @@ nlohmann::ordered_json endToEndJson(const EndToEndResult& r, const EndToEndSetti
   j["max"] = r.max;
   j["per_point_rms"] = summaryJson(r.point_rms);
   j["per_point_max"] = summaryJson(r.point_max);
+  auto& bands = j["bands"] = nlohmann::ordered_json::object();
+  for (size_t b = 0; b < r.bands.size(); ++b)
+    bands[kPointBandNames[b]] = {{"points", r.bands[b].point_max.count},
+                                 {"rms", r.bands[b].rms},
+                                 {"per_point_max", summaryJson(r.bands[b].point_max)}};
   j["split_rms"] = {{"representation", r.representation},
                     {"interpolation", r.interpolation},
                     {"leak", r.leak},

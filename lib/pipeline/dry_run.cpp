@@ -81,7 +81,7 @@ Status dryRun(const PipelineSettings& settings, Reporter& reporter, DryRun* out)
   out->paths_min = b.target_error > 0 ? b.min_samples : b.samples;
   out->paths_max = b.target_error > 0 ? b.max_samples : b.samples;
   if (settings.endToEndTarget() > 0)
-    out->extra_paths = uint64_t(settings.end_to_end_rounds) * TargetSettings{}.points *
+    out->extra_paths = uint64_t(settings.end_to_end_rounds) * (TargetSettings{}.points + TargetSettings{}.standing) *
                        TargetSettings{}.samples;
   out->visibility_rays = uint64_t(probes.size()) * settings.visibilityTexels() * 4;
   PB_RETURN_IF_ERROR(calibrate(scene, tracer, probes, b, out));

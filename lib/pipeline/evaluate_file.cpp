@@ -39,6 +39,7 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   PB_RETURN_IF_ERROR(readFile(request.probes_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
   DecodeResult decoded = decodeProbeFile(bytes.data(), bytes.size());
   if (!decoded.ok) return {ErrorCode::kBadInput, request.probes_path + ": " + decoded.error};
+  if (request.reader != Reader::kProbebake) decoded.file = readerView(decoded.file, request.reader);
   if (decoded.file.cells.vertices.empty())
     return {ErrorCode::kBadInput, request.probes_path + ": the file has no cells to interpolate in"};
   std::vector<glm::vec3> points;
@@ -48,16 +49,19 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   PB_RETURN_IF_ERROR(importScene(request.scene, reporter, &scene));
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
+  size_t first_standing = SIZE_MAX;  // given points and probe positions: free air
   if (request.at_probes)
     for (const auto& p : decoded.file.positions) points.emplace_back(p[0], p[1], p[2]);
   else if (request.points_path.empty())
-    points = heldOutPoints(scene, *tracer, request.end_to_end.points, request.end_to_end.seed);
+    points = heldOutBands(scene, *tracer, request.end_to_end.points, request.end_to_end.standing,
+                          request.end_to_end.seed, &first_standing);
   if (points.empty())
     return {ErrorCode::kBadInput, request.scene.scene_path + ": no free-air point to evaluate at"};
   reporter.stage("evaluate: " + std::to_string(points.size()) + " points, " +
                  std::to_string(request.end_to_end.samples) + " paths each");
   PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake,
                                       request.end_to_end, result));
+  summarizeBands(first_standing, result);
   if (request.slice_columns > 0 && slice) {
     const float y = std::isnan(request.slice_y)
                         ? 0.5f * (scene.bounds.min.y + scene.bounds.max.y) : request.slice_y;

@@ -23,6 +23,7 @@ struct EvaluateRequest {
   // is its encoding and its noise, no interpolation (what an engine shows where it sits).
   bool at_probes = false;
   EndToEndSettings end_to_end;
+  Reader reader = Reader::kProbebake;  // whose reading of the file is scored
   int slice_columns = 0;    // > 0: also an error slice this many points wide
   float slice_y = NAN;      // its height (NaN: the middle of the scene bounds)
 };

@@ -502,11 +502,15 @@ Status finishFileTail(const PipelineSettings& settings, const Scene& scene, cons
   file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode, result->denoised);
   if (settings.evaluate_points > 0) {
     // What an engine shows with this very file, against exact irradiance (evaluate verb).
-    result->end_to_end_settings.points = settings.evaluate_points;
-    const auto points = heldOutPoints(scene, tracer, settings.evaluate_points, 0);
+    EndToEndSettings& e2e = result->end_to_end_settings;
+    e2e.points = settings.evaluate_points;
+    e2e.standing = settings.evaluate_points / 2;
+    size_t first_standing = 0;
+    const auto points = heldOutBands(scene, tracer, e2e.points, e2e.standing, 0, &first_standing);
     if (!points.empty())
-      PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, tracer, *file, points, settings.bake,
-                                          result->end_to_end_settings, &result->end_to_end));
+      PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, tracer, *file, points, settings.bake, e2e,
+                                          &result->end_to_end));
+    summarizeBands(first_standing, &result->end_to_end);
     reporter.stage("evaluate: end-to-end RMS " + formatFloat(float(100 * result->end_to_end.rms)) +
                    "%, p95 of the per-point max " +
                    formatFloat(float(100 * result->end_to_end.point_max.p95)) + "% at " +
