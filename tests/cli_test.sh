@@ -182,6 +182,22 @@ head -c 100 "$T/keep.bin" >"$T/cut.bin"
 expect 65 "cut.bin" -- "$PB" export "$T/cut.bin" --to json -o "$T/x.json"
 [ -e "$T/x.json" ] && fail "a failed export wrote its output"
 
+# Every verb checks its outputs before any work: none replaces an input, another output, a
+# FIFO or a device, and each one's folder exists; stdout that cannot be written is 74.
+expect 64 "overwrite the input" -- "$PB" evaluate "$T/keep.bin" "$SRC/scenes/furnace_box.gltf" --count 4 --standing 0 --samples 8 --json "$T/keep.bin"
+cmp -s "$T/keep.bin" "$T/keep.orig" || fail "evaluate --json over its probe file changed it"
+expect 64 "named for two outputs" -- "$PB" evaluate "$T/keep.bin" "$SRC/scenes/furnace_box.gltf" --json "$T/e.json" --slice "$T/e.json"
+expect 64 "not a regular file" -- "$PB" export "$T/keep.bin" --to json -o /dev/null
+expect 74 "does not exist" -- "$PB" export "$T/keep.bin" --to json -o "$T/nodir/x.json"
+"$PB" plan "$SRC/scenes/furnace_box.gltf" -o "$T/p74.pbp" --samples 8 -q || fail "plan for the output checks"
+expect 74 "does not exist" -- "$PB" bake-shard "$T/p74.pbp" --shard 0/1 -o "$T/nodir/s.bin"
+if [ -e /dev/full ]; then
+  "$PB" info "$T/keep.bin" --json >/dev/full 2>"$T/full.err"
+  rc=$?
+  [ $rc -eq 74 ] || fail "info --json > /dev/full: exit $rc, expected 74"
+  grep -q "^error: stdout: cannot write" "$T/full.err" || fail "info > /dev/full: $(cat "$T/full.err")"
+fi
+
 # Out of memory (a 1.2 GB address-space limit, a 30M-probe grid): one line, exit 71, no output.
 (ulimit -v 1200000; exec "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/oom.bin" --spacing 0.006 \
   --max-probes 50000000 --samples 1 --visibility-resolution 0 --no-validity) 2>"$T/oom.err"
@@ -291,9 +307,11 @@ expect 64 "end-to-end target" -- "$PB" "$SRC/scenes/cornell_box.gltf" -o "$T/tr.
 python3 - "$T/e.json" "$T/e.csv" <<'PY' || fail "evaluate --json / --csv content"
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["schema"] == "probebake.evaluate/1" and d["points"] == 20, d
+b = d["bands"]
+assert d["schema"] == "probebake.evaluate/1" and b["free_air"]["points"] == 20, d
+assert b["standing"]["points"] > 0 and d["points"] == 20 + b["standing"]["points"], b
 assert 0 < d["rms"] <= d["max"] and len(d["normals"]) == 26 and d["worst"][0]["cause"]
-assert len(open(sys.argv[2]).read().splitlines()) == 21
+assert len(open(sys.argv[2]).read().splitlines()) == d["points"] + 1
 PY
 "$PB" evaluate -q "$T/a.bin" "$SRC/scenes/cornell_box.gltf" --count 20 --samples 64 --json - \
   --threads 1 | cmp -s - "$T/e.json" || fail "evaluate differs between thread counts"
@@ -327,7 +345,8 @@ assert p["candidates"] == 4913 and p["count"] == len(r["per_probe"]) == 4913 - p
 assert p["relocated"] > 0 and p["relocated"] == sum(1 for q in r["per_probe"] if q["relocated"])
 assert all(p["samples"] == 16 for p in r["per_probe"])
 e = r["evaluation"]["end_to_end"]
-assert e["points"] == 16 and e["rms"] > 0 and e["schema"] == "probebake.evaluate/1", e
+assert e["bands"]["free_air"]["points"] == 16 and e["points"] == 16 + e["bands"]["standing"]["points"], e
+assert e["rms"] > 0 and e["schema"] == "probebake.evaluate/1", e
 PY
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/report2.json"
 [ -e "$T/report2.json" ] && fail "a failed bake wrote its report"

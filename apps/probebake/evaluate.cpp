@@ -73,6 +73,9 @@ int runEvaluateVerb(int argc, char** argv) {
   r.scene.threads = run.threads;
   if (!json_path.empty() && json_path == csv_path)
     return usageError("evaluate", "--json and --csv name the same file");
+  if (const auto stop = checkVerbOutputs("evaluate", {json_path, csv_path, slice_path},
+                                         {r.probes_path, r.scene.scene_path, r.points_path, r.scene.env_path}))
+    return *stop;
   if (slice_path.empty()) r.slice_columns = 0;
   if (slice_path == kStdout) return usageError("evaluate", "--slice -: the slice is an EXR file, not stdout");
   if (!std::isnan(r.slice_y) && !std::isfinite(r.slice_y))

@@ -28,6 +28,7 @@ int runExportVerb(int argc, char** argv) {
   app.add_option("-o,--output", out_path, "output file, or - for stdout")->required();
   if (const auto stop = parseCommandLine(app, argc, argv, "export")) return *stop;
   if (out_path == probes_path) return usageError("export", "-o would overwrite the probe file");
+  if (const auto stop = checkVerbOutputs("export", {out_path}, {probes_path})) return *stop;
   DecodeResult r;
   int code = 0;
   if (!loadProbeFile(probes_path, &r, nullptr, &code)) return code;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -124,7 +125,14 @@ int run(int argc, char** argv) {
 // an abort; outputs are staged, so nothing partial is left.
 int main(int argc, char** argv) {
   try {
-    return run(argc, argv);
+    const int code = run(argc, argv);
+    // What went to stdout (info, sample, compare, --dry-run, the evaluate summary) must have
+    // arrived: a full disk or a closed pipe is an I/O error, not a success.
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "error: stdout: cannot write: %s\n", std::strerror(errno));
+      return code == probebake::kExitOk ? probebake::kExitIo : code;
+    }
+    return code;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "error: out of memory\n");
     return probebake::kExitNoMemory;

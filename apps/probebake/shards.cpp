@@ -163,6 +163,7 @@ int runBakeShardVerb(int argc, char** argv) {
   if (!parseShard(shard, &index, &count))
     return usageError("bake-shard", "--shard '" + shard + "': expected I/N with 0 <= I < N");
   if (output == kStdout) return usageError("bake-shard", "-o -: a shard is written to a file, not to stdout");
+  if (const auto stop = checkVerbOutputs("bake-shard", {output}, {plan_path})) return *stop;
   BakePlan plan;
   PipelineSettings s;
   Status st = loadPlan(plan_path, &plan, &s);

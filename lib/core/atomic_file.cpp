@@ -185,4 +185,26 @@ Status writeFileAtomically(const std::string& target, const std::string& text) {
   });
 }
 
+bool sameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (std::filesystem::equivalent(a, b, ec)) return true;
+  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec) && !ec;
+}
+
+Status checkOutputFile(const std::string& path, const std::string& debug_dir) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    return {ErrorCode::kUsage,
+            path + ": an output would replace something that is not a regular file"};
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty() || (!debug_dir.empty() && (parent / "").lexically_normal() ==
+                                                   (std::filesystem::path(debug_dir) / "").lexically_normal()))
+    return Status::ok();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(parent, ec))
+    return {ErrorCode::kIo,
+            path + ": cannot write: the folder " + parent.string() + " does not exist"};
+  return Status::ok();
+}
+
 }  // namespace probebake

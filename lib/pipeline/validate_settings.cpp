@@ -27,32 +27,6 @@ Status checkInput(const std::string& what, const std::string& path) {
   return Status::ok();
 }
 
-// Two paths name the same file (existing ones by inode, others by their normal form).
-bool sameFile(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (fs::equivalent(a, b, ec)) return true;
-  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec) && !ec;
-}
-
-// An output is replaced by rename: what is there now must be a regular file (or a link to
-// one, or nothing), and its folder must exist (the debug folder is created).
-Status checkOutput(const std::string& path, const std::string& debug_dir) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
-    return {ErrorCode::kUsage,
-            path + ": an output would replace something that is not a regular file"};
-  const fs::path parent = fs::path(path).parent_path();
-  if (parent.empty() || (!debug_dir.empty() && (parent / "").lexically_normal() ==
-                                                   (fs::path(debug_dir) / "").lexically_normal()))
-    return Status::ok();
-  std::error_code ec;
-  if (!fs::is_directory(parent, ec))
-    return {ErrorCode::kIo,
-            path + ": cannot write: the folder " + parent.string() + " does not exist"};
-  return Status::ok();
-}
-
-
 // Settings that contradict each other, or numbers that are not finite.
 Status checkConflicts(const PipelineSettings& s) {
   if (s.scene_path.empty()) return {ErrorCode::kUsage, "no scene given"};
@@ -120,7 +94,7 @@ Status validateSettings(const PipelineSettings& s) {
     return {ErrorCode::kUsage, "the probe file and the report cannot both go to stdout (-)"};
   for (size_t i = 0; i < outputs.size(); ++i) {
     if (outputs[i] == kStdout) continue;  // written last, after every file is committed
-    PB_RETURN_IF_ERROR(checkOutput(outputs[i], s.debug_dir));
+    PB_RETURN_IF_ERROR(checkOutputFile(outputs[i], s.debug_dir));
     for (const auto& in : inputs)
       if (!in.empty() && sameFile(outputs[i], in))
         return {ErrorCode::kUsage, outputs[i] + ": an output would overwrite the input " + in};
