@@ -198,6 +198,19 @@ if [ -e /dev/full ]; then
   grep -q "^error: stdout: cannot write" "$T/full.err" || fail "info > /dev/full: $(cat "$T/full.err")"
 fi
 
+# A file name that is not UTF-8 reaches every JSON writer (the report, progress events)
+# without aborting it: its bytes become U+FFFD.
+bad_name="$T/$(printf 'scene\xff')"
+cp "$SRC/scenes/furnace_box.gltf" "$bad_name.gltf"
+"$PB" "$bad_name.gltf" -o "$T/utf.bin" --samples 4 --report "$T/utf.json" --progress json 2>"$T/utf.err" \
+  || fail "a scene whose name is not UTF-8: exit $?"
+python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$T/utf.json" || fail "its report is not JSON"
+python3 -c "import json,sys; [json.loads(l) for l in open(sys.argv[1])]" "$T/utf.err" || fail "its progress events are not JSON"
+# evaluate says when a file was baked from another scene (W401), and measures it anyway.
+"$PB" evaluate "$T/keep.bin" "$SRC/scenes/cornell_box.gltf" --count 4 --standing 0 --samples 8 \
+  >/dev/null 2>"$T/w401.err" || fail "evaluate in another scene: exit $?"
+grep -q "W401" "$T/w401.err" || fail "evaluate in another scene: no W401 ($(cat "$T/w401.err"))"
+
 # Out of memory (a 1.2 GB address-space limit, a 30M-probe grid): one line, exit 71, no output.
 (ulimit -v 1200000; exec "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/oom.bin" --spacing 0.006 \
   --max-probes 50000000 --samples 1 --visibility-resolution 0 --no-validity) 2>"$T/oom.err"

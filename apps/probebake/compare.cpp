@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
+#include "core/json_text.h"
 #include "probebake/irradiance_difference.h"
 #include "verbs.h"
 
@@ -27,7 +28,7 @@ constexpr int kCompareWarn = 1, kCompareFail = 2, kCompareMismatch = 3, kCompare
 int printJson(nlohmann::ordered_json j, const char* verdict, int code) {
   j["verdict"] = verdict;
   j["exit_code"] = code;
-  std::printf("%s\n", j.dump(1).c_str());
+  std::printf("%s\n", jsonText(j, 1).c_str());
   return code;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "cli_util.h"
+#include "core/json_text.h"
 #include "option_groups.h"
 #include "core/atomic_file.h"
 #include "core/image_io.h"
@@ -91,7 +92,7 @@ int runEvaluateVerb(int argc, char** argv) {
   if (s.isOk() && !json_path.empty()) {
     nlohmann::ordered_json j = endToEndJson(result, r.end_to_end, all_points);
     j["reader"] = nameOf(kReaders, r.reader);
-    s = writeOrPrint(json_path, j.dump(1) + "\n");
+    s = writeOrPrint(json_path, jsonText(j, 1) + "\n");
   }
   if (s.isOk() && !csv_path.empty()) s = writeOrPrint(csv_path, endToEndCsv(result));
   if (!s.isOk()) {

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "verbs.h"
+#include "core/json_text.h"
 
 #include <algorithm>
 #include <array>
@@ -145,7 +146,7 @@ int runInfo(const std::string& path, bool json, bool list_probes) {
     p["radiance_sh"] = shRowsJson(f.radiance_sh[i]);
     probes.push_back(std::move(p));
   }
-  std::printf("%s\n", j.dump(1).c_str());
+  std::printf("%s\n", jsonText(j, 1).c_str());
   return kExitOk;
 }
 

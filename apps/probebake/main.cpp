@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "bake_options.h"
+#include "core/json_text.h"
 #include "cli_util.h"
 #include "exit_codes.h"
 #include "pipeline/dry_run.h"
@@ -73,7 +74,7 @@ int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter
                                           : nlohmann::ordered_json(d.memory_available)},
                   {"fits", d.memory_estimate <= d.memory_available},
                   {"stages", stages}}}};
-  std::printf("%s\n", j.dump(1).c_str());
+  std::printf("%s\n", jsonText(j, 1).c_str());
   return kExitOk;
 }
 

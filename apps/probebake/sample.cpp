@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
+#include "core/json_text.h"
 #include "output/sh_json.h"
 #include "probebake/interpolation.h"
 #include "probebake/sh.h"
@@ -71,7 +72,7 @@ int runSampleVerb(int argc, char** argv) {
     je[name] = {{"normal", d}, {"lux", {e[0], e[1], e[2]}}};
   }
   if (json) {
-    std::printf("%s\n", j.dump(1).c_str());
+    std::printf("%s\n", jsonText(j, 1).c_str());
     return kExitOk;
   }
   std::printf("%s at %g,%g,%g: cell %d (%s), %s\n", path.c_str(), p[0], p[1], p[2], w.cell,

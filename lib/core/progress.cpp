@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "core/progress.h"
+#include "core/json_text.h"
 
 #include <unistd.h>
 
@@ -11,7 +12,7 @@ namespace {
 
 // --progress json: one event object per stderr line.
 void printEvent(const nlohmann::json& event) {
-  std::fprintf(stderr, "%s\n", event.dump().c_str());
+  std::fprintf(stderr, "%s\n", jsonText(event).c_str());
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "import/gltf_import.h"
+#include "core/json_text.h"
 
 #include <tiny_gltf.h>
 #include <nlohmann/json.hpp>  // tinygltf's own JSON parser, for the checks it cannot make
@@ -139,7 +140,7 @@ Status checkWhatTinygltfLoses(const std::string& path, const char* json, size_t 
     const Json& r = list[i]["range"];
     if (!r.is_number() || !(r.get<double>() > 0))
       return {ErrorCode::kBadInput, path + ": /extensions/KHR_lights_punctual/lights/" +
-                                        std::to_string(i) + "/range: must be > 0, found " + r.dump()};
+                                        std::to_string(i) + "/range: must be > 0, found " + jsonText(r)};
   }
   return Status::ok();
 }  // nlohmann's recursive parser overflows the stack far deeper
@@ -741,7 +742,7 @@ Status Importer::readMaterials() {
       // is written, rather than blamed on emissiveFactor once the product overflows.
       if (!(strength >= 0) || !std::isfinite(strength) || strength > 3.0e38)
         return bad(p + "/extensions/KHR_materials_emissive_strength/emissiveStrength",
-                   "must be a finite number >= 0 within float range, found " + nlohmann::json(strength).dump());
+                   "must be a finite number >= 0 within float range, found " + jsonText(nlohmann::json(strength)));
     }
     out.emission *= float(strength);
     for (int c = 0; c < 3; ++c) {

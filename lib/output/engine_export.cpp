@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "output/engine_export.h"
+#include "core/json_text.h"
 
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -152,7 +153,7 @@ std::string godotExport(const ProbeFile& f) {
 std::string exportProbeFile(const ProbeFile& file, ExportTarget target) {
   if (target == ExportTarget::kGodot) return godotExport(file);
   const Json j = target == ExportTarget::kUnity ? unityExport(file) : jsonExport(file);
-  return j.dump(1) + "\n";
+  return jsonText(j, 1) + "\n";
 }
 
 }  // namespace probebake

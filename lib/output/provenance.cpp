@@ -34,6 +34,14 @@ const char* nextEventName(const BakeSettings& b) {
 
 }  // namespace
 
+std::string metadataValue(const std::string& metadata, const std::string& key) {
+  std::istringstream in(metadata);
+  for (std::string line; std::getline(in, line);)
+    if (line.size() > key.size() && line.compare(0, key.size(), key) == 0 && line[key.size()] == '=')
+      return line.substr(key.size() + 1);
+  return "";
+}
+
 std::string formatFloat(float v) {
   std::ostringstream o;
   o.precision(9);

@@ -27,6 +27,9 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
                                const Scene& scene, RadianceCacheMode cache_used, bool denoised);
 
+// The value of `key` in META text ("key=value" lines), or "" when it has none.
+std::string metadataValue(const std::string& metadata, const std::string& key);
+
 // A float with the 9 significant digits that round-trip it.
 std::string formatFloat(float v);
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "output/report.h"
+#include "core/json_text.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -21,7 +22,7 @@ void spliceArray(std::string* text, const std::string& key, size_t count, const 
   std::string items = "\"" + key + "\": [";
   for (size_t i = 0; i < count; ++i) {
     items += i ? ",\n  " : "\n  ";
-    items += element(i).dump();
+    items += jsonText(element(i));
   }
   items += "\n ]";
   text->replace(at, empty.size(), items);
@@ -150,7 +151,7 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                        {"final", summary(r.evaluation_after)},
                        {"end_to_end", endToEndJson(r.end_to_end, r.end_to_end_settings, false)}};
   j["metadata"] = file.metadata;
-  std::string text = j.dump(1);
+  std::string text = jsonText(j, 1);
   spliceArray(&text, "dropped_positions", r.dropped.size(), [&](size_t i) {
     const glm::vec3& d = r.dropped[i];
     return nlohmann::ordered_json::array({d.x, d.y, d.z});
@@ -187,7 +188,7 @@ std::string placementJson(const Placement& placed) {
     if (p.kept()) c["probe_id"] = id++;
     list.push_back(c);
   }
-  return j.dump(1) + "\n";
+  return jsonText(j, 1) + "\n";
 }
 
 }  // namespace probebake

@@ -28,6 +28,7 @@
 #include "placement/evaluation.h"
 #include "placement/priority.h"
 #include "placement/probe_set.h"
+#include "output/provenance.h"
 #include "pipeline/stages.h"
 
 namespace probebake {
@@ -50,6 +51,11 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   std::unique_ptr<RayTracer> tracer;
   PB_RETURN_IF_ERROR(RayTracer::build(scene, &tracer));
   size_t first_standing = SIZE_MAX;  // given points and probe positions: free air
+  // A file measured in a scene other than its own is measured, but said so (W401).
+  const std::string baked_from = metadataValue(decoded.file.metadata, "scene_hash");
+  if (!baked_from.empty() && baked_from != sceneHash(scene))
+    reporter.warning("W401", request.probes_path + " was baked from another scene than " +
+                                 request.scene.scene_path + " (its scene_hash differs)");
   if (request.at_probes)
     for (const auto& p : decoded.file.positions) points.emplace_back(p[0], p[1], p[2]);
   else if (request.points_path.empty())
