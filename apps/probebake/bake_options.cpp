@@ -1,9 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "bake_options.h"
 
-#include <cmath>
-
-#include "cli_util.h"
 #include "option_groups.h"
 
 namespace probebake {

@@ -88,22 +88,11 @@ inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv,
 // device), and each one's folder must exist. Returns the exit code after one error line.
 inline std::optional<int> checkVerbOutputs(const std::string& verb, const std::vector<std::string>& outputs,
                                            const std::vector<std::string>& inputs) {
-  for (size_t i = 0; i < outputs.size(); ++i) {
-    const std::string& out = outputs[i];
-    if (out.empty() || out == kStdout) continue;
-    for (const std::string& in : inputs)
-      if (!in.empty() && sameFile(out, in))
-        return usageError(verb, out + ": an output would overwrite the input " + in);
-    for (size_t j = 0; j < i; ++j)
-      if (outputs[j] != kStdout && !outputs[j].empty() && sameFile(out, outputs[j]))
-        return usageError(verb, out + ": named for two outputs");
-    if (const Status s = checkOutputFile(out); !s.isOk()) {
-      if (s.code() == ErrorCode::kUsage) return usageError(verb, s.message());
-      std::fprintf(stderr, "error: %s\n", s.message().c_str());
-      return kExitIo;
-    }
-  }
-  return std::nullopt;
+  const Status s = checkOutputFiles(outputs, inputs);
+  if (s.isOk()) return std::nullopt;
+  if (s.code() == ErrorCode::kUsage) return usageError(verb, s.message());
+  std::fprintf(stderr, "error: %s\n", s.message().c_str());
+  return exitCodeFor(s.code());
 }
 
 // Writes `text` atomically to `path`, or to stdout when `path` is "-".

@@ -185,11 +185,6 @@ Status writeFileAtomically(const std::string& target, const std::string& text) {
   });
 }
 
-bool sameFile(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (std::filesystem::equivalent(a, b, ec)) return true;
-  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec) && !ec;
-}
 
 Status checkOutputFile(const std::string& path, const std::string& debug_dir) {
   struct stat st {};
@@ -204,6 +199,33 @@ Status checkOutputFile(const std::string& path, const std::string& debug_dir) {
   if (!std::filesystem::is_directory(parent, ec))
     return {ErrorCode::kIo,
             path + ": cannot write: the folder " + parent.string() + " does not exist"};
+  return Status::ok();
+}
+
+namespace {
+
+// Two paths name the same file (existing ones by inode, others by their normal form).
+bool sameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (std::filesystem::equivalent(a, b, ec)) return true;
+  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec) && !ec;
+}
+
+}  // namespace
+
+Status checkOutputFiles(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs,
+                        const std::string& made_dir) {
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const std::string& out = outputs[i];
+    if (out.empty() || out == kStdout) continue;  // stdout is written last, after every file
+    PB_RETURN_IF_ERROR(checkOutputFile(out, made_dir));
+    for (const std::string& in : inputs)
+      if (!in.empty() && sameFile(out, in))
+        return {ErrorCode::kUsage, out + ": an output would overwrite the input " + in};
+    for (size_t j = 0; j < i; ++j)
+      if (!outputs[j].empty() && outputs[j] != kStdout && sameFile(out, outputs[j]))
+        return {ErrorCode::kUsage, out + ": named for two outputs"};
+  }
   return Status::ok();
 }
 

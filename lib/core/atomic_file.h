@@ -45,12 +45,14 @@ Status writeFileAtomically(const std::string& target, const std::string& text);
 // The output path that means stdout ("-o -", "--report -").
 inline constexpr const char* kStdout = "-";
 
-// Two paths name the same file (existing ones by inode, others by their normal form).
-bool sameFile(const std::string& a, const std::string& b);
 // An output is replaced by rename: what is there now must be a regular file (or a link to
 // one, or nothing; else kUsage), and its folder must exist (kIo; `made_dir`, a folder the
 // writer creates, is exempt).
 Status checkOutputFile(const std::string& path, const std::string& made_dir = "");
+// Every output of a run (empty and "-" skipped) checked as above, and none may replace one of
+// `inputs` or another output (kUsage), the error naming it.
+Status checkOutputFiles(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs,
+                        const std::string& made_dir = "");
 
 // Writes `size` bytes to stdout and flushes it (kIo "stdout: write failed" on error).
 Status writeToStdout(const void* data, size_t size);

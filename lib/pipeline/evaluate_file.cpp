@@ -1,35 +1,16 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "pipeline/evaluate_file.h"
 
-#include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <filesystem>
+#include <cmath>
 #include <memory>
-#include <string>
+#include <vector>
 
-#include "bake/cache_check.h"
-#include "bake/dering.h"
-#include "bake/probe_denoise.h"
-#include "bake/ray_tracer.h"
-#include "bake/shadow_map.h"
-#include "bake/visibility.h"
 #include "core/atomic_file.h"
-#include "core/memory_budget.h"
 #include "core/parallel.h"
-#include "evaluate/refine_to_target.h"
-#include "import/environment.h"
 #include "import/positions_file.h"
 #include "output/provenance.h"
-#include "output/scene_view.h"
-#include "pipeline/memory_model.h"
-#include "pipeline/shard_plan.h"
-#include "pipeline/validate_settings.h"
-#include "placement/evaluation.h"
-#include "placement/priority.h"
-#include "placement/probe_set.h"
-#include "output/provenance.h"
 #include "pipeline/stages.h"
+#include "probebake/probe_file.h"
 
 namespace probebake {
 

@@ -2,34 +2,18 @@
 #include "pipeline/pipeline.h"
 
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
-#include "bake/cache_check.h"
-#include "bake/dering.h"
-#include "bake/probe_denoise.h"
-#include "bake/ray_tracer.h"
-#include "bake/shadow_map.h"
-#include "bake/visibility.h"
-#include "core/atomic_file.h"
 #include "core/memory_budget.h"
 #include "core/parallel.h"
-#include "evaluate/refine_to_target.h"
-#include "import/environment.h"
-#include "import/positions_file.h"
-#include "output/provenance.h"
-#include "output/scene_view.h"
 #include "pipeline/memory_model.h"
 #include "pipeline/shard_plan.h"
-#include "pipeline/validate_settings.h"
-#include "placement/evaluation.h"
-#include "placement/priority.h"
-#include "placement/probe_set.h"
 #include "pipeline/stages.h"
 #include "pipeline/streamed_merge.h"
+#include "pipeline/validate_settings.h"
 
 namespace probebake {
 

@@ -2,9 +2,7 @@
 #include "pipeline/stages.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -12,9 +10,7 @@
 #include "bake/dering.h"
 #include "bake/probe_denoise.h"
 #include "bake/ray_tracer.h"
-#include "bake/shadow_map.h"
 #include "bake/visibility.h"
-#include "core/atomic_file.h"
 #include "core/memory_budget.h"
 #include "core/parallel.h"
 #include "evaluate/refine_to_target.h"
@@ -23,7 +19,6 @@
 #include "output/provenance.h"
 #include "output/scene_view.h"
 #include "pipeline/memory_model.h"
-#include "pipeline/shard_plan.h"
 #include "pipeline/validate_settings.h"
 #include "placement/evaluation.h"
 #include "placement/priority.h"

@@ -87,22 +87,10 @@ Status validateSettings(const PipelineSettings& s) {
     if (fs::exists(s.debug_dir, ec) && !fs::is_directory(s.debug_dir, ec))
       return {ErrorCode::kUsage, s.debug_dir + ": the debug folder is not a folder"};
   }
-  const std::vector<std::string> outputs = outputPaths(s);
-  const std::vector<std::string> inputs = {s.scene_path, s.positions_path, s.env_path,
-                                           s.reference_path};
   if (s.output_path == kStdout && s.report_path == kStdout)
     return {ErrorCode::kUsage, "the probe file and the report cannot both go to stdout (-)"};
-  for (size_t i = 0; i < outputs.size(); ++i) {
-    if (outputs[i] == kStdout) continue;  // written last, after every file is committed
-    PB_RETURN_IF_ERROR(checkOutputFile(outputs[i], s.debug_dir));
-    for (const auto& in : inputs)
-      if (!in.empty() && sameFile(outputs[i], in))
-        return {ErrorCode::kUsage, outputs[i] + ": an output would overwrite the input " + in};
-    for (size_t j = 0; j < i; ++j)
-      if (sameFile(outputs[i], outputs[j]))
-        return {ErrorCode::kUsage, outputs[i] + ": named for two outputs"};
-  }
-  return Status::ok();
+  return checkOutputFiles(outputPaths(s), {s.scene_path, s.positions_path, s.env_path, s.reference_path},
+                          s.debug_dir);
 }
 
 Status validateProbeCount(const PipelineSettings& s, size_t probes) {
