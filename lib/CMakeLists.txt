@@ -34,6 +34,7 @@ add_library(probebake_lib STATIC
   bake/cache_check.cpp
   bake/dering.cpp
   bake/probe_denoise.cpp
+  bake/probe_fit.cpp
   bake/lights.cpp
   bake/sh_order.cpp
   bake/shadow_map.cpp
@@ -51,6 +52,7 @@ add_library(probebake_lib STATIC
   # evaluate/: the end-to-end error of a probe file against exact irradiance
   evaluate/end_to_end.cpp
   evaluate/refine_to_target.cpp
+  evaluate/fit_to_samples.cpp
   # output/: debug images, scene view, provenance, JSON report, atomic staging of every output
   output/debug_images.cpp
   output/engine_export.cpp

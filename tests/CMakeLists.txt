@@ -32,6 +32,7 @@ add_executable(probebake_tests
   placement_test.cpp
   priority_test.cpp
   probe_denoise_test.cpp
+  probe_fit_test.cpp
   settings_test.cpp
   tetrahedralize_test.cpp
   validity_test.cpp

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "bake/dering.h"
 #include "core/atomic_file.h"
 #include "output/debug_images.h"
 #include "output/engine_export.h"
@@ -47,6 +48,7 @@ TEST(Pipeline, ProbeFileAndDebugImagesAreByteIdenticalForOneAndTwoThreads) {
   for (int threads : {1, 2}) {
     PipelineSettings s = cornell(dir.file("p" + std::to_string(threads) + ".bin"));
     s.threads = threads;
+    s.fit = FitMode::kOn;  // its estimates, weights and solve too
     s.debug_dir = dir.file("debug" + std::to_string(threads));
     Reporter quiet(Reporter::Mode::kQuiet);
     PipelineResult r;
@@ -66,6 +68,55 @@ TEST(Pipeline, ProbeFileAndDebugImagesAreByteIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(view[0], view[1]);
   EXPECT_FALSE(placement[0].empty());
   EXPECT_EQ(placement[0], placement[1]);
+}
+
+TEST(Pipeline, FitWithNoEstimatesIsTheFileAsBakedByteForByte) {
+  TempDir dir;
+  PipelineSettings off = cornell(dir.file("off.bin")), none = cornell(dir.file("none.bin"));
+  off.fit = FitMode::kOff;
+  none.fit = FitMode::kOn;
+  none.fit_settings.points_per_probe = 0;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  ASSERT_TRUE(runPipeline(off, quiet, &r).isOk());
+  ASSERT_TRUE(runPipeline(none, quiet, &r).isOk());
+  EXPECT_FALSE(r.fitted);
+  EXPECT_EQ(bytesOf(off.output_path), bytesOf(none.output_path));
+}
+
+TEST(Pipeline, FitNeverMakesIrradianceNegativeWhereItWasNot) {
+  TempDir dir;
+  PipelineSettings off = cornell(dir.file("off.bin")), on = cornell(dir.file("on.bin"));
+  off.fit = FitMode::kOff;
+  on.fit = FitMode::kOn;
+  on.fit_settings.samples = 16;  // noisy estimates: the likeliest to ring
+  on.fit_settings.points_per_probe = 8;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  ASSERT_TRUE(runPipeline(off, quiet, &r).isOk());
+  ASSERT_TRUE(runPipeline(on, quiet, &r).isOk());
+  ASSERT_TRUE(r.fitted);
+  const std::vector<uint8_t> a = bytesOf(off.output_path), b = bytesOf(on.output_path);
+  const DecodeResult da = decodeProbeFile(a.data(), a.size()), db = decodeProbeFile(b.data(), b.size());
+  ASSERT_TRUE(da.ok && db.ok);
+  ASSERT_EQ(da.file.radiance_sh.size(), db.file.radiance_sh.size());
+  size_t moved = 0;
+  for (size_t i = 0; i < da.file.radiance_sh.size(); ++i) {
+    moved += da.file.radiance_sh[i] != db.file.radiance_sh[i];
+    for (int c = 0; c < 3; ++c)
+      if (minimumIrradiance(da.file.radiance_sh[i], c) >= 0)
+        EXPECT_GE(minimumIrradiance(db.file.radiance_sh[i], c), 0.0) << "probe " << i << " channel " << c;
+    // At 2,562 directions: none negative that was not.
+    for (int d = 0; d < 2562; ++d) {
+      const float z = 1.0f - 2.0f * (float(d) + 0.5f) / 2562.0f, r = std::sqrt(1.0f - z * z);
+      const float phi = 2.39996323f * float(d);
+      const auto ea = irradianceFromRadianceSh(da.file.radiance_sh[i], r * std::cos(phi), r * std::sin(phi), z);
+      const auto eb = irradianceFromRadianceSh(db.file.radiance_sh[i], r * std::cos(phi), r * std::sin(phi), z);
+      for (int c = 0; c < 3; ++c)
+        if (ea[size_t(c)] >= 0) EXPECT_GE(eb[size_t(c)], 0.0f) << "probe " << i << " direction " << d;
+    }
+  }
+  EXPECT_GT(moved, da.file.radiance_sh.size() / 2);
 }
 
 TEST(Pipeline, WrittenFileDecodesWithTheGridAndCells) {

@@ -148,6 +148,19 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "for it, where they agree within the noise (docs/performance.md \"Denoising between probes\"): "
                  "auto (when the end-to-end target's last round measures it closer to the truth), "
                  "on, off");
+  addEnumOption(app, "--fit", &s.fit, kFitModes,
+                 "fit the probe values to what the reader interpolates between them, from short "
+                 "direct estimates at points of their own (docs/accuracy.md \"Fitted probe values\"): "
+                 "auto (when the end-to-end target's last round measures it closer to the truth), "
+                 "on, off");
+  app.add_option("--fit-samples", s.fit_settings.samples,
+                 "paths per estimate of the fit")
+      ->default_val(s.fit_settings.samples)
+      ->check(CLI::Range(1u, 1u << 20));
+  app.add_option("--fit-points", s.fit_settings.points_per_probe,
+                 "estimates of the fit per probe")
+      ->default_val(s.fit_settings.points_per_probe)
+      ->check(CLI::Range(0.0, 64.0));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");

@@ -266,6 +266,16 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
 
 }  // namespace
 
+ShRgb punctualSh(const ProbeBake& b) {
+  ShRgb sh{};
+  for (const PunctualLobe& l : b.lobes) {
+    const auto y = shBasis<float>(l.direction[0], l.direction[1], l.direction[2]);
+    for (int i = 0; i < kShCoefficients; ++i)
+      for (int ch = 0; ch < 3; ++ch) sh[size_t(i * 3 + ch)] += l.illuminance[size_t(ch)] * y[size_t(i)];
+  }
+  return sh;
+}
+
 Status bakeProbes(const Scene& scene, const RayTracer& tracer,
                   const std::vector<glm::vec3>& positions, const BakeSettings& settings,
                   Reporter& reporter, std::vector<ProbeBake>* out, uint64_t* rays_traced) {

@@ -100,6 +100,10 @@ struct ProbeBake {
   std::vector<uint32_t> lobe_lights;  // each lobe's index in Scene::lights
 };
 
+// The exact punctual part of a probe's SH (what the bake added after its Monte Carlo mean:
+// each lobe's full projection).
+ShRgb punctualSh(const ProbeBake& b);
+
 // Estimator: the radiance SH L_i = integral L(w) Y_i(w) dw over the sphere at the probe.
 //  - Punctual lights seen from the probe are delta functions: each adds E_perp Y_i(w_light)
 //    exactly, after one shadow ray (no noise).

@@ -84,6 +84,35 @@ bool anyNonZero(const ShHighRgb& high) {
 
 }  // namespace
 
+bool negativeWhereNot(const ShRgb& before, const ShRgb& after) {
+  for (int c = 0; c < 3; ++c) {
+    // A bound settles most channels at once: by the addition theorem
+    // |sum_m L_lm Y_lm(n)| <= |L_l| sqrt((2l + 1) / 4pi), so E(n) >= A_0 Y_00 L_00 - A_1 |L_1|
+    // sqrt(3 / 4pi) - A_2 |L_2| sqrt(5 / 4pi).
+    double l1 = 0, l2 = 0;
+    for (int i = 1; i < 4; ++i) l1 += double(after[size_t(i * 3 + c)]) * double(after[size_t(i * 3 + c)]);
+    for (int i = 4; i < 9; ++i) l2 += double(after[size_t(i * 3 + c)]) * double(after[size_t(i * 3 + c)]);
+    const double bound = kShCosineLobe[0] * 0.28209479177387814 * double(after[size_t(c)]) -
+                         kShCosineLobe[1] * std::sqrt(l1 * 3 / (4 * kPi)) -
+                         kShCosineLobe[2] * std::sqrt(l2 * 5 / (4 * kPi));
+    if (bound >= 0) continue;
+    if (minimumIrradiance(before, c) >= 0) {
+      if (minimumIrradiance(after, c, nullptr, 0.0) < 0) return true;
+      continue;
+    }
+    const std::vector<double>& t = searchBasis();
+    for (size_t d = 0; d < searchDirections().size(); ++d) {
+      double eb = 0, ea = 0;
+      for (int i = 0; i < kShCoefficients; ++i) {
+        eb += t[d * kBasisStride + size_t(i)] * double(before[size_t(i * 3 + c)]);
+        ea += t[d * kBasisStride + size_t(i)] * double(after[size_t(i * 3 + c)]);
+      }
+      if (eb >= 0 && ea < 0) return true;
+    }
+  }
+  return false;
+}
+
 double minimumIrradiance(const ShRgb& sh, int c, const ShHighRgb* high, double enough) {
   const auto& dirs = searchDirections();
   // The 4 best starting points, then projected gradient descent with a numerical gradient.

@@ -22,6 +22,11 @@ namespace probebake {
 double minimumIrradiance(const ShRgb& sh, int channel, const ShHighRgb* high = nullptr,
                          double enough = -1e300);
 
+// Whether `after` reads a negative E(n) where `before` does not: anywhere in a channel where
+// `before` is non-negative everywhere (the search above); in a channel where `before` already
+// dips below zero, at a search direction where `before` is non-negative.
+bool negativeWhereNot(const ShRgb& before, const ShRgb& after);
+
 // Windows `sh` (and `high`, when given) in place and returns s (0 when it already was
 // non-negative).
 float deringToNonNegative(ShRgb* sh, ShHighRgb* high = nullptr);

@@ -30,17 +30,6 @@ Incidence incidenceOf(const Cells& cells, size_t probes) {
   return in;
 }
 
-// The exact punctual part of a probe's SH (what the bake added after its Monte Carlo mean).
-ShRgb punctualSh(const ProbeBake& b) {
-  ShRgb sh{};
-  for (const PunctualLobe& l : b.lobes) {
-    const auto y = shBasis<float>(l.direction[0], l.direction[1], l.direction[2]);
-    for (int i = 0; i < kShCoefficients; ++i)
-      for (int ch = 0; ch < 3; ++ch) sh[size_t(i * 3 + ch)] += l.illuminance[size_t(ch)] * y[size_t(i)];
-  }
-  return sh;
-}
-
 // Minimum-norm weights predicting probe i linearly from `nb` (sum 1, zero first moment about
 // x_i); false when the neighbours do not span space (then no fit).
 bool linearWeights(const std::vector<glm::vec3>& positions, size_t i, const std::vector<uint32_t>& nb,

@@ -89,7 +89,8 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
 
 Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                       const TargetSettings& settings, Reporter& reporter, ProbeSet* probes,
-                      Cells* cells, std::vector<TargetRound>* rounds, DenoisedSet* denoised) {
+                      Cells* cells, std::vector<TargetRound>* rounds, DenoisedSet* denoised,
+                      RoundTruth* truth) {
   rounds->clear();
   if (!(settings.target > 0)) return Status::ok();
   EndToEndSettings e2e;
@@ -144,6 +145,10 @@ Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSet
       r.denoised_p95 = m.point_max.p95;
       r.denoised_rms = m.rms;
       denoised->baked = std::move(set.baked);
+    }
+    if (last && truth) {
+      truth->points = points;
+      truth->direct = measured.direct;
     }
     std::vector<glm::vec3> add;
     for (size_t i : order) {

@@ -50,6 +50,13 @@ struct DenoisedSet {
   DenoiseStats stats;
 };
 
+// The last round's points and their truth, for a later stage to measure a changed set at
+// (measureEndToEnd): the fit of the probe values.
+struct RoundTruth {
+  std::vector<glm::vec3> points;
+  std::vector<ProbeBake> direct;
+};
+
 // The probes' file as the run time will read it: cells (`cells` when given: the set's own,
 // else built), depth maps, SH orders and bands.
 Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSet& probes,
@@ -57,10 +64,10 @@ Status measurableFile(const Scene& scene, const RayTracer& tracer, const ProbeSe
 
 // Rounds until the target is met or the rounds are used up; `cells` (the set's on entry) end
 // as the final set's. With `denoised`, the last round also denoises the final set into it and
-// measures that too.
+// measures that too. With `truth`, the last round's points and truth are kept in it.
 Status refineToTarget(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
                       const TargetSettings& settings, Reporter& reporter, ProbeSet* probes,
                       Cells* cells, std::vector<TargetRound>* rounds,
-                      DenoisedSet* denoised = nullptr);
+                      DenoisedSet* denoised = nullptr, RoundTruth* truth = nullptr);
 
 }  // namespace probebake

@@ -80,7 +80,8 @@ std::string sceneHash(const Scene& s) {
 }
 
 std::string settingsText(const PipelineSettings& settings, const Placement& placed,
-                         const Scene& scene, RadianceCacheMode cache_used, bool denoised) {
+                         const Scene& scene, RadianceCacheMode cache_used, bool denoised,
+                         bool fitted) {
   const BakeSettings& b = settings.bake;
   const PrioritySettings& pr = settings.priority;
   const bool validity = settings.placement.validity && placed.mode != PlacementMode::kPositions;
@@ -129,12 +130,14 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
   t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
   if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";
   t << "denoise=" << (denoised ? "on" : "off") << "\n";  // as applied
+  t << "fit=" << (fitted ? "on" : "off") << "\n";          // as applied
   return t.str();
 }
 
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
-                               const Scene& scene, RadianceCacheMode cache_used, bool denoised) {
-  const std::string text = settingsText(settings, placed, scene, cache_used, denoised);
+                               const Scene& scene, RadianceCacheMode cache_used, bool denoised,
+                         bool fitted) {
+  const std::string text = settingsText(settings, placed, scene, cache_used, denoised, fitted);
   Fnv1a settings_hash;
   settings_hash.add(text.data(), text.size());
   return "tool=probebake " PROBEBAKE_VERSION "\n"

@@ -19,13 +19,15 @@ std::string sceneHash(const Scene& scene);
 // "key=value" lines of every setting that changes the output bytes, as resolved for this
 // scene: the quality preset, the placement auto picked, the spacing used, the noise and
 // end-to-end targets, the sky, the radiance cache as used (auto resolved, after its bias
-// check) and whether denoising was applied.
+// check) and whether denoising and the fit of the probe values were applied.
 std::string settingsText(const PipelineSettings& settings, const Placement& placed,
-                         const Scene& scene, RadianceCacheMode cache_used, bool denoised);
+                         const Scene& scene, RadianceCacheMode cache_used, bool denoised,
+                         bool fitted = false);
 
 // The META text: tool, scene, scene_hash, the settings text, settings_hash.
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
-                               const Scene& scene, RadianceCacheMode cache_used, bool denoised);
+                               const Scene& scene, RadianceCacheMode cache_used, bool denoised,
+                               bool fitted = false);
 
 // The value of `key` in META text ("key=value" lines), or "" when it has none.
 std::string metadataValue(const std::string& metadata, const std::string& key);

@@ -139,6 +139,21 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
   for (const auto& t : r.target_rounds)
     rounds.push_back({{"probes", t.probes}, {"p95", t.p95}, {"rms", t.rms}, {"added", t.added}});
   j["end_to_end_target"] = {{"p95_target", settings.endToEndTarget()}, {"rounds", rounds}};
+  if (settings.fit != FitMode::kOff) {
+    const FitResult& f = r.fit;
+    j["fit"] = {{"mode", nameOf(kFitModes, settings.fit)},
+                {"applied", r.fitted},
+                {"estimates", f.points},
+                {"paths_per_estimate", settings.fit_settings.samples},
+                {"probes_moved", r.fitted ? f.stats.moved : 0},
+                {"kept_as_placed", f.kept},
+                {"kept_non_negative", f.non_negative},
+                {"misfit_ratio", f.stats.misfit_before > 0 ? f.stats.misfit_after / f.stats.misfit_before : 1.0},
+                {"iterations", f.stats.iterations}};
+    if (f.rms_before >= 0)
+      j["fit"]["target_round"] = {{"rms_before", f.rms_before}, {"rms_after", f.rms_after},
+                                  {"p95_before", f.p95_before}, {"p95_after", f.p95_after}};
+  }
   j["priority"] = {{"prune_error", settings.priority.prune_error},
                    {"refine_error", settings.priority.refine_error},
                    {"pruned", r.pruned},

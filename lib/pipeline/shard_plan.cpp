@@ -60,7 +60,8 @@ Status checkShards(const std::string& plan_path, const BakePlan& plan,
 }
 
 bool streamsShards(const PipelineSettings& s) {
-  return !s.prioritized() && !(s.endToEndTarget() > 0) && s.denoise != DenoiseMode::kOn;
+  return !s.prioritized() && !(s.endToEndTarget() > 0) && s.denoise != DenoiseMode::kOn &&
+         s.fit != FitMode::kOn;
 }
 
 BakedSlice sliceOf(const BakePlan& plan, size_t probes, uint32_t index, uint32_t count) {

@@ -34,7 +34,7 @@ Status checkShards(const std::string& plan_path, const BakePlan& plan,
                    const std::vector<std::string>& paths, const std::vector<BakedSlice>& shards);
 
 // Whether a merge streams its shards: no stage after the bake reads every probe's bake at
-// once (probe priority, the end-to-end target's rounds and denoising do).
+// once (probe priority, the end-to-end target's rounds, denoising and the fit do).
 bool streamsShards(const PipelineSettings& s);
 
 }  // namespace probebake

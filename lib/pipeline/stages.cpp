@@ -9,6 +9,7 @@
 #include "bake/cache_check.h"
 #include "bake/dering.h"
 #include "bake/probe_denoise.h"
+#include "evaluate/fit_to_samples.h"
 #include "bake/ray_tracer.h"
 #include "bake/visibility.h"
 #include "core/memory_budget.h"
@@ -197,11 +198,33 @@ Status priorityStage(const PipelineSettings& settings, const Scene& scene, const
   return Status::ok();
 }
 
+// The probes' bake settings through the radiance cache they were baked with: the one the bake
+// built, or (a merge of shards has none in memory) built again into `holder`, the same bytes
+// from the same scene and seed. Probes a later stage bakes (a target round's, the fit's
+// estimates) are baked so: with full paths instead, an added probe in the shared furnace came
+// out 3.5% dark at the noise target where its cached neighbours were within 0.3%.
+Status cachedProbeBake(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                       const RadianceCache* built, const PipelineResult& result,
+                       std::unique_ptr<RadianceCache>* holder, BakeSettings* bake) {
+  *bake = probeBakeSettings(settings);
+  if (result.cache_mode == RadianceCacheMode::kOff) return Status::ok();
+  if (!built) {
+    RadianceCacheSettings cs = settings.cache;
+    cs.seed = bake->seed;
+    PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, *bake, cs, holder));
+    built = holder->get();
+  }
+  bake->cache = built;
+  bake->cache_depth = result.cache_mode == RadianceCacheMode::kHit ? 0 : 1;
+  return Status::ok();
+}
+
 // The end-to-end target: measurement rounds that add probes where the error misses it; with
-// `denoised`, the last one also measures the final set denoised.
+// `denoised`, the last one also measures the final set denoised; `truth` keeps its points.
 Status targetStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
                    DepthMomentCache& moment_cache, const RadianceCache* built, Reporter& reporter,
-                   ProbeSet* probes, Cells* cells, DenoisedSet* denoised, PipelineResult* result) {
+                   ProbeSet* probes, Cells* cells, DenoisedSet* denoised, RoundTruth* truth,
+                   PipelineResult* result) {
   if (!(settings.endToEndTarget() > 0)) return Status::ok();
   TargetSettings t;
   t.target = settings.endToEndTarget();
@@ -210,25 +233,11 @@ Status targetStage(const PipelineSettings& settings, const Scene& scene, const R
   t.moment_cache = &moment_cache;
   const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, settings.fixedSet());
   t.authored = &authored;
-  // The probes a round adds are baked as the others were, through the same radiance cache:
-  // the one the bake built, or (a merge of shards has none in memory) built again here, the
-  // same bytes from the same scene and seed. With full paths instead, an added probe in the
-  // shared furnace came out 3.5% dark at the noise target where its cached neighbours were
-  // within 0.3%.
-  BakeSettings bake = probeBakeSettings(settings);
+  BakeSettings bake;
   std::unique_ptr<RadianceCache> cache;
-  if (result->cache_mode != RadianceCacheMode::kOff) {
-    if (!built) {
-      RadianceCacheSettings cs = settings.cache;
-      cs.seed = bake.seed;
-      PB_RETURN_IF_ERROR(RadianceCache::build(scene, tracer, bake, cs, &cache));
-      built = cache.get();
-    }
-    bake.cache = built;
-    bake.cache_depth = result->cache_mode == RadianceCacheMode::kHit ? 0 : 1;
-  }
+  PB_RETURN_IF_ERROR(cachedProbeBake(settings, scene, tracer, built, *result, &cache, &bake));
   PB_RETURN_IF_ERROR(refineToTarget(scene, tracer, bake, t, reporter, probes, cells,
-                                    &result->target_rounds, denoised));
+                                    &result->target_rounds, denoised, truth));
   recordPriority({}, &result->placed, probes);
   for (const auto& r : result->target_rounds) result->added += r.added;
   return validateProbeCount(settings, probes->size());
@@ -268,6 +277,57 @@ Status denoiseStage(const PipelineSettings& settings, const RayTracer& tracer, R
   reporter.stage("denoise: " + std::to_string(ds.shrunk) + " of " + std::to_string(ds.probes) +
                  " probes shrunk towards their neighbours, variance to " +
                  formatPercent(ds.variance_kept) + " (" + why + ")");
+  return Status::ok();
+}
+
+// The probe values fitted to the field between them (evaluate/fit_to_samples.h): on, or auto
+// when the target's last round's points (`truth`) measure the fitted set closer to the truth
+// than the set as it stands, in RMS and in p95.
+Status fitStage(const PipelineSettings& settings, const Scene& scene, const RayTracer& tracer,
+                DepthMomentCache& moment_cache, const RadianceCache* built, const Cells& cells,
+                const RoundTruth& truth, Reporter& reporter, ProbeSet* probes, PipelineResult* result) {
+  result->fitted = false;
+  if (settings.fit == FitMode::kOff) return Status::ok();
+  if (settings.fit == FitMode::kAuto && truth.points.empty()) return Status::ok();
+  TargetSettings t;
+  t.layout = probeFileLayout(settings);
+  t.moment_cache = &moment_cache;
+  ProbeFile file;
+  PB_RETURN_IF_ERROR(measurableFile(scene, tracer, *probes, t, &cells, &file));
+  BakeSettings bake;
+  std::unique_ptr<RadianceCache> cache;
+  PB_RETURN_IF_ERROR(cachedProbeBake(settings, scene, tracer, built, *result, &cache, &bake));
+  const std::vector<uint8_t> authored = authoredProbes(*probes, result->placed, settings.fixedSet());
+  std::vector<ProbeBake> fitted = probes->baked;
+  FitResult& fr = result->fit;
+  PB_RETURN_IF_ERROR(fitToSamples(scene, tracer, bake, file, settings.fit_settings, &authored,
+                                  &fitted, &fr));
+  result->rays += fr.rays;
+  std::string why = "on";
+  if (settings.fit == FitMode::kAuto) {
+    EndToEndResult before, after;
+    measureEndToEnd(scene, tracer, file, truth.points, truth.direct, &before);
+    for (size_t i = 0; i < fitted.size(); ++i) file.radiance_sh[i] = fitted[i].radiance_sh;
+    measureEndToEnd(scene, tracer, file, truth.points, truth.direct, &after);
+    fr.rms_before = before.rms;
+    fr.rms_after = after.rms;
+    fr.p95_before = before.point_max.p95;
+    fr.p95_after = after.point_max.p95;
+    why = "target round: RMS " + formatPercent(before.rms) + " as baked, " + formatPercent(after.rms) +
+          " fitted; p95 " + formatPercent(before.point_max.p95) + ", " + formatPercent(after.point_max.p95);
+    if (!(after.rms < before.rms && after.point_max.p95 < before.point_max.p95)) {
+      reporter.stage("fit: off (" + why + ")");
+      return Status::ok();
+    }
+  }
+  if (fr.stats.moved == 0) return Status::ok();  // nothing read the probes: the file as baked
+  probes->baked = std::move(fitted);
+  result->fitted = true;
+  reporter.stage("fit: " + std::to_string(fr.stats.moved) + " of " + std::to_string(fr.stats.probes) +
+                 " probes fitted to " + std::to_string(fr.stats.observations) + " estimates of " +
+                 std::to_string(settings.fit_settings.samples) + " paths, misfit " +
+                 formatPercent(fr.stats.misfit_before > 0 ? fr.stats.misfit_after / fr.stats.misfit_before : 1) +
+                 " of the baked values' (" + why + ")");
   return Status::ok();
 }
 
@@ -494,7 +554,8 @@ Status finishFileTail(const PipelineSettings& settings, const Scene& scene, cons
     reporter.stage("dering: " + std::to_string(windowed) + " of " +
                    std::to_string(file->radiance_sh.size()) + " probes windowed");
   }
-  file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode, result->denoised);
+  file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode, result->denoised,
+                                      result->fitted);
   if (settings.evaluate_points > 0) {
     // What an engine shows with this very file, against exact irradiance (evaluate verb).
     EndToEndSettings& e2e = result->end_to_end_settings;
@@ -623,10 +684,13 @@ Status mergeStage(const PipelineSettings& settings, Placed& p, Cells cells,
   }
   DenoisedSet denoised;
   DenoisedSet* try_denoise = settings.denoise == DenoiseMode::kAuto ? &denoised : nullptr;
+  RoundTruth truth;
   PB_RETURN_IF_ERROR(targetStage(settings, scene, tracer, moments, cache, reporter, &probes, &cells,
-                                 try_denoise, result));
+                                 try_denoise, &truth, result));
   markStage(result, "priority and target rounds");
   PB_RETURN_IF_ERROR(denoiseStage(settings, tracer, reporter, &probes, cells, &denoised, result));
+  PB_RETURN_IF_ERROR(
+      fitStage(settings, scene, tracer, moments, cache, cells, truth, reporter, &probes, result));
   result->bake_seconds = bake_seconds + result->cache_seconds + secondsSince(merge_start);
 
   PB_RETURN_IF_ERROR(finishFile(settings, scene, tracer, probes, std::move(cells), held_out, moments,

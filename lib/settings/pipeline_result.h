@@ -13,6 +13,7 @@
 #include "bake/radiance_cache.h"
 #include "cells/tetrahedralize.h"
 #include "evaluate/end_to_end.h"
+#include "evaluate/fit_to_samples.h"
 #include "evaluate/refine_to_target.h"
 #include "import/gltf_import.h"
 #include "placement/evaluation.h"
@@ -40,6 +41,8 @@ struct PipelineResult {
   CellReport cells;
   RadianceCacheMode cache_mode = RadianceCacheMode::kOff;  // what the bake used
   bool denoised = false;  // probes shrunk towards their neighbours (bake/probe_denoise.h)
+  bool fitted = false;    // probe values fitted to the field between them (evaluate/fit_to_samples.h)
+  FitResult fit;
   RadianceCacheStats cache;
   double cache_seconds = 0;
   ImportCounts counts;                // of the scene

@@ -14,6 +14,7 @@
 #include "bake/visibility.h"
 #include "core/enum_names.h"
 #include "core/status.h"
+#include "evaluate/fit_to_samples.h"
 #include "import/gltf_import.h"
 #include "placement/placement.h"
 #include "placement/priority.h"
@@ -70,6 +71,9 @@ struct PipelineSettings {
   double endToEndTarget() const;
   uint32_t end_to_end_rounds = 4;
   DenoiseMode denoise = DenoiseMode::kAuto;  // shrink probes towards their neighbours (lib/bake/probe_denoise.h)
+  // Probe values fitted to what the reader interpolates (lib/evaluate/fit_to_samples.h).
+  FitMode fit = FitMode::kAuto;
+  FitSettings fit_settings;
   bool dering = false;   // per-probe window to non-negative irradiance (lib/dering.h)
   // Store the punctual lights each probe sees exactly beside the SH (chunk PNC0,
   // probebake/punctual.h). Never with dering (a window would not apply to them).
