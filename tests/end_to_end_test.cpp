@@ -335,6 +335,34 @@ TEST(PunctualAtThePoint, ASunsShadowIsReadFromItsMapAtThePoint) {
   }
 }
 
+// A sun that grazes a wall (14 degrees off its plane) changes the wall's depth in the map by
+// several times the reader's bias from one texel to the next. A point 2 cm behind the wall is
+// in its shadow; read through the 2 x 2 texels around its projection, the deeper neighbour
+// texel must not let the sun in (each texel keeps its neighbourhood's nearest depth).
+TEST(PunctualAtThePoint, APointBehindAWallTheSunGrazesStaysInItsShadow) {
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.0f)));
+  s.addTriangle({0, -2, -2}, {0, 2, 2}, {0, -2, 2}, 0);  // the plane x = 0, facing +x
+  s.addTriangle({0, -2, -2}, {0, 2, -2}, {0, 2, 2}, 0);
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = glm::normalize(glm::vec3(-0.25f, -0.4f, -0.88f));  // the light's travel
+  sun.intensity = glm::vec3(2.0f);
+  s.lights.push_back(sun);
+  const std::vector<glm::vec3> at = {{0.5f, -0.5f, -0.5f}, {0.5f, 0.5f, 0.5f}, {-0.5f, -0.5f, 0.5f},
+                                     {-0.5f, 0.5f, -0.5f}, {0.5f, -0.5f, 0.5f}};
+  const auto b = bakeWithNormals(s, at, 16, Estimator::kMis, 0);
+  DecodeResult read;
+  ASSERT_NO_FATAL_FAILURE(fileWithLights(s, at, b, 256, &read));
+  ASSERT_EQ(read.file.shadow_maps.size(), 1u);
+  for (int k = 0; k < 64; ++k) {
+    const std::array<double, 3> p{-0.02, -0.9 + 0.028 * k, -0.7 + 0.021 * k};
+    EXPECT_EQ(shadowMapVisibility(read.file.shadow_maps[0], p), 0.0) << p[1] << " " << p[2];
+    const std::array<double, 3> q{0.1, p[1], p[2]};  // in front: lit
+    EXPECT_EQ(shadowMapVisibility(read.file.shadow_maps[0], q), 1.0) << q[1] << " " << q[2];
+  }
+}
+
 TEST(ShOrder, APointLightIsApproachedBandByBandAndGetsBandSix) {
   // E_perp = 1 from +Y, no noise. The worst of the 26 normals is the one at 90 degrees, where
   // the exact E is 0: sum_l A_l (2l+1)/(4pi) P_l(0) = 0.09375 (L2), 0.05859 (+4), 0.04272 (+6).

@@ -45,14 +45,33 @@ void shadowMapsOf(const Scene& scene, const RayTracer& tracer, uint32_t resoluti
       m.v[size_t(a)] = v[a];
       m.direction[size_t(a)] = d[a];
     }
-    m.depth.assign(size_t(m.width) * m.height, FLT_MAX);
+    std::vector<float> traced(size_t(m.width) * m.height, FLT_MAX);
     parallelFor(m.height, 8, [&](size_t begin, size_t end) {
       for (size_t j = begin; j != end; ++j)
         for (uint32_t i = 0; i < m.width; ++i) {
           const glm::vec3 p = origin + (float(i) + 0.5f) / float(m.width) * u +
                               (float(j) + 0.5f) / float(m.height) * v;
           Hit hit;
-          if (tracer.intersect(p, d, 0.0f, INFINITY, &hit)) m.depth[j * m.width + i] = hit.t;
+          if (tracer.intersect(p, d, 0.0f, INFINITY, &hit)) traced[j * m.width + i] = hit.t;
+        }
+    });
+    // Each texel keeps the nearest depth of its 3 x 3 neighbourhood. The reader filters the
+    // four texels around a point's projection, and a surface the sun grazes changes depth by
+    // several texels' worth across one: with the depths as traced, a point a few centimetres
+    // behind a wall the sun grazes read a neighbour texel's deeper wall as lit (a point 1 cm
+    // inside the bundled window room's side wall read 28 times its exact irradiance). The
+    // nearest of the neighbourhood puts every point behind an occluder within two texels of
+    // its projection in shadow; a lit point loses its light only within about two texels of
+    // an occluder's edge in the map, or within about half a centimetre of a sunlit surface.
+    m.depth.assign(traced.size(), FLT_MAX);
+    parallelFor(m.height, 8, [&](size_t begin, size_t end) {
+      for (size_t j = begin; j != end; ++j)
+        for (uint32_t i = 0; i < m.width; ++i) {
+          float nearest = FLT_MAX;
+          for (size_t jj = j > 0 ? j - 1 : 0; jj <= std::min<size_t>(j + 1, m.height - 1); ++jj)
+            for (uint32_t ii = i > 0 ? i - 1 : 0; ii <= std::min(i + 1, m.width - 1); ++ii)
+              nearest = std::min(nearest, traced[jj * m.width + ii]);
+          m.depth[j * m.width + i] = nearest;
         }
     });
     file->shadow_maps.push_back(std::move(m));
