@@ -124,12 +124,15 @@ double misfit(const std::vector<ShRgb>& values, const std::vector<FitObservation
 
 }  // namespace
 
-double fitConfidence(const ShRgb& stderr_sh, double brightness) {
+double meanVariance(const ShRgb& stderr_sh) {
   double s2 = 0;
   for (float s : stderr_sh) s2 += double(s) * double(s);
-  s2 /= double(kShFloats);
+  return s2 / double(kShFloats);
+}
+
+double fitConfidence(double variance, double brightness) {
   const double model = kModelError * brightness;
-  const double v = s2 + model * model;
+  const double v = variance + model * model;
   return v > 0 ? 1.0 / v : 0.0;
 }
 

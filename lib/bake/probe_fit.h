@@ -55,8 +55,10 @@ struct FitStats {
   double misfit_before = 0, misfit_after = 0;
 };
 
-// The confidence of an estimate with coefficient standard errors `stderr_sh` and brightness b.
-double fitConfidence(const ShRgb& stderr_sh, double brightness);
+// The mean over coefficients of an estimate's variance, from its standard errors.
+double meanVariance(const ShRgb& stderr_sh);
+// The confidence of an estimate of that variance and brightness b.
+double fitConfidence(double variance, double brightness);
 
 // The probes' fitted values, from their own (`own`, with confidences `own_confidence`) and the
 // observations. With no observation `out` is `own`, bit for bit.

@@ -79,14 +79,15 @@ Status fitToSamples(const Scene& scene, const RayTracer& tracer, const BakeSetti
   for (size_t i = 0; i < n; ++i) {
     const bool kept = keep && i < keep->size() && (*keep)[i];
     result->kept += kept;
-    conf[i] = kept ? kKeptConfidence * fitConfidence((*baked)[i].radiance_sh_stderr, std::max(bright[i], floor))
-                   : fitConfidence((*baked)[i].radiance_sh_stderr, std::max(bright[i], floor));
+    const double c = fitConfidence(meanVariance((*baked)[i].radiance_sh_stderr), std::max(bright[i], floor));
+    conf[i] = kept ? kKeptConfidence * c : c;
   }
 
   ProbeInterpolator reader(file);
   reader.setVisibility(settings.visibility);
   reader.buildHintGrid();
   std::vector<FitObservation> obs(points.size());
+  std::vector<double> expected_bright(points.size(), 0.0), relative(points.size(), 0.0);
   parallelFor(points.size(), 64, [&](size_t begin, size_t end) {
     for (size_t k = begin; k != end; ++k) {
       const CellWeights w = reader.locate({points[k].x, points[k].y, points[k].z});
@@ -100,9 +101,21 @@ Status fitToSamples(const Scene& scene, const RayTracer& tracer, const BakeSetti
       }
       o.sh = estimatedPart(estimates[k], split);
       // Brightness from the probes' values there (far less noisy than the estimate's own).
-      o.confidence = o.count > 0 ? fitConfidence(estimates[k].radiance_sh_stderr, std::max(expected, floor)) : 0;
+      expected_bright[k] = std::max(expected, floor);
+      relative[k] = meanVariance(estimates[k].radiance_sh_stderr) / (expected_bright[k] * expected_bright[k]);
     }
   });
+  // The estimates' noise, pooled: each one's own standard error from a few dozen paths is
+  // itself noisy (one whose paths happened to agree would outweigh its neighbours many times
+  // over), so each gets the median relative variance at its brightness.
+  std::vector<double> sorted_relative = relative;
+  std::nth_element(sorted_relative.begin(), sorted_relative.begin() + std::ptrdiff_t(relative.size() / 2),
+                   sorted_relative.end());
+  const double pooled = sorted_relative[relative.size() / 2];
+  for (size_t k = 0; k < obs.size(); ++k)
+    obs[k].confidence = obs[k].count > 0
+                            ? fitConfidence(pooled * expected_bright[k] * expected_bright[k], expected_bright[k])
+                            : 0;
 
  
   std::vector<ShRgb> fitted;
