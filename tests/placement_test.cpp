@@ -183,6 +183,36 @@ TEST(Placement, TheHullsFacesAreTheGridsOuterLayersSoAPointOutsideReadsTheProbes
 // they are larger than an eighth of the smallest object there. A 1.5 m block on a 20 m floor
 // gets probes at half the finest spacing around it; the open floor, a plane alone, does not;
 // nor does a block too big for that spacing to matter to it.
+TEST(Placement, UnderTheSkyTheSpaceReachesTheHeadroomAboveTheGroundAndAClosedRoomDoesNot) {
+  // A 1 m chair-sized block on a 3 x 3 m ground under a sky: the space (and the probes' hull)
+  // reaches 2 m up, so a point 1 m above the block is between probes. The same block in a
+  // closed room without sky keeps the room's own bounds.
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.5f)));
+  s.addTriangle({-1.5f, 0, -1.5f}, {1.5f, 0, 1.5f}, {1.5f, 0, -1.5f}, 0);
+  s.addTriangle({-1.5f, 0, -1.5f}, {-1.5f, 0, 1.5f}, {1.5f, 0, 1.5f}, 0);
+  addBox(&s, {-0.25f, 0.0f, -0.25f}, {0.25f, 1.0f, 0.25f}, 0, false);
+  s.sky = glm::vec3(1.0f);
+  EXPECT_NEAR(s.space().max.y, 2.0f, 1e-6f);
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+  PlacementSettings ps;
+  ps.mode = PlacementMode::kGrid;
+  ps.grid.divisions = 8;
+  Placement placed;
+  ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
+  const ProbeSet probes = keptProbes(placed);
+  ProbeFile file;
+  ASSERT_TRUE(interpolatableFile(probes.positions, std::vector<ShRgb>(probes.size()), nullptr, &file).isOk());
+  EXPECT_TRUE(ProbeInterpolator(file).locate({0.0f, 1.9f, 0.0f}).inside);
+  s.headroom = 0.5f;  // less than the geometry's own top: the margin alone
+  EXPECT_NEAR(s.space().max.y, 1.0f + 0.25f, 1e-6f);
+  Scene room;
+  room.materials.push_back(Material::lambert(glm::vec3(0.5f)));
+  addBox(&room, {-1.5f, 0.0f, -1.5f}, {1.5f, 1.2f, 1.5f}, 0, true);
+  EXPECT_NEAR(room.space().max.y, 1.2f, 1e-6f);
+}
+
 TEST(Placement, FeatureLevelsRefineAroundASmallObjectButNotTheFloorOrALargeObject) {
   for (float size : {1.5f, 12.0f}) {
     SCOPED_TRACE(size);

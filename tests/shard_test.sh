@@ -88,7 +88,26 @@ cp "$SRC/scenes/cornell_box.gltf" moved.gltf
 "$PB" plan -q moved.gltf -o moved.pbp --quality draft || fail "plan of a copy"
 sed -i 's/"name"/"name" /' moved.gltf
 "$PB" bake-shard moved.pbp --shard 0/2 -o moved.0 2>err.txt
-[ $? -eq 65 ] && grep -q "moved.gltf: the scene or its inputs changed" err.txt || fail "changed scene: $(cat err.txt)"
+[ $? -eq 65 ] && grep -q "moved.gltf: changed since moved.pbp was made" err.txt || fail "changed scene: $(cat err.txt)"
+# The same for a file the scene's import reads beside it: an external buffer changed after the
+# plan is refused by the shard and by the merge, naming the buffer.
+python3 - "$SRC/scenes/cornell_box.gltf" <<'PY'
+import base64, json, sys
+g = json.load(open(sys.argv[1]))
+uri = g["buffers"][0]["uri"]
+open("external.bin", "wb").write(base64.b64decode(uri.split(",", 1)[1]))
+g["buffers"][0]["uri"] = "external.bin"
+json.dump(g, open("external.gltf", "w"))
+PY
+"$PB" plan -q external.gltf -o external.pbp --quality draft || fail "plan of a scene with an external buffer"
+"$PB" bake-shard -q external.pbp --shard 0/1 -o external.0 || fail "shard of an unchanged external buffer"
+printf '\0' >> external.bin
+"$PB" bake-shard external.pbp --shard 0/1 -o external.1 2>err.txt
+[ $? -eq 65 ] && [ ! -e external.1 ] && grep -q "external.bin: changed since external.pbp was made" err.txt ||
+  fail "changed external buffer, shard: $(cat err.txt)"
+"$PB" merge external.pbp external.0 -o external.merged.bin 2>err.txt
+[ $? -eq 65 ] && [ ! -e external.merged.bin ] && grep -q "external.bin: changed since" err.txt ||
+  fail "changed external buffer, merge: $(cat err.txt)"
 "$PB" plan "$SRC/scenes/cornell_box.gltf" -o fb.pbp --feedback-passes 1 2>err.txt
 [ $? -eq 64 ] && [ ! -e fb.pbp ] || fail "plan with feedback passes: $(cat err.txt)"
 "$PB" plan "$SRC/scenes/cornell_box.gltf" -o dd.pbp --debug-dir dbg 2>err.txt

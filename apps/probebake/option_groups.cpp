@@ -41,6 +41,12 @@ void addSceneOptions(CLI::App& app, PipelineSettings* s, SceneOptions* scene) {
                "bake scenes whose extensionsRequired names an extension probebake cannot read "
                "(it is ignored, with a warning)");
   app.add_option("--sky", scene->sky, "constant sky radiance r,g,b in cd/m^2")->default_val(scene->sky);
+  app.add_option("--headroom", s->import.headroom,
+                 "in a scene lit from outside (a sky, an environment or a sun), the probe space "
+                 "reaches at least this far above the geometry's lowest point (scene units: "
+                 "metres in glTF), so that objects above the tallest one are still between probes")
+      ->default_val(s->import.headroom)
+      ->check(CLI::Range(0.0f, 1e6f));
   app.add_option("--env", s->env_path,
                  "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, image centre "
                  "towards -Z), importance-sampled");

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -14,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "exit_codes.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/shard_plan.h"
 #include "verbs.h"
 
 namespace probebake {
@@ -65,16 +67,16 @@ Status settingsFromPlan(const std::string& plan_path, const BakePlan& plan, Pipe
   return Status::ok();
 }
 
-// The inputs must be the bytes the plan was made from.
+// The inputs must be the bytes the plan was made from: the files its options name (as this
+// run resolves them) and every file the plan recorded, the scene's buffers and images included.
 Status checkInputs(const std::string& plan_path, const BakePlan& plan, const PipelineSettings& s) {
-  std::vector<std::string> inputs = {s.scene_path, s.positions_path, s.env_path, s.reference_path};
-  inputs.insert(inputs.end(), s.plan_inputs.begin(), s.plan_inputs.end());
-  uint64_t id = 0;
-  PB_RETURN_IF_ERROR(hashInputFiles(inputs, &id));
-  if (id != plan.inputs_id)
-    return {ErrorCode::kBadInput, s.scene_path + ": the scene or its inputs changed since " +
-                                      plan_path + " was made: make the plan again"};
-  return Status::ok();
+  BakePlan named;
+  PB_RETURN_IF_ERROR(planIdentity(s, {}, &named));
+  for (const InputFile& f : named.input_files)
+    if (std::find_if(plan.input_files.begin(), plan.input_files.end(),
+                     [&](const InputFile& g) { return g.path == f.path; }) == plan.input_files.end())
+      return {ErrorCode::kBadInput, f.path + ": not an input of " + plan_path + ": make the plan again"};
+  return checkPlanInputs(plan_path, plan);
 }
 
 // --shard I/N, I from 0.

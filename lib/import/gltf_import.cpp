@@ -252,6 +252,7 @@ const std::set<std::string> kSupportedRequired = {
 struct Confinement {
   fs::path root;         // canonical asset folder
   std::string refused;  // the first path refused, for the error message
+  std::vector<std::string> read;  // every file read, resolved, each once
 };
 
 enum class Where { kInside, kOutside, kInvalid };
@@ -302,6 +303,8 @@ bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std:
     return false;
   }
   out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  auto& read = static_cast<Confinement*>(user)->read;
+  if (std::find(read.begin(), read.end(), resolved.string()) == read.end()) read.push_back(resolved.string());
   return true;
 }
 
@@ -1121,6 +1124,7 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
                   Scene* scene) {
   *scene = Scene{};
   scene->sky = options.sky;
+  scene->headroom = options.headroom;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     return {ErrorCode::kIo, path + ": cannot open: " +
@@ -1151,7 +1155,7 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
   PB_RETURN_IF_ERROR(checkWhatTinygltfLoses(path, json, json_size, &uris));
 
   std::error_code cec;
-  Confinement confinement{fs::weakly_canonical(fs::absolute(path).parent_path(), cec), {}};
+  Confinement confinement{fs::weakly_canonical(fs::absolute(path).parent_path(), cec), {}, {}};
   if (cec) return {ErrorCode::kIo, path + ": cannot resolve the asset's folder"};
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks({&fileExists, &expandPath, &readWholeFile, &writeWholeFile, &confinement});
@@ -1185,6 +1189,7 @@ Status importGltf(const std::string& path, const ImportOptions& options, Reporte
   } catch (const std::exception& e) {
     return {ErrorCode::kBadInput, path + ": " + e.what()};
   }
+  scene->files = std::move(confinement.read);
   if (scene->triangles.empty())
     reporter.warning({path, "", "the scene has no triangles; probes see only the sky and lights", "W109"});
   return Status::ok();

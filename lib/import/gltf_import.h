@@ -15,6 +15,7 @@ namespace probebake {
 
 struct ImportOptions {
   glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2
+  float headroom = 2.0f;  // Scene::headroom
   int scene_index = -1;  // -1: the file's default scene (or scene 0)
   bool strict = false;   // a texture that cannot be decoded fails the import
   // Unsupported extensionsRequired become a warning (what we cannot read is ignored).

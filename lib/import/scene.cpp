@@ -139,7 +139,7 @@ Bounds Scene::space() const {
     const float open = std::max(margin, kOpenMargin);
     b.min.x -= open, b.max.x += open;
     b.min.z -= open, b.max.z += open;
-    b.max.y += open;
+    b.max.y = std::max(b.max.y + open, bounds.min.y + headroom);
   }
   return b;
 }

@@ -146,6 +146,11 @@ struct Scene {
   bool has_camera = false;
   Camera camera;
   glm::vec3 sky{0.0f};  // constant environment radiance, cd/m^2 (when there is no map)
+  // In a scene lit from outside (space()), how far above the geometry's lowest point the
+  // probe space reaches at least (scene units: metres in glTF): room for people and props
+  // above the ground, where an open scene's geometry alone would end the space just above
+  // its tallest object.
+  float headroom = 2.0f;
   Environment environment;  // replaces `sky` when not empty
   Bounds bounds;        // of the triangles
   // Objects, for probes at an object's own scale (placement): object i is the triangles from
@@ -154,6 +159,9 @@ struct Scene {
   std::vector<size_t> object_begin;
   std::vector<Bounds> object_bounds;
   ImportCounts counts;
+  // The files the import read besides the scene file itself (external buffers and images),
+  // resolved, each once, in the order first read: what a plan of the scene must cover.
+  std::vector<std::string> files;
 
   // Appends one triangle, dropping (and counting) zero-area and non-finite ones. Returns
   // whether it was kept. `corners` (optional) supplies the stored vertex attributes.
@@ -180,8 +188,9 @@ struct Scene {
   // sixteenth of the longest grown to that (a floor upwards only: things stand on it); and
   // where light comes from outside (a sky, an environment map, a sun), a margin of a
   // sixteenth of the longest extent, at least 25 cm, on every side but the bottom, so the air
-  // around an object under the sky is inside the probes' hull. It depends on the scene alone, so
-  // held-out points are the same for any bake settings. Empty for a scene without triangles.
+  // around an object under the sky is inside the probes' hull, and upwards at least `headroom`
+  // above the lowest point. It depends on the scene (and its headroom) alone, so held-out
+  // points are the same for any bake settings. Empty for a scene without triangles.
   Bounds space() const;
 };
 

@@ -126,7 +126,8 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "estimator=" << (settings.feedback_passes ? "probe feedback" : "path tracing")
     << "; exact punctual at the probe\n"
     << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
-    << formatFloat(scene.sky.z) << "\n";
+    << formatFloat(scene.sky.z) << "\n"
+    << "headroom=" << formatFloat(scene.headroom) << "\n";
   t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
   if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";
   t << "denoise=" << (denoised ? "on" : "off") << "\n";  // as applied

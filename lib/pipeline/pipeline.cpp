@@ -28,17 +28,24 @@ Status checkpointPlan(const PipelineSettings& settings, Placed& p, Reporter& rep
   if (ec || !std::filesystem::is_directory(settings.checkpoint_dir))
     return {ErrorCode::kIo, settings.checkpoint_dir + ": cannot create the checkpoint folder"};
   const std::string plan_path = (std::filesystem::path(settings.checkpoint_dir) / "plan.pbp").string();
-  BakePlan identity;
-  PB_RETURN_IF_ERROR(planIdentity(settings, &identity));
+  // The plan found is this bake's when its options are, the files they name are the same
+  // files with the same bytes, and so are the files the scene's import read then.
+  BakePlan named;
+  PB_RETURN_IF_ERROR(planIdentity(settings, {}, &named));
   BakePlan found;
   if (std::filesystem::exists(plan_path) && readPlan(plan_path, &found).isOk() &&
-      found.settings_id == identity.settings_id && found.inputs_id == identity.inputs_id) {
-    *plan = std::move(found);
-    reporter.stage("checkpoint: " + plan_path + " taken up (placement and cells)");
-    return placedFromPlan(settings, *plan, reporter, result, &p);
+      found.settings_id == named.settings_id && found.input_files.size() >= named.input_files.size() &&
+      std::equal(named.input_files.begin(), named.input_files.end(), found.input_files.begin())) {
+    const Status same = checkPlanInputs(plan_path, found);
+    if (same.isOk()) {
+      *plan = std::move(found);
+      reporter.stage("checkpoint: " + plan_path + " taken up (placement and cells)");
+      return placedFromPlan(settings, *plan, reporter, result, &p);
+    }
+    reporter.stage("checkpoint: " + same.message() + "; planning again");
   }
   PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &p));
-  *plan = std::move(identity);
+  PB_RETURN_IF_ERROR(planIdentity(settings, p.scene.files, plan));
   PB_RETURN_IF_ERROR(planStage(settings, p, reporter, result, plan, false));
   sealPlan(plan);
   return writePlanFile(plan_path, *plan);
@@ -153,8 +160,8 @@ Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* 
   const ThreadLimit limit(settings.threads);
   Placed placed;
   *plan = BakePlan{};
-  PB_RETURN_IF_ERROR(planIdentity(settings, plan));
   PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
+  PB_RETURN_IF_ERROR(planIdentity(settings, placed.scene.files, plan));
   PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, plan, true));
   plan->cwd = std::filesystem::current_path().string();
   sealPlan(plan);

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <type_traits>
@@ -15,7 +16,7 @@ namespace {
 
 constexpr char kPlanMagic[8] = {'P', 'B', 'P', 'L', 'A', 'N', '\r', '\n'};
 constexpr char kShardMagic[8] = {'P', 'B', 'S', 'H', 'A', 'R', 'D', '\n'};
-constexpr uint32_t kFormat = 2;  // 2: a shard holds its cache's bias check
+constexpr uint32_t kFormat = 3;  // 2: a shard holds its cache's bias check; 3: a plan its input files
 constexpr const char* kTool = "probebake " PROBEBAKE_VERSION;
 
 // Puts values in order, handing them to its sink in pieces of about 1 MiB (large vectors
@@ -214,6 +215,11 @@ void getCells(Reader& r, Cells* c, CellReport* report) {
 
 // The plan's contents after its header and ids: what plan_id covers.
 void putPlanBody(Writer& w, const BakePlan& plan) {
+  w.put(uint64_t(plan.input_files.size()));
+  for (const InputFile& f : plan.input_files) {
+    w.putString(f.path);
+    w.put(f.hash);
+  }
   w.putString(plan.cwd);
   w.put(uint64_t(plan.args.size()));
   for (const auto& a : plan.args) w.putString(a);
@@ -283,21 +289,50 @@ uint64_t planSettingsId(const std::vector<std::string>& args) {
   return h;
 }
 
-Status hashInputFiles(const std::vector<std::string>& paths, uint64_t* id) {
-  uint64_t h = hashBytes("inputs", 6);
+namespace {
+
+Status hashFile(const std::string& path, uint64_t* hash) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {ErrorCode::kIo, path + ": cannot open to hash its bytes"};
+  uint64_t h = hashBytes("file", 4);
   std::vector<char> buffer(1 << 20);
+  while (in) {
+    in.read(buffer.data(), std::streamsize(buffer.size()));
+    h = hashBytes(buffer.data(), size_t(in.gcount()), h);
+  }
+  if (in.bad()) return {ErrorCode::kIo, path + ": read failed while hashing its bytes"};
+  *hash = h;
+  return Status::ok();
+}
+
+}  // namespace
+
+Status hashInputFiles(const std::vector<std::string>& paths, std::vector<InputFile>* files, uint64_t* id) {
+  files->clear();
+  uint64_t h = hashBytes("inputs", 6);
   for (const auto& path : paths) {
-    h = hashBytes(path.empty() ? "-" : "+", 1, h);
     if (path.empty()) continue;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return {ErrorCode::kIo, path + ": cannot open to hash its bytes"};
-    while (in) {
-      in.read(buffer.data(), std::streamsize(buffer.size()));
-      h = hashBytes(buffer.data(), size_t(in.gcount()), h);
-    }
-    if (in.bad()) return {ErrorCode::kIo, path + ": read failed while hashing its bytes"};
+    std::error_code ec;
+    InputFile f{std::filesystem::absolute(path, ec).lexically_normal().string(), 0};
+    if (ec) f.path = path;
+    PB_RETURN_IF_ERROR(hashFile(path, &f.hash));
+    h = hashBytes(&f.hash, sizeof f.hash, h);
+    files->push_back(std::move(f));
   }
   *id = h;
+  return Status::ok();
+}
+
+Status checkPlanInputs(const std::string& plan_path, const BakePlan& plan) {
+  for (const InputFile& f : plan.input_files) {
+    uint64_t h = 0;
+    if (!hashFile(f.path, &h).isOk())
+      return {ErrorCode::kBadInput, f.path + ": read when " + plan_path +
+                                        " was made, and cannot be read now: make the plan again"};
+    if (h != f.hash)
+      return {ErrorCode::kBadInput, f.path + ": changed since " + plan_path +
+                                        " was made (its bytes differ): make the plan again"};
+  }
   return Status::ok();
 }
 
@@ -334,6 +369,13 @@ Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, Ba
   plan->settings_id = r.get<uint64_t>();
   plan->inputs_id = r.get<uint64_t>();
   plan->plan_id = r.get<uint64_t>();
+  const uint64_t files = r.get<uint64_t>();
+  for (uint64_t i = 0; i < files && r.ok(); ++i) {
+    InputFile f;
+    f.path = r.getString();
+    f.hash = r.get<uint64_t>();
+    plan->input_files.push_back(std::move(f));
+  }
   plan->cwd = r.getString();
   const uint64_t args = r.get<uint64_t>();
   for (uint64_t i = 0; i < args && r.ok(); ++i) plan->args.push_back(r.getString());

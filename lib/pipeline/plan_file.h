@@ -20,10 +20,20 @@
 
 namespace probebake {
 
+// One file a bake reads, by absolute path, and the hash of its bytes when the plan was made.
+struct InputFile {
+  std::string path;
+  uint64_t hash = 0;
+  bool operator==(const InputFile& o) const { return path == o.path && hash == o.hash; }
+};
+
 struct BakePlan {
   std::string tool;           // the build that wrote it ("probebake <version>")
   uint64_t settings_id = 0;   // the build and the bake's options (planSettingsId)
-  uint64_t inputs_id = 0;     // the bytes of the scene, positions and environment files
+  uint64_t inputs_id = 0;     // input_files' hashes
+  // Every file the bake reads: the scene, positions, environment, reference and config files
+  // as given, then the files the scene's import read (its buffers and images).
+  std::vector<InputFile> input_files;
   uint64_t plan_id = 0;       // all of the above, the placement and the cells
   std::string cwd;            // where the plan ran: relative paths in `args` start there
   std::vector<std::string> args;  // the bake's options, as given
@@ -55,8 +65,11 @@ inline uint64_t shardBegin(uint64_t probes, uint32_t index, uint32_t count) {
 
 uint64_t hashBytes(const void* data, size_t size, uint64_t h = 0xCBF29CE484222325ull);
 uint64_t planSettingsId(const std::vector<std::string>& args);
-// The inputs' bytes (files that do not exist hash as absent); kIo when one cannot be read.
-Status hashInputFiles(const std::vector<std::string>& paths, uint64_t* id);
+// The records of these files (empty paths skipped) and their id; kIo when one cannot be read.
+Status hashInputFiles(const std::vector<std::string>& paths, std::vector<InputFile>* files, uint64_t* id);
+// Whether every file the plan recorded still holds the bytes it had: kBadInput naming the first
+// that changed or is gone.
+Status checkPlanInputs(const std::string& plan_path, const BakePlan& plan);
 // Sets plan->plan_id from the rest of the plan.
 void sealPlan(BakePlan* plan);
 

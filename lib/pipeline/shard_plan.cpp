@@ -7,7 +7,8 @@
 
 namespace probebake {
 
-Status planIdentity(const PipelineSettings& settings, BakePlan* plan) {
+Status planIdentity(const PipelineSettings& settings, const std::vector<std::string>& scene_files,
+                    BakePlan* plan) {
   plan->args = settings.plan_args;
   // The scene is an input, not a setting: a plan of other scene bytes is another plan.
   std::vector<std::string> options = settings.plan_args;
@@ -17,7 +18,8 @@ Status planIdentity(const PipelineSettings& settings, BakePlan* plan) {
   std::vector<std::string> inputs = {settings.scene_path, settings.positions_path, settings.env_path,
                                      settings.reference_path};
   inputs.insert(inputs.end(), settings.plan_inputs.begin(), settings.plan_inputs.end());
-  return hashInputFiles(inputs, &plan->inputs_id);
+  inputs.insert(inputs.end(), scene_files.begin(), scene_files.end());
+  return hashInputFiles(inputs, &plan->input_files, &plan->inputs_id);
 }
 
 std::string shardPath(const std::string& dir, uint32_t index) {

@@ -15,8 +15,10 @@
 
 namespace probebake {
 
-// The plan's identity: its options and its inputs' bytes.
-Status planIdentity(const PipelineSettings& settings, BakePlan* plan);
+// The plan's identity: its options and its input files' bytes, those the options name and
+// `scene_files`, what the scene's import read beside it (Scene::files).
+Status planIdentity(const PipelineSettings& settings, const std::vector<std::string>& scene_files,
+                    BakePlan* plan);
 
 // A checkpointed bake's slice `index`, in its folder.
 std::string shardPath(const std::string& dir, uint32_t index);
