@@ -84,6 +84,38 @@ TEST(Pipeline, FitWithNoEstimatesIsTheFileAsBakedByteForByte) {
   EXPECT_EQ(bytesOf(off.output_path), bytesOf(none.output_path));
 }
 
+TEST(Pipeline, FitAutoKeepsTheFitOnlyWhereTheTargetRoundMeasuresItBetter) {
+  // Under auto the file is either the unfitted one, byte for byte, or a fitted one the target
+  // round measured lower in RMS and in p95 at its own points.
+  TempDir dir;
+  auto targeted = [&](const std::string& name, FitMode fit) {
+    PipelineSettings s = cornell(dir.file(name));
+    s.bake.target_error = 0.2f;  // a noise target, so the end-to-end target may run
+    s.bake.min_samples = 32;
+    s.bake.max_samples = 256;
+    s.end_to_end_target = 0.9;  // met at once: one round that only measures
+    s.end_to_end_rounds = 1;
+    s.denoise = DenoiseMode::kOff;
+    s.fit = fit;
+    return s;
+  };
+  const PipelineSettings off = targeted("off.bin", FitMode::kOff), automatic = targeted("auto.bin", FitMode::kAuto);
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  ASSERT_TRUE(runPipeline(off, quiet, &r).isOk());
+  ASSERT_TRUE(runPipeline(automatic, quiet, &r).isOk());
+  ASSERT_EQ(r.target_rounds.size(), 1u);
+  ASSERT_GE(r.fit.rms_before, 0.0);  // the round measured both
+  ASSERT_GE(r.fit.rms_after, 0.0);
+  if (r.fitted) {
+    EXPECT_LT(r.fit.rms_after, r.fit.rms_before);
+    EXPECT_LT(r.fit.p95_after, r.fit.p95_before);
+    EXPECT_NE(bytesOf(off.output_path), bytesOf(automatic.output_path));
+  } else {
+    EXPECT_EQ(bytesOf(off.output_path), bytesOf(automatic.output_path));
+  }
+}
+
 TEST(Pipeline, FitNeverMakesIrradianceNegativeWhereItWasNot) {
   TempDir dir;
   PipelineSettings off = cornell(dir.file("off.bin")), on = cornell(dir.file("on.bin"));
