@@ -255,6 +255,64 @@ TEST(Placement, FeatureLevelsRefineAroundASmallObjectButNotTheFloorOrALargeObjec
   }
 }
 
+TEST(Placement, FeatureLevelsRefineBesideASunlitPatchInAShadedRoomButNotUnderAnOpenSun) {
+  // A closed 4 x 2 x 4 m room with a window in its +z wall and a sun through it: a floor patch
+  // lit in a room left in shade is refined beside as an emitter is. The same room without its
+  // ceiling and walls (a ground under the sun, lit all over) is not.
+  for (bool open : {false, true}) {
+    SCOPED_TRACE(open);
+    Scene s;
+    s.materials.push_back(Material::lambert(glm::vec3(0.5f)));
+    const glm::vec3 centre(0.0f, 1.0f, 0.0f);
+    auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {  // facing the centre
+      if (glm::dot(glm::cross(b - a, c - a), centre - a) < 0) std::swap(b, d);
+      s.addTriangle(a, b, c, 0);
+      s.addTriangle(a, c, d, 0);
+    };
+    quad({-2, 0, -2}, {2, 0, -2}, {2, 0, 2}, {-2, 0, 2});  // floor
+    if (!open) {
+      quad({-2, 2, -2}, {2, 2, -2}, {2, 2, 2}, {-2, 2, 2});
+      quad({-2, 0, -2}, {-2, 2, -2}, {-2, 2, 2}, {-2, 0, 2});
+      quad({2, 0, -2}, {2, 2, -2}, {2, 2, 2}, {2, 0, 2});
+      quad({-2, 0, -2}, {2, 0, -2}, {2, 2, -2}, {-2, 2, -2});
+      // The +z wall around a window x in [-0.5, 0.5], y in [0.8, 1.6].
+      quad({-2, 0, 2}, {2, 0, 2}, {2, 0.8f, 2}, {-2, 0.8f, 2});
+      quad({-2, 1.6f, 2}, {2, 1.6f, 2}, {2, 2, 2}, {-2, 2, 2});
+      quad({-2, 0.8f, 2}, {-0.5f, 0.8f, 2}, {-0.5f, 1.6f, 2}, {-2, 1.6f, 2});
+      quad({0.5f, 0.8f, 2}, {2, 0.8f, 2}, {2, 1.6f, 2}, {0.5f, 1.6f, 2});
+    }
+    s.sky = glm::vec3(1.0f);  // lit from outside either way: the same space with the sun or not
+    std::unique_ptr<RayTracer> tracer;
+    ASSERT_TRUE(RayTracer::build(s, &tracer).isOk());
+    PlacementSettings ps;
+    ps.mode = PlacementMode::kGrid;
+    ps.grid.divisions = 16;
+    ps.adaptive_levels = 1;
+    ps.feature_levels = 1;
+    Placement shaded, sunlit;
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &shaded).isOk());
+    PunctualLight sun;
+    sun.type = PunctualLight::Type::kDirectional;
+    sun.direction = glm::normalize(glm::vec3(0.0f, -0.5f, -1.0f));  // the floor patch z in [-1.2, 0.4]
+    sun.intensity = glm::vec3(10.0f);
+    s.lights.push_back(sun);
+    ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &sunlit).isOk());
+    auto beside = [](const Placement& p) {
+      size_t n = 0;
+      for (const PlacedProbe& q : p.probes)
+        n += q.position.y < 0.4f && std::abs(q.position.x) < 0.7f && q.position.z > -1.4f && q.position.z < 0.6f;
+      return n;
+    };
+    if (open) {
+      EXPECT_EQ(sunlit.probes.size(), shaded.probes.size());
+    } else {
+      EXPECT_GT(beside(sunlit), beside(shaded) + 20);
+      // Only beside the patch: the rest of the room as without the sun.
+      EXPECT_LT(sunlit.probes.size() - shaded.probes.size(), 2 * (beside(sunlit) - beside(shaded)));
+    }
+  }
+}
+
 TEST(Placement, FeatureLevelsRefineBesideALightButNotBesideGlowingWalls) {
   // A closed 8 x 4 x 8 m room with a 1 m emissive quad under its ceiling: the feature level
   // halves the spacing beside the quad (its light changes on the scale of the distance to it)

@@ -117,6 +117,49 @@ struct KeyHash {
 // (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
 // each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
 // coarsest, and the probe count follows the surface area rather than the volume.
+// Points on the surfaces a sun lights, in a scene it leaves mostly in shade (a floor patch under
+// a window): the light they reflect changes as fast beside them as beside an area light, and
+// the patch is often the brightest thing in the room, so the feature levels refine beside them
+// as beside emitters. A lattice of about one point per step^2 of each triangle (at least
+// one), each lit when it faces a sun and sees it. Empty when the suns light more than a tenth
+// of the surface (an open scene under the sun is lit evenly) or there is none.
+std::vector<glm::vec3> sunlitPatches(const Scene& scene, const RayTracer& tracer, double step) {
+  std::vector<glm::vec3> suns;
+  for (const PunctualLight& l : scene.lights)
+    if (l.type == PunctualLight::Type::kDirectional && l.intensity != glm::vec3(0.0f))
+      suns.push_back(-glm::normalize(l.direction));
+  std::vector<glm::vec3> lit;
+  if (suns.empty() || !(step > 0)) return lit;
+  constexpr size_t kMaxPoints = size_t(1) << 22;
+  double total = 0, lit_area = 0;
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) total += scene.triangleArea(t);
+  const double per_point = std::max(step * step, total / double(kMaxPoints));
+  const float eps = 1e-4f * scene.scale();
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+    const double area = scene.triangleArea(t);
+    const glm::uvec3& tri = scene.triangles[t];
+    const glm::vec3 a = scene.vertices[tri.x], b = scene.vertices[tri.y], c = scene.vertices[tri.z];
+    const bool two_sided = scene.materials[scene.triangle_material[t]].double_sided;
+    const uint32_t k = uint32_t(std::clamp(std::ceil(std::sqrt(2.0 * area / per_point)), 1.0, 4096.0));
+    const double share = area / (0.5 * double(k) * double(k + 1));
+    for (uint32_t i = 0; i < k; ++i)
+      for (uint32_t j = 0; i + j < k; ++j) {
+        const float u = (float(i) + 1.0f / 3.0f) / float(k), v = (float(j) + 1.0f / 3.0f) / float(k);
+        const glm::vec3 p = a + u * (b - a) + v * (c - a);
+        for (const glm::vec3& l : suns) {
+          glm::vec3 n = scene.normals[t];
+          if (glm::dot(n, l) <= 0 && two_sided) n = -n;
+          if (glm::dot(n, l) <= 0 || tracer.occluded(p + eps * n, l, 0.0f, INFINITY)) continue;
+          lit.push_back(p);
+          lit_area += share;
+          break;
+        }
+      }
+  }
+  if (lit_area > 0.1 * total) lit.clear();
+  return lit;
+}
+
 // With `faces` (the scene grid: gridBox at the finest spacing), a leaf on the box's boundary
 // puts its probe on that face, as the uniform grid's outer layer is: leaves of every size then
 // share each face's plane, so the hull is the box and extrapolates from the probes next to a
@@ -125,7 +168,7 @@ struct KeyHash {
 Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float spacing,
                      uint32_t levels, uint64_t max_probes, ProbeSource source, uint32_t origin,
                      std::vector<PlacedProbe>* out, const Bounds* faces = nullptr,
-                     uint32_t feature_levels = 0) {
+                     uint32_t feature_levels = 0, const std::vector<glm::vec3>* bright = nullptr) {
   // The lattice lives in the box's coordinates [0, 1]^3; `length` is each axis in the world.
   const glm::dmat4 box_from_world = glm::inverse(world_from_box);
   glm::dvec3 length;
@@ -242,6 +285,14 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
       return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
                                      " touches too many cells; raise the spacing or lower the levels"};
   }
+  // Beside a sunlit patch (`bright`), as beside an emitter.
+  if (bright && feature_levels > 0)
+    for (const glm::vec3& q : *bright) {
+      const glm::dvec3 b = glm::dvec3(box_from_world * glm::dvec4(glm::dvec3(q), 1.0));
+      if (!mark(b, b, fine, res, [&](const Key& k) { beside_emitters.insert(k); }))
+        return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
+                                       " touches too many cells; raise the spacing or lower the levels"};
+    }
   for (uint32_t l = levels; l-- > 1;)
     for (const auto& [x, y, z] : split[l]) split[l - 1].insert({x >> 1, y >> 1, z >> 1});
   // The feature levels: a deepest-level cell's ancestors from level `levels` down split where
@@ -449,10 +500,13 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
           return {ErrorCode::kBadInput, "the scene has no geometry to place a grid over; give "
                                         "explicit probe positions"};
         const Bounds faces = gridBox(scene.space(), spacing);
+        const std::vector<glm::vec3> bright =
+            settings.feature_levels > 0 ? sunlitPatches(scene, tracer, 0.5 * double(spacing))
+                                        : std::vector<glm::vec3>{};
         PB_RETURN_IF_ERROR(placeAdaptive(scene, boundsBox(scene.space(), spacing), spacing,
                                          settings.adaptive_levels, settings.grid.max_probes,
                                          ProbeSource::kGrid, 0, &probes, &faces,
-                                         settings.feature_levels));
+                                         settings.feature_levels, &bright));
       } else {
         std::vector<glm::vec3> grid;
         float used = 0;
