@@ -219,6 +219,13 @@ rc=$?
 [ "$(cat "$T/oom.err")" = "error: out of memory" ] || fail "out of memory: stderr '$(head -c 200 "$T/oom.err")'"
 [ -e "$T/oom.bin" ] && fail "an out-of-memory run wrote its output"
 
+# Embree itself out of memory (a 600 MB address-space limit: it cannot create its device) is
+# out of memory, 71, not an internal error.
+(ulimit -v 600000; exec "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/embree.bin") 2>"$T/embree.err"
+rc=$?
+[ $rc -eq 71 ] && grep -q "out of memory" "$T/embree.err" && [ ! -e "$T/embree.bin" ] ||
+  fail "Embree out of memory: exit $rc, expected 71 ($(head -c 200 "$T/embree.err"))"
+
 # A bake estimated larger than the memory left (a 2.5 GB address-space limit, 318k probes with
 # 16x16 depth maps: ~3.8 GB) stops before the work: one line, exit 71, no output.
 (ulimit -v 2500000; exec "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/big.bin" --samples 1 \

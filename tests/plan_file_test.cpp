@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/plan_file.h"
+#include "pipeline/shard_plan.h"
 
 namespace probebake {
 namespace {
@@ -25,7 +26,7 @@ BakePlan smallPlan() {
     q.origin = uint32_t(i);
     p.placed.probes.push_back(q);
   }
-  p.cells.vertices = {{0, 1, 3, 4}};
+  p.cells.vertices = {{0, 1, 2, 3}};  // the 4 kept probes
   p.cells.neighbours = {{-1, -1, -1, -1}};
   p.cell_report.dimension = 3;
   p.memory_estimate = 1234;
@@ -135,6 +136,63 @@ TEST(PlanFile, EveryTruncationAndFlippedByteIsRefused) {
       ASSERT_FALSE(s.isOk()) << i;
     }
   }
+}
+
+}  // namespace
+}  // namespace probebake
+
+namespace probebake {
+namespace {
+
+// A plan edited on purpose, its ids resealed: the reader refuses it with one message, before
+// any merge indexes its cells or a shard traces from its probes.
+TEST(PlanFile, ACraftedPlanIsRefusedBeforeUse) {
+  auto refused = [](BakePlan p, const char* what) {
+    sealPlan(&p);
+    BakePlan back;
+    const Status s = decodePlan("crafted.pbp", encodePlan(p), &back);
+    EXPECT_EQ(s.code(), ErrorCode::kBadInput) << what;
+    EXPECT_NE(s.message().find("crafted.pbp: the plan is not one probebake makes"), std::string::npos)
+        << what << ": " << s.message();
+  };
+  const BakePlan good = smallPlan();
+  BakePlan p = good;
+  p.cells.vertices[0][2] = 4;  // the 4 kept probes are 0..3
+  refused(p, "a vertex past the kept probes");
+  p = good;
+  p.cells.neighbours[0][1] = 7;
+  refused(p, "a neighbour past the cells");
+  p = good;
+  p.cells.neighbours[0][1] = -5;
+  refused(p, "a negative neighbour");
+  p = good;
+  p.placed.probes[1].position.x = 1e30f;
+  refused(p, "a probe beyond 1e18");
+  p = good;
+  p.placed.probes[3].status = ProbeStatus(200);
+  refused(p, "an unknown status");
+  p = good;
+  p.cells.hull.vertices = {{0, 1, 2}};
+  p.cells.hull.neighbours = {{-1, -1, -1}};
+  p.cells.hull.inner = {3};
+  p.cells.hull.normals.assign(4, {0.0f, 0.0f, 1.0f});
+  refused(p, "an outer cell on a cell that does not exist");
+}
+
+// A shard's own count of shards sizes nothing before it is checked: 2^32 - 1 is refused at
+// once as a missing shard, not an allocation of 32 GB.
+TEST(PlanFile, AShardCountOfFourBillionIsRefusedWithoutAllocating) {
+  const BakePlan p = smallPlan();
+  BakedSlice s = smallSlice(p);
+  s.index = 0;
+  s.count = 0xFFFFFFFFu;
+  s.begin = 0;
+  s.end = shardBegin(p.probes(), 1, s.count);  // 0: the first of four billion slices is empty
+  s.baked.clear();
+  s.moments.clear();
+  const Status st = checkShards("p.pbp", p, {"s.0"}, {s});
+  EXPECT_EQ(st.code(), ErrorCode::kBadInput);
+  EXPECT_NE(st.message().find("shard 1 of 4294967295 is missing"), std::string::npos) << st.message();
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ struct RayTracer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::string first_error;
+  bool out_of_memory = false;  // the first error was Embree's RTC_ERROR_OUT_OF_MEMORY
   // Geometry 0 holds the opaque triangles, geometry 1 the alpha-tested ones (only it runs
   // the filter); prims[g][primID] is the Scene's triangle, with what a hit needs of it.
   struct Prim {
@@ -65,9 +66,11 @@ namespace {
 
 void onEmbreeError(void* user, RTCError code, const char* message) {
   auto* impl = static_cast<RayTracer::Impl*>(user);
-  if (impl->first_error.empty())
+  if (impl->first_error.empty()) {
     impl->first_error = "Embree error " + std::to_string(int(code)) + ": " +
                         (message ? message : "(no message)");
+    impl->out_of_memory = code == RTC_ERROR_OUT_OF_MEMORY;
+  }
 }
 
 bool finite(const glm::vec3& v) {
@@ -172,9 +175,13 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
   auto impl = std::make_unique<Impl>();
   // Embree's "verbose=0" keeps it silent; the error callback keeps the first error.
   impl->device = rtcNewDevice("verbose=0");
-  if (!impl->device)
-    return {ErrorCode::kInternal, "Embree: cannot create a device (error " +
-                                      std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
+  if (!impl->device) {
+    // Out of memory is what a memory limit gives (ulimit -v: error 4), not a fault of ours.
+    const RTCError e = rtcGetDeviceError(nullptr);
+    return {e == RTC_ERROR_OUT_OF_MEMORY ? ErrorCode::kNoMemory : ErrorCode::kInternal,
+            "Embree: cannot create a device (error " + std::to_string(int(e)) +
+                (e == RTC_ERROR_OUT_OF_MEMORY ? ": out of memory)" : ")")};
+  }
   rtcSetDeviceErrorFunction(impl->device, &onEmbreeError, impl.get());
   impl->scene = rtcNewScene(impl->device);
   const bool large = scene.triangles.size() > kLargeSceneTriangles;
@@ -202,8 +209,8 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
         geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, tris.size()));
     if (!v || !idx) {
       rtcReleaseGeometry(geom);
-      return {ErrorCode::kInternal, "Embree: cannot allocate geometry buffers: " +
-                                        impl->first_error};
+      return {impl->out_of_memory ? ErrorCode::kNoMemory : ErrorCode::kInternal,
+              "Embree: cannot allocate geometry buffers: " + impl->first_error};
     }
     for (size_t i = 0; i < scene.vertices.size(); ++i) {
       v[3 * i + 0] = scene.vertices[i].x;
@@ -226,7 +233,8 @@ Status RayTracer::build(const Scene& scene, std::unique_ptr<RayTracer>* out,
     rtcReleaseGeometry(geom);
   }
   rtcCommitScene(impl->scene);
-  if (!impl->first_error.empty()) return {ErrorCode::kInternal, impl->first_error};
+  if (!impl->first_error.empty())
+    return {impl->out_of_memory ? ErrorCode::kNoMemory : ErrorCode::kInternal, impl->first_error};
   out->reset(new RayTracer(std::move(impl)));
   return Status::ok();
 }

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "pipeline/plan_file.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -361,6 +363,66 @@ std::vector<uint8_t> encodePlan(const BakePlan& plan) {
   return collect([&](const ByteSink& sink) { return writePlan(plan, sink); });
 }
 
+namespace {
+
+bool finite3(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// What a plan holds that its readers index or trace without looking again, checked as strictly
+// as a probe file's cells (SPEC §4 CEL0, HUL0): enums in range, positions finite and within
+// the 1e18 rays can reach, every cell's vertices among the kept probes, neighbours among the
+// cells, outer cells on their inner cell; "" when all hold.
+std::string planContentError(const BakePlan& plan) {
+  const Placement& p = plan.placed;
+  if (uint32_t(p.mode) > uint32_t(PlacementMode::kPositions) || !std::isfinite(p.spacing) || p.spacing < 0)
+    return "its placement mode or spacing is out of range";
+  uint64_t kept = 0;
+  for (size_t i = 0; i < p.probes.size(); ++i) {
+    const PlacedProbe& q = p.probes[i];
+    if (uint32_t(q.source) > uint32_t(ProbeSource::kLight) || uint32_t(q.status) > uint32_t(ProbeStatus::kPruned))
+      return "candidate " + std::to_string(i) + " has an unknown source or status";
+    if (!finite3(q.candidate) || !finite3(q.position) ||
+        glm::any(glm::greaterThan(glm::abs(q.position), glm::vec3(1e18f))) ||
+        !std::isfinite(q.spacing) || !std::isfinite(q.backface_share))
+      return "candidate " + std::to_string(i) + " has a position or value out of range";
+    kept += q.kept();
+  }
+  const Cells& c = plan.cells;
+  if (c.dimension > 3 || c.vertices.size() != c.neighbours.size())
+    return "its cells' dimension or arrays are out of range";
+  const int64_t cells = int64_t(c.vertices.size());
+  for (size_t i = 0; i < c.vertices.size(); ++i)
+    for (uint32_t j = 0; j < 4; ++j) {
+      const bool used = j <= c.dimension;
+      const uint32_t v = c.vertices[i][j];
+      const int32_t n = c.neighbours[i][j];
+      if (used ? v >= kept : v != kNoIndex) return "cell " + std::to_string(i) + " has vertex " + std::to_string(v);
+      if (used ? (n < -1 || n >= cells) : n != -1)
+        return "cell " + std::to_string(i) + " has neighbour " + std::to_string(n);
+    }
+  const HullCells& h = c.hull;
+  if (h.neighbours.size() != h.vertices.size() || h.inner.size() != h.vertices.size() ||
+      (!h.vertices.empty() && (c.dimension != 3 || h.normals.size() != kept)))
+    return "its outer cells' arrays are out of range";
+  for (size_t i = 0; i < h.vertices.size(); ++i) {
+    const int32_t in = h.inner[i];
+    if (in < 0 || in >= cells) return "outer cell " + std::to_string(i) + " has inner cell " + std::to_string(in);
+    const auto& tv = c.vertices[size_t(in)];
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t v = h.vertices[i][size_t(j)];
+      const int32_t n = h.neighbours[i][size_t(j)];
+      if (std::find(tv.begin(), tv.end(), v) == tv.end() || v == kNoIndex)
+        return "outer cell " + std::to_string(i) + " has vertex " + std::to_string(v);
+      if (n < -1 || int64_t(n) >= int64_t(h.vertices.size()))
+        return "outer cell " + std::to_string(i) + " has neighbour " + std::to_string(n);
+    }
+  }
+  for (const auto& n : h.normals)
+    if (!finite3(glm::vec3(n[0], n[1], n[2]))) return "a hull normal is not finite";
+  return "";
+}
+
+}  // namespace
+
 Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, BakePlan* plan) {
   *plan = BakePlan{};
   Reader r(bytes.data(), bytes.size() - std::min<size_t>(4, bytes.size()));
@@ -388,6 +450,8 @@ Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, Ba
   sealPlan(plan);
   if (plan->plan_id != stored)
     return {ErrorCode::kBadInput, path + ": the plan file's id does not match its contents"};
+  if (const std::string e = planContentError(*plan); !e.empty())
+    return {ErrorCode::kBadInput, path + ": the plan is not one probebake makes: " + e};
   return Status::ok();
 }
 

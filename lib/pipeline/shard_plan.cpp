@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 
 namespace probebake {
 
@@ -33,8 +34,10 @@ uint32_t checkpointShards(size_t probes) {
 Status checkShards(const std::string& plan_path, const BakePlan& plan,
                    const std::vector<std::string>& paths, const std::vector<BakedSlice>& shards) {
   if (shards.empty()) return {ErrorCode::kUsage, plan_path + ": no shard files to merge"};
+  // `count` is the shards' own word, checked against the plan first: a crafted one must not
+  // size anything (2^32 - 1 would have asked for 32 GB here).
   const uint32_t count = shards[0].count;
-  std::vector<size_t> seen(count, SIZE_MAX);
+  std::map<uint32_t, size_t> seen;  // shard index -> which file
   const size_t probes = plan.probes();
   for (size_t k = 0; k < shards.size(); ++k) {
     const BakedSlice& s = shards[k];
@@ -49,15 +52,17 @@ Status checkShards(const std::string& plan_path, const BakePlan& plan,
     if (s.begin != shardBegin(probes, s.index, count) || s.end != shardBegin(probes, s.index + 1, count))
       return {ErrorCode::kBadInput, paths[k] + ": its probes are not shard " + std::to_string(s.index) +
                                         " of " + std::to_string(count) + " of " + plan_path};
-    if (seen[s.index] != SIZE_MAX)
+    if (const auto again = seen.find(s.index); again != seen.end())
       return {ErrorCode::kBadInput, paths[k] + ": shard " + std::to_string(s.index) + " of " +
-                                        std::to_string(count) + " again (also " + paths[seen[s.index]] + ")"};
+                                        std::to_string(count) + " again (also " + paths[again->second] + ")"};
     seen[s.index] = k;
   }
-  for (uint32_t i = 0; i < count; ++i)
-    if (seen[i] == SIZE_MAX)
-      return {ErrorCode::kBadInput, plan_path + ": shard " + std::to_string(i) + " of " +
-                                        std::to_string(count) + " is missing"};
+  // Indices are distinct and below count: all are there exactly when there are count of them.
+  uint32_t missing = 0;
+  while (missing < count && seen.count(missing)) ++missing;
+  if (missing < count)
+    return {ErrorCode::kBadInput, plan_path + ": shard " + std::to_string(missing) + " of " +
+                                      std::to_string(count) + " is missing"};
   return Status::ok();
 }
 
