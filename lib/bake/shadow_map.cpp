@@ -55,22 +55,28 @@ void shadowMapsOf(const Scene& scene, const RayTracer& tracer, uint32_t resoluti
           if (tracer.intersect(p, d, 0.0f, INFINITY, &hit)) traced[j * m.width + i] = hit.t;
         }
     });
-    // Each texel keeps the nearest depth of its 3 x 3 neighbourhood. The reader filters the
-    // four texels around a point's projection, and a surface the sun grazes changes depth by
-    // several texels' worth across one: with the depths as traced, a point a few centimetres
-    // behind a wall the sun grazes read a neighbour texel's deeper wall as lit (a point 1 cm
-    // inside the bundled window room's side wall read 28 times its exact irradiance). The
-    // nearest of the neighbourhood puts every point behind an occluder within two texels of
-    // its projection in shadow; a lit point loses its light only within about two texels of
-    // an occluder's edge in the map, or within about half a centimetre of a sunlit surface.
+    // Each texel keeps the nearest depth of its 3 x 3 neighbourhood on the same surface. The
+    // reader filters the four texels around a point's projection, and a surface the sun
+    // grazes changes depth by several texels' worth across one: with the depths as traced, a
+    // point a few centimetres behind a wall the sun grazes read a neighbour texel's deeper
+    // wall as lit (a point 1 cm inside the bundled window room's side wall read 28 times its
+    // exact irradiance). A neighbour nearer by more than kSameSurface texels is another
+    // surface in front (an occluder's edge over the ground), and is left out: taking it too
+    // moved the shadow of the sunlit object's block a texel into the light, and a Cycles point
+    // beside its edge read 41% dark.
+    constexpr float kSameSurface = 16;
+    const float texel = std::max(w / float(m.width), h / float(m.height));
     m.depth.assign(traced.size(), FLT_MAX);
     parallelFor(m.height, 8, [&](size_t begin, size_t end) {
       for (size_t j = begin; j != end; ++j)
         for (uint32_t i = 0; i < m.width; ++i) {
-          float nearest = FLT_MAX;
+          const float own = traced[j * m.width + i];
+          float nearest = own;
           for (size_t jj = j > 0 ? j - 1 : 0; jj <= std::min<size_t>(j + 1, m.height - 1); ++jj)
-            for (uint32_t ii = i > 0 ? i - 1 : 0; ii <= std::min(i + 1, m.width - 1); ++ii)
-              nearest = std::min(nearest, traced[jj * m.width + ii]);
+            for (uint32_t ii = i > 0 ? i - 1 : 0; ii <= std::min(i + 1, m.width - 1); ++ii) {
+              const float t = traced[jj * m.width + ii];
+              if (t < nearest && own != FLT_MAX && own - t <= kSameSurface * texel) nearest = t;
+            }
           m.depth[j * m.width + i] = nearest;
         }
     });
