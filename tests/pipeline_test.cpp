@@ -345,3 +345,48 @@ TEST(DebugImages, AtlasPixelsLeadToTheirProbeAndItsValidity) {
 
 }  // namespace
 }  // namespace probebake
+
+namespace probebake {
+namespace {
+
+// Shards edited on purpose with valid checksums: a whole-set merge refuses a shard whose depth
+// maps are of another size (resolution 0 crashed it), and a checkpointed bake takes up a slice
+// only as it would make it (a shifted probe range gave another file with exit 0).
+TEST(Shards, CraftedSlicesAreRefusedOrBakedAgain) {
+  TempDir dir;
+  PipelineSettings s = cornell(dir.file("merged.bin"));
+  s.denoise = DenoiseMode::kOn;  // a merge of the whole set
+  Reporter quiet(Reporter::Mode::kQuiet);
+  PipelineResult r;
+  BakePlan plan;
+  ASSERT_TRUE(planBake(s, quiet, &plan, &r).isOk());
+  const std::string plan_path = dir.file("plan.pbp");
+  ASSERT_TRUE(writePlanFile(plan_path, plan).isOk());
+  BakedSlice slice;
+  ASSERT_TRUE(bakeShard(s, plan, 0, 1, quiet, &slice).isOk());
+  slice.visibility_resolution = 0;
+  slice.moments.clear();
+  ASSERT_TRUE(writeShardFile(dir.file("s.0"), slice).isOk());
+  const Status merged = mergeShards(s, plan_path, plan, {dir.file("s.0")}, quiet, &r);
+  EXPECT_EQ(merged.code(), ErrorCode::kBadInput);
+  EXPECT_NE(merged.message().find("s.0: its depth maps are not of"), std::string::npos) << merged.message();
+
+  PipelineSettings fresh = cornell(dir.file("fresh.bin")), resumed = cornell(dir.file("resumed.bin"));
+  resumed.checkpoint_dir = dir.file("ck");
+  ASSERT_TRUE(runPipeline(fresh, quiet, &r).isOk());
+  ASSERT_TRUE(runPipeline(resumed, quiet, &r).isOk());
+  const std::string first = dir.file("ck/shard.0.bin");
+  BakedSlice taken;
+  ASSERT_TRUE(readShard(first, &taken).isOk());
+  ASSERT_GT(taken.end, taken.begin + 1);
+  taken.end -= 1;  // one probe short: still a valid shard file
+  taken.baked.pop_back();
+  const size_t per = size_t(taken.visibility_resolution) * taken.visibility_resolution * 2;
+  taken.moments.resize(taken.moments.size() - per);
+  ASSERT_TRUE(writeShardFile(first, taken).isOk());
+  ASSERT_TRUE(runPipeline(resumed, quiet, &r).isOk());
+  EXPECT_EQ(bytesOf(fresh.output_path), bytesOf(resumed.output_path));
+}
+
+}  // namespace
+}  // namespace probebake

@@ -25,8 +25,14 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   if (decoded.file.cells.vertices.empty())
     return {ErrorCode::kBadInput, request.probes_path + ": the file has no cells to interpolate in"};
   std::vector<glm::vec3> points;
-  if (!request.points_path.empty())
+  if (!request.points_path.empty()) {
     PB_RETURN_IF_ERROR(readPositionsFile(request.points_path, &points));
+    // As many as --count allows: each is a full bake of its own (1M took 2.9 GB).
+    if (points.size() > kMaxEvaluationPoints)
+      return {ErrorCode::kBadInput, request.points_path + ": " + std::to_string(points.size()) +
+                                        " points; evaluate measures at most " +
+                                        std::to_string(kMaxEvaluationPoints)};
+  }
   Scene scene;
   PB_RETURN_IF_ERROR(importScene(request.scene, reporter, &scene));
   std::unique_ptr<RayTracer> tracer;

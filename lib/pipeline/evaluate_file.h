@@ -12,6 +12,9 @@
 
 namespace probebake {
 
+// The most points one evaluation measures at (given or held out): each is a bake of its own.
+inline constexpr size_t kMaxEvaluationPoints = size_t(1) << 20;
+
 // `probebake evaluate`: the end-to-end error of an existing probe file in its scene.
 struct EvaluateRequest {
   std::string probes_path;

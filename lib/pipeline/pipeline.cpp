@@ -66,9 +66,14 @@ Status checkpointedSlices(const PipelineSettings& settings, Placed& p, Reporter&
   for (uint32_t i = 0; i < count; ++i) {
     const std::string path = shardPath(settings.checkpoint_dir, i);
     BakedSlice slice;
+    // A slice is taken up only as the one this bake would make: its plan, options, place in
+    // the split, probe range and map size (a shifted range gave another file with exit 0).
     if (std::filesystem::exists(path) && readShard(path, &slice).isOk() &&
         slice.plan_id == plan->plan_id && slice.settings_id == plan->settings_id &&
-        slice.index == i && slice.count == count) {
+        slice.index == i && slice.count == count &&
+        slice.begin == shardBegin(p.probes.size(), i, count) &&
+        slice.end == shardBegin(p.probes.size(), i + 1, count) &&
+        slice.visibility_resolution == settings.visibility_resolution) {
       slices->push_back(std::move(slice));
       ++reused;
       continue;
@@ -104,7 +109,12 @@ Status mergeWholeSet(const PipelineSettings& settings, const std::string& plan_p
                                   "a merge streams its shards only without them");
   if (!fits.isOk()) return {fits.code(), plan_path + ": " + fits.message()};
   std::vector<BakedSlice> shards(shard_paths.size());
-  for (size_t k = 0; k < shard_paths.size(); ++k) PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k]));
+  for (size_t k = 0; k < shard_paths.size(); ++k) {
+    PB_RETURN_IF_ERROR(readShard(shard_paths[k], &shards[k]));
+    // As the streamed merge checks: a map of another size would be read past its end.
+    if (shards[k].visibility_resolution != settings.visibility_resolution)
+      return {ErrorCode::kBadInput, shard_paths[k] + ": its depth maps are not of " + plan_path + "'s resolution"};
+  }
   PB_RETURN_IF_ERROR(checkShards(plan_path, plan, shard_paths, shards));
   std::sort(shards.begin(), shards.end(),
             [](const BakedSlice& a, const BakedSlice& b) { return a.index < b.index; });
