@@ -70,16 +70,21 @@ TEST(Pipeline, ProbeFileAndDebugImagesAreByteIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(placement[0], placement[1]);
 }
 
+// Bakes `a` then `b` (quietly); r holds b's result.
+void bakeBoth(const PipelineSettings& a, const PipelineSettings& b, PipelineResult* r) {
+  Reporter quiet(Reporter::Mode::kQuiet);
+  ASSERT_TRUE(runPipeline(a, quiet, r).isOk());
+  ASSERT_TRUE(runPipeline(b, quiet, r).isOk());
+}
+
 TEST(Pipeline, FitWithNoEstimatesIsTheFileAsBakedByteForByte) {
   TempDir dir;
   PipelineSettings off = cornell(dir.file("off.bin")), none = cornell(dir.file("none.bin"));
   off.fit = FitMode::kOff;
   none.fit = FitMode::kOn;
   none.fit_settings.points_per_probe = 0;
-  Reporter quiet(Reporter::Mode::kQuiet);
   PipelineResult r;
-  ASSERT_TRUE(runPipeline(off, quiet, &r).isOk());
-  ASSERT_TRUE(runPipeline(none, quiet, &r).isOk());
+  ASSERT_NO_FATAL_FAILURE(bakeBoth(off, none, &r));
   EXPECT_FALSE(r.fitted);
   EXPECT_EQ(bytesOf(off.output_path), bytesOf(none.output_path));
 }
@@ -100,10 +105,8 @@ TEST(Pipeline, FitAutoKeepsTheFitOnlyWhereTheTargetRoundMeasuresItBetter) {
     return s;
   };
   const PipelineSettings off = targeted("off.bin", FitMode::kOff), automatic = targeted("auto.bin", FitMode::kAuto);
-  Reporter quiet(Reporter::Mode::kQuiet);
   PipelineResult r;
-  ASSERT_TRUE(runPipeline(off, quiet, &r).isOk());
-  ASSERT_TRUE(runPipeline(automatic, quiet, &r).isOk());
+  ASSERT_NO_FATAL_FAILURE(bakeBoth(off, automatic, &r));
   ASSERT_EQ(r.target_rounds.size(), 1u);
   ASSERT_GE(r.fit.rms_before, 0.0);  // the round measured both
   ASSERT_GE(r.fit.rms_after, 0.0);
@@ -123,10 +126,8 @@ TEST(Pipeline, FitNeverMakesIrradianceNegativeWhereItWasNot) {
   on.fit = FitMode::kOn;
   on.fit_settings.samples = 16;  // noisy estimates: the likeliest to ring
   on.fit_settings.points_per_probe = 8;
-  Reporter quiet(Reporter::Mode::kQuiet);
   PipelineResult r;
-  ASSERT_TRUE(runPipeline(off, quiet, &r).isOk());
-  ASSERT_TRUE(runPipeline(on, quiet, &r).isOk());
+  ASSERT_NO_FATAL_FAILURE(bakeBoth(off, on, &r));
   ASSERT_TRUE(r.fitted);
   const std::vector<uint8_t> a = bytesOf(off.output_path), b = bytesOf(on.output_path);
   const DecodeResult da = decodeProbeFile(a.data(), a.size()), db = decodeProbeFile(b.data(), b.size());

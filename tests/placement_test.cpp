@@ -201,6 +201,7 @@ TEST(Placement, UnderTheSkyTheSpaceReachesTheHeadroomAboveTheGroundAndAClosedRoo
   ps.grid.divisions = 8;
   Placement placed;
   ASSERT_TRUE(placeProbes(s, *tracer, ps, {}, &placed).isOk());
+  // The hull of the kept probes holds a point 1.9 m up, above the block.
   const ProbeSet probes = keptProbes(placed);
   ProbeFile file;
   ASSERT_TRUE(interpolatableFile(probes.positions, std::vector<ShRgb>(probes.size()), nullptr, &file).isOk());
