@@ -14,7 +14,6 @@ namespace {
 BakePlan smallPlan() {
   BakePlan p;
   p.settings_id = 11;
-  p.inputs_id = 22;
   p.cwd = "/somewhere";
   p.args = {"scene.gltf", "--seed", "3"};
   p.placed.mode = PlacementMode::kGrid;

@@ -5,7 +5,6 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -67,18 +66,6 @@ Status settingsFromPlan(const std::string& plan_path, const BakePlan& plan, Pipe
   return Status::ok();
 }
 
-// The inputs must be the bytes the plan was made from: the files its options name (as this
-// run resolves them) and every file the plan recorded, the scene's buffers and images included.
-Status checkInputs(const std::string& plan_path, const BakePlan& plan, const PipelineSettings& s) {
-  BakePlan named;
-  PB_RETURN_IF_ERROR(planIdentity(s, {}, &named));
-  for (const InputFile& f : named.input_files)
-    if (std::find_if(plan.input_files.begin(), plan.input_files.end(),
-                     [&](const InputFile& g) { return g.path == f.path; }) == plan.input_files.end())
-      return {ErrorCode::kBadInput, f.path + ": not an input of " + plan_path + ": make the plan again"};
-  return checkPlanInputs(plan_path, plan);
-}
-
 // --shard I/N, I from 0.
 bool parseShard(const std::string& text, uint32_t* index, uint32_t* count) {
   // Digits, a slash, digits: nothing else (sscanf alone takes a sign or leading space).
@@ -99,7 +86,9 @@ bool parseShard(const std::string& text, uint32_t* index, uint32_t* count) {
 Status loadPlan(const std::string& path, BakePlan* plan, PipelineSettings* settings) {
   PB_RETURN_IF_ERROR(readPlan(path, plan));
   PB_RETURN_IF_ERROR(settingsFromPlan(path, *plan, settings));
-  return checkInputs(path, *plan, *settings);
+  // The inputs must be the bytes the plan was made from: the files its options name and every
+  // file the plan recorded, the scene's buffers and images included.
+  return checkPlanFiles(path, *plan, *settings);
 }
 
 }  // namespace

@@ -72,11 +72,12 @@ void shadowMapsOf(const Scene& scene, const RayTracer& tracer, uint32_t resoluti
         for (uint32_t i = 0; i < m.width; ++i) {
           const float own = traced[j * m.width + i];
           float nearest = own;
-          for (size_t jj = j > 0 ? j - 1 : 0; jj <= std::min<size_t>(j + 1, m.height - 1); ++jj)
-            for (uint32_t ii = i > 0 ? i - 1 : 0; ii <= std::min(i + 1, m.width - 1); ++ii) {
-              const float t = traced[jj * m.width + ii];
-              if (t < nearest && own != FLT_MAX && own - t <= kSameSurface * texel) nearest = t;
-            }
+          if (own != FLT_MAX)  // a texel that sees no surface keeps seeing none
+            for (size_t jj = j > 0 ? j - 1 : 0; jj <= std::min<size_t>(j + 1, m.height - 1); ++jj)
+              for (uint32_t ii = i > 0 ? i - 1 : 0; ii <= std::min(i + 1, m.width - 1); ++ii) {
+                const float t = traced[jj * m.width + ii];
+                if (t < nearest && own - t <= kSameSurface * texel) nearest = t;
+              }
           m.depth[j * m.width + i] = nearest;
         }
     });

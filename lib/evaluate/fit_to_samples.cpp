@@ -117,10 +117,9 @@ Status fitToSamples(const Scene& scene, const RayTracer& tracer, const BakeSetti
                             ? fitConfidence(pooled * expected_bright[k] * expected_bright[k], expected_bright[k])
                             : 0;
 
- 
   std::vector<ShRgb> fitted;
   fitProbeValues(own, conf, obs, &fitted, &result->stats);
- 
+
   std::vector<uint8_t> revert(n, 0);
   parallelFor(n, 64, [&](size_t begin, size_t end) {
     for (size_t i = begin; i != end; ++i) {
@@ -138,7 +137,7 @@ Status fitToSamples(const Scene& scene, const RayTracer& tracer, const BakeSetti
       if (negativeWhereNot(before, after)) revert[i] = 2;
     }
   });
- 
+
   const std::vector<glm::vec3>& normals = evaluationNormals();
   for (size_t i = 0; i < n; ++i) {
     if (revert[i] == 2) ++result->non_negative;

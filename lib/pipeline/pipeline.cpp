@@ -28,15 +28,12 @@ Status checkpointPlan(const PipelineSettings& settings, Placed& p, Reporter& rep
   if (ec || !std::filesystem::is_directory(settings.checkpoint_dir))
     return {ErrorCode::kIo, settings.checkpoint_dir + ": cannot create the checkpoint folder"};
   const std::string plan_path = (std::filesystem::path(settings.checkpoint_dir) / "plan.pbp").string();
-  // The plan found is this bake's when its options are, the files they name are the same
-  // files with the same bytes, and so are the files the scene's import read then.
-  BakePlan named;
-  PB_RETURN_IF_ERROR(planIdentity(settings, {}, &named));
+  // The plan found is this bake's when its options are, the files they name are among those
+  // it recorded, and every file it recorded (the scene's buffers and images too) has its bytes.
   BakePlan found;
   if (std::filesystem::exists(plan_path) && readPlan(plan_path, &found).isOk() &&
-      found.settings_id == named.settings_id && found.input_files.size() >= named.input_files.size() &&
-      std::equal(named.input_files.begin(), named.input_files.end(), found.input_files.begin())) {
-    const Status same = checkPlanInputs(plan_path, found);
+      found.settings_id == planSettingsIdOf(settings)) {
+    const Status same = checkPlanFiles(plan_path, found, settings);
     if (same.isOk()) {
       *plan = std::move(found);
       reporter.stage("checkpoint: " + plan_path + " taken up (placement and cells)");

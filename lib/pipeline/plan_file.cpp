@@ -309,19 +309,20 @@ Status hashFile(const std::string& path, uint64_t* hash) {
 
 }  // namespace
 
-Status hashInputFiles(const std::vector<std::string>& paths, std::vector<InputFile>* files, uint64_t* id) {
+std::string inputFilePath(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  return ec ? path : absolute.lexically_normal().string();
+}
+
+Status hashInputFiles(const std::vector<std::string>& paths, std::vector<InputFile>* files) {
   files->clear();
-  uint64_t h = hashBytes("inputs", 6);
   for (const auto& path : paths) {
     if (path.empty()) continue;
-    std::error_code ec;
-    InputFile f{std::filesystem::absolute(path, ec).lexically_normal().string(), 0};
-    if (ec) f.path = path;
+    InputFile f{inputFilePath(path), 0};
     PB_RETURN_IF_ERROR(hashFile(path, &f.hash));
-    h = hashBytes(&f.hash, sizeof f.hash, h);
     files->push_back(std::move(f));
   }
-  *id = h;
   return Status::ok();
 }
 
@@ -343,7 +344,6 @@ void sealPlan(BakePlan* plan) {
   uint64_t h = 0xCBF29CE484222325ull;
   Writer w([&h](const uint8_t* data, size_t size) { h = hashBytes(data, size, h); });
   w.put(plan->settings_id);
-  w.put(plan->inputs_id);
   putPlanBody(w, *plan);
   w.drain();
   plan->plan_id = h;
@@ -353,7 +353,6 @@ bool writePlan(const BakePlan& plan, const ByteSink& sink) {
   return writeChecksummed(sink, [&](Writer& w) {
     putHeader(w, kPlanMagic);
     w.put(plan.settings_id);
-    w.put(plan.inputs_id);
     w.put(plan.plan_id);
     putPlanBody(w, plan);
   });
@@ -429,7 +428,6 @@ Status decodePlan(const std::string& path, const std::vector<uint8_t>& bytes, Ba
   PB_RETURN_IF_ERROR(checkHeader(path, bytes, kPlanMagic, "plan", &r));
   plan->tool = kTool;
   plan->settings_id = r.get<uint64_t>();
-  plan->inputs_id = r.get<uint64_t>();
   plan->plan_id = r.get<uint64_t>();
   const uint64_t files = r.get<uint64_t>();
   for (uint64_t i = 0; i < files && r.ok(); ++i) {

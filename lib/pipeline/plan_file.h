@@ -30,7 +30,6 @@ struct InputFile {
 struct BakePlan {
   std::string tool;           // the build that wrote it ("probebake <version>")
   uint64_t settings_id = 0;   // the build and the bake's options (planSettingsId)
-  uint64_t inputs_id = 0;     // input_files' hashes
   // Every file the bake reads: the scene, positions, environment, reference and config files
   // as given, then the files the scene's import read (its buffers and images).
   std::vector<InputFile> input_files;
@@ -65,8 +64,10 @@ inline uint64_t shardBegin(uint64_t probes, uint32_t index, uint32_t count) {
 
 uint64_t hashBytes(const void* data, size_t size, uint64_t h = 0xCBF29CE484222325ull);
 uint64_t planSettingsId(const std::vector<std::string>& args);
-// The records of these files (empty paths skipped) and their id; kIo when one cannot be read.
-Status hashInputFiles(const std::vector<std::string>& paths, std::vector<InputFile>* files, uint64_t* id);
+// The form an input's path is recorded in: absolute, normalized.
+std::string inputFilePath(const std::string& path);
+// The records of these files (empty paths skipped); kIo when one cannot be read.
+Status hashInputFiles(const std::vector<std::string>& paths, std::vector<InputFile>* files);
 // Whether every file the plan recorded still holds the bytes it had: kBadInput naming the first
 // that changed or is gone.
 Status checkPlanInputs(const std::string& plan_path, const BakePlan& plan);

@@ -7,20 +7,43 @@
 #include <map>
 
 namespace probebake {
+namespace {
 
-Status planIdentity(const PipelineSettings& settings, const std::vector<std::string>& scene_files,
-                    BakePlan* plan) {
-  plan->args = settings.plan_args;
+// The files a bake's options name: scene, positions, environment, reference, config.
+std::vector<std::string> namedInputs(const PipelineSettings& s) {
+  std::vector<std::string> inputs = {s.scene_path, s.positions_path, s.env_path, s.reference_path};
+  inputs.insert(inputs.end(), s.plan_inputs.begin(), s.plan_inputs.end());
+  return inputs;
+}
+
+}  // namespace
+
+uint64_t planSettingsIdOf(const PipelineSettings& settings) {
   // The scene is an input, not a setting: a plan of other scene bytes is another plan.
   std::vector<std::string> options = settings.plan_args;
   const auto scene = std::find(options.begin(), options.end(), settings.scene_path);
   if (scene != options.end()) options.erase(scene);
-  plan->settings_id = planSettingsId(options);
-  std::vector<std::string> inputs = {settings.scene_path, settings.positions_path, settings.env_path,
-                                     settings.reference_path};
-  inputs.insert(inputs.end(), settings.plan_inputs.begin(), settings.plan_inputs.end());
+  return planSettingsId(options);
+}
+
+Status planIdentity(const PipelineSettings& settings, const std::vector<std::string>& scene_files,
+                    BakePlan* plan) {
+  plan->args = settings.plan_args;
+  plan->settings_id = planSettingsIdOf(settings);
+  std::vector<std::string> inputs = namedInputs(settings);
   inputs.insert(inputs.end(), scene_files.begin(), scene_files.end());
-  return hashInputFiles(inputs, &plan->input_files, &plan->inputs_id);
+  return hashInputFiles(inputs, &plan->input_files);
+}
+
+Status checkPlanFiles(const std::string& plan_path, const BakePlan& plan, const PipelineSettings& settings) {
+  for (const std::string& named : namedInputs(settings)) {
+    if (named.empty()) continue;
+    const std::string path = inputFilePath(named);
+    if (std::none_of(plan.input_files.begin(), plan.input_files.end(),
+                     [&](const InputFile& f) { return f.path == path; }))
+      return {ErrorCode::kBadInput, path + ": not an input of " + plan_path + ": make the plan again"};
+  }
+  return checkPlanInputs(plan_path, plan);
 }
 
 std::string shardPath(const std::string& dir, uint32_t index) {

@@ -15,10 +15,17 @@
 
 namespace probebake {
 
+// The plan's settings id (BakePlan::settings_id): the build and the options, the scene's path
+// left out.
+uint64_t planSettingsIdOf(const PipelineSettings& settings);
+
 // The plan's identity: its options and its input files' bytes, those the options name and
 // `scene_files`, what the scene's import read beside it (Scene::files).
 Status planIdentity(const PipelineSettings& settings, const std::vector<std::string>& scene_files,
                     BakePlan* plan);
+// Whether `plan` was made from these settings' inputs: every file they name is one it recorded,
+// and every file it recorded still has its bytes (checkPlanInputs), each read once.
+Status checkPlanFiles(const std::string& plan_path, const BakePlan& plan, const PipelineSettings& settings);
 
 // A checkpointed bake's slice `index`, in its folder.
 std::string shardPath(const std::string& dir, uint32_t index);

@@ -113,10 +113,6 @@ struct KeyHash {
   }
 };
 
-// Geometry-adaptive octree over the bounds: a cell is split while geometry passes within it
-// (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
-// each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
-// coarsest, and the probe count follows the surface area rather than the volume.
 // Points on the surfaces a sun lights, in a scene it leaves mostly in shade (a floor patch under
 // a window): the light they reflect changes as fast beside them as beside an area light, and
 // the patch is often the brightest thing in the room, so the feature levels refine beside them
@@ -160,6 +156,10 @@ std::vector<glm::vec3> sunlitPatches(const Scene& scene, const RayTracer& tracer
   return lit;
 }
 
+// Geometry-adaptive octree over the bounds: a cell is split while geometry passes within it
+// (a triangle's bounding box, grown by one finest cell, overlaps it), down to `levels` levels;
+// each leaf holds one probe at its centre. Surfaces get the finest spacing, empty space the
+// coarsest, and the probe count follows the surface area rather than the volume.
 // With `faces` (the scene grid: gridBox at the finest spacing), a leaf on the box's boundary
 // puts its probe on that face, as the uniform grid's outer layer is: leaves of every size then
 // share each face's plane, so the hull is the box and extrapolates from the probes next to a
@@ -237,6 +237,10 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
         for (int64_t x = i0[0]; x <= i1[0]; ++x) at({x, y, z});
     return true;
   };
+  auto tooManyCells = [&]() -> Status {
+    return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
+                                   " touches too many cells; raise the spacing or lower the levels"};
+  };
   const glm::dvec3 base_cell = fine * double(1u << feature_levels);
   const int64_t base_res[3] = {roots[0] << levels, roots[1] << levels, roots[2] << levels};
   size_t object = 0;
@@ -281,17 +285,13 @@ Status placeAdaptive(const Scene& scene, const glm::dmat4& world_from_box, float
         });
       }
     }
-    if (!ok)
-      return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
-                                     " touches too many cells; raise the spacing or lower the levels"};
+    if (!ok) return tooManyCells();
   }
   // Beside a sunlit patch (`bright`), as beside an emitter.
   if (bright && feature_levels > 0)
     for (const glm::vec3& q : *bright) {
       const glm::dvec3 b = glm::dvec3(box_from_world * glm::dvec4(glm::dvec3(q), 1.0));
-      if (!mark(b, b, fine, res, [&](const Key& k) { beside_emitters.insert(k); }))
-        return {ErrorCode::kUsage, "adaptive placement at spacing " + std::to_string(spacing) +
-                                       " touches too many cells; raise the spacing or lower the levels"};
+      if (!mark(b, b, fine, res, [&](const Key& k) { beside_emitters.insert(k); })) return tooManyCells();
     }
   for (uint32_t l = levels; l-- > 1;)
     for (const auto& [x, y, z] : split[l]) split[l - 1].insert({x >> 1, y >> 1, z >> 1});
