@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: AGPL-3.0-or-later
 # Fuzzes the probes.bin reader with libFuzzer under ASan+UBSan (clang), seeded from valid files.
-#   scripts/fuzz.sh [RUNS]      (default 300000 executions per build, as CI runs it)
+#   scripts/fuzz.sh [RUNS]      (default 300000 executions of the checked reader, as CI runs it;
+#                               UNCHECKED_RUNS, default RUNS / 3, of the unchecked one, whose
+#                               every mutation reaches the chunk parsers: 14x slower a run)
 # Needs a built probebake for the seeds ($PROBEBAKE, default build/apps/probebake). Findings
 # land in $FUZZ_DIR/findings/ (default build-fuzz) and fail the run; copy each into
 # tests/fuzz/regressions/, where a unit test keeps it fixed.
@@ -35,9 +37,12 @@ for p in 1 2 3 5; do
 done
 "$PB" -q scenes/point_light_room.gltf -o "$OUT/corpus/seed_auto.bin" --samples 16 --grid-divisions 3 \
   --placement grid --visibility-resolution 0
+UNCHECKED_RUNS=${UNCHECKED_RUNS:-$((RUNS / 3))}
 for variant in checked unchecked; do
-  echo "fuzz ($variant checksums): $RUNS runs"
-  "$OUT/probe_file_fuzz_$variant" -runs="$RUNS" -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
+  runs=$RUNS
+  [ $variant = unchecked ] && runs=$UNCHECKED_RUNS
+  echo "fuzz ($variant checksums): $runs runs"
+  "$OUT/probe_file_fuzz_$variant" -runs="$runs" -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
     -artifact_prefix="$OUT/findings/" -print_final_stats=1 "$OUT/corpus" 2>"$OUT/$variant.log" ||
     { tail -n 40 "$OUT/$variant.log"; exit 1; }
   grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' "$OUT/$variant.log"

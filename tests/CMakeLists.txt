@@ -121,9 +121,9 @@ add_test(NAME shared_scenes
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shared_scenes_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(shared_scenes PROPERTIES SKIP_RETURN_CODE 77)
 
-# The probes.bin reader under libFuzzer + ASan + UBSan (clang), 300,000 runs per build, and
-# the scene inputs (glTF text and binary, positions files) through the real importers,
-# 30,000 runs (scripts/fuzz.sh).
+# The probes.bin reader under libFuzzer + ASan + UBSan (clang), 300,000 runs with checksums on
+# and 100,000 with them off, and the scene inputs (glTF text and binary, positions files)
+# through the real importers, 30,000 runs (scripts/fuzz.sh).
 find_program(CLANGXX clang++)
 if(CLANGXX)
   add_test(NAME fuzz_inputs COMMAND ${CMAKE_COMMAND} -E env
