@@ -8,6 +8,7 @@
 #include <random>
 
 #include "bake/bake.h"
+#include "bake/cache_check.h"
 #include "bake/radiance_cache.h"
 #include "core/parallel.h"
 #include "probebake/constants.h"
@@ -219,6 +220,38 @@ TEST(RadianceCache, AFurnaceProbeSeesLeOverOneMinusRho) {
       EXPECT_NEAR(p.radiance_sh[0], l00, kSigmas * p.radiance_sh_stderr[0] + 2e-3 * l00) << depth;
       EXPECT_LT(p.radiance_sh_stderr[0], 0.002 * l00);
     }
+  }
+}
+
+// The bias check (bake/cache_check.h) in a furnace, where full paths converge to
+// L = le / (1 - rho): a cache cut off after one pass and one averaged pass holds a few bounces
+// and reads ~30% dark, which it must find far beyond its noise; a converged cache must pass,
+// and its paired standard error resolves 0.5%.
+TEST(RadianceCache, TheBiasCheckFindsACacheCutShortAndPassesAConvergedOne) {
+  const Scene s = furnace(0.8f, 1.0f);
+  const std::vector<glm::vec3> positions = {{0, 0, 0}, {0.5f, -0.3f, 0.2f}, {-0.9f, 0.9f, -0.9f}, {0.7f, 0.7f, -0.6f}};
+  RadianceCacheSettings short_settings;
+  short_settings.max_passes = 1;
+  short_settings.accumulate = 1;
+  for (const bool cut_short : {true, false}) {
+    Cached c = buildCache(s, cut_short ? short_settings : RadianceCacheSettings{});
+    BakeSettings b;
+    b.cache = c.cache.get();
+    b.cache_depth = 1;
+    CacheCheck check;
+    ASSERT_TRUE(checkCacheBias(s, *c.tracer, positions, b, 4, 4096, &check).isOk());
+    EXPECT_EQ(check.probes, 4u);
+    EXPECT_EQ(check.paths, 4096u);
+    if (cut_short) {
+      EXPECT_TRUE(check.biased());
+      EXPECT_LT(check.difference, -0.2);
+      EXPECT_GT(std::abs(check.difference), 10 * check.standard_error);
+    } else {
+      EXPECT_FALSE(check.biased()) << check.difference << " +- " << check.standard_error;
+      EXPECT_LT(check.standard_error, 0.01);
+    }
+    std::printf("bias check, cache %s: %.3f%% +- %.3f%%\n", cut_short ? "cut short" : "converged",
+                100 * check.difference, 100 * check.standard_error);
   }
 }
 

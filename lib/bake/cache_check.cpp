@@ -31,11 +31,13 @@ Status checkCacheBias(const Scene& scene, const RayTracer& tracer, const std::ve
   *out = CacheCheck{};
   const std::vector<uint32_t> chosen = cacheCheckProbes(positions.size(), count);
   if (chosen.empty() || !cached.cache) return Status::ok();
+  // Each checked probe kCacheCheckBatches times in a row: a batch is an entry of its own, so
+  // it draws a stream of its own.
   std::vector<glm::vec3> at;
-  for (uint32_t i : chosen) at.push_back(positions[i]);
+  for (uint32_t i : chosen) at.insert(at.end(), kCacheCheckBatches, positions[i]);
   BakeSettings with = cached;
   with.target_error = 0;
-  with.samples = paths;
+  with.samples = std::max<uint32_t>(1, paths / kCacheCheckBatches);
   with.authored = nullptr;
   with.irradiance_normals = nullptr;  // only the SH are compared
   with.high_bands = false;
@@ -43,26 +45,36 @@ Status checkCacheBias(const Scene& scene, const RayTracer& tracer, const std::ve
   without.cache = nullptr;
   Reporter quiet(Reporter::Mode::kQuiet);
   std::vector<ProbeBake> a, b;
-  // Each checked probe draws the same stream in both bakes (streams of their own, past any
-  // the set's probes or the target rounds' draw), so the two see the same directions.
+  // Both bakes draw the same streams (their own, past any the set's probes or the target
+  // rounds' draw), entry by entry.
   with.first_probe_id = without.first_probe_id = kCacheCheckStreams;
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, at, with, quiet, &a, nullptr));
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, at, without, quiet, &b, nullptr));
-  double sum = 0, var = 0;
-  uint32_t used = 0;
-  for (size_t k = 0; k < at.size(); ++k) {
-    const double full = luminanceOf(b[k].radiance_sh, 0);
+  // r = (through the cache - full) / the probe's full mean, per batch; their mean and its
+  // standard error from their spread (probes and batches alike, so the probes' own
+  // differences count as noise too: the check asks about the set, not these 8 probes).
+  double sum = 0, sq = 0;
+  uint32_t used = 0, values = 0;
+  for (size_t k = 0; k < chosen.size(); ++k) {
+    const size_t first = k * kCacheCheckBatches;
+    double full = 0;
+    for (size_t j = 0; j < kCacheCheckBatches; ++j) full += luminanceOf(b[first + j].radiance_sh, 0);
+    full /= kCacheCheckBatches;
     if (!(full > 0)) continue;  // a probe in the dark says nothing
-    const double se_a = luminanceOf(a[k].radiance_sh_stderr, 0), se_b = luminanceOf(b[k].radiance_sh_stderr, 0);
-    sum += (luminanceOf(a[k].radiance_sh, 0) - full) / full;
-    var += (se_a * se_a + se_b * se_b) / (full * full);
+    for (size_t j = 0; j < kCacheCheckBatches; ++j) {
+      const double r = (luminanceOf(a[first + j].radiance_sh, 0) - luminanceOf(b[first + j].radiance_sh, 0)) / full;
+      sum += r;
+      sq += r * r;
+      ++values;
+    }
     ++used;
   }
   out->probes = used;
-  out->paths = paths;
-  if (used > 0) {
-    out->difference = sum / used;
-    out->standard_error = std::sqrt(var) / used;
+  out->paths = with.samples * kCacheCheckBatches;
+  if (values > 1) {
+    const double mean = sum / values;
+    out->difference = mean;
+    out->standard_error = std::sqrt(std::max(0.0, (sq - values * mean * mean) / (values - 1)) / values);
   }
   return Status::ok();
 }

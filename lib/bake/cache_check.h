@@ -24,12 +24,17 @@ struct CacheCheck {
   uint32_t paths = 0;   // per probe and bake
   // Mean over the checked probes of (L00 through the cache - L00 with full paths) / L00 with
   // full paths, in luminance: the mean irradiance over every direction. And its standard
-  // error, from the two bakes' own (taken as independent, which overstates it: both draw the
-  // same probe directions).
+  // error, paired: each probe's paths are baked in kCacheCheckBatches batches of their own
+  // streams, each batch once through the cache and once with full paths from the same
+  // stream, so both see the same directions, first hits and light at them, and the spread of
+  // the batches' differences holds only what the cache changes (the bundled window room at
+  // 4,096 paths: 1.86% unpaired).
   double difference = 0, standard_error = 0;
   // Beyond 3 standard errors and 0.5%: the cache is not kept.
   bool biased() const { return probes > 0 && std::abs(difference) > 3 * standard_error && std::abs(difference) > 0.005; }
 };
+
+inline constexpr uint32_t kCacheCheckBatches = 8;
 
 // The probes checked, spread over the set by index, at most `count`.
 std::vector<uint32_t> cacheCheckProbes(size_t probes, uint32_t count);
