@@ -425,7 +425,9 @@ TEST(RadianceCache, ASunlitPatchThroughAHoleHasNoBiasBesideItOrFarFromIt) {
   Reporter quiet(Reporter::Mode::kQuiet);
   std::vector<ProbeBake> full;
   ASSERT_TRUE(bakeProbes(s, *tracer, at, b, quiet, &full, nullptr).isOk());
-  constexpr int kSeeds = 4;
+  // 8 caches: one cache's noise is mostly a shift of the whole box's rest, one draw a cache,
+  // so fewer would not measure it (4 gave 0.56% where 16 give 0.93%, before the settled start).
+  constexpr int kSeeds = 8;
   std::vector<std::vector<ProbeBake>> cached(kSeeds);
   for (int seed = 0; seed < kSeeds; ++seed) {
     RadianceCacheSettings cs;
@@ -462,7 +464,8 @@ TEST(RadianceCache, ASunlitPatchThroughAHoleHasNoBiasBesideItOrFarFromIt) {
     }
   }
   const double spread = spread_sum / spread_n;
-  EXPECT_LE(spread, 0.01) << "the caches' own noise, shared by every probe that reads them";
+  // 0.92% with 8 passes from the warm-up's last pass, 0.52% now.
+  EXPECT_LE(spread, 0.007) << "the caches' own noise, shared by every probe that reads them";
   std::printf("sunlit patch: the caches' mean at most %.2f%% of the peak from full paths (%.2f standard "
               "errors); one cache's noise %.2f%% of the peak on average\n",
               100 * worst, worst_z, 100 * spread);

@@ -30,6 +30,8 @@ constexpr float kCoplanarCos = 0.9998f;
 // 134 passes, while one room still missed 2.5%). A region's missing light falls as r^n, so
 // one k times slower (in ln r) needs k times the passes: the warm-up allows for k = 3.
 constexpr size_t kSlowRegion = 3;
+// Warm-up passes at least, after it settled: their mean is the averaged passes' first input.
+constexpr uint32_t kSettledPasses = 64;
 
 // One of 54 bins: the cube-map face of the normal's largest component, then a 3 x 3 split of
 // that face, so the axis directions (walls, floors) sit in the middle of a bin.
@@ -222,7 +224,9 @@ WarmupTail warmupTail(const std::vector<WarmupPass>& passes, WarmupTail previous
 
 uint64_t expectedCacheRays(const Scene& scene, const RadianceCacheSettings& settings) {
   const double cell = cellSize(scene, settings);
-  return uint64_t(std::min(1e18, 2 * reflectingArea(scene, nullptr, nullptr) / (cell * cell) * 280));
+  // ~216 rays a cell in warm-up and direct samples, and the averaged passes' gathers.
+  const double per_cell = 216.0 + double(settings.accumulate) * settings.rays_per_pass;
+  return uint64_t(std::min(1e18, 2 * reflectingArea(scene, nullptr, nullptr) / (cell * cell) * per_cell));
 }
 
 Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const BakeSettings& bake,
@@ -363,6 +367,9 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
   double direct_n = 0;       // direct-light samples per cell so far
   std::vector<glm::dvec3> direct_sum(cells, glm::dvec3(0.0)), rest_sum(cells, glm::dvec3(0.0));
   std::vector<glm::vec3> pass_rest(cells, glm::vec3(0.0f));
+  // The settled warm-up passes' mean rest: the averaged passes' first input.
+  std::vector<glm::dvec3> settled_sum(cells, glm::dvec3(0.0));
+  uint32_t settled_passes = 0;
   cache->direct_.assign(cells, glm::vec3(0.0f));
   cache->rest_.assign(cells, glm::vec3(0.0f));
   std::atomic<uint64_t> rays{0}, reads{0}, misses{0}, continued{0};
@@ -447,10 +454,19 @@ Status RadianceCache::build(const Scene& scene, const RayTracer& tracer, const B
     if (settled == 0 && warmup.size() >= 12 && tail.missing <= double(settings.tail))
       settled = warmup.size();
     const bool converged = warmup.size() >= settings.max_passes ||
-                           (settled > 0 && warmup.size() >= kSlowRegion * settled);
+                           (settled > 0 && warmup.size() >= kSlowRegion * settled &&
+                            settled_passes >= kSettledPasses);
+    if (settled > 0 && warmup.size() > settled) {
+      for (size_t ci = 0; ci < cells; ++ci) settled_sum[ci] += glm::dvec3(pass_rest[ci]);
+      ++settled_passes;
+    }
     if (converged) {
       accumulating = settings.accumulate > 0;
       if (!accumulating) break;
+      // The averaged passes start from the settled warm-up's mean, not its last pass: one ray
+      // a cell, whose noise the first averaged pass would carry into every pass after it.
+      if (settled_passes > 0)
+        for (size_t ci = 0; ci < cells; ++ci) cache->rest_[ci] = glm::vec3(settled_sum[ci] / double(settled_passes));
     }
   }
   cache->stats_.passes = warmup.size() + accumulated;

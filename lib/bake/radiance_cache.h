@@ -22,7 +22,10 @@
 // to pass). Warm-up ends 3 times the passes after which the bounces still missing (warmupTail:
 // the geometric tail of the passes' totals, at its upper bound) were first below `tail` of
 // them (a region lit late settles slower than the total), or after `max_passes`; then
-// `accumulate` more passes are averaged (their input is the running mean). Every cell draws
+// `accumulate` more passes are averaged (their input is the running mean, and at first the
+// mean of the warm-up passes since it settled: the sun through a hole, 16 seeds, one cache's
+// noise 0.93% of the peak with 8 passes from the last warm-up pass, 0.48% with 16 from the
+// settled mean; RadianceCache.ASunlitPatchThroughAHoleHasNoBiasBesideItOrFarFromIt). Every cell draws
 // from its own stream per pass and reads only the previous pass: the cache is the same bytes
 // for any thread count.
 #pragma once
@@ -59,7 +62,7 @@ struct RadianceCacheSettings {
   uint32_t warmup_rays = 1;    // per cell, in the warm-up passes
   uint32_t warmup_direct = 8;  // direct-light samples per cell drawn in the warm-up
   uint32_t max_passes = 1024;  // warm-up passes at most
-  uint32_t accumulate = 8;     // passes averaged after warm-up
+  uint32_t accumulate = 16;    // passes averaged after warm-up
   float tail = 1e-3f;          // warm-up ends 3x the passes after the missing bounces are below this
   uint64_t seed = 0;
 };
