@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <glm/glm.hpp>
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include "output/debug_images.h"
 #include "output/engine_export.h"
 #include "output/godot_bsp.h"
+#include "output/provenance.h"
 #include "probebake/interpolation.h"
 #include "probebake/engine_sh.h"
 #include "pipeline/pipeline.h"
@@ -297,6 +299,34 @@ TEST(Export, GodotResourceHoldsProbeDataGodotAccepts) {
   EXPECT_EQ(count("\"sh\""), 36 * f.positions.size());
   EXPECT_EQ(count("\"tetrahedra\""), 4 * f.cells.vertices.size());
   EXPECT_EQ(count("\"bsp\"") % 6, 0u);
+}
+
+// Godot gives no probe light to an object whose centre is outside `bounds`. Five probes in
+// the middle of the bundled Cornell box (the box [-0.275, 0.275] x [0, 0.55] x [-0.275, 0.275])
+// must still give bounds over the whole room, as the file's META space says.
+TEST(Export, GodotBoundsCoverTheScenesSpaceNotOnlyTheProbes) {
+  const ProbeFile f = bakeCornell(true);
+  EXPECT_EQ(metadataValue(f.metadata, "space"), "-0.275000006,0,-0.275000006,0.275000006,0.550000012,0.275000006");
+  const std::string tres = exportProbeFile(f, ExportTarget::kGodot);
+  const size_t at = tres.find("\"bounds\": AABB(");
+  ASSERT_NE(at, std::string::npos);
+  std::istringstream in(tres.substr(tres.find('(', at) + 1));
+  std::array<float, 6> b{};
+  for (size_t k = 0; k < 6; ++k) {
+    in >> b[k];
+    in.ignore(2);  // ", "
+  }
+  const float lo[3] = {-0.275f, 0.0f, -0.275f}, hi[3] = {0.275f, 0.55f, 0.275f};
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_LE(b[k], lo[k]) << k;
+    EXPECT_GE(b[k] + b[k + 3], hi[k] - 1e-6f) << k;  // AABB(position, size)
+  }
+  // A file without META space (older writers) keeps the probes' own box.
+  ProbeFile old = f;
+  old.metadata.clear();
+  const std::string tres_old = exportProbeFile(old, ExportTarget::kGodot);
+  EXPECT_NE(tres_old.find("\"bounds\": AABB(-0.100000001, 0.100000001, -0.100000001,"), std::string::npos)
+      << tres_old.substr(tres_old.find("\"bounds\""), 80);
 }
 
 TEST(Export, JsonHoldsTheFilesOwnValues) {

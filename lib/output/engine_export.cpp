@@ -2,6 +2,7 @@
 #include "output/engine_export.h"
 #include "core/json_text.h"
 
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -15,6 +16,19 @@ namespace probebake {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+// META space: six finite numbers, min corner then max corner, min <= max.
+bool parseSpace(const std::string& text, std::array<float, 6>* out) {
+  std::istringstream in(text);
+  for (size_t k = 0; k < 6; ++k) {
+    if (k > 0 && in.get() != ',') return false;
+    if (!(in >> (*out)[k]) || !std::isfinite((*out)[k])) return false;
+  }
+  if (in.peek() != std::char_traits<char>::eof()) return false;
+  for (size_t k = 0; k < 3; ++k)
+    if ((*out)[k] > (*out)[k + 3]) return false;
+  return true;
+}
 
 // Unity's JsonUtility reads flat arrays of numbers, not nested ones: positions as x, y, z per
 // probe, coefficients as 27 floats per probe (sh[channel, k] at channel * 9 + k).
@@ -109,6 +123,12 @@ std::string godotExport(const ProbeFile& f) {
   std::array<float, 3> lo = f.positions[0], hi = lo;
   for (const auto& p : f.positions)
     for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  // Godot lights no object whose centre lies outside `bounds`: the scene's space, where
+  // objects move (META space; the probes sit inside walls by a few centimetres, and their own
+  // box left every object near a wall, floor or ceiling unlit), with the probes.
+  std::array<float, 6> space;
+  if (parseSpace(metadataValue(f.metadata, "space"), &space))
+    for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], space[k]), hi[k] = std::max(hi[k], space[k + 3]);
   {
     Packed bounds(o, "bounds", "AABB");
     bounds << lo[0] << lo[1] << lo[2] << hi[0] - lo[0] << hi[1] - lo[1] << hi[2] - lo[2];

@@ -128,6 +128,12 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     << "sky=" << formatFloat(scene.sky.x) << "," << formatFloat(scene.sky.y) << ","
     << formatFloat(scene.sky.z) << "\n"
     << "headroom=" << formatFloat(scene.headroom) << "\n";
+  // The space probes cover, where objects may move (Scene::space): an engine's bounds.
+  const Bounds space = scene.space();
+  if (!space.empty)
+    t << "space=" << formatFloat(space.min.x) << "," << formatFloat(space.min.y) << ","
+      << formatFloat(space.min.z) << "," << formatFloat(space.max.x) << ","
+      << formatFloat(space.max.y) << "," << formatFloat(space.max.z) << "\n";
   t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
   if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";
   t << "denoise=" << (denoised ? "on" : "off") << "\n";  // as applied
