@@ -202,6 +202,34 @@ TEST(ProbeFile, OutOfRangeCellIndexIsRejectedByTheEncoderChecksAndDecoder) {
   EXPECT_NE(r.error.find("cell 1 vertex 3"), std::string::npos) << r.error;
 }
 
+// SPEC §4 CEL0: tetrahedra positively oriented, and a neighbour slot names a cell that holds
+// the facet and names this one back. A crafted file (valid checksums: the encoder does not
+// check topology) that breaks either is refused by name.
+TEST(ProbeFile, CellsBreakingTheSpecsInvariantsAreRefused) {
+  auto refusedWith = [](const ProbeFile& f, const std::string& expect) {
+    const auto bytes = encode(f);
+    const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+    ASSERT_FALSE(r.ok) << expect;
+    EXPECT_NE(r.error.find("chunk CEL0"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find(expect), std::string::npos) << r.error;
+  };
+  ProbeFile inverted = smallFile();
+  std::swap(inverted.cells.vertices[1][1], inverted.cells.vertices[1][2]);
+  refusedWith(inverted, "cell 1 is not positively oriented");
+  ProbeFile flat = smallFile();
+  flat.positions[4] = {0.5f, 0.5f, 0.0f};  // on the plane x + y + z = 1 of probes 1, 2, 3
+  refusedWith(flat, "cell 1 is not positively oriented");
+  ProbeFile elsewhere = smallFile();
+  elsewhere.cells.neighbours[0] = {-1, 1, -1, -1};  // the facet opposite slot 1 is 0, 2, 3
+  refusedWith(elsewhere, "cell 0 neighbour 1 is cell 1, which does not share that facet");
+  ProbeFile one_way = smallFile();
+  one_way.cells.neighbours[1][3] = -1;
+  refusedWith(one_way, "cell 0 neighbour 0 is cell 1, which does not share that facet");
+  ProbeFile itself = smallFile();
+  itself.cells.neighbours[0][0] = 0;
+  refusedWith(itself, "cell 0 neighbour 0 is cell 0");
+}
+
 TEST(ProbeFile, FuzzFindingsStayFixed) {
   // Each file under tests/fuzz/regressions once crashed the reader (scripts/fuzz.sh).
   size_t files = 0;

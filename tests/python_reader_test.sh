@@ -96,4 +96,31 @@ try:
     read_probe_file(sys.argv[1]); sys.exit(1)
 except ProbeFileError as e:
     print('corrupted file refused:', e)" "$T/bad.bin" || fail "the python reader took a corrupted file"
+# A crafted file (checksums made right again) whose tetrahedron 0 is inverted is refused by
+# both readers, naming the cell (SPEC §4 CEL0).
+PYTHONPATH="$SRC/formats/python" "$PY" - "$T/auto.bin" "$T/inverted.bin" <<'PY' || fail "crafting an inverted cell"
+import struct, sys
+from probebake_reader import crc32c
+data = bytearray(open(sys.argv[1], "rb").read())
+header_size, count = struct.unpack_from("<II", data, 12)
+for e in range(header_size, header_size + 32 * count, 32):
+    if data[e:e + 4] == b"CEL0":
+        offset, length = struct.unpack_from("<QQ", data, e + 8)
+        v = offset + 8  # cell 0's four vertices: swap slots 1 and 2
+        data[v + 4:v + 8], data[v + 8:v + 12] = data[v + 8:v + 12], data[v + 4:v + 8]
+        struct.pack_into("<I", data, e + 24, crc32c(bytes(data[offset:offset + length])))
+struct.pack_into("<I", data, 36, crc32c(bytes(data[header_size:header_size + 32 * count])))
+struct.pack_into("<I", data, header_size - 4, crc32c(bytes(data[:header_size - 4])))
+open(sys.argv[2], "wb").write(data)
+PY
+"$PB" info "$T/inverted.bin" >/dev/null 2>"$T/inverted.err" && fail "the C++ reader took an inverted cell"
+grep -q "cell 0 is not positively oriented" "$T/inverted.err" || fail "C++ reader: $(cat "$T/inverted.err")"
+PYTHONPATH="$SRC/formats/python" "$PY" -c "
+import sys
+from probebake_reader import read_probe_file, ProbeFileError
+try:
+    read_probe_file(sys.argv[1]); sys.exit(1)
+except ProbeFileError as e:
+    assert 'cell 0 is not positively oriented' in str(e), e
+    print('inverted cell refused:', e)" "$T/inverted.bin" || fail "the python reader took an inverted cell"
 finish "python reader"

@@ -191,6 +191,25 @@ def decode(data, verify=True):
               np.any(f.neighbours[:, dim + 1:] != -1) or np.any(f.neighbours < -1) or
               np.any(f.neighbours >= m)):
         fail("chunk CEL0: vertex or neighbour out of range")
+    if m and dim == 3:  # positively oriented, in double from the stored positions
+        p = f.positions.astype(np.float64)
+        a = p[used[:, 0]]
+        vol = np.einsum("ij,ij->i", p[used[:, 1]] - a, np.cross(p[used[:, 2]] - a, p[used[:, 3]] - a))
+        if np.any(~(vol > 0)):
+            fail("chunk CEL0: cell %d is not positively oriented" % int(np.argmax(~(vol > 0))))
+    if m and dim > 0:  # a neighbour holds the facet (the cell's vertices but slot j), names it back once
+        nbs = f.neighbours[:, :dim + 1]
+        cs, js = np.nonzero(nbs >= 0)
+        nb = nbs[cs, js]
+        eq = used[cs][:, :, None] == used[nb][:, None, :]           # (K, dim+1, dim+1)
+        eq[np.arange(len(cs)), js, :] = False                        # slot j is not on the facet
+        shared = eq.sum(axis=(1, 2))
+        back = (nbs[nb] == cs[:, None]).sum(axis=1)
+        bad = (nb == cs) | (shared != dim) | (back != 1)
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            fail("chunk CEL0: cell %d neighbour %d is cell %d, which does not share that facet" %
+                 (int(cs[k]), int(js[k]), int(nb[k])))
 
     if b"HUL0" in chunks:
         hul = body(b"HUL0")

@@ -215,6 +215,46 @@ std::string checkMapIndex(const std::vector<uint32_t>& map_of, size_t probes, si
   return "";
 }
 
+namespace {
+
+// CEL0's invariants beyond its indices (SPEC §4): tetrahedra positively oriented, computed in
+// double from the stored positions as the writer does; and every neighbour slot naming a cell
+// that holds the facet (the cell's used vertices but slot j) and names this cell back once.
+// "" when they hold.
+std::string cellsShapeError(const ProbeFile& f) {
+  const Cells& cells = f.cells;
+  const uint32_t dim = cells.dimension;
+  auto at = [&](uint32_t v, int k) { return double(f.positions[v][size_t(k)]); };
+  for (size_t c = 0; c < cells.vertices.size(); ++c) {
+    const auto& v = cells.vertices[c];
+    if (dim == 3) {
+      double e[3][3];
+      for (int k = 1; k <= 3; ++k)
+        for (int a = 0; a < 3; ++a) e[k - 1][a] = at(v[size_t(k)], a) - at(v[0], a);
+      const double vol = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                         e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                         e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+      if (!(vol > 0)) return "cell " + std::to_string(c) + " is not positively oriented";
+    }
+    for (uint32_t j = 0; j <= dim && dim > 0; ++j) {
+      const int32_t nb = cells.neighbours[c][j];
+      if (nb < 0) continue;
+      const auto& w = cells.vertices[size_t(nb)];
+      uint32_t shared = 0, back = 0;
+      for (uint32_t k = 0; k <= dim; ++k) {
+        back += cells.neighbours[size_t(nb)][k] == int32_t(c);
+        for (uint32_t m = 0; m <= dim; ++m) shared += m != j && v[m] == w[k];
+      }
+      if (size_t(nb) == c || shared != dim || back != 1)
+        return "cell " + std::to_string(c) + " neighbour " + std::to_string(j) + " is cell " +
+               std::to_string(nb) + ", which does not share that facet with it";
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
 // A probe's statistics as the reader takes them (chunk PST0): known flags, finite values, and
 // a window only in a file that has one.
 bool statsValid(const ProbeStats& ps, ShWindow window) {
@@ -957,6 +997,7 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
         f.cells.neighbours[i][j] = ni;
       }
     }
+    if (const std::string e = cellsShapeError(f); !e.empty()) return fail(where + ": " + e);
   }
   if (auto hul = known.find(kChunkHull); hul != known.end()) {
     const ChunkEntry& c = hul->second;
