@@ -12,7 +12,10 @@
 #include <sstream>
 
 #include "probebake/crc32c.h"
+#include "probebake/interpolation.h"
 #include "probebake/probe_file.h"
+#include "probebake/punctual.h"
+#include "probebake/sh.h"
 
 namespace probebake {
 namespace {
@@ -647,17 +650,23 @@ TEST(ProbeFileValues, EveryValueTheReaderRefusesIsNamedBeforeWriting) {
   EXPECT_EQ(probeFileValueError(l2), "");
 }
 
-TEST(ProbeFile, TheSpecsWorkedExampleDecodesAsTheSpecSays) {
+// SPEC.md's n-th hex dump (0-based), as bytes.
+std::vector<uint8_t> specHexDump(size_t n) {
   std::ifstream in(std::string(PROBEBAKE_SOURCE_DIR) + "/formats/SPEC.md");
   const std::string spec((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t begin = spec.find("```hex\n");
-  ASSERT_NE(begin, std::string::npos);
+  size_t begin = spec.find("```hex\n");
+  for (size_t k = 0; k < n && begin != std::string::npos; ++k) begin = spec.find("```hex\n", begin + 7);
+  if (begin == std::string::npos) return {};
   const size_t end = spec.find("```", begin + 7);
-  ASSERT_NE(end, std::string::npos);
   std::vector<uint8_t> bytes;
   std::istringstream hex(spec.substr(begin + 7, end - begin - 7));
   std::string byte;
   while (hex >> byte) bytes.push_back(uint8_t(std::stoul(byte, nullptr, 16)));
+  return bytes;
+}
+
+TEST(ProbeFile, TheSpecsWorkedExampleDecodesAsTheSpecSays) {
+  const std::vector<uint8_t> bytes = specHexDump(0);
   ASSERT_EQ(bytes.size(), 432u);
   const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
   ASSERT_TRUE(r.ok) << r.error;
@@ -680,6 +689,100 @@ TEST(ProbeFile, TheSpecsWorkedExampleDecodesAsTheSpecSays) {
   EXPECT_NEAR(irradianceFromRadianceSh(f.radiance_sh[0], 0, -1, 0)[1], 0.315198, 1e-6);
   std::string error;
   EXPECT_EQ(encodeProbeFile(f, &error), bytes) << error;
+}
+
+// SPEC §7.2: four probes in one tetrahedron with outer cells, a point light read at the point
+// (PNL0) and a sun with a 2 x 2 shadow map (PSM0), built from the values the SPEC lists.
+ProbeFile specExtendedExample() {
+  ProbeFile f;
+  f.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  PunctualSource lamp;
+  lamp.type = 0;
+  lamp.position = {0.25f, 0.25f, 2.0f};
+  lamp.intensity = {4.0f, 4.0f, 4.0f};
+  PunctualSource sun;
+  sun.type = 2;
+  sun.intensity = {2.0f, 2.0f, 2.0f};
+  sun.direction = {0.0f, -1.0f, 0.0f};
+  f.punctual_sources = {lamp, sun};
+  ShadowMap map;
+  map.source = 1;
+  map.width = map.height = 2;
+  map.origin = {0.0f, 3.0f, 0.0f};
+  map.u = {0.5f, 0.0f, 0.0f};
+  map.v = {0.0f, 0.0f, 0.5f};
+  map.direction = {0.0f, -1.0f, 0.0f};
+  map.depth = {1.0f, 3.4028235e38f, 3.4028235e38f, 3.4028235e38f};  // a roof over texel (0, 0)
+  f.shadow_maps = {map};
+  f.lobe_begin = {0};
+  for (uint32_t k = 0; k < 4; ++k) {
+    const auto& q = f.positions[k];
+    ShRgb sh{};
+    for (int c = 0; c < 3; ++c) sh[size_t(c)] = 0.25f * float(k + 1);
+    // The lamp from every probe; the sun from the probes the map lights (1 and 3: off it).
+    const float d[3] = {lamp.position[0] - q[0], lamp.position[1] - q[1], lamp.position[2] - q[2]};
+    const float r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], r = std::sqrt(r2);
+    std::vector<PunctualLobe> lobes = {{{d[0] / r, d[1] / r, d[2] / r}, {4.0f / r2, 4.0f / r2, 4.0f / r2}}};
+    std::vector<uint32_t> sources = {0};
+    if (k == 1 || k == 3) lobes.push_back({{0.0f, 1.0f, 0.0f}, {2.0f, 2.0f, 2.0f}}), sources.push_back(1);
+    for (const PunctualLobe& l : lobes) {  // the SH hold each lobe's projection, E_perp Y_i(l)
+      const auto y = shBasis<float>(l.direction[0], l.direction[1], l.direction[2]);
+      for (int i = 0; i < 9; ++i)
+        for (int c = 0; c < 3; ++c) sh[size_t(3 * i + c)] += l.illuminance[size_t(c)] * y[size_t(i)];
+    }
+    f.radiance_sh.push_back(sh);
+    f.stats.push_back({kProbeValid, 256u, 0.0625f, {0.0f, 0.0f, 0.0f}});
+    f.lobes.insert(f.lobes.end(), lobes.begin(), lobes.end());
+    f.lobe_source.insert(f.lobe_source.end(), sources.begin(), sources.end());
+    f.lobe_begin.push_back(uint32_t(f.lobes.size()));
+  }
+  f.cells.dimension = 3;
+  f.cells.vertices = {{0, 1, 2, 3}};
+  f.cells.neighbours = {{-1, -1, -1, -1}};
+  HullCells& h = f.cells.hull;
+  h.vertices = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // the facets opposite probes 0..3
+  h.neighbours = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  h.inner = {0, 0, 0, 0};
+  // Each probe's normal points away from the tetrahedron's centre (0.25, 0.25, 0.25).
+  const float a = float(1 / std::sqrt(3.0)), b = float(1 / std::sqrt(11.0));
+  h.normals = {{-a, -a, -a}, {3 * b, -b, -b}, {-b, 3 * b, -b}, {-b, -b, 3 * b}};
+  return f;
+}
+
+TEST(ProbeFile, TheSpecsExtendedExampleReadsAsTheSpecSays) {
+  const std::vector<uint8_t> bytes = specHexDump(1);
+  ASSERT_EQ(bytes.size(), 1584u);
+  std::string error;
+  EXPECT_EQ(encodeProbeFile(specExtendedExample(), &error), bytes) << error;
+  const DecodeResult r = decodeProbeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.file.lobes.size(), 6u);
+  EXPECT_EQ(r.file.lobe_source, (std::vector<uint32_t>{0, 0, 1, 0, 0, 1}));
+  EXPECT_EQ(shadowMapVisibility(r.file.shadow_maps[0], {0.25, 0.25, 0.25}), 0.75);
+  ProbeInterpolator interp(r.file);
+  struct Point {
+    std::array<float, 3> p;
+    bool inside;
+    std::array<uint32_t, 3> probes;
+    std::array<double, 3> weights;
+    double up, forward;  // E(+Y), E(+Z): the SPEC's table
+  };
+  const Point points[] = {{{0.25f, 0.25f, 0.25f}, true, {0, 1, 2}, {0.25, 0.25, 0.25}, 2.053892, 1.860014},
+                          {{0.8f, 0.5f, 0.1f}, false, {1, 2, 3}, {6.0 / 13, 9.0 / 26, 5.0 / 26}, 2.605020, 1.563997}};
+  for (const Point& q : points) {
+    const CellWeights w = interp.locate(q.p);
+    EXPECT_EQ(w.inside, q.inside);
+    EXPECT_EQ(w.outer, q.inside ? -1 : 0);
+    for (size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(w.probes[j], q.probes[j]);
+      EXPECT_NEAR(w.weights[j], q.weights[j], 1e-7);
+    }
+    const auto up = interp.irradiance(w, {0.0f, 1.0f, 0.0f}), forward = interp.irradiance(w, {0.0f, 0.0f, 1.0f});
+    for (size_t c = 0; c < 3; ++c) {
+      EXPECT_NEAR(up[c], q.up, 1e-5 * q.up);  // the conformance tolerance, 1e-5 of the peak
+      EXPECT_NEAR(forward[c], q.forward, 1e-5 * q.up);
+    }
+  }
 }
 
 }  // namespace

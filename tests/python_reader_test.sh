@@ -96,6 +96,28 @@ try:
     read_probe_file(sys.argv[1]); sys.exit(1)
 except ProbeFileError as e:
     print('corrupted file refused:', e)" "$T/bad.bin" || fail "the python reader took a corrupted file"
+# formats/SPEC.md §7: both worked examples decode, and the second reads at its two points as
+# the SPEC's table says (to 1e-5 of the peak, the conformance tolerance).
+PYTHONPATH="$SRC/formats/python" "$PY" - "$SRC/formats/SPEC.md" <<'PY' || fail "the SPEC's worked examples"
+import re, sys
+import numpy as np
+from probebake_reader import decode, Interpolator
+dumps = [bytes(int(b, 16) for b in d.split()) for d in re.findall(r"```hex\n(.*?)```", open(sys.argv[1]).read(), re.S)]
+assert [len(d) for d in dumps] == [432, 1584], [len(d) for d in dumps]
+one = decode(dumps[0])
+assert one.positions.tolist() == [[1.0, 2.0, -0.5]] and one.samples[0] == 256
+f = decode(dumps[1])
+it = Interpolator(f)
+for p, inside, probes, weights, up, forward in [
+        ((0.25, 0.25, 0.25), True, [0, 1, 2, 3], [0.25] * 4, 2.053892, 1.860014),
+        ((0.8, 0.5, 0.1), False, [1, 2, 3], [6 / 13, 9 / 26, 5 / 26], 2.605020, 1.563997)]:
+    got_probes, got_weights, got_inside = it.weights(p)
+    assert got_inside == inside and list(got_probes) == probes, (p, got_probes, got_inside)
+    assert np.allclose(got_weights, weights, atol=1e-7), (p, got_weights)
+    assert np.all(np.abs(it.irradiance(p, (0, 1, 0)) - up) <= 1e-5 * up), (p, it.irradiance(p, (0, 1, 0)))
+    assert np.all(np.abs(it.irradiance(p, (0, 0, 1)) - forward) <= 1e-5 * up), (p, it.irradiance(p, (0, 0, 1)))
+print("SPEC worked examples: read as the SPEC says")
+PY
 # A crafted file (checksums made right again) whose tetrahedron 0 is inverted is refused by
 # both readers, naming the cell (SPEC §4 CEL0).
 PYTHONPATH="$SRC/formats/python" "$PY" - "$T/auto.bin" "$T/inverted.bin" <<'PY' || fail "crafting an inverted cell"
