@@ -167,6 +167,15 @@ expect 74 "not a regular file" -- timeout 20 "$PB" "$SRC/scenes/furnace_box.gltf
 expect 74 "not a regular file" -- timeout 20 "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config=/dev/zero
 head -c 1100000 /dev/zero | tr '\0' '#' >"$T/big.toml"
 expect 74 "larger than 1 MiB" -- "$PB" plan "$SRC/scenes/furnace_box.gltf" -o "$T/p.pbp" --config "$T/big.toml"
+# What TOML allows but the option parser would misread is refused by line, naming the file: a
+# byte-order mark (was "INI was not able to parse"), a multi-line string and a key given twice
+# (were "--sky: At Most 1 required but received 4", "--samples: ... received 2").
+printf '\xef\xbb\xbfsamples = 8\n' >"$T/bom.toml"
+expect 64 "bom.toml: line 1: the file starts with a UTF-8 byte-order mark" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config "$T/bom.toml"
+printf "seed = 3\nsky = '''1,1,1'''\n" >"$T/multi.toml"
+expect 64 "multi.toml: line 2: multi-line strings" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config "$T/multi.toml"
+printf 'samples = 8\n# again\nsamples = 16\n' >"$T/twice.toml"
+expect 64 "twice.toml: line 3: key 'samples' is given twice (first on line 1)" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/cfg4.bin" --config "$T/twice.toml"
 [ -e "$T/cfg4.bin" ] && fail "a refused config left an output"
 # (The man page and docs/cli.md are written from --help: ctest cli_reference_current.)
 

@@ -34,8 +34,43 @@ inline int usageError(const std::string& verb, const std::string& message) {
   return kExitUsage;
 }
 
+// What the TOML subset --config takes (CLI11's: key = value lines, [section] headers, #
+// comments) would refuse in `text` with a message naming something else: a UTF-8 byte-order
+// mark (read as part of the first key), a multi-line string (''' or """: its pieces became
+// several values), a key given twice (two values for one option). "line N: ..." or "".
+inline std::string configTextProblem(const std::string& text) {
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0)
+    return "line 1: the file starts with a UTF-8 byte-order mark; save it without one";
+  std::istringstream in(text);
+  std::vector<std::pair<std::string, int>> keys;  // section.key, first line
+  std::string section, line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const size_t start = line.find_first_not_of(" \t");
+    if (start == std::string::npos || line[start] == '#') continue;
+    if (line.find("'''") != std::string::npos || line.find("\"\"\"") != std::string::npos)
+      return "line " + std::to_string(n) + ": multi-line strings (''' or \"\"\") are not supported";
+    if (line[start] == '[') {
+      const size_t end = line.find(']', start);
+      section = end == std::string::npos ? "" : line.substr(start + 1, end - start - 1) + ".";
+      continue;
+    }
+    const size_t eq = line.find('=', start);
+    if (eq == std::string::npos) continue;  // the parser names what it cannot read
+    std::string key = line.substr(start, eq - start);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    key = section + key;
+    for (const auto& [seen, first] : keys)
+      if (seen == key)
+        return "line " + std::to_string(n) + ": key '" + key + "' is given twice (first on line " +
+               std::to_string(first) + ")";
+    keys.emplace_back(key, n);
+  }
+  return "";
+}
+
 // A --config file is read as the other inputs are: a regular file (a FIFO would block, a
-// device never end) of at most 1 MiB, or one error line and exit 74 before the parser reads it.
+// device never end) of at most 1 MiB, or one error line and exit 74 before the parser reads it;
+// then a text the parser would misread (configTextProblem) is one error line and exit 64.
 inline constexpr off_t kMaxConfigBytes = off_t(1) << 20;
 inline std::optional<int> checkConfigFile(const CLI::App& app, int argc, char** argv) {
   if (!app.get_option_no_throw("--config")) return std::nullopt;
@@ -56,13 +91,25 @@ inline std::optional<int> checkConfigFile(const CLI::App& app, int argc, char** 
       problem = "the config file is not a regular file";
     else if (st.st_size > kMaxConfigBytes)
       problem = "the config file is larger than 1 MiB";
-    else if (FILE* f = std::fopen(path.c_str(), "rb"))
-      std::fclose(f);
-    else
-      problem = std::string("cannot read the config file: ") + std::strerror(errno);
+    std::string text;
+    if (problem.empty()) {
+      if (FILE* f = std::fopen(path.c_str(), "rb")) {
+        char buffer[4096];
+        for (size_t got; text.size() <= size_t(kMaxConfigBytes) && (got = std::fread(buffer, 1, sizeof buffer, f)) > 0;)
+          text.append(buffer, got);
+        if (std::ferror(f)) problem = std::string("cannot read the config file: ") + std::strerror(errno);
+        std::fclose(f);
+      } else {
+        problem = std::string("cannot read the config file: ") + std::strerror(errno);
+      }
+    }
     if (!problem.empty()) {
       std::fprintf(stderr, "error: %s: %s\n", path.c_str(), problem.c_str());
       return kExitIo;
+    }
+    if (const std::string bad = configTextProblem(text); !bad.empty()) {
+      std::fprintf(stderr, "error: %s: %s\n", path.c_str(), bad.c_str());
+      return kExitUsage;
     }
   }
   return std::nullopt;
