@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 [ "${PROBEBAKE_SKIP_SANITIZE:-0}" = 1 ] && { echo "sanitize: skipped"; exit 0; }
 # -O1 -g1 (line tables: the reports still name file and line): the sanitized build compiles
 # 2.2-2.6x faster than at -O2 -g (gltf_import.cpp 66 s -> 25 s, bake_test.cpp 19 s -> 8.7 s),
-# ~10 min of CI's 34.
+# its build (5 min) and tests (5 min) are ~10 of CI's 25 minutes.
 # Only what its tests run (not the benchmark).
 BUILD_DIR=build-asan BUILD_TARGETS="probebake probebake_tests probebake_formats_tests" bash scripts/build.sh -DPROBEBAKE_SANITIZE=ON \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
