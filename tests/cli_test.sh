@@ -187,6 +187,8 @@ python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['schema']=
 "$PB" export "$T/keep.bin" --to godot -o "$T/keep.tres" || fail "export --to godot"
 head -n 1 "$T/keep.tres" | grep -qF '[gd_resource type="LightmapGIData" format=3]' || fail "export godot header"
 expect 64 "--to" -- "$PB" export "$T/keep.bin" --to unreal -o "$T/x.json"
+# By name only: the number a name maps to is refused, and the refusal lists names, not a mapping.
+expect 64 "--to: 0 not in {unity,godot,json}" -- "$PB" export "$T/keep.bin" --to 0 -o "$T/x.json"
 head -c 100 "$T/keep.bin" >"$T/cut.bin"
 expect 65 "cut.bin" -- "$PB" export "$T/cut.bin" --to json -o "$T/x.json"
 [ -e "$T/x.json" ] && fail "a failed export wrote its output"

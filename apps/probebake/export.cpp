@@ -4,9 +4,9 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <map>
 
 #include "cli_util.h"
+#include "option_groups.h"
 #include "output/engine_export.h"
 #include "verbs.h"
 
@@ -16,15 +16,15 @@ int runExportVerb(int argc, char** argv) {
   CLI::App app{"Convert a probe file to an engine's convention.", "probebake export"};
   std::string probes_path, out_path;
   ExportTarget target = ExportTarget::kJson;
-  const std::map<std::string, ExportTarget> targets = {
-      {"unity", ExportTarget::kUnity}, {"godot", ExportTarget::kGodot}, {"json", ExportTarget::kJson}};
   app.add_option("probes", probes_path, "probes.bin to convert")->required();
-  app.add_option("--to", target,
-                 "unity: SphericalHarmonicsL2 coefficients and positions in Unity's frame (for "
-                 "scripts/unity/ProbebakeImporter.cs); godot: a LightmapGIData .tres (probes, SH, "
-                 "tetrahedra, BSP); json: the whole file in glTF conventions")
+  // By name only, as every enum option (the mapped numbers were accepted, and the refusal
+  // printed the mapping).
+  addEnumOption(app, "--to", &target, kExportTargets,
+                "unity: SphericalHarmonicsL2 coefficients and positions in Unity's frame (for "
+                "scripts/unity/ProbebakeImporter.cs); godot: a LightmapGIData .tres (probes, SH, "
+                "tetrahedra, BSP); json: the whole file in glTF conventions")
       ->required()
-      ->transform(CLI::CheckedTransformer(targets, CLI::ignore_case));
+      ->default_str("");  // no default: it must be given
   app.add_option("-o,--output", out_path, "output file, or - for stdout")->required();
   if (const auto stop = parseCommandLine(app, argc, argv, "export")) return *stop;
   if (out_path == probes_path) return usageError("export", "-o would overwrite the probe file");

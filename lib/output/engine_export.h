@@ -8,11 +8,14 @@
 
 #include <string>
 
+#include "core/enum_names.h"
 #include "probebake/probe_file.h"
 
 namespace probebake {
 
 enum class ExportTarget { kUnity, kGodot, kJson };
+inline constexpr EnumName<ExportTarget> kExportTargets[] = {
+    {ExportTarget::kUnity, "unity"}, {ExportTarget::kGodot, "godot"}, {ExportTarget::kJson, "json"}};
 
 // The export's text: JSON (schema "probebake.unity/1" or "probebake.export/1") or, for
 // Godot, a .tres resource. A Godot export needs tetrahedra (3-D cells).
