@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -42,7 +43,7 @@ inline std::string configTextProblem(const std::string& text) {
   if (text.rfind("\xEF\xBB\xBF", 0) == 0)
     return "line 1: the file starts with a UTF-8 byte-order mark; save it without one";
   std::istringstream in(text);
-  std::vector<std::pair<std::string, int>> keys;  // section.key, first line
+  std::map<std::string, int> keys;  // section.key: its first line (a 1 MiB file holds ~10^5)
   std::string section, line;
   for (int n = 1; std::getline(in, line); ++n) {
     const size_t start = line.find_first_not_of(" \t");
@@ -59,11 +60,9 @@ inline std::string configTextProblem(const std::string& text) {
     std::string key = line.substr(start, eq - start);
     key.erase(key.find_last_not_of(" \t") + 1);
     key = section + key;
-    for (const auto& [seen, first] : keys)
-      if (seen == key)
-        return "line " + std::to_string(n) + ": key '" + key + "' is given twice (first on line " +
-               std::to_string(first) + ")";
-    keys.emplace_back(key, n);
+    if (const auto [at, first] = keys.emplace(key, n); !first)
+      return "line " + std::to_string(n) + ": key '" + key + "' is given twice (first on line " +
+             std::to_string(at->second) + ")";
   }
   return "";
 }

@@ -215,28 +215,11 @@ std::string checkMapIndex(const std::vector<uint32_t>& map_of, size_t probes, si
   return "";
 }
 
-namespace {
-
-// CEL0's invariants beyond its indices (SPEC §4): tetrahedra positively oriented, computed in
-// double from the stored positions as the writer does; and every neighbour slot naming a cell
-// that holds the facet (the cell's used vertices but slot j) and names this cell back once.
-// "" when they hold.
-std::string cellsShapeError(const ProbeFile& f) {
-  const Cells& cells = f.cells;
+std::string cellsAdjacencyError(const Cells& cells) {
   const uint32_t dim = cells.dimension;
-  auto at = [&](uint32_t v, int k) { return double(f.positions[v][size_t(k)]); };
-  for (size_t c = 0; c < cells.vertices.size(); ++c) {
+  for (size_t c = 0; c < cells.vertices.size() && dim > 0; ++c) {
     const auto& v = cells.vertices[c];
-    if (dim == 3) {
-      double e[3][3];
-      for (int k = 1; k <= 3; ++k)
-        for (int a = 0; a < 3; ++a) e[k - 1][a] = at(v[size_t(k)], a) - at(v[0], a);
-      const double vol = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
-                         e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
-                         e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
-      if (!(vol > 0)) return "cell " + std::to_string(c) + " is not positively oriented";
-    }
-    for (uint32_t j = 0; j <= dim && dim > 0; ++j) {
+    for (uint32_t j = 0; j <= dim; ++j) {
       const int32_t nb = cells.neighbours[c][j];
       if (nb < 0) continue;
       const auto& w = cells.vertices[size_t(nb)];
@@ -251,6 +234,27 @@ std::string cellsShapeError(const ProbeFile& f) {
     }
   }
   return "";
+}
+
+namespace {
+
+// CEL0's invariants beyond its indices (SPEC §4): tetrahedra positively oriented, computed in
+// double from the stored positions as the writer does, and the neighbours' facets
+// (cellsAdjacencyError). "" when they hold.
+std::string cellsShapeError(const ProbeFile& f) {
+  const Cells& cells = f.cells;
+  auto at = [&](uint32_t v, int k) { return double(f.positions[v][size_t(k)]); };
+  for (size_t c = 0; c < cells.vertices.size() && cells.dimension == 3; ++c) {
+    const auto& v = cells.vertices[c];
+    double e[3][3];
+    for (int k = 1; k <= 3; ++k)
+      for (int a = 0; a < 3; ++a) e[k - 1][a] = at(v[size_t(k)], a) - at(v[0], a);
+    const double vol = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                       e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                       e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+    if (!(vol > 0)) return "cell " + std::to_string(c) + " is not positively oriented";
+  }
+  return cellsAdjacencyError(cells);
 }
 
 }  // namespace

@@ -84,19 +84,9 @@ Status linkNeighbours(uint32_t dim, Cells* cells) {
 // TetGen's adjacency, checked: each neighbour links back and shares the facet (a bad list
 // would send the run time's cell walk astray).
 Status checkNeighbours(const Cells& cells) {
-  for (size_t c = 0; c < cells.vertices.size(); ++c)
-    for (size_t j = 0; j < 4; ++j) {
-      const int32_t nb = cells.neighbours[c][j];
-      if (nb < 0) continue;
-      int back = 0, shared = 0;
-      for (size_t k = 0; k < 4; ++k) {
-        back += cells.neighbours[size_t(nb)][k] == int32_t(c);
-        for (size_t m = 0; m < 4; ++m) shared += m != j && cells.vertices[c][m] == cells.vertices[size_t(nb)][k];
-      }
-      if (back != 1 || shared != 3)
-        return {ErrorCode::kInternal, "TetGen's adjacency is inconsistent at tetrahedron " + std::to_string(c)};
-    }
-  return Status::ok();
+  const std::string e = cellsAdjacencyError(cells);  // the reader's own rule (formats)
+  if (e.empty()) return Status::ok();
+  return {ErrorCode::kInternal, "TetGen's adjacency is inconsistent: " + e};
 }
 
 // Reads the child's answer: an int32 count c, then 8c int32s (or whatever arrives: the caller

@@ -180,6 +180,11 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& file, std::string* error);
 // What encodeProbeFile refuses in `file` (arrays that disagree), without encoding it; "" if none.
 std::string probeFileStructureError(const ProbeFile& file);
 
+// The first neighbour slot of `cells` that breaks CEL0's rule (SPEC §4: the cell it names holds
+// the facet opposite the slot, is another cell, and names this one back exactly once), as
+// "cell c neighbour j is cell n, ..."; "" when none does. Indices must be in range.
+std::string cellsAdjacencyError(const Cells& cells);
+
 // What decodeProbeFile would refuse among the values of `file` once written: a non-finite
 // position, SH coefficient (float16 too, with sh_half), statistic, hull normal, higher band or
 // depth moment (after VIS1's scale and float16), or a punctual lobe, light or shadow map out
