@@ -15,6 +15,7 @@ find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 add_library(probebake_lib STATIC
   # core/: shared by every stage: status, reporter, thread pool, atomic files, random streams, images
   core/atomic_file.cpp
+  core/interrupt.cpp
   core/memory_budget.cpp
   core/image_io.cpp
   core/parallel.cpp

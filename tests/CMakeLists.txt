@@ -75,6 +75,10 @@ set_tests_properties(scale_smoke PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME kill_during_write
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 
+# SIGINT and SIGTERM stop every verb (the work or the write) with 130, nothing written.
+add_test(NAME signals
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
+
 # Probes read where they sit (given positions, markers) at default settings: within 3
 # standard errors of a furnace's and a sky's closed form, standard errors <= 0.5% of the peak;
 # markers equal given positions; `evaluate --at-probes`.

@@ -6,15 +6,14 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <new>
 #include <sstream>
 
 #include "bake_options.h"
+#include "core/interrupt.h"
 #include "core/json_text.h"
 #include "cli_util.h"
 #include "exit_codes.h"
@@ -23,10 +22,6 @@
 #include "verbs.h"
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};  // set by SIGINT / SIGTERM, polled by the bake
-
-extern "C" void onSignal(int) { g_interrupted = true; }
 
 constexpr const char* kAbout =
     "probebake: offline light-probe baker. Bakes L2 spherical-harmonic irradiance probes\n"
@@ -81,6 +76,7 @@ int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter
 int run(int argc, char** argv) {
   using namespace probebake;
   const std::string verb = argc >= 2 ? argv[1] : "";
+  installInterruptHandlers();  // every verb: stopped, it exits 130 and writes nothing
   if (verb == "info") return runInfoVerb(argc - 1, argv + 1);
   if (verb == "sample") return runSampleVerb(argc - 1, argv + 1);
   if (verb == "compare") return runCompareVerb(argc - 1, argv + 1);
@@ -100,9 +96,6 @@ int run(int argc, char** argv) {
   cl.settings.plan_args = planArgs(argc, argv);
   if (!app.get_option("--config")->empty())
     cl.settings.plan_inputs.push_back(app.get_option("--config")->as<std::string>());
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  cl.settings.bake.cancel = &g_interrupted;
   Reporter reporter(reporterMode(cl.run), cl.run.verbose);
   if (cl.dry_run) return printDryRun(cl.settings, reporter);
   PipelineResult result;

@@ -9,6 +9,7 @@
 #include "bake/next_event.h"
 #include "bake/path.h"
 #include "bake/radiance_cache.h"
+#include "core/interrupt.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
 #include "import/environment.h"
@@ -295,7 +296,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
   parallelFor(positions.size(), 1, [&](size_t begin, size_t end) {
         for (size_t i = begin; i != end; ++i) {
           if (cancelled.load(std::memory_order_relaxed)) return;
-          if (settings.cancel && settings.cancel->load()) {
+          if (interrupted()) {  // SIGINT or SIGTERM (core/interrupt.h)
             cancelled = true;
             return;
           }
@@ -320,7 +321,7 @@ Status bakeProbes(const Scene& scene, const RayTracer& tracer,
       });
   reporter.finishProgress();
   if (rays_traced) *rays_traced = rays.load();
-  if (cancelled) return {ErrorCode::kInterrupted, "interrupted during the bake"};
+  if (cancelled) return {ErrorCode::kInterrupted, "interrupted while tracing paths; nothing written"};
   return Status::ok();
 }
 

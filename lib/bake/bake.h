@@ -66,7 +66,6 @@ struct BakeSettings {
   // `feedback` (the previous pass's reflected_sh; null in the first pass: one bounce).
   bool probe_feedback = false;
   const ProbeFile* feedback = nullptr;
-  const std::atomic<bool>* cancel = nullptr;  // polled between probes
   // Exact irradiance: when set, each probe also estimates E(n) = integral L(w) max(0, n.w) dw
   // directly (not through the SH) for these unit normals, from the same samples, with its
   // standard error. It draws no random numbers: the SH are the same bytes with or without it.

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/interrupt.h"
+
 namespace probebake {
 namespace {
 
@@ -62,6 +64,10 @@ Status writeTemporaryFrom(const std::string& temporary, const std::string& targe
   if (fd < 0) return ioError(target, "cannot write");
   Status failed = Status::ok();
   const ByteSink put = [&](const uint8_t* data, size_t size) {
+    if (interrupted()) {  // a large file stops at the next piece, not at its end
+      failed = checkInterrupted(target + " not written");
+      return false;
+    }
     size_t done = 0;
     while (done < size) {
       const ssize_t n = write(fd, data + done, size - done);
@@ -168,6 +174,7 @@ Status writeAtomically(const std::string& target,
   const std::string tmp = temporaryPathFor(target);
   PB_RETURN_IF_ERROR(claimTemporary(tmp, target));
   Status s = write(tmp);
+  if (s.isOk()) s = checkInterrupted(target + " not written");
   if (s.isOk()) s = commitFile(tmp, target);
   if (!s.isOk()) std::remove(tmp.c_str());
   return s;

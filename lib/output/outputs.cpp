@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "core/atomic_file.h"
+#include "core/interrupt.h"
 #include "output/debug_images.h"
 #include "output/report.h"
 
@@ -142,25 +143,34 @@ Status writeOutputs(const PipelineSettings& settings, BakeOutputs out,
     stager.discard();
     return staging;
   }
+  // What goes to stdout goes first: a full disk or a closed pipe there is an error before
+  // any file is replaced. Then, unless the run was stopped, every file at once.
+  Status s = checkInterrupted(settings.output_path + " not written");
+  if (s.isOk() && settings.output_path == kStdout) {
+    // Its structure was checked before staging, so only stdout can refuse.
+    const bool ok = writeProbeFile(out.file, [](const uint8_t* data, size_t size) {
+      return !interrupted() && std::fwrite(data, 1, size, stdout) == size;
+    }, nullptr);
+    if (!ok || std::fflush(stdout) != 0)
+      s = interrupted() ? checkInterrupted("stdout not written in full")
+                        : Status{ErrorCode::kIo, "stdout: write failed"};
+  } else if (s.isOk() && !to_stdout.empty()) {
+    s = writeToStdout(to_stdout.data(), to_stdout.size());
+  }
+  if (s.isOk()) s = checkInterrupted(settings.output_path + " not written");
+  if (!s.isOk()) {
+    stager.discard();
+    return s;
+  }
   for (const auto& [tmp, target] : stager.staged()) {
-    const Status s = commitFile(tmp, target);
+    s = commitFile(tmp, target);
     if (!s.isOk()) {
       stager.discard();
       return s;
     }
     result->written.push_back(target);
   }
-  if (settings.output_path == kStdout) {
-    // Its structure was checked before staging, so only stdout can refuse.
-    const bool ok = writeProbeFile(out.file, [](const uint8_t* data, size_t size) {
-      return std::fwrite(data, 1, size, stdout) == size;
-    }, nullptr);
-    if (!ok || std::fflush(stdout) != 0) return {ErrorCode::kIo, "stdout: write failed"};
-    result->written.push_back("stdout");
-  } else if (!to_stdout.empty()) {
-    PB_RETURN_IF_ERROR(writeToStdout(to_stdout.data(), to_stdout.size()));
-    result->written.push_back("stdout");
-  }
+  if (settings.output_path == kStdout || !to_stdout.empty()) result->written.push_back("stdout");
   return Status::ok();
 }
 

@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "core/interrupt.h"
+
+#include <csignal>
+
+namespace probebake {
+namespace {
+
+std::atomic<bool> g_flag{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void onInterrupt(int) { g_flag.store(true, std::memory_order_relaxed); }
+
+}  // namespace
+
+std::atomic<bool>& interruptFlag() { return g_flag; }
+
+void installInterruptHandlers() {
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+}
+
+Status checkInterrupted(const std::string& what) {
+  if (!interrupted()) return Status::ok();
+  return {ErrorCode::kInterrupted, "interrupted: " + what};
+}
+
+}  // namespace probebake
