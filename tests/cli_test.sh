@@ -382,6 +382,15 @@ PY
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/report2.json"
 [ -e "$T/report2.json" ] && fail "a failed bake wrote its report"
 
+# stdout refused (a full disk) with files beside it: 74, one line, and none of the files is
+# written (stdout goes first), nor the folder made for them.
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o - --quality draft --report "$T/full.json" \
+  --debug-dir "$T/full_dir" >/dev/full 2>"$T/full.err"
+rc=$?
+[ $rc -eq 74 ] || fail "-o - >/dev/full -> exit $rc, expected 74"
+[ "$(wc -l <"$T/full.err")" -eq 1 ] || fail "-o - >/dev/full -> not one line: $(cat "$T/full.err")"
+[ -e "$T/full.json" ] || [ -e "$T/full_dir" ] && fail "-o - >/dev/full wrote the report or the images"
+
 # Interrupted: SIGINT during a long bake exits 130 and writes nothing.
 # The signal goes once the bake has begun (its "bake:" stage line): a background job of a
 # script starts with SIGINT ignored until probebake installs its handler, so on a loaded

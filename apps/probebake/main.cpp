@@ -122,9 +122,10 @@ int main(int argc, char** argv) {
     const int code = run(argc, argv);
     // What went to stdout (info, sample, compare, --dry-run, the evaluate summary) must have
     // arrived: a full disk or a closed pipe is an I/O error, not a success.
-    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    // (A verb that failed has said why already: one line.)
+    if ((std::fflush(stdout) != 0 || std::ferror(stdout)) && code == probebake::kExitOk) {
       std::fprintf(stderr, "error: stdout: cannot write: %s\n", std::strerror(errno));
-      return code == probebake::kExitOk ? probebake::kExitIo : code;
+      return probebake::kExitIo;
     }
     return code;
   } catch (const std::bad_alloc&) {

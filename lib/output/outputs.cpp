@@ -52,14 +52,24 @@ class Stager {
       });
     });
   }
+  // A folder this run creates is removed again, when empty, by discard().
+  Status makeFolder(const std::string& dir) {
+    std::error_code ec;
+    if (std::filesystem::create_directories(dir, ec)) made_ = dir;
+    if (ec) return {ErrorCode::kIo, dir + ": cannot create folder: " + ec.message()};
+    return Status::ok();
+  }
   void discard() {
     for (const auto& s : staged_) std::remove(s.first.c_str());
     staged_.clear();
+    std::error_code ec;
+    if (!made_.empty()) std::filesystem::remove(made_, ec);  // only if empty
   }
   const Staged& staged() const { return staged_; }
 
  private:
   Staged staged_;
+  std::string made_;
 };
 
 // Stages every output but the one named "-" (kStdout): the report's text is kept in
@@ -74,9 +84,7 @@ Status stageAll(const PipelineSettings& settings, BakeOutputs& out, const Report
       });
     }));
   if (!settings.debug_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(settings.debug_dir, ec);
-    if (ec) return {ErrorCode::kIo, settings.debug_dir + ": cannot create folder: " + ec.message()};
+    PB_RETURN_IF_ERROR(stager->makeFolder(settings.debug_dir));
     const std::vector<std::pair<std::string, std::string>> header = {
         {"probebake:tool", "probebake " PROBEBAKE_VERSION}, {"probebake:settings", out.file.metadata}};
     const auto images = debugImages(out.file, std::move(out.view), settings.debug_probes,
