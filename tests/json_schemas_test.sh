@@ -20,6 +20,17 @@ S="$SRC/docs/schemas"
 "$PB" export "$T/a.bin" --to json -o "$T/export.json" || fail "export json"
 "$PB" export "$T/a.bin" --to unity -o "$T/unity.json" || fail "export unity"
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/d.bin" --quality draft --dry-run >"$T/dryrun.json" || fail "dry run"
+# A failing run under --progress json: its error is the last event, on every verb.
+for verb in "" plan bake-shard merge evaluate; do
+  case $verb in
+    "") args=("$T/none.gltf" -o "$T/x.bin") ;; plan) args=(plan "$T/none.gltf" -o "$T/x.pbp") ;;
+    bake-shard) args=(bake-shard "$T/none.pbp" --shard 0/1 -o "$T/x.bin") ;;
+    merge) args=(merge "$T/none.pbp" "$T/none.shard" -o "$T/x.bin") ;;
+    evaluate) args=(evaluate "$T/none.bin" "$SRC/scenes/cornell_box.gltf") ;;
+  esac
+  "$PB" "${args[@]}" --progress json 2>>"$T/events" && fail "${verb:-bake} of a missing file succeeded"
+  tail -n 1 "$T/events" | grep -q '^{"event":"error","message":".*none' || fail "${verb:-bake}: no error event"
+done
 "$PY" - "$S" "$T" <<'PY' || fail "schema validation"
 import json, sys
 import jsonschema
@@ -38,6 +49,7 @@ for doc, name in [("report", "report"), ("info", "info"), ("compare_pass", "comp
 events = [json.loads(line) for line in open(t + "/events")]
 for e in events:
     check(e, "progress")
+assert sum(e["event"] == "error" for e in events) == 5, events
 # A document that breaks its schema is caught (the schemas are not vacuous).
 bad = json.load(open(t + "/info.json"))
 bad["probes"][0]["radiance_sh"] = bad["probes"][0]["radiance_sh"][:8]

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/progress.h"
 #include "exit_codes.h"
 
 namespace probebake {
@@ -30,8 +31,7 @@ inline bool parseTriple(const std::string& text, float out[3]) {
 }
 
 inline int usageError(const std::string& verb, const std::string& message) {
-  std::fprintf(stderr, "error: %s (see probebake%s --help)\n", message.c_str(),
-               verb.empty() ? "" : (" " + verb).c_str());
+  printError(message + " (see probebake" + (verb.empty() ? "" : " " + verb) + " --help)");
   return kExitUsage;
 }
 
@@ -103,11 +103,11 @@ inline std::optional<int> checkConfigFile(const CLI::App& app, int argc, char** 
       }
     }
     if (!problem.empty()) {
-      std::fprintf(stderr, "error: %s: %s\n", path.c_str(), problem.c_str());
+      printError(path + ": " + problem);
       return kExitIo;
     }
     if (const std::string bad = configTextProblem(text); !bad.empty()) {
-      std::fprintf(stderr, "error: %s: %s\n", path.c_str(), bad.c_str());
+      printError(path + ": " + bad);
       return kExitUsage;
     }
   }
@@ -137,7 +137,7 @@ inline std::optional<int> checkVerbOutputs(const std::string& verb, const std::v
   const Status s = checkOutputFiles(outputs, inputs);
   if (s.isOk()) return std::nullopt;
   if (s.code() == ErrorCode::kUsage) return usageError(verb, s.message());
-  std::fprintf(stderr, "error: %s\n", s.message().c_str());
+  printError(s.message());
   return exitCodeFor(s.code());
 }
 

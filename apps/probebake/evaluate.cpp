@@ -96,7 +96,7 @@ int runEvaluateVerb(int argc, char** argv) {
   }
   if (s.isOk() && !csv_path.empty()) s = writeOrPrint(csv_path, endToEndCsv(result));
   if (!s.isOk()) {
-    std::fprintf(stderr, "error: %s\n", s.message().c_str());
+    printError(s.message());
     return exitCodeFor(s.code());
   }
   if (!run.quiet && json_path != "-" && csv_path != "-") {

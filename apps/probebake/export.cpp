@@ -33,13 +33,13 @@ int runExportVerb(int argc, char** argv) {
   int code = 0;
   if (!loadProbeFile(probes_path, &r, nullptr, &code)) return code;
   if (target == ExportTarget::kGodot && r.file.cells.dimension != 3) {
-    std::fprintf(stderr, "error: %s: a Godot export needs tetrahedra; this file's cells are %u-D\n",
-                 probes_path.c_str(), r.file.cells.dimension);
+    printError(probes_path + ": a Godot export needs tetrahedra; this file's cells are " +
+               std::to_string(r.file.cells.dimension) + "-D");
     return kExitBadInput;
   }
   const Status s = writeOrPrint(out_path, exportProbeFile(r.file, target));
   if (!s.isOk()) {
-    std::fprintf(stderr, "error: %s\n", s.message().c_str());
+    printError(s.message());
     return exitCodeFor(s.code());
   }
   return kExitOk;

@@ -22,14 +22,14 @@ bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* size, int
   // The magic first: a file of another kind is refused before the rest of it is read.
   const Status read = readFile(path, &bytes, kProbeFileMagicSize, probeFileMagicError);
   if (!read.isOk()) {
-    std::fprintf(stderr, "error: %s\n", read.message().c_str());
+    printError(read.message());
     *exit_code = exitCodeFor(read.code());
     return false;
   }
   *out = decodeProbeFile(bytes.data(), bytes.size());
   if (size) *size = bytes.size();
   if (!out->ok) {
-    std::fprintf(stderr, "error: %s: %s\n", path.c_str(), out->error.c_str());
+    printError(path + ": " + out->error);
     *exit_code = kExitBadInput;
     return false;
   }

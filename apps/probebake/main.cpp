@@ -42,7 +42,7 @@ int printDryRun(const probebake::PipelineSettings& settings, probebake::Reporter
   DryRun d;
   const Status s = dryRun(settings, reporter, &d);
   if (!s.isOk()) {
-    std::fprintf(stderr, "error: %s\n", s.message().c_str());
+    printError(s.message());
     return exitCodeFor(s.code());
   }
   nlohmann::ordered_json stages = nlohmann::ordered_json::array();
@@ -77,6 +77,11 @@ int run(int argc, char** argv) {
   using namespace probebake;
   const std::string verb = argc >= 2 ? argv[1] : "";
   installInterruptHandlers();  // every verb: stopped, it exits 130 and writes nothing
+  // --progress json makes every error an event, those of the command line itself included.
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--progress=json" ||
+        (std::string(argv[i]) == "--progress" && i + 1 < argc && std::string(argv[i + 1]) == "json"))
+      setErrorsAsEvents(true);
   if (verb == "info") return runInfoVerb(argc - 1, argv + 1);
   if (verb == "sample") return runSampleVerb(argc - 1, argv + 1);
   if (verb == "compare") return runCompareVerb(argc - 1, argv + 1);
@@ -101,7 +106,7 @@ int run(int argc, char** argv) {
   PipelineResult result;
   const Status status = runPipeline(cl.settings, reporter, &result);  // validates first
   if (!status.isOk()) {
-    std::fprintf(stderr, "error: %s\n", status.message().c_str());
+    printError(status.message());
     return exitCodeFor(status.code());
   }
   std::ostringstream done;
@@ -124,12 +129,12 @@ int main(int argc, char** argv) {
     // arrived: a full disk or a closed pipe is an I/O error, not a success.
     // (A verb that failed has said why already: one line.)
     if ((std::fflush(stdout) != 0 || std::ferror(stdout)) && code == probebake::kExitOk) {
-      std::fprintf(stderr, "error: stdout: cannot write: %s\n", std::strerror(errno));
+      probebake::printError(std::string("stdout: cannot write: ") + std::strerror(errno));
       return probebake::kExitIo;
     }
     return code;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "error: out of memory\n");
+    probebake::printError("out of memory");
     return probebake::kExitNoMemory;
   }
 }

@@ -15,11 +15,13 @@ void addRunOptions(CLI::App& app, RunOptions* run) {
   app.add_flag("-v,--verbose", run->verbose, "stage lines carry the seconds since the start");
   addEnumOption(app, "--progress", &run->progress, kProgressModes,
                 "how progress goes to stderr: auto (a bar on a terminal, else lines), bar, lines, "
-                "or json (one JSON object per line: stage, warning and progress events, for "
-                "pipelines; docs/schemas/progress.schema.json)");
+                "or json (one JSON object per line: stage, warning and progress events, and an "
+                "error event last when the run fails, for pipelines; "
+                "docs/schemas/progress.schema.json)");
 }
 
 Reporter::Mode reporterMode(const RunOptions& run) {
+  if (run.progress == ProgressMode::kJson) setErrorsAsEvents(true);  // (a --config may set it)
   if (run.quiet) return Reporter::Mode::kQuiet;
   switch (run.progress) {
     case ProgressMode::kJson: return Reporter::Mode::kJson;

@@ -50,7 +50,7 @@ int runSampleVerb(int argc, char** argv) {
   if (no_visibility) interp.setVisibility(false);
   const CellWeights w = interp.locate({p[0], p[1], p[2]});
   if (w.cell < 0) {
-    std::fprintf(stderr, "error: %s: the file has no cells to interpolate in\n", path.c_str());
+    printError(path + ": the file has no cells to interpolate in");
     return kExitBadInput;
   }
   const ShRgb sh = interp.interpolate(w);

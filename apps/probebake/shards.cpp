@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 int fail(const Status& s) {
-  std::fprintf(stderr, "error: %s\n", s.message().c_str());
+  printError(s.message());
   return exitCodeFor(s.code());
 }
 

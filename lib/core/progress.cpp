@@ -15,7 +15,18 @@ void printEvent(const nlohmann::json& event) {
   std::fprintf(stderr, "%s\n", jsonText(event).c_str());
 }
 
+bool g_errors_as_events = false;
+
 }  // namespace
+
+void setErrorsAsEvents(bool on) { g_errors_as_events = on; }
+
+void printError(const std::string& message) {
+  if (g_errors_as_events)
+    printEvent({{"event", "error"}, {"message", message}});
+  else
+    std::fprintf(stderr, "error: %s\n", message.c_str());
+}
 
 Reporter::Mode Reporter::modeForStderr(bool quiet) {
   if (quiet) return Mode::kQuiet;

@@ -20,6 +20,12 @@ struct Warning {
   std::string text() const;
 };
 
+// A run's one error line: "error: MESSAGE" on stderr, or under --progress json the event
+// {"event": "error", "message": MESSAGE}, so a pipeline reading events sees why it stopped.
+void printError(const std::string& message);
+// Errors as events from here on (set from the command line before anything can fail).
+void setErrorsAsEvents(bool on);
+
 class Reporter {
  public:
   // kJson: one JSON object per line on stderr for every stage, warning and (at most twice a
