@@ -125,9 +125,10 @@ add_test(NAME shared_scenes
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shared_scenes_test.sh $<TARGET_FILE:probebake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(shared_scenes PROPERTIES SKIP_RETURN_CODE 77)
 
-# The probes.bin reader under libFuzzer + ASan + UBSan (clang), 300,000 runs with checksums on
-# and 100,000 with them off, and the scene inputs (glTF text and binary, positions files)
-# through the real importers, 30,000 runs (scripts/fuzz.sh).
+# The readers under libFuzzer + ASan + UBSan (clang), scripts/fuzz.sh: probes.bin 300,000 runs
+# with checksums on and 100,000 with them off; the scene inputs (glTF text and binary,
+# positions files) through the real importers, 30,000; plans and shards 300,000 each way;
+# --config files through the bake's command line, 3,000.
 find_program(CLANGXX clang++)
 if(CLANGXX)
   add_test(NAME fuzz_inputs COMMAND ${CMAKE_COMMAND} -E env

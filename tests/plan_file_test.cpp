@@ -2,9 +2,13 @@
 // Plan and shard files (lib/pipeline/plan_file.h): what is written reads back the same, and
 // every truncation and every flipped byte is refused with an error naming the file, never a
 // crash or a silently different plan.
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <gtest/gtest.h>
 
+#include "core/atomic_file.h"
 #include "pipeline/plan_file.h"
 #include "pipeline/shard_plan.h"
 
@@ -192,6 +196,54 @@ TEST(PlanFile, AShardCountOfFourBillionIsRefusedWithoutAllocating) {
   const Status st = checkShards("p.pbp", p, {"s.0"}, {s});
   EXPECT_EQ(st.code(), ErrorCode::kBadInput);
   EXPECT_NE(st.message().find("shard 1 of 4294967295 is missing"), std::string::npos) << st.message();
+}
+
+}  // namespace
+}  // namespace probebake
+
+namespace probebake {
+namespace {
+
+// A plan, a shard or a probe file padded to 40 GB (a sparse file: no disk) is refused from its
+// header, naming the file, before anything of its size is read or allocated.
+TEST(PlanFile, AFileOfAnotherSizeThanItsHeaderSaysIsRefusedBeforeItIsRead) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("pb_padded_" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const BakePlan p = smallPlan();
+  const std::string plan = dir + "/p.pbp", shard = dir + "/s.bin";
+  ASSERT_TRUE(writePlanFile(plan, p).isOk());
+  ASSERT_TRUE(writeShardFile(shard, smallSlice(p)).isOk());
+  const uint64_t plan_size = std::filesystem::file_size(plan);
+  constexpr uint64_t kPadded = uint64_t(40) << 30;
+  for (const std::string& f : {plan, shard}) std::filesystem::resize_file(f, kPadded);
+  BakePlan back;
+  Status s = readPlan(plan, &back);
+  EXPECT_EQ(s.code(), ErrorCode::kBadInput);
+  EXPECT_EQ(s.message(), plan + ": the plan file is " + std::to_string(kPadded) + " bytes, but its header says " +
+                             std::to_string(plan_size) + ": truncated or appended to");
+  BakedSlice slice;
+  s = readShard(shard, &slice);
+  EXPECT_EQ(s.code(), ErrorCode::kBadInput);
+  EXPECT_NE(s.message().find(shard + ": the shard file is " + std::to_string(kPadded)), std::string::npos)
+      << s.message();
+  // Cut short, the same check names it truncated.
+  std::filesystem::resize_file(plan, plan_size - 1);
+  s = readPlan(plan, &back);
+  EXPECT_NE(s.message().find("truncated"), std::string::npos) << s.message();
+  std::filesystem::remove_all(dir);
+}
+
+// A plan of another format (a build that writes plans differently) says so, not "written by
+// probebake 0.1.0, not by this probebake 0.1.0".
+TEST(PlanFile, APlanOfAnotherFormatSaysSo) {
+  std::vector<uint8_t> bytes = encodePlan(smallPlan());
+  bytes[8] ^= 0x40;
+  BakePlan back;
+  const Status s = decodePlan("old.pbp", bytes, &back);
+  EXPECT_EQ(s.code(), ErrorCode::kBadInput);
+  EXPECT_NE(s.message().find("old.pbp: written by a build of another plan format"), std::string::npos)
+      << s.message();
 }
 
 }  // namespace

@@ -787,3 +787,30 @@ TEST(ProbeFile, TheSpecsExtendedExampleReadsAsTheSpecSays) {
 
 }  // namespace
 }  // namespace probebake
+
+namespace probebake {
+namespace {
+
+// The head check a reader makes before reading the rest: a file longer than its chunk table
+// says gets decodeProbeFile's own error from the head alone; a file of its size, or one whose
+// header is at fault, is left to the decoder.
+TEST(ProbeFile, AFileLongerThanItsChunksIsRefusedFromItsHead) {
+  std::string error;
+  const std::vector<uint8_t> bytes = encodeProbeFile(smallFile(), &error);
+  ASSERT_FALSE(bytes.empty()) << error;
+  const size_t head = std::min(bytes.size(), kProbeFileHeadSize);
+  EXPECT_EQ(probeFileHeadError(bytes.data(), head, bytes.size()), "");
+  std::vector<uint8_t> padded = bytes;
+  padded.resize(bytes.size() + 16);
+  const std::string from_head = probeFileHeadError(bytes.data(), head, padded.size());
+  EXPECT_EQ(from_head, decodeProbeFile(padded.data(), padded.size()).error);
+  EXPECT_EQ(probeFileHeadError(bytes.data(), head, uint64_t(1) << 40),
+            "file is 1099511627776 bytes but its chunks end at " + std::to_string(bytes.size()));
+  std::vector<uint8_t> bad_header = bytes;
+  bad_header[20] ^= 1;  // the probe count, under the header's checksum
+  EXPECT_EQ(probeFileHeadError(bad_header.data(), head, uint64_t(1) << 40), "");
+  EXPECT_EQ(probeFileHeadError(bytes.data(), 4, 100), decodeProbeFile(bytes.data(), 4).error);
+}
+
+}  // namespace
+}  // namespace probebake

@@ -68,7 +68,7 @@ refuses "duplicated shard" "$P.shard.2: shard 2 of 3 again" $P.shard.0 $P.shard.
 refuses "another plan" "other_scene.1: from another plan" $P.shard.0 other_scene.1 $P.shard.2
 refuses "other settings" "other_seed.1: baked with other settings" $P.shard.0 other_seed.1 $P.shard.2
 refuses "another split" "split2.1: a shard of 2" $P.shard.0 split2.1 $P.shard.2
-refuses "truncated shard" "truncated.1: the shard file is truncated or corrupt" $P.shard.0 truncated.1 $P.shard.2
+refuses "truncated shard" "truncated.1: the shard file is 4000 bytes, but its header says" $P.shard.0 truncated.1 $P.shard.2
 refuses "flipped byte" "flipped.1: the shard file is truncated or corrupt" $P.shard.0 flipped.1 $P.shard.2
 refuses "not a shard" "$P.pbp: not a probebake shard file" $P.shard.0 $P.pbp $P.shard.2
 # The same refusals from a merge that streams its shards (stream_full's 2).
@@ -78,7 +78,7 @@ cp $P.shard.1 flipped_s.1 && printf '\x55' | dd of=flipped_s.1 bs=1 seek=3000 co
 refuses "streamed: missing shard" "shard 1 of 2 is missing" $P.shard.0
 refuses "streamed: duplicated shard" "$P.shard.0: shard 0 of 2 again" $P.shard.0 $P.shard.0 $P.shard.1
 refuses "streamed: other settings" "other_scene.1: baked with other settings" $P.shard.0 other_scene.1
-refuses "streamed: truncated shard" "truncated_s.1: the shard file is truncated or corrupt" $P.shard.0 truncated_s.1
+refuses "streamed: truncated shard" "truncated_s.1: the shard file is 4000 bytes, but its header says" $P.shard.0 truncated_s.1
 refuses "streamed: flipped byte" "flipped_s.1: the shard file is truncated or corrupt" $P.shard.0 flipped_s.1
 P=cornell_default
 ls -a | grep -q '\.merged.bin.tmp' && fail "a refused merge left a temporary"

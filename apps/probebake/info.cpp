@@ -20,7 +20,7 @@ namespace probebake {
 bool loadProbeFile(const std::string& path, DecodeResult* out, size_t* size, int* exit_code) {
   std::vector<uint8_t> bytes;
   // The magic first: a file of another kind is refused before the rest of it is read.
-  const Status read = readFile(path, &bytes, kProbeFileMagicSize, probeFileMagicError);
+  const Status read = readFile(path, &bytes, kProbeFileHeadSize, probeFileHeadError);
   if (!read.isOk()) {
     printError(read.message());
     *exit_code = exitCodeFor(read.code());

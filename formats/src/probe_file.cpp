@@ -826,6 +826,30 @@ std::string probeFileMagicError(const uint8_t* data, size_t size) {
   return "header offset 0: not a probes.bin file (magic mismatch)";
 }
 
+std::string probeFileHeadError(const uint8_t* head, size_t n, uint64_t file_size) {
+  if (const std::string magic = probeFileMagicError(head, n); !magic.empty()) return magic;
+  if (n < kHeaderSize) return {};
+  const uint32_t header_size = getU32(head + 12), chunk_count = getU32(head + 16);
+  if (header_size < kHeaderSize || header_size % 4 != 0 || header_size > n) return {};
+  const uint64_t table_end = uint64_t(header_size) + uint64_t(chunk_count) * kTableEntrySize;
+  // Only a header and table that hold (fit in the head, checksums right) say where the file
+  // ends; any other fault is decodeProbeFile's to name.
+  if (table_end > n || (kVerifyChecksums && (crc32c(head, header_size - 4) != getU32(head + header_size - 4) ||
+                                             crc32c(head + header_size, size_t(table_end - header_size)) !=
+                                                 getU32(head + 36))))
+    return {};
+  uint64_t cursor = alignUp(table_end);
+  for (uint32_t i = 0; i < chunk_count; ++i) {
+    const uint8_t* e = head + header_size + size_t(i) * kTableEntrySize;
+    const uint64_t offset = getU64(e + 8), length = getU64(e + 16);
+    if (offset != cursor || length > UINT64_MAX - offset - kAlignment) return {};
+    cursor = alignUp(offset + length);
+  }
+  if (file_size > cursor)
+    return "file is " + std::to_string(file_size) + " bytes but its chunks end at " + std::to_string(cursor);
+  return {};
+}
+
 DecodeResult decodeProbeFile(const uint8_t* data, size_t size) {
   DecodeResult r;
   auto fail = [&](const std::string& m) {

@@ -126,7 +126,7 @@ Status commitFile(const std::string& temporary, const std::string& target) {
 }
 
 Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t head_size,
-                const std::function<std::string(const uint8_t*, size_t)>& check_head) {
+                const HeadCheck& check_head) {
   bytes->clear();
   // Non-blocking open: opening a FIFO for reading would otherwise wait for a writer forever.
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
@@ -153,7 +153,7 @@ Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t hea
     bytes->resize(head);
     Status s = readUpTo(head);
     if (s.isOk()) {
-      const std::string error = check_head(bytes->data(), head);
+      const std::string error = check_head(bytes->data(), head, size);
       if (!error.empty()) s = {ErrorCode::kBadInput, path + ": " + error};
     }
     if (!s.isOk()) {

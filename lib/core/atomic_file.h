@@ -59,9 +59,11 @@ Status writeToStdout(const void* data, size_t size);
 
 // Reads a whole regular file (for probe files and positions); a FIFO, device or folder is
 // refused without blocking. With `check_head`, the first `head_size` bytes (fewer in a
-// shorter file) are read and checked first, so a file of the wrong kind is refused before the
-// rest is read; a non-empty string it returns is the error (kBadInput, prefixed by the path).
+// shorter file) are read and checked first, with the file's size, so a file of the wrong kind
+// or of another size than its header declares is refused before the rest is read; a non-empty
+// string it returns is the error (kBadInput, prefixed by the path).
+using HeadCheck = std::function<std::string(const uint8_t* head, size_t size, uint64_t file_size)>;
 Status readFile(const std::string& path, std::vector<uint8_t>* bytes, size_t head_size = 0,
-                const std::function<std::string(const uint8_t*, size_t)>& check_head = nullptr);
+                const HeadCheck& check_head = nullptr);
 
 }  // namespace probebake

@@ -18,7 +18,7 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
                      Image* slice) {
   const ThreadLimit limit(request.scene.threads);
   std::vector<uint8_t> bytes;
-  PB_RETURN_IF_ERROR(readFile(request.probes_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
+  PB_RETURN_IF_ERROR(readFile(request.probes_path, &bytes, kProbeFileHeadSize, probeFileHeadError));
   DecodeResult decoded = decodeProbeFile(bytes.data(), bytes.size());
   if (!decoded.ok) return {ErrorCode::kBadInput, request.probes_path + ": " + decoded.error};
   if (request.reader != Reader::kProbebake) decoded.file = readerView(decoded.file, request.reader);

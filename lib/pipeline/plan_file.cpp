@@ -18,8 +18,14 @@ namespace {
 
 constexpr char kPlanMagic[8] = {'P', 'B', 'P', 'L', 'A', 'N', '\r', '\n'};
 constexpr char kShardMagic[8] = {'P', 'B', 'S', 'H', 'A', 'R', 'D', '\n'};
-constexpr uint32_t kFormat = 3;  // 2: a shard holds its cache's bias check; 3: a plan its input files
+constexpr uint32_t kFormat = 4;  // 2: a shard holds its cache's bias check; 3: a plan its input files;
+                                 // 4: the file's size in its header
 constexpr const char* kTool = "probebake " PROBEBAKE_VERSION;
+#ifdef PROBEBAKE_FUZZING_SKIP_CHECKSUMS  // (tests/fuzz: mutations reach the parsers)
+constexpr bool kVerifyChecksums = false;
+#else
+constexpr bool kVerifyChecksums = true;
+#endif
 
 // Puts values in order, handing them to its sink in pieces of about 1 MiB (large vectors
 // straight from their own storage), so a file of any size is written without a copy of it in
@@ -28,6 +34,8 @@ class Writer {
  public:
   using Sink = std::function<void(const uint8_t* data, size_t size)>;
   explicit Writer(Sink sink) : sink_(std::move(sink)) {}
+  // Every byte put so far (a Writer without a sink only counts them).
+  uint64_t count() const { return count_; }
   template <class T>
   void put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -52,6 +60,8 @@ class Writer {
  private:
   static constexpr size_t kPiece = size_t(1) << 20;
   void append(const uint8_t* p, size_t n) {
+    count_ += n;
+    if (!sink_) return;
     if (n >= kPiece) {  // straight from the caller's storage
       drain();
       sink_(p, n);
@@ -62,17 +72,34 @@ class Writer {
   }
   Sink sink_;
   std::vector<uint8_t> bytes_;
+  uint64_t count_ = 0;
 };
 
-// Writes through a Writer into `sink` with the CRC-32C of every byte last; false when the
-// sink refused a piece.
-bool writeChecksummed(const ByteSink& sink, const std::function<void(Writer&)>& put) {
+// The header every plan and shard starts with: the magic, the format, the file's size (so a
+// reader refuses a file of another size before reading it) and the build that wrote it.
+constexpr size_t kHeadSize = 8 + sizeof(uint32_t) + sizeof(uint64_t);
+void putHeader(Writer& w, const char (&magic)[8], uint64_t file_size) {
+  for (char c : magic) w.put(c);
+  w.put(kFormat);
+  w.put(file_size);
+  w.putString(kTool);
+}
+
+// Writes the header and then `put`'s bytes through a Writer into `sink`, with the CRC-32C of
+// every byte last; false when the sink refused a piece. `put` runs twice: first only counted,
+// for the size the header records.
+bool writeChecksummed(const ByteSink& sink, const char (&magic)[8], const std::function<void(Writer&)>& put) {
+  Writer counter(nullptr);
+  putHeader(counter, magic, 0);
+  put(counter);
+  const uint64_t file_size = counter.count() + sizeof(uint32_t);
   uint32_t crc = 0;
   bool ok = true;
   Writer w([&](const uint8_t* data, size_t size) {
     crc = crc32c(data, size, crc);
     ok = ok && sink(data, size);
   });
+  putHeader(w, magic, file_size);
   put(w);
   w.drain();
   return ok && sink(reinterpret_cast<const uint8_t*>(&crc), sizeof crc);
@@ -130,27 +157,39 @@ class Reader {
   bool ok_ = true;
 };
 
-void putHeader(Writer& w, const char (&magic)[8]) {
-  for (char c : magic) w.put(c);
-  w.put(kFormat);
-  w.putString(kTool);
+// What the first kHeadSize bytes of a `kind` file of `file_size` bytes say is wrong with it,
+// or "": another kind, another format (an incompatible build), another size (truncated or
+// appended to). Checked before the rest is read.
+std::string headError(const uint8_t* head, size_t n, uint64_t file_size, const char (&magic)[8],
+                      const char* kind) {
+  if (n < 8 || std::memcmp(head, magic, 8) != 0) return std::string("not a probebake ") + kind + " file";
+  if (n < kHeadSize) return std::string("the ") + kind + " file is truncated (" + std::to_string(n) + " bytes)";
+  uint32_t format;
+  uint64_t size;
+  std::memcpy(&format, head + 8, sizeof format);
+  std::memcpy(&size, head + 12, sizeof size);
+  if (format != kFormat)
+    return "written by a build of another " + std::string(kind) + " format (" + std::to_string(format) +
+           "; this " + kTool + " reads " + std::to_string(kFormat) + "): re-run it with this build";
+  if (size != file_size)
+    return "the " + std::string(kind) + " file is " + std::to_string(file_size) + " bytes, but its header says " +
+           std::to_string(size) + ": truncated or appended to";
+  return "";
 }
 
-// The magic, the format, the checksum and the build: the faults a file can have before its
-// contents are read.
+// The head, the checksum and the build: the faults a file can have before its contents are read.
 Status checkHeader(const std::string& path, const std::vector<uint8_t>& bytes,
                    const char (&magic)[8], const char* kind, Reader* r) {
-  if (bytes.size() < 8 + 4 + 4 || std::memcmp(bytes.data(), magic, 8) != 0)
-    return {ErrorCode::kBadInput, path + ": not a probebake " + std::string(kind) + " file"};
+  if (const std::string e = headError(bytes.data(), bytes.size(), bytes.size(), magic, kind); !e.empty())
+    return {ErrorCode::kBadInput, path + ": " + e};
   uint32_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - 4, 4);
-  if (crc32c(bytes.data(), bytes.size() - 4) != stored)
+  if (bytes.size() < kHeadSize + 4 || (kVerifyChecksums && crc32c(bytes.data(), bytes.size() - 4) != stored))
     return {ErrorCode::kBadInput,
             path + ": the " + std::string(kind) + " file is truncated or corrupt (checksum mismatch)"};
-  for (int i = 0; i < 8; ++i) r->get<char>();
-  const uint32_t format = r->get<uint32_t>();
+  for (size_t i = 0; i < kHeadSize; ++i) r->get<char>();
   const std::string tool = r->getString();
-  if (format != kFormat || tool != kTool)
+  if (tool != kTool)
     return {ErrorCode::kBadInput, path + ": written by " + tool + ", not by this " + kTool +
                                       ": re-run it with this build"};
   return Status::ok();
@@ -231,7 +270,6 @@ void putPlanBody(Writer& w, const BakePlan& plan) {
 }
 
 void putShard(Writer& w, const BakedSlice& s) {
-  putHeader(w, kShardMagic);
   w.put(s.plan_id);
   w.put(s.settings_id);
   w.put(s.index);
@@ -350,8 +388,7 @@ void sealPlan(BakePlan* plan) {
 }
 
 bool writePlan(const BakePlan& plan, const ByteSink& sink) {
-  return writeChecksummed(sink, [&](Writer& w) {
-    putHeader(w, kPlanMagic);
+  return writeChecksummed(sink, kPlanMagic, [&](Writer& w) {
     w.put(plan.settings_id);
     w.put(plan.plan_id);
     putPlanBody(w, plan);
@@ -458,7 +495,7 @@ std::vector<uint8_t> encodeShard(const BakedSlice& s) {
 }
 
 bool writeShard(const BakedSlice& s, const ByteSink& sink) {
-  return writeChecksummed(sink, [&](Writer& w) { putShard(w, s); });
+  return writeChecksummed(sink, kShardMagic, [&](Writer& w) { putShard(w, s); });
 }
 
 
@@ -512,25 +549,18 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
   return Status::ok();
 }
 
-namespace {
-std::string notOfKind(const char (&magic)[8], const char* kind, const uint8_t* head, size_t n) {
-  if (n >= 8 && std::memcmp(head, magic, 8) == 0) return "";
-  return std::string("not a probebake ") + kind + " file";
-}
-}  // namespace
-
 Status readPlan(const std::string& path, BakePlan* plan) {
   std::vector<uint8_t> bytes;
-  PB_RETURN_IF_ERROR(readFile(path, &bytes, 8, [](const uint8_t* h, size_t n) {
-    return notOfKind(kPlanMagic, "plan", h, n);
+  PB_RETURN_IF_ERROR(readFile(path, &bytes, kHeadSize, [](const uint8_t* h, size_t n, uint64_t size) {
+    return headError(h, n, size, kPlanMagic, "plan");
   }));
   return decodePlan(path, bytes, plan);
 }
 
 Status readShard(const std::string& path, BakedSlice* shard, uint64_t* maps_at) {
   std::vector<uint8_t> bytes;
-  PB_RETURN_IF_ERROR(readFile(path, &bytes, 8, [](const uint8_t* h, size_t n) {
-    return notOfKind(kShardMagic, "shard", h, n);
+  PB_RETURN_IF_ERROR(readFile(path, &bytes, kHeadSize, [](const uint8_t* h, size_t n, uint64_t size) {
+    return headError(h, n, size, kShardMagic, "shard");
   }));
   return decodeShard(path, bytes, shard, maps_at);
 }

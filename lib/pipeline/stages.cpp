@@ -377,7 +377,7 @@ Status readInputs(const PipelineSettings& settings, Inputs* in) {
     PB_RETURN_IF_ERROR(readPositionsFile(settings.positions_path, &in->positions));
   if (!settings.reference_path.empty()) {
     std::vector<uint8_t> bytes;
-    PB_RETURN_IF_ERROR(readFile(settings.reference_path, &bytes, kProbeFileMagicSize, probeFileMagicError));
+    PB_RETURN_IF_ERROR(readFile(settings.reference_path, &bytes, kProbeFileHeadSize, probeFileHeadError));
     DecodeResult ref = decodeProbeFile(bytes.data(), bytes.size());
     if (!ref.ok) return {ErrorCode::kBadInput, settings.reference_path + ": " + ref.error};
     in->reference = std::move(ref.file);

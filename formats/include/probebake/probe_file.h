@@ -206,6 +206,12 @@ DecodeResult decodeProbeFile(const uint8_t* data, size_t size);
 // refuse a file that is not a probe file before reading all of it.
 constexpr size_t kProbeFileMagicSize = 8;
 std::string probeFileMagicError(const uint8_t* data, size_t size);
+// The same on the first kProbeFileHeadSize bytes (fewer in a shorter file) of a file of
+// `file_size` bytes, and a file longer than its chunk table says it is (a probe file appended
+// to, or padded to gigabytes) refused too, with decodeProbeFile's error: a reader checks this
+// before it reads the rest.
+constexpr size_t kProbeFileHeadSize = 65536;
+std::string probeFileHeadError(const uint8_t* head, size_t n, uint64_t file_size);
 
 // IEEE 754 binary16 conversions (round to nearest even; overflow to infinity).
 uint16_t floatToHalf(float f);
