@@ -175,4 +175,45 @@ done
 # Other options in the same folder: the old checkpoint is not taken up.
 "$PB" "$SRC/scenes/cornell_box.gltf" -o ck3.bin --checkpoint ck --quality draft 2>err.txt || fail "draft in ck"
 grep -q "taken up (placement" err.txt && fail "a checkpoint of other options was taken up"
+
+# A shard changed while a streamed merge runs is refused, not merged in: replaced by another
+# valid one (its checksum made right) between the first and second passes, or its depth maps
+# edited in place between the second and third. The merge is stopped (SIGSTOP) at the stage
+# line that ends a pass, the shard changed, and the merge continued.
+"$PB" plan -q "$SRC/scenes/cornell_box.gltf" -o race.pbp --samples 1 --spacing 0.015 --quality draft
+for i in 0 1 2 3 4 5; do "$PB" bake-shard -q race.pbp --shard $i/6 -o race.$i; done
+craft() {  # a copy of shard $1 in $2, one depth-map byte changed; its checksum right again with "crc"
+  /usr/bin/python3 - "$1" "$2" "$3" "$SRC/formats/python" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[4])
+from probebake_reader import crc32c
+b = bytearray(open(sys.argv[1], "rb").read())
+b[len(b) - 4 - 1000] ^= 0x01
+if sys.argv[3] == "crc":
+    b[-4:] = crc32c(bytes(b[:-4])).to_bytes(4, "little")
+open(sys.argv[2], "wb").write(bytes(b))
+PY
+}
+for pass in 2 3; do
+  cp race.5 kept.5
+  if [ $pass = 2 ]; then craft race.5 crafted.5 crc; line="streamed (one shard"; else craft race.5 crafted.5 edit; line="depth maps kept"; fi
+  echo "earlier" >race.bin
+  "$PB" merge race.pbp race.? -o race.bin 2>race.err &
+  pid=$!
+  until grep -q "$line" race.err 2>/dev/null; do kill -0 $pid 2>/dev/null || break; done
+  kill -STOP $pid
+  if [ $pass = 2 ]; then
+    mv crafted.5 race.5
+  else
+    at=$(($(stat -c %s race.5) - 1004))
+    dd if=crafted.5 of=race.5 bs=1 skip=$at seek=$at count=1 conv=notrunc status=none
+  fi
+  kill -CONT $pid
+  wait $pid
+  rc=$?
+  [ $rc -eq 65 ] || fail "a shard changed before pass $pass: exit $rc, not 65: $(tail -1 race.err)"
+  grep -q "^error: race.5: changed while it was merged" race.err || fail "pass $pass: $(tail -1 race.err)"
+  [ "$(cat race.bin)" = earlier ] || fail "pass $pass: the earlier output changed"
+  mv kept.5 race.5
+done
 finish shard_test

@@ -504,6 +504,7 @@ Status decodeShard(const std::string& path, const std::vector<uint8_t>& bytes, B
   *s = BakedSlice{};
   Reader r(bytes.data(), bytes.size() - std::min<size_t>(4, bytes.size()));
   PB_RETURN_IF_ERROR(checkHeader(path, bytes, kShardMagic, "shard", &r));
+  std::memcpy(&s->file_crc, bytes.data() + bytes.size() - 4, 4);
   s->plan_id = r.get<uint64_t>();
   s->settings_id = r.get<uint64_t>();
   s->index = r.get<uint32_t>();

@@ -51,6 +51,7 @@ struct BakedSlice {
   RadianceCacheMode cache_mode = RadianceCacheMode::kOff;
   RadianceCacheStats cache;
   double cache_seconds = 0, seconds = 0;  // this run's (not in the file: its bytes are the same on any run)
+  uint32_t file_crc = 0;          // as read: the checksum the file ends with (not in its body)
   uint64_t rays = 0;
   std::vector<ProbeBake> baked;   // end - begin
   uint32_t visibility_resolution = 0;

@@ -11,15 +11,20 @@
 #include "pipeline/memory_model.h"
 #include "pipeline/shard_plan.h"
 #include "placement/probe_file_builder.h"
+#include "probebake/crc32c.h"
 
 namespace probebake {
 namespace {
 
 // What the first pass learns of the shards: their headers (no bakes, no maps), where each
-// one's maps start, their sizes, their order by index, and the largest mean of any map.
+// one's maps start, their sizes, their order by index, and the largest mean of any map. Each
+// later pass checks that a shard is still what the first read: the whole file's checksum in
+// the second, the checksum of its maps (taken in the second) in the third, so a shard replaced
+// or edited while the merge runs is refused, never merged in.
 struct ShardIndex {
   std::vector<BakedSlice> shards;
   std::vector<uint64_t> maps_at, sizes;
+  std::vector<uint32_t> maps_crc;
   std::vector<size_t> order;
   float far = 0;
 };
@@ -30,6 +35,7 @@ Status indexShards(const PipelineSettings& settings, const std::string& plan_pat
   ix->shards.assign(n, BakedSlice{});
   ix->maps_at.assign(n, 0);
   ix->sizes.assign(n, 0);
+  ix->maps_crc.assign(n, 0);
   for (size_t k = 0; k < n; ++k) {
     BakedSlice& s = ix->shards[k];
     PB_RETURN_IF_ERROR(readShard(paths[k], &s, &ix->maps_at[k]));
@@ -50,15 +56,16 @@ Status indexShards(const PipelineSettings& settings, const std::string& plan_pat
 }
 
 // The second pass: each shard's probes, in order, into the file, and its maps decided.
-Status addShards(const std::vector<std::string>& paths, const ShardIndex& ix, const Placed& p,
+Status addShards(const std::vector<std::string>& paths, ShardIndex& ix, const Placed& p,
                  ProbeFileBuilder* builder, PipelineResult* result) {
   for (size_t k : ix.order) {
     BakedSlice slice;
     PB_RETURN_IF_ERROR(readShard(paths[k], &slice));
     const BakedSlice& was = ix.shards[k];
-    if (slice.plan_id != was.plan_id || slice.index != was.index || slice.begin != was.begin ||
-        slice.end != was.end)
+    if (slice.file_crc != was.file_crc || slice.plan_id != was.plan_id || slice.index != was.index ||
+        slice.begin != was.begin || slice.end != was.end)
       return {ErrorCode::kBadInput, paths[k] + ": changed while it was merged"};
+    ix.maps_crc[k] = crc32c(slice.moments.data(), slice.moments.size() * sizeof(float));
     builder->addProbes(size_t(slice.begin), slice.baked, &p.probes.records, &result->placed);
     builder->decideMaps(size_t(slice.begin), &slice.moments);
     result->rays += slice.rays;
@@ -72,7 +79,8 @@ Status addShards(const std::vector<std::string>& paths, const ShardIndex& ix, co
 
 // The third pass, when the file compacts its maps: the kept ones, read 65536 maps at a time.
 Status keepShardMaps(const PipelineSettings& settings, const std::string& plan_path,
-                     const std::vector<std::string>& paths, const ShardIndex& ix, ProbeFileBuilder* builder) {
+                     const std::vector<std::string>& paths, const ShardIndex& ix, Reporter& reporter,
+                     ProbeFileBuilder* builder) {
   if (!builder->needsSecondPass()) return Status::ok();
   const size_t per = size_t(settings.visibilityTexels()) * 2;
   const uint64_t bytes = uint64_t(builder->keptMaps()) * per * sizeof(float);
@@ -81,16 +89,21 @@ Status keepShardMaps(const PipelineSettings& settings, const std::string& plan_p
       !fits.isOk())
     return {fits.code(), plan_path + ": " + fits.message()};
   builder->reserveMaps();
+  reporter.stage("merge: " + std::to_string(builder->keptMaps()) + " depth maps kept, read again from the shards");
   std::vector<float> maps;
   constexpr size_t kMapsARead = 65536;
   for (size_t k : ix.order) {
     const BakedSlice& s = ix.shards[k];
+    uint32_t crc = 0;
     for (size_t at = size_t(s.begin); at < size_t(s.end); at += kMapsARead) {
       const size_t count = std::min(kMapsARead, size_t(s.end) - at);
       PB_RETURN_IF_ERROR(readShardMaps(paths[k], ix.maps_at[k] + (at - s.begin) * per * sizeof(float),
                                        count * per, &maps));
+      crc = crc32c(maps.data(), maps.size() * sizeof(float), crc);
       builder->keepMaps(at, &maps);
     }
+    // (keepMaps stored what it kept: a change shows only now, and nothing was written.)
+    if (crc != ix.maps_crc[k]) return {ErrorCode::kBadInput, paths[k] + ": changed while it was merged"};
   }
   return Status::ok();
 }
@@ -120,7 +133,7 @@ Status streamShards(const PipelineSettings& settings, const std::string& plan_pa
   builder.startMaps(ix.far);
   PB_RETURN_IF_ERROR(addShards(shard_paths, ix, p, &builder, result));
   markStage(result, "shards in");
-  PB_RETURN_IF_ERROR(keepShardMaps(settings, plan_path, shard_paths, ix, &builder));
+  PB_RETURN_IF_ERROR(keepShardMaps(settings, plan_path, shard_paths, ix, reporter, &builder));
   out->file = builder.finish(p.scene, *p.tracer);
   reportShOrders(out->file, reporter, result);
   if (settings.visibility_resolution > 0) reportVisibility(settings, out->file, reporter);
