@@ -388,5 +388,21 @@ TEST(Bake, NonFiniteProbeIsRefusedBeforeAnyRayIsTraced) {
   EXPECT_EQ(s.code(), ErrorCode::kBadInput);
 }
 
+// The MIS weight of an emitter seen edge-on from a million units away (a light density of
+// 1e19, whose square is beyond float): the weights stay in [0, 1] and sum to 1, so a probe
+// far outside a scene bakes finite SH (they were NaN, and the file was refused as if the
+// scene's lights were too bright).
+TEST(Bake, ThePowerHeuristicHoldsWhereTheSquaresLeaveFloat) {
+  for (const float big : {1e19f, 1e30f, INFINITY}) {
+    const float light = powerHeuristic(big, 0.0796f), sphere = powerHeuristic(0.0796f, big);
+    EXPECT_TRUE(std::isfinite(light) && std::isfinite(sphere)) << big;
+    EXPECT_NEAR(light, 1.0f, 1e-6f) << big;
+    EXPECT_NEAR(light + sphere, 1.0f, 1e-6f) << big;
+  }
+  EXPECT_NEAR(powerHeuristic(3e19f, 3e19f), 0.5f, 1e-6f);
+  EXPECT_EQ(powerHeuristic(2.0f, 1.0f), 4.0f / 5.0f);  // in range: the plain form, bit for bit
+  EXPECT_EQ(powerHeuristic(0.0f, 0.0f), 0.0f);
+}
+
 }  // namespace
 }  // namespace probebake

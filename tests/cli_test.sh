@@ -101,14 +101,14 @@ bash -c 'ln -s "$1/victim" "$1/.planted.bin.tmp-$$" && exec "$2" -q "$3" -o "$1/
 [ "$(cat "$T/victim")" = "precious" ] || fail "a planted symlink redirected the write"
 [ -f "$T/planted.bin" ] && [ ! -L "$T/planted.bin" ] || fail "planted.bin is not a regular file"
 
-expect 64 "spacing is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --spacing nan
-expect 64 "clamp is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --clamp nan
+expect 64 "--spacing: nan is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --spacing nan
+expect 64 "--clamp: nan is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/f.bin" --clamp nan
 expect 64 "NaN" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --fail nan
 # A negative threshold would fail identical files: refused.
 expect 64 "negative" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --fail -1
 expect 64 "negative" -- "$PB" compare "$T/keep.bin" "$T/keep.bin" --hardfail -0.5
 # A NaN SH-order error would pass the range check and change the output unrecorded: refused.
-expect 64 "SH-order error" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/nan.bin" --sh-order-error nan
+expect 64 "--sh-order-error: nan is not a finite number" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/nan.bin" --sh-order-error nan
 
 # "-" sends the probe file or the report to stdout (the same bytes as the file); not both.
 "$PB" -q "$SRC/scenes/furnace_box.gltf" -o - --samples 8 >"$T/stdout.bin" || fail "-o -"
@@ -381,6 +381,21 @@ assert e["rms"] > 0 and e["schema"] == "probebake.evaluate/1", e
 PY
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/r2.bin" --report "$T/report2.json"
 [ -e "$T/report2.json" ] && fail "a failed bake wrote its report"
+
+# Bounds as written, and what the parser echoes clipped to a line: a negative --spacing printed
+# DBL_MAX in 309 digits, and a config's 10 MB key or raw bytes came back whole.
+expect 64 "--spacing: -1 is not in (0, 1e+18]" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --spacing -1
+head -c 1000000 /dev/zero | tr '\0' k >"$T/long.toml" && echo ' = 1' >>"$T/long.toml"
+"$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --config "$T/long.toml" 2>"$T/long.err"
+[ $? -eq 64 ] && [ "$(wc -c <"$T/long.err")" -lt 400 ] || fail "a 1 MB config key: $(head -c 300 "$T/long.err")"
+printf 'sam\x01ples = 3\n' >"$T/raw.toml"
+expect 64 'sam\x01ples' -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --config "$T/raw.toml"
+
+# A probe a million units outside the scene bakes (its MIS weights were NaN: exit 65, blaming
+# the scene's lights).
+echo '[[1e6, 0.5, 0.5], [0.5, 0.5, 0.5]]' >"$T/far.json"
+"$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/far.bin" --positions "$T/far.json" --samples 64 ||
+  fail "a probe 1e6 from the scene did not bake"
 
 # stdout refused (a full disk) with files beside it: 74, one line, and none of the files is
 # written (stdout goes first), nor the folder made for them.

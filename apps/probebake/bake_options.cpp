@@ -15,7 +15,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   app.add_option("--spacing", s.placement.grid.spacing,
                  "light-grid spacing in scene units (default: longest extent / --grid-divisions); the finest "
                  "spacing with --adaptive-levels; volumes without their own spacing use it")
-      ->check(CLI::PositiveNumber);
+      ->check(numberIn(0, 1e18, true));
   addEnumOption(app, "--placement", &s.placement.mode, kPlacementModes,
                 "where probes go: grid (over the scene bounds), markers (authored probe nodes), "
                 "volumes (authored volume grids + markers), positions (--positions); auto = "
@@ -51,7 +51,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                                   "point's max |E - E_exact| / peak; rounds of measurement add "
                                   "probes where it is missed (default: the preset's; 0 = off; "
                                   "off with --samples, --positions or --reference)")
-                       ->check(CLI::Range(0.0, 1.0));
+                       ->check(numberIn(0.0, 1.0));
   app.add_option("--target-rounds", s.end_to_end_rounds, "end-to-end target: measurement rounds at most")
       ->default_val(s.end_to_end_rounds)->check(CLI::Range(1u, 16u));
   app.add_option("--noise-target", given.noise_target,
@@ -59,7 +59,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                                     "is this low (default: the quality preset's; probes read where they sit, at "
                                     "markers and --positions, get a twentieth of the end-to-end target: 0.5% at "
                                     "the default)")
-                         ->check(CLI::Range(0.0f, 1.0f));
+                         ->check(numberIn(0.0, 1.0));
   app.add_option("--min-samples", given.min_samples,
                                    "paths per probe before the first check (default: the preset's)")
                         ->check(CLI::Range(2u, 1u << 24));
@@ -77,12 +77,12 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "probe priority: after the bake, drop probes whose neighbours predict them within "
                  "this relative irradiance error (leave-one-out); 0 = off")
       ->default_val(0)
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(numberIn(0.0, 1.0));
   app.add_option("--refine-error", s.priority.refine_error,
                  "probe priority: add probes where directly baked checkpoints differ from the "
                  "interpolation by more than this; 0 = off")
       ->default_val(0)
-      ->check(CLI::Range(0.0f, 10.0f));
+      ->check(numberIn(0.0, 10.0));
   app.add_option("--max-probes", cl->max_probes, "at most this many probes (placement and refinement)")
       ->default_val(cl->max_probes)
       ->check(CLI::Range(size_t(1), size_t(50000000)));
@@ -123,7 +123,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "firefly clamp on the radiance of each probe direction, cd/m^2 (biased; "
                  "recorded in the file); 0 = off")
       ->default_val(0)
-      ->check(CLI::Range(0.0f, 1e30f));
+      ->check(numberIn(0.0, 1e30));
   app.add_option("--visibility-resolution", given.visibility_resolution,
                                   "per-probe depth-moment map (R x R texels) that lets the run "
                                   "time ignore probes behind walls; 0 = none (default: the "
@@ -160,7 +160,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
   app.add_option("--fit-points", s.fit_settings.points_per_probe,
                  "estimates of the fit per probe")
       ->default_val(s.fit_settings.points_per_probe)
-      ->check(CLI::Range(0.0, 64.0));
+      ->check(numberIn(0.0, 64.0));
   app.add_flag("--dering", s.dering,
                "window each probe's SH just enough that its irradiance is nowhere negative "
                "(recorded per probe)");
@@ -173,7 +173,7 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                  "auto SH order: the representation error (of the probe's peak irradiance) that "
                  "L2 may leave before band 4 is stored")
       ->default_val(s.sh_order_error)
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(numberIn(0.0, 1.0));
   app.add_option("--checkpoint", s.checkpoint_dir,
                  "write the plan and each baked slice to this folder as they finish; the same "
                  "bake started again takes them up (docs/scale.md)");

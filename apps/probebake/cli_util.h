@@ -114,6 +114,23 @@ inline std::optional<int> checkConfigFile(const CLI::App& app, int argc, char** 
   return std::nullopt;
 }
 
+// A parser's message as one line: control bytes as \xNN, at most 300 bytes (CLI11 echoes what
+// it could not read, a 10 MB config key or raw binary included).
+inline std::string clippedForLine(const std::string& text) {
+  std::string out;
+  for (const unsigned char c : text) {
+    if (out.size() >= 300) return out + "...";
+    if (c < 0x20 || c == 0x7F) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02X", c);
+      out += hex;
+    } else {
+      out += char(c);
+    }
+  }
+  return out;
+}
+
 // Parses the command line of `verb` ("" for the bake). Returns the exit code when the program
 // should stop here: 0 after --help or --version, 64 (one error line) on a bad command line,
 // 74 for a config file that cannot be read (checkConfigFile).
@@ -124,7 +141,7 @@ inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv,
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    return usageError(verb, e.what());
+    return usageError(verb, clippedForLine(e.what()));
   }
   return std::nullopt;
 }

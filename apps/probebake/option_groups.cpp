@@ -48,16 +48,16 @@ void addSceneOptions(CLI::App& app, PipelineSettings* s, SceneOptions* scene) {
                  "reaches at least this far above the geometry's lowest point (scene units: "
                  "metres in glTF), so that objects above the tallest one are still between probes")
       ->default_val(s->import.headroom)
-      ->check(CLI::Range(0.0f, 1e6f));
+      ->check(numberIn(0.0, 1e6));
   app.add_option("--env", s->env_path,
                  "equirectangular environment map (EXR/HDR, cd/m^2; +Y top row, image centre "
                  "towards -Z), importance-sampled");
   app.add_option("--env-intensity", s->env_intensity, "scale of the environment map")
       ->default_val(s->env_intensity)
-      ->check(CLI::Range(0.0f, 1e30f));
+      ->check(numberIn(0.0, 1e30));
   app.add_option("--env-rotation", s->env_rotation, "rotation of the map about +Y, degrees")
       ->default_val(s->env_rotation)
-      ->check(CLI::Range(-36000.0f, 36000.0f));
+      ->check(numberIn(-36000, 36000));
 }
 
 bool finishSceneOptions(const SceneOptions& scene, PipelineSettings* s, std::string* error) {

@@ -6,6 +6,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "core/enum_names.h"
@@ -13,6 +15,29 @@
 #include "settings/pipeline_settings.h"
 
 namespace probebake {
+
+// A value as an error line echoes it: at most 40 characters.
+inline std::string echoed(const std::string& v) { return v.size() <= 40 ? v : v.substr(0, 37) + "..."; }
+
+// A number in [lo, hi] (`positive`: above lo), with the bounds as they are written ("[0, 1e+30]"):
+// CLI11's Range prints a float's bounds in fixed point, DBL_MAX in 309 digits.
+inline CLI::Validator numberIn(double lo, double hi, bool positive = false) {
+  auto g = [](double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", x);
+    return std::string(text);
+  };
+  const std::string range = (positive ? "(" : "[") + g(lo) + ", " + g(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        double x = 0;
+        if (!CLI::detail::lexical_cast(v, x)) return "'" + echoed(v) + "' is not a number";
+        if (!std::isfinite(x)) return echoed(v) + " is not a finite number";
+        if (!(positive ? x > lo : x >= lo) || !(x <= hi)) return echoed(v) + " is not in " + range;
+        return "";
+      },
+      "in " + range);
+}
 
 template <typename E, size_t N>
 CLI::Option* addEnumOption(CLI::App& app, const std::string& flags, E* field,

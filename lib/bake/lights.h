@@ -14,6 +14,7 @@
 // voxel of the point it was drawn from, so MIS weights stay exact.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -78,10 +79,20 @@ class EmitterTable {
 glm::vec3 punctualIlluminance(const PunctualLight& light, const glm::vec3& point,
                               glm::vec3* to_light, float* distance);
 
-// Power heuristic with beta = 2 (Veach 1997).
+// Power heuristic with beta = 2 (Veach 1997). Where the squares leave float range (an emitter
+// seen edge-on from a million units away has a density of 1e19), the same weight from the
+// ratio of the densities, which cannot overflow.
 inline float powerHeuristic(float pdf_a, float pdf_b) {
   const float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
-  return a + b > 0 ? a / (a + b) : 0.0f;
+  if (std::isfinite(a + b)) return a + b > 0 ? a / (a + b) : 0.0f;
+  if (!(pdf_a >= 0.0f && pdf_b >= 0.0f)) return 0.0f;
+  if (std::isinf(pdf_a) && std::isinf(pdf_b)) return 0.5f;
+  if (pdf_a >= pdf_b) {
+    const float r = pdf_b / pdf_a;
+    return 1.0f / (1.0f + r * r);
+  }
+  const float r = pdf_a / pdf_b;
+  return r * r / (1.0f + r * r);
 }
 
 }  // namespace probebake
