@@ -391,6 +391,12 @@ head -c 1000000 /dev/zero | tr '\0' k >"$T/long.toml" && echo ' = 1' >>"$T/long.
 printf 'sam\x01ples = 3\n' >"$T/raw.toml"
 expect 64 'sam\x01ples' -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --config "$T/raw.toml"
 
+# An empty value is refused, naming the option: '--checkpoint ""' (an unset variable) baked
+# with no checkpoint at all, and an empty --report or --debug-dir wrote none.
+for opt in --checkpoint --report --debug-dir --positions; do
+  expect 64 "$opt: an empty value" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" $opt ""
+done
+
 # A probe a million units outside the scene bakes (its MIS weights were NaN: exit 65, blaming
 # the scene's lights).
 echo '[[1e6, 0.5, 0.5], [0.5, 0.5, 0.5]]' >"$T/far.json"

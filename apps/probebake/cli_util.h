@@ -143,6 +143,14 @@ inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv,
     if (e.get_exit_code() == 0) return app.exit(e);
     return usageError(verb, clippedForLine(e.what()));
   }
+  // No option takes an empty value: `--checkpoint "$DIR"` with DIR unset would otherwise be no
+  // checkpoint at all, silently.
+  for (const CLI::Option* o : app.get_options())
+    if (o->get_type_size() != 0 && o->count() > 0)
+      for (const std::string& v : o->results())
+        if (v.empty())
+          return usageError(verb, (o->get_name().empty() ? "an argument" : o->get_name()) +
+                                      ": an empty value (an unset variable?)");
   return std::nullopt;
 }
 
