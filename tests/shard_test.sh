@@ -176,6 +176,40 @@ done
 "$PB" "$SRC/scenes/cornell_box.gltf" -o ck3.bin --checkpoint ck --quality draft 2>err.txt || fail "draft in ck"
 grep -q "taken up (placement" err.txt && fail "a checkpoint of other options was taken up"
 
+# No verb writes over what it reads: the plan, the shards, the config, the scene and its
+# external buffer (64, one line, the input intact). bake-shard -o scene.gltf or the config, and
+# merge -o a shard, wrote over them with exit 0.
+mkdir -p guard && cd guard || exit 1
+/usr/bin/python3 - "$SRC/scenes/furnace_box.gltf" <<'PY'
+import base64, json, sys
+g = json.load(open(sys.argv[1]))
+b = g["buffers"][0]
+open("scene.bin", "wb").write(base64.b64decode(b["uri"].split(",", 1)[1]))
+b["uri"] = "scene.bin"
+json.dump(g, open("scene.gltf", "w"))
+PY
+echo 'samples = 4' >c.toml
+"$PB" plan -q scene.gltf -o g.pbp --config c.toml || fail "guard: plan"
+"$PB" bake-shard -q g.pbp --shard 0/1 -o g.0 || fail "guard: shard"
+md5sum scene.gltf scene.bin c.toml g.pbp g.0 >sums
+guarded() {
+  "$@" 2>err.txt
+  local code=$?
+  [ $code -eq 64 ] || fail "guard: $* -> exit $code, not 64"
+  grep -q "an output would overwrite the input" err.txt || fail "guard: $*: $(cat err.txt)"
+  md5sum -c --quiet sums || fail "guard: $* changed an input"
+}
+guarded "$PB" bake-shard g.pbp --shard 0/1 -o ./scene.gltf
+guarded "$PB" bake-shard g.pbp --shard 0/1 -o c.toml
+guarded "$PB" bake-shard g.pbp --shard 0/1 -o scene.bin
+guarded "$PB" merge g.pbp g.0 -o g.0
+guarded "$PB" merge g.pbp g.0 -o ./g.pbp
+guarded "$PB" merge g.pbp g.0 -o m.bin --report c.toml
+guarded "$PB" scene.gltf -o c.toml --config c.toml
+guarded "$PB" scene.gltf -o scene.bin --samples 4
+guarded "$PB" plan scene.gltf -o scene.bin --samples 4
+cd .. || exit 1
+
 # A shard changed while a streamed merge runs is refused, not merged in: replaced by another
 # valid one (its checksum made right) between the first and second passes, or its depth maps
 # edited in place between the second and third. The merge is stopped (SIGSTOP) at the stage

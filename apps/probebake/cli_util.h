@@ -156,10 +156,12 @@ inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv,
 
 // The files a verb writes (empty and "-" skipped), checked before any work: none may replace
 // one of `inputs` or another output, or something that is not a regular file (a FIFO, a
-// device), and each one's folder must exist. Returns the exit code after one error line.
+// device), and each one's folder must exist (but `made_dir`, which the verb creates). Returns
+// the exit code after one error line.
 inline std::optional<int> checkVerbOutputs(const std::string& verb, const std::vector<std::string>& outputs,
-                                           const std::vector<std::string>& inputs) {
-  const Status s = checkOutputFiles(outputs, inputs);
+                                           const std::vector<std::string>& inputs,
+                                           const std::string& made_dir = "") {
+  const Status s = checkOutputFiles(outputs, inputs, made_dir);
   if (s.isOk()) return std::nullopt;
   if (s.code() == ErrorCode::kUsage) return usageError(verb, s.message());
   printError(s.message());

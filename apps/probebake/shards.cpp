@@ -13,6 +13,7 @@
 #include "cli_util.h"
 #include "core/atomic_file.h"
 #include "exit_codes.h"
+#include "output/outputs.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/shard_plan.h"
 #include "verbs.h"
@@ -81,6 +82,14 @@ bool parseShard(const std::string& text, uint32_t* index, uint32_t* count) {
   *index = uint32_t(i);
   *count = uint32_t(n);
   return true;
+}
+
+// What a verb that reads `plan_path` must never write over: the plan and every file it
+// recorded (the scene, its buffers and images, positions, environment, config).
+std::vector<std::string> planInputs(const std::string& plan_path, const BakePlan& plan) {
+  std::vector<std::string> inputs = {plan_path};
+  for (const InputFile& f : plan.input_files) inputs.push_back(f.path);
+  return inputs;
 }
 
 Status loadPlan(const std::string& path, BakePlan* plan, PipelineSettings* settings) {
@@ -159,6 +168,7 @@ int runBakeShardVerb(int argc, char** argv) {
   PipelineSettings s;
   Status st = loadPlan(plan_path, &plan, &s);
   if (!st.isOk()) return fail(st);
+  if (const auto stop = checkVerbOutputs("bake-shard", {output}, planInputs(plan_path, plan))) return *stop;
   s.threads = run.threads;
   Reporter reporter(reporterMode(run), run.verbose);
   BakedSlice slice;
@@ -197,6 +207,9 @@ int runMergeVerb(int argc, char** argv) {
   s.report_path = outputs.report_path;
   s.png = png;
   s.threads = run.threads;
+  std::vector<std::string> inputs = planInputs(plan_path, plan);
+  inputs.insert(inputs.end(), shards.begin(), shards.end());
+  if (const auto stop = checkVerbOutputs("merge", outputPaths(s), inputs, s.debug_dir)) return *stop;
   Reporter reporter(reporterMode(run), run.verbose);
   PipelineResult result;
   st = mergeShards(s, plan_path, std::move(plan), shards, reporter, &result);

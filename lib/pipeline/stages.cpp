@@ -17,6 +17,7 @@
 #include "evaluate/refine_to_target.h"
 #include "import/environment.h"
 #include "import/positions_file.h"
+#include "output/outputs.h"
 #include "output/provenance.h"
 #include "output/scene_view.h"
 #include "pipeline/memory_model.h"
@@ -589,6 +590,8 @@ Status placeScene(const PipelineSettings& settings, Reporter& reporter, Pipeline
   resetPeakResident();
   PB_RETURN_IF_ERROR(readInputs(settings, &p->in));
   PB_RETURN_IF_ERROR(importScene(settings, reporter, &p->scene));
+  // The files only the import knew of (the scene's buffers and images) are inputs too.
+  PB_RETURN_IF_ERROR(checkOutputFiles(outputPaths(settings), p->scene.files, settings.debug_dir));
   markStage(result, "import");
   PB_RETURN_IF_ERROR(RayTracer::build(p->scene, &p->tracer));
   markStage(result, "ray tracer");

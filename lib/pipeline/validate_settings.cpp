@@ -89,8 +89,9 @@ Status validateSettings(const PipelineSettings& s) {
   }
   if (s.output_path == kStdout && s.report_path == kStdout)
     return {ErrorCode::kUsage, "the probe file and the report cannot both go to stdout (-)"};
-  return checkOutputFiles(outputPaths(s), {s.scene_path, s.positions_path, s.env_path, s.reference_path},
-                          s.debug_dir);
+  std::vector<std::string> inputs = {s.scene_path, s.positions_path, s.env_path, s.reference_path};
+  inputs.insert(inputs.end(), s.plan_inputs.begin(), s.plan_inputs.end());  // --config
+  return checkOutputFiles(outputPaths(s), inputs, s.debug_dir);
 }
 
 Status validateProbeCount(const PipelineSettings& s, size_t probes) {
