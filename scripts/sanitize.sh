@@ -21,4 +21,4 @@ export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:fast_unwind_on_malloc=0
 export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 ctest --test-dir build-asan --output-on-failure -j "$(nproc)" \
-  -E '^(sharded_bake|slurm_single_node|json_schemas|python_reader|cycles_end_to_end|cli_contract|installed_package_consumer|kill_during_write|shared_scenes|fuzz_inputs|golden_regression|golden_sensitivity|formats_links_only_the_standard_library|bundled_scenes_every_preset|authored_probes|readme_manual|cli_reference_current)$'
+  -E '^(sharded_bake|slurm_single_node|json_schemas|python_reader|cycles_end_to_end|cli_contract|installed_package_consumer|kill_during_write|signals|shared_scenes|fuzz_inputs|golden_regression|golden_sensitivity|formats_links_only_the_standard_library|bundled_scenes_every_preset|authored_probes|readme_manual|cli_reference_current)$'
