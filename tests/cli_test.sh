@@ -412,6 +412,42 @@ rc=$?
 [ "$(wc -l <"$T/full.err")" -eq 1 ] || fail "-o - >/dev/full -> not one line: $(cat "$T/full.err")"
 [ -e "$T/full.json" ] || [ -e "$T/full_dir" ] && fail "-o - >/dev/full wrote the report or the images"
 
+# --if-changed: a second run with the same options and bytes does nothing (the file's inode and
+# bytes stay), and says so; another option, a changed config or a changed external buffer bakes
+# again; a file merged from shards is current for the one-machine command.
+mkdir -p "$T/ic" && cd "$T/ic" || exit 1
+/usr/bin/python3 - "$SRC/scenes/furnace_box.gltf" <<'PY'
+import base64, json, sys
+g = json.load(open(sys.argv[1]))
+b = g["buffers"][0]
+open("scene.bin", "wb").write(base64.b64decode(b["uri"].split(",", 1)[1]))
+b["uri"] = "scene.bin"
+json.dump(g, open("scene.gltf", "w"))
+PY
+echo 'samples = 8' >ic.toml
+ic() { "$PB" scene.gltf -o ic.bin --config ic.toml --if-changed "$@" 2>ic.err; }
+ic || fail "--if-changed, no file yet: $(cat ic.err)"
+grep -q "is current" ic.err && fail "--if-changed: called a missing file current"
+inode=$(stat -c %i ic.bin)
+ic --threads 1 -q || fail "--if-changed, second run"
+[ "$(stat -c %i ic.bin)" = "$inode" ] || fail "--if-changed rewrote a current file"
+ic --threads 1 && grep -q "ic.bin is current (inputs_hash [0-9a-f]\{16\}); nothing to do" ic.err ||
+  fail "--if-changed did not say the file is current: $(cat ic.err)"
+ic --seed 2 && [ "$(stat -c %i ic.bin)" != "$inode" ] || fail "--if-changed kept a file of other options"
+inode=$(stat -c %i ic.bin)
+echo 'samples = 4' >ic.toml
+ic && [ "$(stat -c %i ic.bin)" != "$inode" ] || fail "--if-changed kept a file of another config"
+ic --seed 2 && inode=$(stat -c %i ic.bin)
+printf '\x01' | dd of=scene.bin bs=1 seek=3 conv=notrunc status=none
+ic --seed 2 && [ "$(stat -c %i ic.bin)" != "$inode" ] || fail "--if-changed kept a file of another buffer"
+"$PB" plan -q scene.gltf -o ic.pbp --config ic.toml --seed 2 && "$PB" bake-shard -q ic.pbp --shard 0/1 -o ic.0 &&
+  "$PB" merge -q ic.pbp ic.0 -o merged.bin || fail "--if-changed: sharded bake"
+cmp -s merged.bin ic.bin || fail "--if-changed: the merged file differs from the one-machine bake"
+"$PB" scene.gltf -o merged.bin --config ic.toml --seed 2 --if-changed 2>ic.err && grep -q "is current" ic.err ||
+  fail "--if-changed: a merged file is not current for the one-machine command: $(cat ic.err)"
+expect 64 "--if-changed" -- "$PB" plan scene.gltf -o x.pbp --if-changed
+cd "$T" || exit 1
+
 # Interrupted: SIGINT during a long bake exits 130 and writes nothing.
 # The signal goes once the bake has begun (its "bake:" stage line): a background job of a
 # script starts with SIGINT ignored until probebake installs its handler, so on a loaded

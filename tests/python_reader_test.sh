@@ -22,7 +22,7 @@ echo '[[0,0.5,0],[1,0.5,0],[0,0.5,1],[1,0.5,1],[0.5,0.5,0.4]]' >"$T/flat.json"
 for f in auto half flat lobes sun; do
   "$PB" info --json --probes "$T/$f.bin" >"$T/$f.info.json" || fail "info $f"
   PYTHONPATH="$SRC/formats/python" "$PY" - "$PB" "$T/$f.bin" "$T/$f.info.json" <<'PY' || fail "python reader on $f.bin"
-import json, subprocess, sys
+import json, re, subprocess, sys
 import numpy as np
 from probebake_reader import read_probe_file, Interpolator, probe_irradiance
 
@@ -75,7 +75,8 @@ stop = meta.index("settings_hash=")
 h = 0xCBF29CE484222325
 for byte in meta[start:stop].encode():
     h = ((h ^ byte) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
-assert meta[stop:].strip() == "settings_hash=%016x" % h, (meta[stop:], "%016x" % h)
+assert meta[stop:].splitlines()[0] == "settings_hash=%016x" % h, (meta[stop:], "%016x" % h)
+assert re.fullmatch(r"inputs_hash=[0-9a-f]{16}", meta[stop:].splitlines()[1]), meta[stop:]
 # One probe's own irradiance through its full encoding.
 e0 = probe_irradiance(f, 0, (0.0, 1.0, 0.0))
 assert np.all(np.isfinite(e0))

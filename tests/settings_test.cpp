@@ -30,7 +30,7 @@ PipelineSettings parsed(std::vector<std::string> args) {
 
 std::string settingsLines(const PipelineSettings& s, RadianceCacheMode cache = RadianceCacheMode::kBounce,
                           bool denoised = false) {
-  return provenanceMetadata(s, Placement{}, Scene{}, cache, denoised);
+  return provenanceMetadata(s, Placement{}, Scene{}, cache, denoised, false, 0);
 }
 
 std::string hashOf(const std::string& meta) {
@@ -105,7 +105,7 @@ TEST(Settings, EveryByteChangingSettingChangesTheSettingsHash) {
     if (args[0] == "--sky") {  // the sky is the scene's, as imported
       Scene lit;
       lit.sky = glm::vec3(1.0f);
-      meta = provenanceMetadata(s, Placement{}, lit, RadianceCacheMode::kBounce, false);
+      meta = provenanceMetadata(s, Placement{}, lit, RadianceCacheMode::kBounce, false, false, 0);
     }
     EXPECT_TRUE(hashes.insert(hashOf(meta)).second) << args[0] << " left settings_hash unchanged";
   }

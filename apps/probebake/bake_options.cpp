@@ -185,6 +185,11 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                "place the probes and estimate the bake (probes, paths, rays, memory, time from "
                "a short calibration bake of up to 16 probes) as JSON on stdout (schema "
                "probebake.dryrun/1); write nothing");
+  app.add_flag("--if-changed", cl->if_changed,
+               "when the output is a probe file this build baked with these options from these "
+               "bytes (its META inputs_hash: the scene and every file its import reads, "
+               "positions, environment, config), say so and exit 0, writing nothing; else "
+               "bake (docs/runtime_and_outputs.md \"Rebuilds\")");
   app.set_config("--config", "",
                  "read options from a TOML file (key = value, the long option names without "
                  "dashes; the command line wins; an unknown key is an error)");

@@ -22,7 +22,7 @@ struct BakeCommandLine {
   RunOptions run;
   SceneOptions scene;
   size_t max_probes = PlacementSettings{}.grid.max_probes;
-  bool no_validity = false, dry_run = false;
+  bool no_validity = false, dry_run = false, if_changed = false;
 };
 
 void addBakeOptions(CLI::App& app, BakeCommandLine* cl);

@@ -19,6 +19,7 @@
 #include "exit_codes.h"
 #include "pipeline/dry_run.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/validate_settings.h"
 #include "verbs.h"
 
 namespace {
@@ -103,6 +104,16 @@ int run(int argc, char** argv) {
     cl.settings.plan_inputs.push_back(app.get_option("--config")->as<std::string>());
   Reporter reporter(reporterMode(cl.run), cl.run.verbose);
   if (cl.dry_run) return printDryRun(cl.settings, reporter);
+  if (cl.if_changed) {  // nothing to do when the output is what this bake would write
+    bool current = false;
+    Status s = validateSettings(cl.settings);
+    if (s.isOk()) s = outputIsCurrent(cl.settings, reporter, &current);
+    if (!s.isOk()) {
+      printError(s.message());
+      return exitCodeFor(s.code());
+    }
+    if (current) return kExitOk;
+  }
   PipelineResult result;
   const Status status = runPipeline(cl.settings, reporter, &result);  // validates first
   if (!status.isOk()) {

@@ -107,7 +107,7 @@ Status loadPlan(const std::string& path, BakePlan* plan, PipelineSettings* setti
 std::vector<std::string> planArgs(int argc, char** argv) {
   static const std::set<std::string> with_value = {"-o", "--output", "--threads", "--progress",
                                                    "--checkpoint", "--debug-dir", "--report"};
-  static const std::set<std::string> flags = {"-q", "--quiet", "-v", "--verbose", "--png"};
+  static const std::set<std::string> flags = {"-q", "--quiet", "-v", "--verbose", "--png", "--if-changed"};
   std::vector<std::string> out;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -132,9 +132,10 @@ int runPlanVerb(int argc, char** argv) {
   std::string error;
   if (!finishBakeOptions(&cl, &error)) return usageError("plan", error);
   PipelineSettings& s = cl.settings;
-  if (!s.debug_dir.empty() || !s.report_path.empty() || s.png || !s.checkpoint_dir.empty() || cl.dry_run)
+  if (!s.debug_dir.empty() || !s.report_path.empty() || s.png || !s.checkpoint_dir.empty() || cl.dry_run ||
+      cl.if_changed)
     return usageError("plan", "--debug-dir, --report, --png and --checkpoint are merge's options, "
-                              "and --dry-run the bake's");
+                              "and --dry-run and --if-changed the bake's");
   if (s.output_path == kStdout) return usageError("plan", "the plan cannot go to stdout");
   s.plan_args = planArgs(argc, argv);
   if (!app.get_option("--config")->empty())

@@ -8,6 +8,12 @@
 namespace probebake {
 namespace {
 
+std::string hex16(uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
+  return buf;
+}
+
 class Fnv1a {
  public:
   void add(const void* data, size_t size) {
@@ -18,11 +24,7 @@ class Fnv1a {
   void addVector(const std::vector<T>& v) {
     add(v.data(), v.size() * sizeof(T));
   }
-  std::string hex() const {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)hash_);
-    return buf;
-  }
+  std::string hex() const { return hex16(hash_); }
 
  private:
   uint64_t hash_ = 0xCBF29CE484222325ull;
@@ -143,14 +145,14 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
 
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
                                const Scene& scene, RadianceCacheMode cache_used, bool denoised,
-                         bool fitted) {
+                               bool fitted, uint64_t inputs_id) {
   const std::string text = settingsText(settings, placed, scene, cache_used, denoised, fitted);
   Fnv1a settings_hash;
   settings_hash.add(text.data(), text.size());
   return "tool=probebake " PROBEBAKE_VERSION "\n"
          "scene=" + std::filesystem::path(settings.scene_path).filename().string() + "\n"
          "scene_hash=" + sceneHash(scene) + "\n" + text +
-         "settings_hash=" + settings_hash.hex() + "\n";
+         "settings_hash=" + settings_hash.hex() + "\n" + "inputs_hash=" + hex16(inputs_id) + "\n";
 }
 
 }  // namespace probebake

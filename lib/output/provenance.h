@@ -24,10 +24,11 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
                          const Scene& scene, RadianceCacheMode cache_used, bool denoised,
                          bool fitted = false);
 
-// The META text: tool, scene, scene_hash, the settings text, settings_hash.
+// The META text: tool, scene, scene_hash, the settings text, settings_hash, and inputs_hash
+// (`inputs_id`: what --if-changed compares).
 std::string provenanceMetadata(const PipelineSettings& settings, const Placement& placed,
                                const Scene& scene, RadianceCacheMode cache_used, bool denoised,
-                               bool fitted = false);
+                               bool fitted, uint64_t inputs_id);
 
 // The value of `key` in META text ("key=value" lines), or "" when it has none.
 std::string metadataValue(const std::string& metadata, const std::string& key);

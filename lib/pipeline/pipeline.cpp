@@ -2,12 +2,15 @@
 #include "pipeline/pipeline.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/memory_budget.h"
+#include "output/provenance.h"
 #include "core/parallel.h"
 #include "pipeline/memory_model.h"
 #include "pipeline/shard_plan.h"
@@ -141,6 +144,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     markStage(result, "bake and depth maps (checkpointed slices)");
   } else {
     PB_RETURN_IF_ERROR(placeScene(settings, reporter, result, &placed));
+    PB_RETURN_IF_ERROR(planIdentity(settings, placed.scene.files, &plan));
     PB_RETURN_IF_ERROR(planStage(settings, placed, reporter, result, &plan, false));
     BakedSlice all;
     all.end = placed.probes.size();
@@ -153,8 +157,31 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     slices.push_back(std::move(all));
   }
   result->cells = plan.cell_report;
+  result->inputs_id = inputsId(plan);
   return mergeStage(settings, placed, std::move(plan.cells), std::move(slices), cache.get(), start,
                     reporter, out, result);
+}
+
+// --if-changed: `settings.output_path` holds a probe file whose META records these inputs'
+// id. The scene is imported (for the files it reads), nothing is placed or traced.
+Status outputIsCurrent(const PipelineSettings& settings, Reporter& reporter, bool* current) {
+  *current = false;
+  std::vector<uint8_t> bytes;
+  if (settings.output_path == kStdout || !readFile(settings.output_path, &bytes).isOk()) return Status::ok();
+  const DecodeResult old = decodeProbeFile(bytes.data(), bytes.size());
+  if (!old.ok) return Status::ok();
+  Scene scene;
+  Reporter quiet(Reporter::Mode::kQuiet);  // the bake, if it runs, warns
+  PB_RETURN_IF_ERROR(importScene(settings, quiet, &scene));
+  BakePlan identity;
+  PB_RETURN_IF_ERROR(planIdentity(settings, scene.files, &identity));
+  char id[17];
+  std::snprintf(id, sizeof id, "%016llx", (unsigned long long)inputsId(identity));
+  *current = metadataValue(old.file.metadata, "inputs_hash") == id;
+  if (*current)
+    reporter.stage("--if-changed: " + settings.output_path + " is current (inputs_hash " + id +
+                   "); nothing to do, nothing written");
+  return Status::ok();
 }
 
 Status planBake(const PipelineSettings& settings, Reporter& reporter, BakePlan* plan,
@@ -201,6 +228,7 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
   const auto start = Clock::now();
   PB_RETURN_IF_ERROR(validateSettings(settings));
   const ThreadLimit limit(settings.threads);
+  result->inputs_id = inputsId(plan);  // what a one-machine bake of the plan's inputs records
   BakeOutputs out;
   if (streamsShards(settings))
     PB_RETURN_IF_ERROR(streamShards(settings, plan_path, std::move(plan), shard_paths, start, reporter, &out, result));

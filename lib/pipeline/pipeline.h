@@ -20,6 +20,12 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
 // replaced, or none is touched.
 Status runPipeline(const PipelineSettings& settings, Reporter& reporter, PipelineResult* result);
 
+// --if-changed: whether settings.output_path is a probe file whose META `inputs_hash` is these
+// settings' (the build, the options, the bytes of every input file, the scene's buffers and
+// images included), so a bake would write the same bytes. Imports the scene; traces nothing.
+// Says so on `reporter` when it is.
+Status outputIsCurrent(const PipelineSettings& settings, Reporter& reporter, bool* current);
+
 // A sharded bake (docs/scale.md "Sharded bakes"), the one-machine bake in three steps that may run
 // on different machines and give the same probe file:
 //  - planBake: import, placement and cells, once; settings.plan_args and plan_inputs give

@@ -35,6 +35,12 @@ Status planIdentity(const PipelineSettings& settings, const std::vector<std::str
   return hashInputFiles(inputs, &plan->input_files);
 }
 
+uint64_t inputsId(const BakePlan& identity) {
+  uint64_t h = hashBytes(&identity.settings_id, sizeof identity.settings_id);
+  for (const InputFile& f : identity.input_files) h = hashBytes(&f.hash, sizeof f.hash, h);
+  return h;
+}
+
 Status checkPlanFiles(const std::string& plan_path, const BakePlan& plan, const PipelineSettings& settings) {
   for (const std::string& named : namedInputs(settings)) {
     if (named.empty()) continue;

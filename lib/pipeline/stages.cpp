@@ -556,7 +556,7 @@ Status finishFileTail(const PipelineSettings& settings, const Scene& scene, cons
                    std::to_string(file->radiance_sh.size()) + " probes windowed");
   }
   file->metadata = provenanceMetadata(settings, result->placed, scene, result->cache_mode, result->denoised,
-                                      result->fitted);
+                                      result->fitted, result->inputs_id);
   if (settings.evaluate_points > 0) {
     // What an engine shows with this very file, against exact irradiance (evaluate verb).
     EndToEndSettings& e2e = result->end_to_end_settings;

@@ -42,6 +42,7 @@ struct PipelineResult {
   RadianceCacheMode cache_mode = RadianceCacheMode::kOff;  // what the bake used
   bool denoised = false;  // probes shrunk towards their neighbours (bake/probe_denoise.h)
   bool fitted = false;    // probe values fitted to the field between them (evaluate/fit_to_samples.h)
+  uint64_t inputs_id = 0; // the build, options and input bytes (pipeline/shard_plan.h inputsId)
   FitResult fit;
   RadianceCacheStats cache;
   double cache_seconds = 0;
