@@ -416,14 +416,7 @@ rc=$?
 # bytes stay), and says so; another option, a changed config or a changed external buffer bakes
 # again; a file merged from shards is current for the one-machine command.
 mkdir -p "$T/ic" && cd "$T/ic" || exit 1
-/usr/bin/python3 - "$SRC/scenes/furnace_box.gltf" <<'PY'
-import base64, json, sys
-g = json.load(open(sys.argv[1]))
-b = g["buffers"][0]
-open("scene.bin", "wb").write(base64.b64decode(b["uri"].split(",", 1)[1]))
-b["uri"] = "scene.bin"
-json.dump(g, open("scene.gltf", "w"))
-PY
+external_buffer_scene
 echo 'samples = 8' >ic.toml
 ic() { "$PB" scene.gltf -o ic.bin --config ic.toml --if-changed "$@" 2>ic.err; }
 ic || fail "--if-changed, no file yet: $(cat ic.err)"

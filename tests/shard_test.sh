@@ -180,14 +180,7 @@ grep -q "taken up (placement" err.txt && fail "a checkpoint of other options was
 # external buffer (64, one line, the input intact). bake-shard -o scene.gltf or the config, and
 # merge -o a shard, wrote over them with exit 0.
 mkdir -p guard && cd guard || exit 1
-/usr/bin/python3 - "$SRC/scenes/furnace_box.gltf" <<'PY'
-import base64, json, sys
-g = json.load(open(sys.argv[1]))
-b = g["buffers"][0]
-open("scene.bin", "wb").write(base64.b64decode(b["uri"].split(",", 1)[1]))
-b["uri"] = "scene.bin"
-json.dump(g, open("scene.gltf", "w"))
-PY
+external_buffer_scene
 echo 'samples = 4' >c.toml
 "$PB" plan -q scene.gltf -o g.pbp --config c.toml || fail "guard: plan"
 "$PB" bake-shard -q g.pbp --shard 0/1 -o g.0 || fail "guard: shard"
