@@ -57,6 +57,7 @@ Status settingsFromPlan(const std::string& plan_path, const BakePlan& plan, Pipe
   fs::current_path(here, ec);
   if (!error.empty()) return {ErrorCode::kBadInput, plan_path + ": its options no longer parse: " + error};
   PipelineSettings& s = cl.settings;
+  s.options_text = bakeOptionsText(app);  // as the one-machine bake of these options records it
   for (std::string* p : {&s.scene_path, &s.positions_path, &s.env_path, &s.reference_path})
     if (!p->empty() && fs::path(*p).is_relative()) *p = (fs::path(plan.cwd) / *p).lexically_normal().string();
   if (!config.empty())

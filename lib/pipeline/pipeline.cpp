@@ -157,7 +157,7 @@ Status bakeToProbeFile(const PipelineSettings& settings, Reporter& reporter, Bak
     slices.push_back(std::move(all));
   }
   result->cells = plan.cell_report;
-  result->inputs_id = inputsId(plan);
+  result->inputs_id = inputsId(settings, plan);
   return mergeStage(settings, placed, std::move(plan.cells), std::move(slices), cache.get(), start,
                     reporter, out, result);
 }
@@ -176,7 +176,7 @@ Status outputIsCurrent(const PipelineSettings& settings, Reporter& reporter, boo
   BakePlan identity;
   PB_RETURN_IF_ERROR(planIdentity(settings, scene.files, &identity));
   char id[17];
-  std::snprintf(id, sizeof id, "%016llx", (unsigned long long)inputsId(identity));
+  std::snprintf(id, sizeof id, "%016llx", (unsigned long long)inputsId(settings, identity));
   *current = metadataValue(old.file.metadata, "inputs_hash") == id;
   if (*current)
     reporter.stage("--if-changed: " + settings.output_path + " is current (inputs_hash " + id +
@@ -228,7 +228,7 @@ Status mergeShards(const PipelineSettings& settings, const std::string& plan_pat
   const auto start = Clock::now();
   PB_RETURN_IF_ERROR(validateSettings(settings));
   const ThreadLimit limit(settings.threads);
-  result->inputs_id = inputsId(plan);  // what a one-machine bake of the plan's inputs records
+  result->inputs_id = inputsId(settings, plan);  // what a one-machine bake of the plan's inputs records
   BakeOutputs out;
   if (streamsShards(settings))
     PB_RETURN_IF_ERROR(streamShards(settings, plan_path, std::move(plan), shard_paths, start, reporter, &out, result));

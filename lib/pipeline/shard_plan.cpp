@@ -35,9 +35,14 @@ Status planIdentity(const PipelineSettings& settings, const std::vector<std::str
   return hashInputFiles(inputs, &plan->input_files);
 }
 
-uint64_t inputsId(const BakePlan& identity) {
-  uint64_t h = hashBytes(&identity.settings_id, sizeof identity.settings_id);
-  for (const InputFile& f : identity.input_files) h = hashBytes(&f.hash, sizeof f.hash, h);
+uint64_t inputsId(const PipelineSettings& settings, const BakePlan& identity) {
+  const std::string build = "probebake " PROBEBAKE_VERSION "\n";
+  uint64_t h = hashBytes(build.data(), build.size());
+  h = hashBytes(settings.options_text.data(), settings.options_text.size(), h);
+  std::vector<std::string> configs;
+  for (const std::string& c : settings.plan_inputs) configs.push_back(inputFilePath(c));
+  for (const InputFile& f : identity.input_files)
+    if (std::find(configs.begin(), configs.end(), f.path) == configs.end()) h = hashBytes(&f.hash, sizeof f.hash, h);
   return h;
 }
 

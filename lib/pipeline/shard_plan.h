@@ -23,10 +23,11 @@ uint64_t planSettingsIdOf(const PipelineSettings& settings);
 // `scene_files`, what the scene's import read beside it (Scene::files).
 Status planIdentity(const PipelineSettings& settings, const std::vector<std::string>& scene_files,
                     BakePlan* plan);
-// What a probe file's META records as `inputs_hash`: the plan's settings id and the bytes of
-// every input file (their hashes, in the identity's order; no paths). Equal ids mean a bake
-// of the same build and options from the same bytes, the file it wrote is current.
-uint64_t inputsId(const BakePlan& identity);
+// What a probe file's META records as `inputs_hash`: the build, settings.options_text and the
+// bytes of every input file of `identity` (their hashes in its order, no paths) but the
+// --config files, whose options are in the text. Equal ids mean a bake of the same build and
+// options from the same bytes, however the options were given: the file it wrote is current.
+uint64_t inputsId(const PipelineSettings& settings, const BakePlan& identity);
 
 // Whether `plan` was made from these settings' inputs: every file they name is one it recorded,
 // and every file it recorded still has its bytes (checkPlanInputs), each read once.

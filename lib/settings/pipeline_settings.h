@@ -101,6 +101,9 @@ struct PipelineSettings {
   // files beyond the scene, positions, environment and reference (a --config file).
   std::vector<std::string> plan_args;
   std::vector<std::string> plan_inputs;
+  // The options that change the bytes, however they were given (the command line or a
+  // --config file), in one canonical text without paths: what META's inputs_hash covers.
+  std::string options_text;
 
   bool prioritized() const { return priority.prune_error > 0 || priority.refine_error > 0; }
   // No stage after the bake adds probes: the placed set is the file's.
