@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "bake_options.h"
 
+#include <set>
+
 #include "option_groups.h"
 
 namespace probebake {
@@ -204,6 +206,46 @@ bool finishBakeOptions(BakeCommandLine* cl, std::string* error) {
   s.priority.max_probes = cl->max_probes;
   s.threads = cl->run.threads;
   return finishSceneOptions(cl->scene, &s, error);
+}
+
+namespace {
+
+// Options (by CLI11's name, the long one) that say where a run writes or how it talks.
+bool isRunOption(const CLI::Option& o) {
+  static const std::set<std::string> names = {"--output",    "--threads",    "--progress", "--quiet",
+                                              "--verbose",   "--report",     "--debug-dir", "--png",
+                                              "--checkpoint", "--if-changed", "--dry-run"};
+  return names.count(o.get_name()) > 0;
+}
+
+}  // namespace
+
+std::vector<std::string> planArgs(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::string name = a.substr(0, a.find('='));
+    const CLI::Option* o = name.size() > 1 && name[0] == '-' ? app.get_option_no_throw(name) : nullptr;
+    if (o && isRunOption(*o)) {
+      if (name == a && o->get_items_expected_min() > 0) ++i;  // the value is the next argument
+      continue;
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
+std::string bakeOptionsText(const CLI::App& app) {
+  static const std::set<std::string> not_options = {"scene", "--config", "--positions", "--env",
+                                                    "--reference", "--help", "--version"};
+  std::string text;
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->count() == 0 || isRunOption(*o) || not_options.count(o->get_name())) continue;
+    text += o->get_name();
+    for (const std::string& v : o->results()) text += "=" + v;
+    text += "\n";
+  }
+  return text;
 }
 
 }  // namespace probebake

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <vector>
 
 #include "option_groups.h"
 #include "settings/pipeline_settings.h"
@@ -31,5 +32,15 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl);
 // sky colour. Returns false with a message naming the option on a value the parser could not
 // check.
 bool finishBakeOptions(BakeCommandLine* cl, std::string* error);
+
+// A bake's identity leaves out the options that say where it writes or how it talks (-o,
+// --threads, --progress, -q, -v, --report, --debug-dir, --png, --checkpoint, --if-changed,
+// --dry-run). planArgs: the arguments of a parsed bake command line without them, a plan's
+// identity (parsed again by bake-shard and merge).
+std::vector<std::string> planArgs(const CLI::App& app, int argc, char** argv);
+// bakeOptionsText: what settings.options_text holds, each option given (on the command line or in --config)
+// that changes what is written, as "--name=value" lines in the options' own order; paths
+// are left out too, their files' bytes are what inputs_hash covers.
+std::string bakeOptionsText(const CLI::App& app);
 
 }  // namespace probebake

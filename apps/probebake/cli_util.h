@@ -11,7 +11,6 @@
 #include <cstring>
 #include <map>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -167,25 +166,6 @@ inline std::optional<int> checkVerbOutputs(const std::string& verb, const std::v
   if (s.code() == ErrorCode::kUsage) return usageError(verb, s.message());
   printError(s.message());
   return exitCodeFor(s.code());
-}
-
-// What settings.options_text holds for a parsed bake command line: each option given (on the
-// command line or in --config) that changes what is written, as "--name=value" lines in the
-// options' own order. Left out: where the run writes and how it talks, and paths, whose
-// files' bytes inputs_hash covers instead.
-inline std::string bakeOptionsText(const CLI::App& app) {
-  static const std::set<std::string> not_bytes = {
-      "scene",     "--output",   "--threads",    "--progress", "--quiet",   "--verbose",
-      "--report",  "--debug-dir", "--png",       "--checkpoint", "--if-changed", "--dry-run",
-      "--config",  "--positions", "--env",       "--reference", "--help",    "--version"};
-  std::string text;
-  for (const CLI::Option* o : app.get_options()) {
-    if (o->count() == 0 || not_bytes.count(o->get_name())) continue;
-    text += o->get_name();
-    for (const std::string& v : o->results()) text += "=" + v;
-    text += "\n";
-  }
-  return text;
 }
 
 // Writes `text` atomically to `path`, or to stdout when `path` is "-".

@@ -99,7 +99,7 @@ int run(int argc, char** argv) {
   if (const auto stop = parseCommandLine(app, argc, argv, "")) return *stop;
   std::string error;
   if (!finishBakeOptions(&cl, &error)) return usageError("", error);
-  cl.settings.plan_args = planArgs(argc, argv);
+  cl.settings.plan_args = planArgs(app, argc, argv);
   cl.settings.options_text = bakeOptionsText(app);
   if (!app.get_option("--config")->empty())
     cl.settings.plan_inputs.push_back(app.get_option("--config")->as<std::string>());

@@ -7,7 +7,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <set>
 
 #include "bake_options.h"
 #include "cli_util.h"
@@ -103,26 +102,6 @@ Status loadPlan(const std::string& path, BakePlan* plan, PipelineSettings* setti
 
 }  // namespace
 
-// The options that name where a run writes or how it talks, not what it bakes: they are no
-// part of a plan's identity.
-std::vector<std::string> planArgs(int argc, char** argv) {
-  static const std::set<std::string> with_value = {"-o", "--output", "--threads", "--progress",
-                                                   "--checkpoint", "--debug-dir", "--report"};
-  static const std::set<std::string> flags = {"-q", "--quiet", "-v", "--verbose", "--png", "--if-changed"};
-  std::vector<std::string> out;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const std::string name = a.substr(0, a.find('='));
-    if (flags.count(a)) continue;
-    if (with_value.count(name)) {
-      if (name == a) ++i;  // the value is the next argument
-      continue;
-    }
-    out.push_back(a);
-  }
-  return out;
-}
-
 int runPlanVerb(int argc, char** argv) {
   CLI::App app{"Place the probes and build their cells once, for a sharded bake: every bake "
                "option is the plan's (probebake --help), the outputs are merge's.",
@@ -138,7 +117,7 @@ int runPlanVerb(int argc, char** argv) {
     return usageError("plan", "--debug-dir, --report, --png and --checkpoint are merge's options, "
                               "and --dry-run and --if-changed the bake's");
   if (s.output_path == kStdout) return usageError("plan", "the plan cannot go to stdout");
-  s.plan_args = planArgs(argc, argv);
+  s.plan_args = planArgs(app, argc, argv);
   if (!app.get_option("--config")->empty())
     s.plan_inputs.push_back(app.get_option("--config")->as<std::string>());
   Reporter reporter(reporterMode(cl.run), cl.run.verbose);

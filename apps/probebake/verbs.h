@@ -22,7 +22,4 @@ int runPlanVerb(int argc, char** argv);
 int runBakeShardVerb(int argc, char** argv);
 int runMergeVerb(int argc, char** argv);
 
-// A bake's options minus those that say where it writes or how it talks: a plan's identity.
-std::vector<std::string> planArgs(int argc, char** argv);
-
 }  // namespace probebake

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "core/interrupt.h"
 
+#include <atomic>
 #include <csignal>
 
 namespace probebake {
@@ -13,7 +14,7 @@ extern "C" void onInterrupt(int) { g_flag.store(true, std::memory_order_relaxed)
 
 }  // namespace
 
-std::atomic<bool>& interruptFlag() { return g_flag; }
+bool interrupted() { return g_flag.load(std::memory_order_relaxed); }
 
 void installInterruptHandlers() {
   std::signal(SIGINT, onInterrupt);

@@ -4,18 +4,15 @@
 // with nothing written and every earlier output intact (README "Exit codes").
 #pragma once
 
-#include <atomic>
 #include <string>
 
 #include "core/status.h"
 
 namespace probebake {
 
-// Set by the handlers; never cleared.
-std::atomic<bool>& interruptFlag();
-// SIGINT and SIGTERM set interruptFlag() from here on.
+// SIGINT and SIGTERM set the flag interrupted() reads from here on (never cleared).
 void installInterruptHandlers();
-inline bool interrupted() { return interruptFlag().load(std::memory_order_relaxed); }
+bool interrupted();
 // kInterrupted naming what was not done ("probes.bin not written") once the flag is set.
 Status checkInterrupted(const std::string& what);
 

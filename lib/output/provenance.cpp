@@ -8,12 +8,6 @@
 namespace probebake {
 namespace {
 
-std::string hex16(uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
-  return buf;
-}
-
 class Fnv1a {
  public:
   void add(const void* data, size_t size) {
@@ -24,7 +18,7 @@ class Fnv1a {
   void addVector(const std::vector<T>& v) {
     add(v.data(), v.size() * sizeof(T));
   }
-  std::string hex() const { return hex16(hash_); }
+  std::string hex() const { return hashHex(hash_); }
 
  private:
   uint64_t hash_ = 0xCBF29CE484222325ull;
@@ -49,6 +43,12 @@ std::string formatFloat(float v) {
   o.precision(9);
   o << v;
   return o.str();
+}
+
+std::string hashHex(uint64_t hash) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)hash);
+  return buf;
 }
 
 std::string sceneHash(const Scene& s) {
@@ -152,7 +152,7 @@ std::string provenanceMetadata(const PipelineSettings& settings, const Placement
   return "tool=probebake " PROBEBAKE_VERSION "\n"
          "scene=" + std::filesystem::path(settings.scene_path).filename().string() + "\n"
          "scene_hash=" + sceneHash(scene) + "\n" + text +
-         "settings_hash=" + settings_hash.hex() + "\n" + "inputs_hash=" + hex16(inputs_id) + "\n";
+         "settings_hash=" + settings_hash.hex() + "\n" + "inputs_hash=" + hashHex(inputs_id) + "\n";
 }
 
 }  // namespace probebake

@@ -4,6 +4,7 @@
 // hash of those settings. Two files with equal hashes were baked from the same inputs.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "import/scene.h"
@@ -32,6 +33,9 @@ std::string provenanceMetadata(const PipelineSettings& settings, const Placement
 
 // The value of `key` in META text ("key=value" lines), or "" when it has none.
 std::string metadataValue(const std::string& metadata, const std::string& key);
+
+// A 64-bit hash as META writes it: 16 lowercase hex digits.
+std::string hashHex(uint64_t hash);
 
 // A float with the 9 significant digits that round-trip it.
 std::string formatFloat(float v);

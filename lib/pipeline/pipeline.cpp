@@ -2,7 +2,6 @@
 #include "pipeline/pipeline.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -175,8 +174,7 @@ Status outputIsCurrent(const PipelineSettings& settings, Reporter& reporter, boo
   PB_RETURN_IF_ERROR(importScene(settings, quiet, &scene));
   BakePlan identity;
   PB_RETURN_IF_ERROR(planIdentity(settings, scene.files, &identity));
-  char id[17];
-  std::snprintf(id, sizeof id, "%016llx", (unsigned long long)inputsId(settings, identity));
+  const std::string id = hashHex(inputsId(settings, identity));
   *current = metadataValue(old.file.metadata, "inputs_hash") == id;
   if (*current)
     reporter.stage("--if-changed: " + settings.output_path + " is current (inputs_hash " + id +
