@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(PROBEBAKE_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(PROBEBAKE_BUILD_APP "Build probebake_lib and the probebake executable (needs Embree, TetGen, OIIO, tinygltf)" ON)
+option(PROBEBAKE_BUILD_APP "Build probebake_lib and the probebake executable (needs Embree, TetGen, OpenEXR, libpng, libjpeg, libwebp, tinygltf)" ON)
 option(PROBEBAKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(PROBEBAKE_SANITIZE)
@@ -23,7 +23,7 @@ endif()
 set(PROBEBAKE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # formats/: the reader, writer and runtime that engines embed. C++ standard library only,
-# permissive licence, never linked against TetGen, Embree or OIIO.
+# permissive licence, never linked against TetGen, Embree or the image libraries.
 add_subdirectory(formats)
 
 if(PROBEBAKE_BUILD_APP)

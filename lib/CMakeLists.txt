@@ -2,11 +2,14 @@
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
-# Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4 as an include path, which
-# does not exist unless OpenCV's headers are installed: link the libraries directly instead.
-find_library(OIIO_LIBRARY NAMES OpenImageIO REQUIRED)
-find_library(OIIO_UTIL_LIBRARY NAMES OpenImageIO_Util REQUIRED)
-find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
+# Images (core/image_io): OpenEXR for EXR, libpng, libjpeg-turbo and libwebp for textures.
+# Each is a few shared libraries (Debian's OpenImageIO would load 265 at every start: 0.3 s and
+# 130 MB before main).
+find_package(OpenEXR 3 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_library(WEBP_LIBRARY NAMES webp REQUIRED)
+find_path(WEBP_INCLUDE_DIR webp/decode.h REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
@@ -79,10 +82,11 @@ add_library(probebake_lib STATIC
 )
 add_library(probebake::lib ALIAS probebake_lib)
 target_include_directories(probebake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(probebake_lib PRIVATE ${TETGEN_INCLUDE_DIR} ${OIIO_INCLUDE_DIR})
+target_include_directories(probebake_lib PRIVATE ${TETGEN_INCLUDE_DIR} ${WEBP_INCLUDE_DIR})
 target_compile_options(probebake_lib PRIVATE ${PROBEBAKE_WARNINGS})
 target_compile_definitions(probebake_lib PUBLIC PROBEBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(probebake_lib
   PUBLIC probebake::formats glm::glm
-  PRIVATE TBB::tbb embree TinyGLTF::TinyGLTF ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY} nlohmann_json::nlohmann_json
+  PRIVATE TBB::tbb embree TinyGLTF::TinyGLTF OpenEXR::OpenEXR PNG::PNG JPEG::JPEG ${WEBP_LIBRARY}
+          nlohmann_json::nlohmann_json
           ${TETGEN_LIBRARY})

@@ -21,7 +21,8 @@ VERSION=$("$PB" --version | cut -d' ' -f2)  # the seeds' build: plans and shards
 rm -rf "$OUT/obj"  # objects are made once a run (below), never kept across runs
 mkdir -p "$OUT/corpus" "$OUT/findings" "$OUT/obj"
 CXXFLAGS_FUZZ=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-  -Ilib -Iformats/include -DPROBEBAKE_VERSION=\"$VERSION\")
+  -Ilib -Iformats/include -I/usr/include/OpenEXR -I/usr/include/Imath -DPROBEBAKE_VERSION=\"$VERSION\")
+IMAGE_LIBS="-lOpenEXR-3_1 -lIex-3_1 -lIlmThread-3_1 -lImath-3_1 -lpng -ljpeg -lwebp"
 # Objects shared by the targets, once per variant: the real readers, and with checksums off so
 # that mutations reach the parsers.
 objects() {  # variant, then sources: prints the objects
@@ -83,17 +84,17 @@ SCENE_RUNS=${SCENE_RUNS:-$((RUNS / 10))}
 mkdir -p "$OUT/scene_corpus"
 mapfile -t scene < <(objects checked lib/import/gltf_import.cpp lib/import/texture.cpp lib/import/scene.cpp \
   lib/import/positions_file.cpp lib/core/image_io.cpp lib/core/progress.cpp)
-clang++ "${CXXFLAGS_FUZZ[@]}" -I/usr/include/OpenImageIO tests/fuzz/scene_input_fuzz.cpp "${scene[@]}" \
+clang++ "${CXXFLAGS_FUZZ[@]}" tests/fuzz/scene_input_fuzz.cpp "${scene[@]}" \
   "$OUT/obj/checked.lib_core_atomic_file.cpp.o" "$OUT/obj/checked.lib_core_interrupt.cpp.o" \
-  "$OUT"/obj/checked.formats_src_*.o -ltinygltf -lOpenImageIO -lOpenImageIO_Util -o "$OUT/scene_input_fuzz"
+  "$OUT"/obj/checked.formats_src_*.o -ltinygltf $IMAGE_LIBS -o "$OUT/scene_input_fuzz"
 i=0
 for f in scenes/*.gltf tests/malformed/*.gltf tests/malformed/*.glb tests/golden/coplanar/positions.json; do
   case $f in *.glb) k='\x01' ;; *.json) k='\x02' ;; *) k='\x00' ;; esac
   { printf "$k"; cat "$f"; } >"$OUT/scene_corpus/seed$i"
   i=$((i + 1))
 done
-# Full stacks for leaks (libstdc++ frames hide the caller otherwise), so the suppression matches.
-ASAN_OPTIONS=fast_unwind_on_malloc=0 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp \
+# Full stacks for leaks (libstdc++ frames hide the caller otherwise).
+ASAN_OPTIONS=fast_unwind_on_malloc=0 \
   run "scene inputs" "$SCENE_RUNS" "$OUT/scene_input_fuzz" "$OUT/scene_corpus" -max_len=65536 -timeout=20
 
 # Plans and shards (the first byte picks the reader: even a plan, odd a shard), seeded from
@@ -120,7 +121,7 @@ mapfile -t config < <(objects checked apps/probebake/bake_options.cpp apps/probe
 clang++ "${CXXFLAGS_FUZZ[@]}" -Iapps/probebake tests/fuzz/config_fuzz.cpp "${config[@]}" \
   "$OUT/obj/checked.lib_core_atomic_file.cpp.o" "$OUT/obj/checked.lib_core_interrupt.cpp.o" \
   "$OUT/obj/checked.lib_core_progress.cpp.o" "$BUILD_DIR/lib/libprobebake_lib.a" \
-  "$BUILD_DIR/formats/libprobebake_formats.a" -ltbb -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util \
+  "$BUILD_DIR/formats/libprobebake_formats.a" -ltbb -lembree3 -ltinygltf $IMAGE_LIBS \
   -ltet -o "$OUT/config_fuzz"
 printf 'samples = 16\nquality = "draft"\n' >"$OUT/config_corpus/a.toml"
 printf '# a bake\nsky = "1,1,1"\nspacing = 0.25\nthreads = 2\n[section]\nseed = 3\n' >"$OUT/config_corpus/b.toml"

@@ -6,9 +6,10 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config python3 python3-numpy python3-jsonschema
-  libembree-dev libtinygltf-dev libopenimageio-dev libopenexr-dev libtet1.5-dev
+  libembree-dev libtinygltf-dev libopenexr-dev libpng-dev libjpeg-dev libwebp-dev libtet1.5-dev
   libglm-dev libtbb-dev nlohmann-json3-dev libcli11-dev
-  libgtest-dev libbenchmark-dev openimageio-tools clang libclang-rt-14-dev
+  libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
+  openimageio-tools  # idiff and oiiotool: the golden tests compare EXRs with them
   slurm-wlm munge  # the Slurm test's single-node cluster (tests/slurm_test.sh)
 )
 

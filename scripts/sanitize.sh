@@ -12,13 +12,11 @@ cd "$(dirname "$0")/.."
 # Only what its tests run (not the benchmark).
 BUILD_DIR=build-asan BUILD_TARGETS="probebake probebake_tests probebake_formats_tests" bash scripts/build.sh -DPROBEBAKE_SANITIZE=ON \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
-# Leaks in Debian's OIIO and TBB (thread-local caches) are not ours: detect_leaks stays on
-# with the suppressions the fuzzer uses. halt_on_error makes every report a failure. The
+# detect_leaks is on with no suppressions. halt_on_error makes every report a failure. The
 # excluded tests drive the CLI end to end or bake at full quality (every bundled scene at
 # every preset, authored probes at their 0.5% noise target) or check documents (the README,
 # the option reference): the plain build runs them.
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:fast_unwind_on_malloc=0
-export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 ctest --test-dir build-asan --output-on-failure -j "$(nproc)" \
   -E '^(sharded_bake|slurm_single_node|json_schemas|python_reader|cycles_end_to_end|cli_contract|installed_package_consumer|kill_during_write|signals|shared_scenes|fuzz_inputs|golden_regression|golden_sensitivity|formats_links_only_the_standard_library|bundled_scenes_every_preset|authored_probes|readme_manual|cli_reference_current)$'

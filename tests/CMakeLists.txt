@@ -16,7 +16,7 @@ target_compile_definitions(probebake_formats_tests PRIVATE
   PROBEBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(probebake_formats_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME formats_links_only_the_standard_library
-  COMMAND bash -c "! ldd $<TARGET_FILE:probebake_formats_tests> | grep -iE 'embree|tet|OpenImageIO|tbb|gltf'")
+  COMMAND bash -c "! ldd $<TARGET_FILE:probebake_formats_tests> | grep -iE 'embree|tet|OpenEXR|png|jpeg|webp|tbb|gltf'")
 
 add_executable(probebake_tests
   bake_test.cpp
@@ -25,6 +25,7 @@ add_executable(probebake_tests
   environment_test.cpp
   gltf_features_test.cpp
   gltf_import_test.cpp
+  image_io_test.cpp
   interpolation_test.cpp
   pipeline_test.cpp
   plan_file_test.cpp

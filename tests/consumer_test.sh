@@ -13,7 +13,7 @@ cmake --install "$BUILD" --prefix "$T/prefix" >/dev/null
 cmake -S "$SRC/tests/consumer" -B "$T/build" -DCMAKE_PREFIX_PATH="$T/prefix" >/dev/null
 cmake --build "$T/build" >/dev/null
 # The consumer links nothing but the formats library (and the C++ runtime).
-if ldd "$T/build/consumer" | grep -qiE 'embree|tet|OpenImageIO|tbb|gltf'; then
+if ldd "$T/build/consumer" | grep -qiE 'embree|tet|OpenEXR|png|jpeg|webp|tbb|gltf'; then
   echo "FAIL: the consumer links a baker dependency"; ldd "$T/build/consumer"; exit 1
 fi
 "$PB" -q "$SRC/scenes/cornell_box.gltf" -o "$T/p.bin" --samples 16

@@ -121,7 +121,8 @@ TEST(Environment, RotationTurnsTheMapAboutPlusY) {
 TEST(Environment, BadMapsAreRefused) {
   testing::TempDir dir;
   Environment env;
-  EXPECT_EQ(loadEnvironment(dir.write("x.exr", "not an image"), 1.0f, 0.0f, &env).code(), ErrorCode::kIo);
+  EXPECT_EQ(loadEnvironment(dir.write("x.exr", "not an image"), 1.0f, 0.0f, &env).code(), ErrorCode::kBadInput);
+  EXPECT_EQ(loadEnvironment(dir.file("missing.exr"), 1.0f, 0.0f, &env).code(), ErrorCode::kIo);
   const std::string neg = writeEnv(dir, "n.exr", 4, 2, [](int x, int) { return glm::vec3(x == 1 ? -1.0f : 1.0f); });
   EXPECT_EQ(loadEnvironment(neg, 1.0f, 0.0f, &env).code(), ErrorCode::kBadInput);
 }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// EXR output through OpenImageIO: the only file that includes OIIO headers.
+// Image files: EXR (OpenEXR), PNG (libpng), JPEG (libjpeg-turbo), WebP (libwebp) and Radiance
+// HDR (read here). The only file that includes those libraries' headers.
 #pragma once
 
 #include <cstdint>
@@ -20,9 +21,9 @@ struct Image {
   std::vector<std::pair<std::string, std::string>> attributes;  // string metadata
 };
 
-// Writes `image` as a ZIP-compressed OpenEXR file to `temporary`, reads it back to verify
-// (OIIO's close() always reports success), and syncs it. The caller renames it into place.
-// Errors name `target`, the file the user asked for.
+// Writes `image` as a ZIP-compressed OpenEXR file to `temporary`, reads it back to verify (a
+// full disk can leave a short file behind a finished write), and syncs it. The caller renames
+// it into place. Errors name `target`, the file the user asked for.
 Status writeExrTemporary(const Image& image, const std::string& temporary,
                          const std::string& target);
 
@@ -32,8 +33,8 @@ Status writeExrTemporary(const Image& image, const std::string& temporary,
 Status writePngPreviewTemporary(const Image& image, const std::string& temporary,
                                 const std::string& target);
 
-// Reads the first three channels of an image file (EXR, HDR, anything OIIO reads) as linear
-// float RGB, row 0 at the top.
+// Reads an OpenEXR (R, G, B by name; else Y; else its first channels) or Radiance RGBE (.hdr,
+// -Y H +X W) image as linear float RGB, row 0 at the top. Other formats are refused, by name.
 Status readRgbImage(const std::string& path, int* width, int* height, std::vector<float>* rgb);
 
 // Decodes an encoded material texture (PNG, JPEG or WebP, recognised by its signature) into 8-bit

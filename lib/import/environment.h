@@ -12,7 +12,7 @@
 
 namespace probebake {
 
-// Loads `path` (EXR / HDR via OpenImageIO), scales it by `intensity` and records the
+// Loads `path` (OpenEXR or Radiance .hdr, core/image_io), scales it by `intensity` and records the
 // rotation (degrees about +Y).
 Status loadEnvironment(const std::string& path, float intensity, float rotation_degrees,
                        Environment* out);
