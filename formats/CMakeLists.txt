@@ -4,7 +4,7 @@
 # probebake tree (add_subdirectory) or on its own: cmake -S formats -B build && cmake --build
 # build && cmake --install build --prefix PREFIX. Its version is the library's, not the app's.
 cmake_minimum_required(VERSION 3.20)
-project(probebake_formats VERSION 1.4.3 LANGUAGES CXX)
+project(probebake_formats VERSION 1.4.4 LANGUAGES CXX)
 if(NOT DEFINED PROBEBAKE_WARNINGS)  # standalone: the same warnings the tree uses
   set(PROBEBAKE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 endif()

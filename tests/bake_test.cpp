@@ -152,6 +152,84 @@ TEST(Bake, DirectionalLightGivesTheExactShOfADelta) {
     }
 }
 
+// A floor of albedo 0.5, 2000 x 2000 around the origin, and one light over it.
+Scene floorUnder(const PunctualLight& light) {
+  Scene s;
+  s.materials.push_back(Material::lambert(glm::vec3(0.5f)));
+  const float r = 1000.0f;
+  s.addTriangle({-r, 0, -r}, {-r, 0, r}, {r, 0, r}, 0);  // normal +y
+  s.addTriangle({-r, 0, -r}, {r, 0, r}, {r, 0, -r}, 0);
+  s.lights.push_back(light);
+  s.light_bake = {light.bake};
+  return s;
+}
+
+TEST(Bake, AnIndirectLightIsAllOfItMinusItsExactDirectPart) {
+  // For a point light, a spot and a sun over a floor: the same paths (same seed) baked with
+  // the light `all` and `indirect` differ by exactly the light's direct lobe at the probe, and
+  // the indirect probe holds no lobe. The probe sees the light directly and its floor below.
+  PunctualLight point;
+  point.position = {0.3f, 1.5f, 0};
+  point.intensity = glm::vec3(2.0f);
+  PunctualLight spot = point;
+  spot.type = PunctualLight::Type::kSpot;
+  spot.direction = {0, -1, 0};
+  spot.cos_inner = 0.9f;
+  spot.cos_outer = 0.5f;
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = glm::normalize(glm::vec3(-0.5f, -1.0f, 0.2f));
+  sun.intensity = {3.0f, 2.0f, 1.0f};
+  for (const PunctualLight& light : {point, spot, sun}) {
+    const glm::vec3 at(0, 0.5f, 0);
+    PunctualLight indirect = light;
+    indirect.bake = LightBake::kIndirect;
+    const Baked all = bake(floorUnder(light), {at}, 256);
+    const Baked bounced = bake(floorUnder(indirect), {at}, 256);
+    ASSERT_EQ(all.probes[0].lobes.size(), 1u);
+    EXPECT_TRUE(bounced.probes[0].lobes.empty());
+    glm::vec3 wl;
+    float dist;
+    const glm::vec3 e = punctualIlluminance(light, at, &wl, &dist);
+    ASSERT_GT(e.x, 0.1f);
+    const auto y = shBasis<double>(wl.x, wl.y, wl.z);
+    for (int i = 0; i < kShCoefficients; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const size_t k = size_t(i * 3 + c);
+        const double lobe = double(e[c]) * y[size_t(i)];
+        EXPECT_NEAR(all.probes[0].radiance_sh[k] - bounced.probes[0].radiance_sh[k], lobe,
+                    1e-5 * std::max(1.0, std::abs(lobe)) + 2e-6 * std::abs(all.probes[0].radiance_sh[k]))
+            << int(light.type) << " coefficient " << i << " channel " << c;
+        EXPECT_EQ(all.probes[0].radiance_sh_stderr[k], bounced.probes[0].radiance_sh_stderr[k]);
+      }
+    EXPECT_GT(irradianceFromRadianceSh(bounced.probes[0].radiance_sh, 0, -1, 0)[0], 0.01)
+        << "the floor's bounced light is kept";
+  }
+}
+
+TEST(Bake, AnIndirectSunOverAFloorIsTheFloorsLightAlone) {
+  // Closed form: a sun of E lux at 30 degrees from the zenith over an (effectively infinite)
+  // floor of albedo rho gives the floor radiance L = rho E cos30 / pi; a probe above it sees L
+  // over its lower hemisphere and nothing above: E(-y) = pi L, E(+-x) = pi L / 2, E(+y) = 0.
+  // (A hemisphere of constant radiance has no bands 2, 4, ... and the cosine kernel no odd
+  // bands above 1: the L2 reading is exact.)
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::kDirectional;
+  sun.direction = glm::vec3(-0.5f, -std::sqrt(3.0f) / 2, 0);
+  sun.intensity = glm::vec3(2.0f);
+  sun.bake = LightBake::kIndirect;
+  const Baked b = bake(floorUnder(sun), {{0, 0.5f, 0}}, 32768);
+  const ProbeBake& p = b.probes[0];
+  const double pi_l = 0.5 * 2.0 * std::sqrt(3.0) / 2;
+  const double se = double(p.stats.irradiance_error) * pi_l;
+  EXPECT_GT(se, 0.0);
+  EXPECT_NEAR(irradianceFromRadianceSh(p.radiance_sh, 0, -1, 0)[0], pi_l, kSigmas * se);
+  EXPECT_NEAR(irradianceFromRadianceSh(p.radiance_sh, 1, 0, 0)[0], pi_l / 2, kSigmas * se);
+  EXPECT_NEAR(irradianceFromRadianceSh(p.radiance_sh, -1, 0, 0)[0], pi_l / 2, kSigmas * se);
+  EXPECT_NEAR(irradianceFromRadianceSh(p.radiance_sh, 0, 1, 0)[0], 0.0, kSigmas * se);
+  EXPECT_LT(se, 0.01 * pi_l);  // tight enough to tell the sun's 1.73 lux from above apart
+}
+
 TEST(Bake, SpotConeFalloffFollowsKhrLightsPunctual) {
   // Spot at the origin shining along -y, inner 10 deg, outer 30 deg. Probes 1 m away at 0,
   // 20 and 40 degrees off axis get 1, ((cos20 - cos30)/(cos10 - cos30))^2 and 0 lux.

@@ -35,6 +35,35 @@ expect 64 "scene" -- "$PB"
 expect 64 "--sky" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --sky 1,2
 expect 64 "--bogus" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/x.bin" --bogus
 
+# Light bake modes (docs/scenes_and_placement.md "Light bake modes"): a bad rule is a usage
+# error; a sun baked `indirect` leaves no lobe, light read at the point or shadow map, says so
+# in META, the report and the exports, and evaluate's truth leaves its direct light out too.
+SUN="$SRC/scenes/sunlit_object.gltf"
+expect 64 "--light-bake 'sun'" -- "$PB" "$SUN" -o "$T/lb.bin" --light-bake sun
+expect 64 "no light of the scene has that name" -- "$PB" "$SUN" -o "$T/lb.bin" --light-bake window=none
+"$PB" -q "$SUN" -o "$T/lb.bin" --samples 256 --grid-divisions 6 --light-bake sun=indirect --report "$T/lb.json" ||
+  fail "a bake with the sun indirect failed"
+"$PB" info "$T/lb.bin" >"$T/lb.info"
+grep -q "light_bake=indirect" "$T/lb.info" || fail "META lacks light_bake=indirect"
+grep -q "0 exact punctual lights" "$T/lb.info" || fail "an indirect sun left lobes"
+grep -q "PNL0\|PSM0" "$T/lb.info" && fail "an indirect sun is read at the point"
+python3 -c "import json,sys; l=json.load(open(sys.argv[1]))['scene_counts']['lights']; sys.exit(l['baked_indirect'] != 1)" "$T/lb.json" ||
+  fail "the report does not count the indirect light"
+"$PB" export "$T/lb.bin" --to unity -o "$T/lb_unity.json" && grep -q '"lights": *"indirect"' "$T/lb_unity.json" ||
+  fail "the Unity export does not say the sun is indirect"
+"$PB" -q "$SUN" -o "$T/la.bin" --samples 256 --grid-divisions 6 || fail "the same bake with the sun all failed"
+# Each file measured against its own split; the `all` file against a truth without the sun's
+# direct light is far off (the split is in the truth, not only in the file).
+rms() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['rms'])" "$1"; }
+for f in lb la; do
+  "$PB" evaluate -q "$T/$f.bin" "$SUN" --count 32 --standing 0 --samples 1024 --json "$T/$f.eval.json" || fail "evaluate $f"
+done
+"$PB" evaluate -q "$T/la.bin" "$SUN" --count 32 --standing 0 --samples 1024 --light-bake sun=indirect --json "$T/lx.eval.json" ||
+  fail "evaluate with --light-bake"
+python3 -c "import sys; a, b, x = map(float, sys.argv[1:]); sys.exit(not (a < 0.2 and b < 0.2 and x > 1.0))" \
+  "$(rms "$T/lb.eval.json")" "$(rms "$T/la.eval.json")" "$(rms "$T/lx.eval.json")" ||
+  fail "evaluate RMS indirect $(rms "$T/lb.eval.json"), all $(rms "$T/la.eval.json"), all against indirect $(rms "$T/lx.eval.json")"
+
 # Bad input: 65, the file named, nothing written.
 printf '{"asset": [' >"$T/broken.gltf"
 expect 65 "broken.gltf" -- "$PB" "$T/broken.gltf" -o "$T/broken.bin"

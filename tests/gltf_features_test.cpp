@@ -367,6 +367,69 @@ TEST(GltfFeatures, OneCandelaAtOneMetreAndOneLuxSunGiveOneLuxFromAbove) {
   EXPECT_NEAR(bakeLightOnly(ranged, down).radiance_sh[0] / y00, 0.9375, 1e-6);
 }
 
+TEST(GltfFeatures, LightBakeModesComeFromExtrasAndRulesAndNoneLeavesTheBake) {
+  // Three lights: "lamp" (extras on the KHR light: indirect), "sun" (the node's flat extras:
+  // none, over the light's all) and an unnamed point light on a node named "desk".
+  auto build = [] {
+    GltfBuilder b;
+    b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+    b.doc["extensions"]["KHR_lights_punctual"]["lights"] = {
+        {{"type", "point"}, {"intensity", 1.0}, {"name", "lamp"}, {"extras", {{"probebake", {{"bake", "indirect"}}}}}},
+        {{"type", "directional"}, {"intensity", 2.0}, {"name", "sun"}, {"extras", {{"probebake_bake", "all"}}}},
+        {{"type", "point"}, {"intensity", 3.0}}};
+    b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}, {"translation", {0, 1, 0}}});
+    b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}, {"extras", {{"probebake_bake", "none"}}}});
+    b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}, {"name", "desk"}});
+    return b;
+  };
+  auto modes = [](const Imported& r) {
+    std::vector<std::string> out;
+    for (LightBake m : r.scene.light_bake) out.push_back(nameOf(kLightBakeNames, m));
+    return out;
+  };
+  GltfBuilder b = build();
+  Imported r = load(b);
+  ASSERT_TRUE(r.status.isOk()) << r.status.message();
+  EXPECT_EQ(modes(r), (std::vector<std::string>{"indirect", "none", "all"}));
+  ASSERT_EQ(r.scene.lights.size(), 2u);  // the sun is not baked at all
+  EXPECT_EQ(r.scene.lights[0].name, "lamp");
+  EXPECT_EQ(r.scene.lights[0].bake, LightBake::kIndirect);
+  EXPECT_EQ(r.scene.lights[1].name, "desk");  // the node's name when the light has none
+  EXPECT_EQ(r.scene.counts.lights_indirect, 1u);
+  EXPECT_EQ(r.scene.counts.lights_none, 1u);
+  // Rules, in order, over the extras: by name, by KHR light index, and every light.
+  ImportOptions o;
+  o.light_bake = {{"*", LightBake::kIndirect}, {"sun", LightBake::kAll}, {"2", LightBake::kNone}};
+  b = build();
+  r = load(b, o);
+  ASSERT_TRUE(r.status.isOk()) << r.status.message();
+  EXPECT_EQ(modes(r), (std::vector<std::string>{"indirect", "all", "none"}));
+  // A file's record wins over everything.
+  o.light_bake_record = {LightBake::kAll, LightBake::kAll, LightBake::kIndirect};
+  b = build();
+  EXPECT_EQ(modes(load(b, o)), (std::vector<std::string>{"all", "all", "indirect"}));
+  // A rule naming no light, and a mode that is not one, are refused by name.
+  o = {};
+  o.light_bake = {{"window", LightBake::kNone}};
+  b = build();
+  r = load(b, o);
+  EXPECT_EQ(r.status.code(), ErrorCode::kUsage);
+  EXPECT_NE(r.status.message().find("window"), std::string::npos) << r.status.message();
+  EXPECT_NE(r.status.message().find("lamp, sun, desk"), std::string::npos) << r.status.message();
+  b = build();
+  b.doc["extensions"]["KHR_lights_punctual"]["lights"][0]["extras"]["probebake"]["bake"] = "baked";
+  r = load(b);
+  EXPECT_EQ(r.status.code(), ErrorCode::kBadInput);
+  EXPECT_NE(r.status.message().find("/extensions/KHR_lights_punctual/lights/0/extras/probebake/bake"),
+            std::string::npos) << r.status.message();
+  std::pair<std::string, LightBake> rule;
+  EXPECT_TRUE(parseLightBakeRule("a=b=indirect", &rule));
+  EXPECT_EQ(rule.first, "a=b");
+  EXPECT_FALSE(parseLightBakeRule("lamp", &rule));
+  EXPECT_FALSE(parseLightBakeRule("=all", &rule));
+  EXPECT_FALSE(parseLightBakeRule("lamp=direct", &rule));
+}
+
 TEST(GltfFeatures, MarkersAndVolumesComeFromNodeExtrasInBothForms) {
   GltfBuilder b;
   b.node({{"mesh", b.mesh(trianglePrimitive(b))}});

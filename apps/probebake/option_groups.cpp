@@ -43,6 +43,14 @@ void addSceneOptions(CLI::App& app, PipelineSettings* s, SceneOptions* scene) {
                "bake scenes whose extensionsRequired names an extension probebake cannot read "
                "(it is ignored, with a warning)");
   app.add_option("--sky", scene->sky, "constant sky radiance r,g,b in cd/m^2")->default_val(scene->sky);
+  app.add_option("--light-bake", scene->light_bake,
+                 "what the probes hold of a light, as engines split lights: NAME=MODE, with NAME "
+                 "the KHR light's (or its node's) name, its index in KHR_lights_punctual, or * for "
+                 "every light, and MODE all (direct and bounced light), indirect (only the light "
+                 "after a bounce: the engine draws its direct light, as for Unity's Mixed and "
+                 "Godot's Dynamic lights) or none; repeatable, a later rule winning; over the "
+                 "lights' extras (docs/scenes_and_placement.md \"Light bake modes\")")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--headroom", s->import.headroom,
                  "in a scene lit from outside (a sky, an environment or a sun), the probe space "
                  "reaches at least this far above the geometry's lowest point (scene units: "
@@ -68,6 +76,15 @@ bool finishSceneOptions(const SceneOptions& scene, PipelineSettings* s, std::str
     return false;
   }
   s->import.sky = glm::vec3(rgb[0], rgb[1], rgb[2]);
+  s->import.light_bake.clear();
+  for (const std::string& text : scene.light_bake) {
+    std::pair<std::string, LightBake> rule;
+    if (!parseLightBakeRule(text, &rule)) {
+      *error = "--light-bake '" + clippedForLine(text) + "': expected NAME=MODE, MODE one of all, indirect, none";
+      return false;
+    }
+    s->import.light_bake.push_back(rule);
+  }
   return true;
 }
 

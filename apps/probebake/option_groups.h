@@ -67,9 +67,11 @@ Reporter::Mode reporterMode(const RunOptions& run);
 // is, the sky or the environment map. Evaluate takes them to light the scene as it was baked.
 struct SceneOptions {
   std::string sky = "0,0,0";
+  std::vector<std::string> light_bake;  // NAME=MODE rules, in order
 };
 void addSceneOptions(CLI::App& app, PipelineSettings* s, SceneOptions* scene);
-// The sky colour into s->import.sky; false with a message naming --sky on a bad value.
+// The sky colour into s->import.sky and the --light-bake rules into s->import.light_bake; false
+// with a message naming the option on a bad value.
 bool finishSceneOptions(const SceneOptions& scene, PipelineSettings* s, std::string* error);
 
 }  // namespace probebake

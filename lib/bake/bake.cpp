@@ -132,21 +132,26 @@ ProbeBake bakeOne(const PathContext& c, const glm::vec3& position, uint64_t prob
     const auto y = shBasis<double>(kAxisNormals[a][0], kAxisNormals[a][1], kAxisNormals[a][2]);
     for (int i = 0; i < kShCoefficients; ++i) axis_basis[a][i] = kShCosineLobe[shBand(i)] * y[i];
   }
-  // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean.
+  // Punctual lights at the probe: exact delta terms, added after the Monte Carlo mean. A light
+  // baked `indirect` has none: its direct light is the engine's (its light after a bounce still
+  // comes in through the paths). Lobes name their light by its place among the file's lights,
+  // those baked `all` (startPunctualLobes).
   IrradianceTally tally(c.settings.irradiance_normals);
   HighBandTally high(c.settings.high_bands);
   double exact[kShFloats] = {}, exact_high[kShHighFloats] = {};
   std::vector<glm::vec3> exact_irradiance(tally.normals().size(), glm::vec3(0.0f));
   std::vector<PunctualLobe> lobes;
   std::vector<uint32_t> lobe_lights;
-  for (uint32_t li = 0; li < c.scene.lights.size(); ++li) {
+  for (uint32_t li = 0, file_light = 0; li < c.scene.lights.size(); ++li) {
     const PunctualLight& light = c.scene.lights[li];
+    if (light.bake != LightBake::kAll) continue;
+    const uint32_t source = file_light++;
     glm::vec3 wl;
     float dist;
     const glm::vec3 e = punctualIlluminance(light, position, &wl, &dist);
     if ((e.x > 0 || e.y > 0 || e.z > 0) && visible(c, position, wl, dist)) {
       lobes.push_back({{wl.x, wl.y, wl.z}, {e.x, e.y, e.z}});
-      lobe_lights.push_back(li);
+      lobe_lights.push_back(source);
       const auto y = shBasis<double>(wl.x, wl.y, wl.z);
       for (int i = 0; i < kShCoefficients; ++i)
         for (int ch = 0; ch < 3; ++ch) exact[i * 3 + ch] += double(e[ch]) * y[i];

@@ -44,8 +44,10 @@ void startPunctualLobes(const std::vector<PunctualLight>& lights, ProbeFile* fil
   file->lobes.clear();
   file->lobe_source.clear();
   file->punctual_sources.clear();
-  // The sources are the scene's lights in order, so a lobe's light index is its source.
+  // The sources are the scene's lights baked `all`, in order: a lobe's light index is its
+  // source (bake.cpp). The others' direct light is not in the file.
   for (const PunctualLight& l : lights) {
+    if (l.bake != LightBake::kAll) continue;
     PunctualSource s;
     s.type = l.type == PunctualLight::Type::kDirectional ? 2u : l.type == PunctualLight::Type::kSpot ? 1u : 0u;
     s.position = {l.position.x, l.position.y, l.position.z};

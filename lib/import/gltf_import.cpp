@@ -315,7 +315,7 @@ bool writeWholeFile(std::string* err, const std::string&, const std::vector<unsi
 }
 
 // tinygltf hands every image's encoded bytes to this callback. They are kept undecoded: only
-// the images a material's baseColor or emissive texture uses are decoded (image_io, OIIO),
+// the images a material's baseColor or emissive texture uses are decoded (core/image_io),
 // and one that fails becomes a warning, so a format we cannot read (KTX2, ...) does not fail
 // the whole scene.
 using EncodedImages = std::vector<std::vector<unsigned char>>;
@@ -433,6 +433,8 @@ class Importer {
   Status decodeTexture(int gltf_texture, const std::string& pointer, int32_t* scene_texture);
   Status readLights();
   Status addLight(int node, const tinygltf::Node& n, const glm::mat4& world_from_node);
+  Status readLightBake(const tinygltf::Value& extras, const std::string& pointer, LightBake* mode) const;
+  Status applyLightBake();
   Status readAuthoring(int node, const tinygltf::Node& n, const glm::mat4& world_from_node,
                        bool* is_helper);
   Status visit(int node, const glm::mat4& parent_from_world, std::vector<char>* seen);
@@ -456,6 +458,7 @@ class Importer {
   Scene* scene_;
   uint32_t default_material_ = 0;
   std::vector<PunctualLight> light_defs_;  // model lights in local space, by index
+  std::vector<uint32_t> light_def_of_;     // per Scene light: its KHR light's index
   std::map<int, int32_t> decoded_;         // glTF texture -> Scene texture (-1: failed)
   uint64_t accessor_bytes_ = 0;            // accessor data decoded so far (kMaxDecodedAccessorBytes)
   size_t decoded_bytes_ = 0;
@@ -621,7 +624,7 @@ Status Importer::decodeTexture(int t, const std::string& pointer, int32_t* scene
   std::string failure;
   Texture out;
   int source = tex.source;
-  // EXT_texture_webp names its WebP image in the extension (OIIO decodes WebP).
+  // EXT_texture_webp names its WebP image in the extension (core/image_io decodes WebP).
   if (auto it = tex.extensions.find("EXT_texture_webp");
       it != tex.extensions.end() && it->second.Has("source") && it->second.Get("source").IsInt())
     source = it->second.Get("source").GetNumberAsInt();
@@ -806,6 +809,8 @@ Status Importer::readLights() {
       out.cos_inner = float(std::cos(inner));
       out.cos_outer = float(std::cos(outer));
     }
+    PB_RETURN_IF_ERROR(readLightBake(l.extras, p + "/extras", &out.bake));
+    out.name = l.name;
     light_defs_.push_back(out);
   }
   return Status::ok();
@@ -823,6 +828,8 @@ Status Importer::addLight(int node_index, const tinygltf::Node& node,
     return bad(p, "light " + std::to_string(li) + " does not exist (" +
                       std::to_string(light_defs_.size()) + " lights)");
   PunctualLight l = light_defs_[size_t(li)];
+  PB_RETURN_IF_ERROR(readLightBake(node.extras, "/nodes/" + std::to_string(node_index) + "/extras", &l.bake));
+  if (l.name.empty()) l.name = node.name;
   // Lights sit at the node's origin and shine along its local -Z (KHR_lights_punctual).
   l.position = glm::vec3(world_from_node[3]);
   const glm::vec3 dir = -glm::vec3(world_from_node[2]);
@@ -833,7 +840,65 @@ Status Importer::addLight(int node_index, const tinygltf::Node& node,
     case PunctualLight::Type::kSpot: ++scene_->counts.spot_lights; break;
     case PunctualLight::Type::kDirectional: ++scene_->counts.directional_lights; break;
   }
-  if (glm::any(glm::greaterThan(l.intensity, glm::vec3(0.0f)))) scene_->lights.push_back(l);
+  if (glm::any(glm::greaterThan(l.intensity, glm::vec3(0.0f)))) {
+    scene_->lights.push_back(l);
+    light_def_of_.push_back(uint32_t(li));
+  }
+  return Status::ok();
+}
+
+Status Importer::readLightBake(const tinygltf::Value& extras, const std::string& pointer,
+                               LightBake* mode) const {
+  if (!extras.IsObject()) return Status::ok();
+  const tinygltf::Value* v = nullptr;
+  std::string at;
+  if (extras.Has("probebake") && extras.Get("probebake").IsObject() && extras.Get("probebake").Has("bake")) {
+    v = &extras.Get("probebake").Get("bake");
+    at = pointer + "/probebake/bake";
+  } else if (extras.Has("probebake_bake")) {
+    v = &extras.Get("probebake_bake");
+    at = pointer + "/probebake_bake";
+  }
+  if (!v) return Status::ok();
+  if (!v->IsString() || !parseName(kLightBakeNames, v->Get<std::string>(), mode))
+    return bad(at, "must be \"all\", \"indirect\" or \"none\"");
+  return Status::ok();
+}
+
+Status Importer::applyLightBake() {
+  std::vector<PunctualLight>& lights = scene_->lights;
+  for (const auto& [key, mode] : options_.light_bake) {
+    bool matched = key == "*";
+    for (size_t i = 0; i < lights.size(); ++i)
+      if (key == "*" || key == lights[i].name || key == std::to_string(light_def_of_[i])) {
+        lights[i].bake = mode;
+        matched = true;
+      }
+    if (!matched) {
+      std::string names;
+      for (size_t i = 0; i < lights.size() && i < 8; ++i)
+        names += (i ? ", " : "") + (lights[i].name.empty() ? std::to_string(light_def_of_[i]) : lights[i].name);
+      return {ErrorCode::kUsage, path_ + ": --light-bake " + key + "=" + nameOf(kLightBakeNames, mode) +
+                                     ": no light of the scene has that name or KHR light index (" +
+                                     (lights.empty() ? std::string("it has none") : "its lights: " + names) + ")"};
+    }
+  }
+  const std::vector<LightBake>& record = options_.light_bake_record;
+  if (!record.empty() && record.size() != lights.size())
+    warn("W110", "/extensions/KHR_lights_punctual",
+         "the probe file records the bake modes of " + std::to_string(record.size()) +
+             " lights, the scene has " + std::to_string(lights.size()) + "; the scene's own are used");
+  else
+    for (size_t i = 0; i < record.size(); ++i) lights[i].bake = record[i];
+  scene_->light_bake.clear();
+  for (const PunctualLight& l : lights) {
+    scene_->light_bake.push_back(l.bake);
+    scene_->counts.lights_indirect += l.bake == LightBake::kIndirect;
+    scene_->counts.lights_none += l.bake == LightBake::kNone;
+  }
+  lights.erase(std::remove_if(lights.begin(), lights.end(),
+                              [](const PunctualLight& l) { return l.bake == LightBake::kNone; }),
+               lights.end());
   return Status::ok();
 }
 
@@ -1115,10 +1180,17 @@ Status Importer::run() {
     warn("W108", "/scenes", "the file defines no scene; using all root nodes");
   }
   for (int r : roots) PB_RETURN_IF_ERROR(visit(r, glm::mat4(1.0f), &seen));
-  return Status::ok();
+  return applyLightBake();
 }
 
 }  // namespace
+
+bool parseLightBakeRule(const std::string& text, std::pair<std::string, LightBake>* rule) {
+  const size_t eq = text.rfind('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  rule->first = text.substr(0, eq);
+  return parseName(kLightBakeNames, text.substr(eq + 1), &rule->second);
+}
 
 Status importGltf(const std::string& path, const ImportOptions& options, Reporter& reporter,
                   Scene* scene) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "import/texture.h"
 
 namespace probebake {
@@ -58,6 +59,13 @@ struct Corners {
   glm::vec4 colour[3] = {glm::vec4(1.0f), glm::vec4(1.0f), glm::vec4(1.0f)};  // COLOR_0
 };
 
+// What of a light the probes hold, as engines split lights (Unity's Baked and Mixed, Godot's
+// Static and Dynamic): all of it; only the light it gives after a bounce, its direct light
+// being the engine's own at run time; or none.
+enum class LightBake : uint8_t { kAll, kIndirect, kNone };
+inline constexpr EnumName<LightBake> kLightBakeNames[] = {
+    {LightBake::kAll, "all"}, {LightBake::kIndirect, "indirect"}, {LightBake::kNone, "none"}};
+
 // KHR_lights_punctual, in world space. Intensity is colour x intensity: cd for point and
 // spot lights, lux for directional lights.
 struct PunctualLight {
@@ -68,6 +76,8 @@ struct PunctualLight {
   glm::vec3 intensity{0.0f};
   float range = 0.0f;  // 0: infinite
   float cos_inner = 1.0f, cos_outer = 0.70710678f;  // spot cone (defaults 0 and pi/4)
+  LightBake bake = LightBake::kAll;  // never kNone in Scene::lights
+  std::string name;                  // the KHR light's name, or its node's
 };
 
 // An equirectangular environment (cd/m^2, linear RGB, row 0 at the top). Direction d, after
@@ -108,6 +118,7 @@ struct ImportCounts {
   uint64_t materials = 0, textures = 0, textures_failed = 0;  // textures: decoded and used
   uint64_t markers = 0, volumes = 0;  // authored probe markers and volumes (node extras)
   uint64_t point_lights = 0, spot_lights = 0, directional_lights = 0;
+  uint64_t lights_indirect = 0, lights_none = 0;  // lights baked `indirect` and `none` (LightBake)
 };
 
 // A probe volume authored in the scene (node extras, docs/scenes_and_placement.md "Authoring probes"): a grid over
@@ -139,7 +150,10 @@ struct Scene {
   bool store_colour = false;
   std::vector<glm::vec2> corner_uv[2];
   std::vector<glm::vec4> corner_colour;
+  // The lights that take part in the bake (a light baked as `none` is not among them), and
+  // what of each light of the scene the probes hold, in scene order, `none` included.
   std::vector<PunctualLight> lights;
+  std::vector<LightBake> light_bake;
   std::vector<glm::vec3> markers;      // authored probe positions, world space
   std::vector<uint32_t> marker_nodes;  // their glTF node indices
   std::vector<ProbeVolume> volumes;

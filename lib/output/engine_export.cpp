@@ -30,6 +30,14 @@ bool parseSpace(const std::string& text, std::array<float, 6>* out) {
   return true;
 }
 
+// What the probes hold of the scene's lights, as the file records it (META light_bake: one
+// mode per light in scene order), for the engine side: a light baked `indirect` must be
+// real-time there (Unity Mixed or Realtime, Godot Dynamic), or its direct light is missing.
+std::string lightBakeOf(const ProbeFile& f) {
+  const std::string modes = metadataValue(f.metadata, "light_bake");
+  return modes.empty() ? "all" : modes;
+}
+
 // Unity's JsonUtility reads flat arrays of numbers, not nested ones: positions as x, y, z per
 // probe, coefficients as 27 floats per probe (sh[channel, k] at channel * 9 + k).
 Json unityExport(const ProbeFile& f) {
@@ -43,6 +51,7 @@ Json unityExport(const ProbeFile& f) {
               {"convention", "SphericalHarmonicsL2 sh[channel, k] = coefficients[probe * 27 + "
                              "channel * 9 + k]; premultiplied; evaluates to E/pi"},
               {"units", "E/pi in cd/m^2 (outgoing radiance of a white Lambertian surface)"},
+              {"lights", lightBakeOf(f)},
               {"count", f.positions.size()},
               {"positions", positions},
               {"coefficients", coefficients}};
@@ -118,7 +127,8 @@ std::string godotExport(const ProbeFile& f) {
   std::ostringstream o;
   o << "[gd_resource type=\"LightmapGIData\" format=3]\n\n"
     << "; probebake export --to godot: " << f.positions.size() << " probes, "
-    << f.cells.vertices.size() << " tetrahedra (docs/engine_exports.md)\n\n"
+    << f.cells.vertices.size() << " tetrahedra (docs/engine_exports.md); lights baked: "
+    << lightBakeOf(f) << "\n\n"
     << "[resource]\nprobe_data = {\n\"baked_exposure\": 1.0,\n";
   std::array<float, 3> lo = f.positions[0], hi = lo;
   for (const auto& p : f.positions)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "output/provenance.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -136,6 +137,12 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     t << "space=" << formatFloat(space.min.x) << "," << formatFloat(space.min.y) << ","
       << formatFloat(space.min.z) << "," << formatFloat(space.max.x) << ","
       << formatFloat(space.max.y) << "," << formatFloat(space.max.z) << "\n";
+  // What the probes hold of each light, in scene order, when some light is not baked `all`.
+  if (std::any_of(scene.light_bake.begin(), scene.light_bake.end(), [](LightBake m) { return m != LightBake::kAll; })) {
+    t << "light_bake=";
+    for (size_t i = 0; i < scene.light_bake.size(); ++i) t << (i ? "," : "") << nameOf(kLightBakeNames, scene.light_bake[i]);
+    t << "\n";
+  }
   t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
   if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";
   t << "denoise=" << (denoised ? "on" : "off") << "\n";  // as applied

@@ -50,7 +50,9 @@ std::string reportJson(const PipelineSettings& settings, const PipelineResult& r
                        {"volumes", c.volumes},
                        {"lights", {{"point", c.point_lights},
                                    {"spot", c.spot_lights},
-                                   {"directional", c.directional_lights}}}};
+                                   {"directional", c.directional_lights},
+                                   {"baked_indirect", c.lights_indirect},
+                                   {"baked_none", c.lights_none}}}};
   auto& list = j["warnings"] = nlohmann::ordered_json::array();
   for (const auto& w : warnings) {
     nlohmann::ordered_json item;
