@@ -74,6 +74,11 @@ expect 65 "probe 0 and probe 3 coincide" -- "$PB" "$SRC/scenes/furnace_box.gltf"
 echo '[[0,0,0],[0.5,0,0],[0,0,0.5],[0.5,0,0.5]]' >"$T/coplanar.json"
 "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/coplanar.json" --samples 8 || fail "coplanar bake"
 "$PB" info "$T/c.bin" | grep -q "cells: 2 triangles" || fail "coplanar set did not give 2 triangles"
+# evaluate --reader: Godot reads tetrahedra only; its reading is named in the JSON.
+expect 65 "Godot reads tetrahedra" -- "$PB" evaluate "$T/c.bin" "$SRC/scenes/furnace_box.gltf" --reader godot --count 4 --standing 0 --samples 8
+"$PB" evaluate -q "$T/lb.bin" "$SUN" --count 8 --standing 0 --samples 64 --reader godot --json "$T/lg.eval.json" &&
+  python3 -c "import json,sys; sys.exit(json.load(open(sys.argv[1]))['reader'] != 'godot')" "$T/lg.eval.json" ||
+  fail "evaluate --reader godot"
 echo '[[0,0,0],[1,0]]' >"$T/short.json"
 expect 65 "short.json: /1" -- "$PB" "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/short.json"
 

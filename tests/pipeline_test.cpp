@@ -281,6 +281,54 @@ TEST(Export, GodotBspLeadsEveryInsidePointToItsTetrahedron) {
   EXPECT_EQ(wrong, 0) << "of " << inside << " points inside the hull";
 }
 
+TEST(Export, GodotsCaptureReadsOurWeightsInsideClampsOutsideAndNothingPastItsBounds) {
+  // What evaluate --reader godot scores: inside the hull Godot's capture has probebake's own
+  // barycentric weights (same probes, weights within float rounding, summing to 1); outside it
+  // each is clamped to [0, 1] and not renormalized; past `bounds` it reads nothing.
+  const ProbeFile f = bakeCornell(false);
+  const auto bsp = buildGodotBsp(f.positions, f.cells.vertices);
+  const GodotBounds bounds = godotBounds(f.positions, f.metadata);
+  ProbeInterpolator interp(f);
+  interp.setVisibility(false);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.05f, 1.05f);
+  int inside = 0, outside = 0, off_one = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::array<float, 3> p;
+    for (int k = 0; k < 3; ++k) p[k] = bounds.lo[k] + u(rng) * (bounds.hi[k] - bounds.lo[k]);
+    std::array<uint32_t, 4> probes;
+    std::array<float, 4> w;
+    const bool read = godotCapture(bsp, bounds, f.positions, f.cells.vertices, p, &probes, &w);
+    if (!bounds.contains(p)) {
+      EXPECT_FALSE(read);
+      continue;
+    }
+    const CellWeights ours = interp.locate(p);
+    if (!read) continue;  // an empty leaf: Godot reads nothing there either
+    for (float x : w) EXPECT_TRUE(x >= 0.0f && x <= 1.0f);
+    const float sum = w[0] + w[1] + w[2] + w[3];
+    if (ours.inside) {
+      ++inside;
+      EXPECT_NEAR(sum, 1.0f, 1e-4f);
+      float matched = 0;
+      for (uint32_t j = 0; j < ours.count; ++j)
+        for (int k = 0; k < 4; ++k)
+          if (probes[size_t(k)] == ours.probes[j] && std::abs(w[size_t(k)] - ours.weights[j]) < 1e-4f)
+            matched += ours.weights[j];
+      EXPECT_NEAR(matched, 1.0f, 1e-3f);
+    } else {
+      ++outside;
+      off_one += std::abs(sum - 1.0f) > 1e-3f;
+    }
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(outside, 50);
+  EXPECT_GT(off_one, 0) << "outside the hull Godot's clamped weights do not sum to 1";
+  std::array<uint32_t, 4> probes;
+  std::array<float, 4> w;
+  EXPECT_FALSE(godotCapture(bsp, bounds, f.positions, f.cells.vertices, {bounds.hi[0] + 0.01f, 0.2f, 0.0f}, &probes, &w));
+}
+
 TEST(Export, GodotResourceHoldsProbeDataGodotAccepts) {
   const ProbeFile f = bakeCornell(true);
   const std::string tres = exportProbeFile(f, ExportTarget::kGodot);

@@ -41,9 +41,10 @@ int runEvaluateVerb(int argc, char** argv) {
       ->default_val(r.end_to_end.points)->check(CLI::Range(size_t(1), size_t(1) << 20));
   addEnumOption(app, "--reader", &r.reader, kReaders,
                 "whose reading of the file is scored: probebake (what sample gives: visibility, "
-                "bands 4 and 6, exact punctual lights, sun shadow maps) or l2 (an engine's: bands "
+                "bands 4 and 6, exact punctual lights, sun shadow maps), l2 (an engine's: bands "
                 "0-2, plain barycentric weights, none of the rest; what the Godot and Unity "
-                "exports carry)");
+                "exports carry) or godot (Godot 4's reading of export --to godot: its BSP's "
+                "tetrahedron, each barycentric clamped to [0, 1], nothing outside its bounds)");
   app.add_option("--standing", r.end_to_end.standing,
                  "and held-out points where objects stand, 5-50 cm above upward-facing surfaces "
                  "(reported apart as the standing band); 0: none")

@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include "bake/sh_order.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
+#include "output/godot_bsp.h"
 #include "placement/validity.h"
 #include "probebake/interpolation.h"
 #include "probebake/irradiance_difference.h"
@@ -131,15 +133,35 @@ CellWeights restricted(CellWeights w, const std::vector<bool>& use) {
 }
 
 // One point: the terms of its error, and what it is near.
+// How a reader finds a point's probes and weights: probebake's walk (`godot` null), or
+// Godot's capture.
+struct GodotReading {
+  std::vector<GodotBspNode> bsp;
+  GodotBounds bounds;
+};
+
+CellWeights locateFor(const ProbeInterpolator& interp, const ProbeFile& file, const GodotReading* godot,
+                      const glm::vec3& p) {
+  CellWeights w = interp.locate(arr(p));
+  if (!godot) return w;
+  CellWeights g;
+  g.inside = w.inside;  // the hull's inside, for the causes
+  g.point = w.point;
+  if (godotCapture(godot->bsp, godot->bounds, file.positions, file.cells.vertices, arr(p), &g.probes, &g.weights))
+    g.count = 4;
+  return g;
+}
+
 PointError measurePoint(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
-                        const ProbeInterpolator& interp, const LightSites& sites,
-                        const glm::vec3& p, const ProbeBake& direct, double floor) {
+                        const ProbeInterpolator& interp, const GodotReading* godot,
+                        const LightSites& sites, const glm::vec3& p, const ProbeBake& direct,
+                        double floor) {
   PointError e;
   e.at = p;
   const std::vector<glm::vec3>& exact = direct.irradiance;
   e.peak = peakIrradiance(exact);
   const double peak = std::max(e.peak, floor);
-  const CellWeights w = interp.locate(arr(p));
+  const CellWeights w = locateFor(interp, file, godot, p);
   e.inside = w.inside;
   std::vector<bool> visible(w.count);
   bool any_visible = false;
@@ -318,14 +340,14 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
   Reporter quiet(Reporter::Mode::kQuiet);
   uint64_t rays = 0;
   PB_RETURN_IF_ERROR(bakeProbes(scene, tracer, points, direct_bake, quiet, &direct, &rays));
-  measureEndToEnd(scene, tracer, file, points, std::move(direct), out);
+  measureEndToEnd(scene, tracer, file, points, std::move(direct), out, settings.reader);
   out->rays = rays;
   return Status::ok();
 }
 
 void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                      const std::vector<glm::vec3>& points, std::vector<ProbeBake> direct,
-                     EndToEndResult* out) {
+                     EndToEndResult* out, Reader reader) {
   *out = EndToEndResult{};
 
   // A dark point's error is relative to 5% of the median peak, as irradiance_difference.h
@@ -339,11 +361,17 @@ void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFil
   out->floor = floor;
   ProbeInterpolator interp(file);
   interp.setVisibility(true);
+  std::unique_ptr<GodotReading> godot;
+  if (reader == Reader::kGodot && file.cells.dimension == 3) {
+    godot = std::make_unique<GodotReading>();
+    godot->bsp = buildGodotBsp(file.positions, file.cells.vertices);
+    godot->bounds = godotBounds(file.positions, file.metadata);
+  }
   const LightSites sites(scene);
   out->points.resize(points.size());
   parallelFor(points.size(), 4, [&](size_t begin, size_t end) {
     for (size_t i = begin; i != end; ++i)
-      out->points[i] = measurePoint(scene, tracer, file, interp, sites, points[i], direct[i], floor);
+      out->points[i] = measurePoint(scene, tracer, file, interp, godot.get(), sites, points[i], direct[i], floor);
   });
   // Totals in point order, so the sums do not depend on the threads. Every point has the same
   // number of values, so the RMS over all of them is the RMS of the points' RMS.

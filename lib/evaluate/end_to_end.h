@@ -45,11 +45,23 @@ namespace probebake {
 // the 12 cube-edge and the 8 cube-corner directions.
 const std::vector<glm::vec3>& evaluationNormals();
 
+// Whose reading of the file a measurement scores: probebake's (formats/, what `sample`
+// gives: visibility, bands 4 and 6, exact punctual lights and sun shadow maps), an L2-only
+// engine's (bands 0-2 with plain barycentric weights in the file's cells: no visibility, no
+// higher bands, no punctual lobes or shadow maps; what the Godot and Unity exports carry), or
+// Godot 4's own (the L2 of its export read as its light storage does: the tetrahedron its BSP
+// leads to, barycentrics clamped to [0, 1] one by one, nothing outside its `bounds`;
+// output/godot_bsp.h godotCapture).
+enum class Reader { kProbebake, kL2, kGodot };
+inline constexpr EnumName<Reader> kReaders[] = {
+    {Reader::kProbebake, "probebake"}, {Reader::kL2, "l2"}, {Reader::kGodot, "godot"}};
+
 struct EndToEndSettings {
   size_t points = 256;       // held-out points in free air when none are given
   size_t standing = 128;     // and where objects stand (standingPoints)
   uint32_t samples = 16384;  // paths per point for its exact irradiance
   uint64_t seed = 0;         // of the held-out points and their bakes (not the file's seed)
+  Reader reader = Reader::kProbebake;  // how the file is read (its readerView is the caller's)
 };
 
 // n deterministic held-out points in free air: inside the scene bounds, outside geometry, and
@@ -64,12 +76,6 @@ inline constexpr float kStandingMin = 0.05f, kStandingMax = 0.50f;
 std::vector<glm::vec3> standingPoints(const Scene& scene, const RayTracer& tracer, size_t n,
                                       uint64_t seed);
 
-// Whose reading of the file a measurement scores: probebake's (formats/, what `sample`
-// gives: visibility, bands 4 and 6, exact punctual lights and sun shadow maps) or an L2-only
-// engine's (bands 0-2 with plain barycentric weights in the file's cells: no visibility, no
-// higher bands, no punctual lobes or shadow maps; what the Godot and Unity exports carry).
-enum class Reader { kProbebake, kL2 };
-inline constexpr EnumName<Reader> kReaders[] = {{Reader::kProbebake, "probebake"}, {Reader::kL2, "l2"}};
 // The file as `reader` reads it (a copy without what that reader ignores).
 ProbeFile readerView(const ProbeFile& file, Reader reader);
 
@@ -125,7 +131,7 @@ Status evaluateEndToEnd(const Scene& scene, const RayTracer& tracer, const Probe
 // another file compared at the very same truth. `file` must have cells.
 void measureEndToEnd(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                      const std::vector<glm::vec3>& points, std::vector<ProbeBake> direct,
-                     EndToEndResult* out);
+                     EndToEndResult* out, Reader reader = Reader::kProbebake);
 
 // The held-out points of both bands: `free_air` heldOutPoints, then `standing` standingPoints
 // from index *first_standing on.

@@ -17,18 +17,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-// META space: six finite numbers, min corner then max corner, min <= max.
-bool parseSpace(const std::string& text, std::array<float, 6>* out) {
-  std::istringstream in(text);
-  for (size_t k = 0; k < 6; ++k) {
-    if (k > 0 && in.get() != ',') return false;
-    if (!(in >> (*out)[k]) || !std::isfinite((*out)[k])) return false;
-  }
-  if (in.peek() != std::char_traits<char>::eof()) return false;
-  for (size_t k = 0; k < 3; ++k)
-    if ((*out)[k] > (*out)[k + 3]) return false;
-  return true;
-}
 
 // What the probes hold of the scene's lights, as the file records it (META light_bake: one
 // mode per light in scene order), for the engine side: a light baked `indirect` must be
@@ -130,15 +118,12 @@ std::string godotExport(const ProbeFile& f) {
     << f.cells.vertices.size() << " tetrahedra (docs/engine_exports.md); lights baked: "
     << lightBakeOf(f) << "\n\n"
     << "[resource]\nprobe_data = {\n\"baked_exposure\": 1.0,\n";
-  std::array<float, 3> lo = f.positions[0], hi = lo;
-  for (const auto& p : f.positions)
-    for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
   // Godot lights no object whose centre lies outside `bounds`: the scene's space, where
   // objects move (META space; the probes sit inside walls by a few centimetres, and their own
   // box left every object near a wall, floor or ceiling unlit), with the probes.
-  std::array<float, 6> space;
-  if (parseSpace(metadataValue(f.metadata, "space"), &space))
-    for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], space[k]), hi[k] = std::max(hi[k], space[k + 3]);
+  const GodotBounds b = godotBounds(f.positions, f.metadata);
+  const std::array<float, 3>& lo = b.lo;
+  const std::array<float, 3>& hi = b.hi;
   {
     Packed bounds(o, "bounds", "AABB");
     bounds << lo[0] << lo[1] << lo[2] << hi[0] - lo[0] << hi[1] - lo[1] << hi[2] - lo[2];

@@ -3,12 +3,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+
 #include <glm/glm.hpp>
+
+#include "output/provenance.h"
 
 namespace probebake {
 namespace {
 
 using D3 = glm::dvec3;
+
+// META space: six finite numbers, min corner then max corner, min <= max.
+bool parseSpace(const std::string& text, std::array<float, 6>* out) {
+  std::istringstream in(text);
+  for (size_t k = 0; k < 6; ++k) {
+    if (k > 0 && in.get() != ',') return false;
+    if (!(in >> (*out)[k]) || !std::isfinite((*out)[k])) return false;
+  }
+  if (in.peek() != std::char_traits<char>::eof()) return false;
+  for (size_t k = 0; k < 3; ++k)
+    if ((*out)[k] > (*out)[k + 3]) return false;
+  return true;
+}
 
 struct Plane {
   D3 n{0.0};
@@ -192,6 +209,42 @@ int32_t godotBspLocate(const std::vector<GodotBspNode>& bsp, const std::array<fl
   }
   if (node == kGodotBspEmptyLeaf) return -1;
   return -node - 1;
+}
+
+GodotBounds godotBounds(const std::vector<std::array<float, 3>>& points, const std::string& metadata) {
+  GodotBounds b;
+  if (!points.empty()) b.lo = b.hi = points[0];
+  for (const auto& p : points)
+    for (size_t k = 0; k < 3; ++k) b.lo[k] = std::min(b.lo[k], p[k]), b.hi[k] = std::max(b.hi[k], p[k]);
+  std::array<float, 6> space;
+  if (parseSpace(metadataValue(metadata, "space"), &space))
+    for (size_t k = 0; k < 3; ++k) b.lo[k] = std::min(b.lo[k], space[k]), b.hi[k] = std::max(b.hi[k], space[k + 3]);
+  return b;
+}
+
+bool godotCapture(const std::vector<GodotBspNode>& bsp, const GodotBounds& bounds,
+                  const std::vector<std::array<float, 3>>& points,
+                  const std::vector<std::array<uint32_t, 4>>& tets, const std::array<float, 3>& p,
+                  std::array<uint32_t, 4>* probes, std::array<float, 4>* weights) {
+  if (!bounds.contains(p)) return false;
+  const int32_t t = godotBspLocate(bsp, p);
+  if (t < 0 || size_t(t) >= tets.size()) return false;
+  *probes = tets[size_t(t)];
+  glm::dvec3 v[4];
+  for (int k = 0; k < 4; ++k) {
+    const auto& q = points[(*probes)[size_t(k)]];
+    v[k] = glm::dvec3(q[0], q[1], q[2]);
+  }
+  const glm::dvec3 x(p[0], p[1], p[2]);
+  const double volume = glm::dot(v[1] - v[0], glm::cross(v[2] - v[0], v[3] - v[0]));
+  // Each coordinate is the volume of the tetrahedron with p in that corner's place.
+  for (int k = 0; k < 4; ++k) {
+    glm::dvec3 w[4] = {v[0], v[1], v[2], v[3]};
+    w[k] = x;
+    const double b = glm::dot(w[1] - w[0], glm::cross(w[2] - w[0], w[3] - w[0])) / volume;
+    (*weights)[size_t(k)] = float(std::clamp(b, 0.0, 1.0));
+  }
+  return true;
 }
 
 }  // namespace probebake

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace probebake {
@@ -28,5 +29,24 @@ std::vector<GodotBspNode> buildGodotBsp(const std::vector<std::array<float, 3>>&
 
 // Godot's descent (lightmap_tap_sh_light): the tetrahedron for p, or -1 at an empty leaf.
 int32_t godotBspLocate(const std::vector<GodotBspNode>& bsp, const std::array<float, 3>& p);
+
+// The `bounds` the Godot export writes: the probes' box joined with the scene's space (META
+// space). Godot gives no probe light to an object whose centre lies outside it.
+struct GodotBounds {
+  std::array<float, 3> lo{}, hi{};
+  bool contains(const std::array<float, 3>& p) const {
+    return p[0] >= lo[0] && p[1] >= lo[1] && p[2] >= lo[2] && p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2];
+  }
+};
+GodotBounds godotBounds(const std::vector<std::array<float, 3>>& points, const std::string& metadata);
+
+// What Godot 4 reads at p from the exported data (lightmap_tap_sh_light): the tetrahedron
+// its BSP leads p to, and p's barycentric coordinates in it each clamped to [0, 1], not
+// renormalized (outside the hull they sum to less or more than 1). false where Godot reads
+// nothing: outside `bounds` or at an empty leaf.
+bool godotCapture(const std::vector<GodotBspNode>& bsp, const GodotBounds& bounds,
+                  const std::vector<std::array<float, 3>>& points,
+                  const std::vector<std::array<uint32_t, 4>>& tets, const std::array<float, 3>& p,
+                  std::array<uint32_t, 4>* probes, std::array<float, 4>* weights);
 
 }  // namespace probebake

@@ -24,6 +24,9 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   if (request.reader != Reader::kProbebake) decoded.file = readerView(decoded.file, request.reader);
   if (decoded.file.cells.vertices.empty())
     return {ErrorCode::kBadInput, request.probes_path + ": the file has no cells to interpolate in"};
+  if (request.reader == Reader::kGodot && decoded.file.cells.dimension != 3)
+    return {ErrorCode::kBadInput, request.probes_path + ": Godot reads tetrahedra, and the file's cells are " +
+                                      std::to_string(decoded.file.cells.dimension) + "-dimensional (as export --to godot refuses it)"};
   std::vector<glm::vec3> points;
   if (!request.points_path.empty()) {
     PB_RETURN_IF_ERROR(readPositionsFile(request.points_path, &points));
@@ -65,8 +68,9 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
     return {ErrorCode::kBadInput, request.scene.scene_path + ": no free-air point to evaluate at"};
   reporter.stage("evaluate: " + std::to_string(points.size()) + " points, " +
                  std::to_string(request.end_to_end.samples) + " paths each");
-  PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake,
-                                      request.end_to_end, result));
+  EndToEndSettings e2e = request.end_to_end;
+  e2e.reader = request.reader;
+  PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, points, request.scene.bake, e2e, result));
   summarizeBands(first_standing, result);
   if (request.slice_columns > 0 && slice) {
     const float y = std::isnan(request.slice_y)
@@ -77,7 +81,7 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
     EndToEndResult at_slice;
     if (!grid.points.empty())
       PB_RETURN_IF_ERROR(evaluateEndToEnd(scene, *tracer, decoded.file, grid.points,
-                                          request.scene.bake, request.end_to_end, &at_slice));
+                                          request.scene.bake, e2e, &at_slice));
     *slice = endToEndSliceImage(grid, at_slice,
                                 {{"probebake:tool", "probebake " PROBEBAKE_VERSION},
                                  {"probebake:probes", request.probes_path}});
