@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "cells/tetrahedralize.h"
 #include "import/gltf_import.h"
 #include "placement/evaluation.h"
 #include "placement/placement.h"
@@ -50,7 +51,9 @@ TEST(Placement, AdaptiveOctreeIsFineNearSurfacesAndCoarseInEmptySpace) {
     const float nearest = std::min({to_floor, to_ceiling, to_block});
     // Fine cells exist only near geometry: marked cells reach up to 2 cells past a triangle's
     // box, their unmarked siblings one more, and a centre is half a cell in: 3.5 cells.
-    if (p.spacing <= finest + 1e-4f) EXPECT_LE(nearest, 3.5f * p.spacing + 1e-4f) << p.position.y;
+    // Plus the move off the lattice (kGeneralPosition of the spacing along each axis).
+    if (p.spacing <= finest + 1e-4f)
+      EXPECT_LE(nearest, (3.5f + 1.8f * kGeneralPosition) * p.spacing + 1e-4f) << p.position.y;
   }
   EXPECT_LE(finest, 0.5f);
   EXPECT_GE(coarsest, 4 * finest);
@@ -361,6 +364,95 @@ TEST(Placement, FeatureLevelsRefineBesideALightButNotBesideGlowingWalls) {
     }
     EXPECT_EQ(elsewhere, 0u);
   }
+}
+
+// The smallest, over every cell, of how far the nearest other probe around it (a vertex of a
+// cell sharing one of its vertices) lies outside its circumsphere: its power |q - o|^2 - r^2
+// over the cell's longest edge squared. Above 0 the tetrahedralization is Delaunay; well above
+// rounding, the only one there is, so any Delaunay of the positions (an engine's) gives these
+// cells.
+double delaunayMargin(const std::vector<glm::vec3>& positions, const Cells& cells) {
+  std::vector<std::vector<uint32_t>> around(positions.size());
+  for (uint32_t c = 0; c < cells.vertices.size(); ++c)
+    for (int k = 0; k < 4; ++k) around[cells.vertices[c][size_t(k)]].push_back(c);
+  double margin = INFINITY;
+  for (const auto& cell : cells.vertices) {
+    glm::dvec3 v[4];
+    for (int k = 0; k < 4; ++k) v[k] = glm::dvec3(positions[cell[size_t(k)]]);
+    // Circumcentre o: 2 (v_k - v_0) . o = |v_k|^2 - |v_0|^2, relative to v_0.
+    const glm::dvec3 a = v[1] - v[0], b = v[2] - v[0], c = v[3] - v[0];
+    const double det = 2 * glm::dot(a, glm::cross(b, c));
+    const glm::dvec3 o = (glm::dot(a, a) * glm::cross(b, c) + glm::dot(b, b) * glm::cross(c, a) +
+                          glm::dot(c, c) * glm::cross(a, b)) / det;
+    const double r2 = glm::dot(o, o);
+    double edge2 = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) edge2 = std::max(edge2, glm::dot(v[i] - v[j], v[i] - v[j]));
+    for (int k = 0; k < 4; ++k)
+      for (uint32_t other : around[cell[size_t(k)]])
+        for (int j = 0; j < 4; ++j) {
+          const uint32_t q = cells.vertices[other][size_t(j)];
+          if (std::find(cell.begin(), cell.end(), q) != cell.end()) continue;
+          const glm::dvec3 d = glm::dvec3(positions[q]) - v[0] - o;
+          margin = std::min(margin, (glm::dot(d, d) - r2) / edge2);
+        }
+  }
+  return margin;
+}
+
+TEST(Placement, LatticeProbesAreMovedToGeneralPositionSoTheirDelaunayIsUnique) {
+  // A plain lattice: eight corners of every cube on one sphere (margin 0: many Delaunays).
+  Bounds box;
+  box.extend({0, 0, 0});
+  box.extend({2, 1, 1.5f});
+  GridSettings g;
+  g.spacing = 0.25f;
+  std::vector<glm::vec3> lattice;
+  float used = 0;
+  ASSERT_TRUE(placeGrid(box, g, &lattice, &used).isOk());
+  Cells cells;
+  CellReport report;
+  ASSERT_TRUE(buildCells(lattice, &cells, &report).isOk());
+  EXPECT_LT(delaunayMargin(lattice, cells), 1e-9);
+  // Moved off it (as placement moves grid probes), the cells' spheres are empty with room.
+  std::vector<PlacedProbe> placed;
+  for (const glm::vec3& q : lattice) {
+    PlacedProbe p;
+    p.candidate = p.position = q;
+    p.spacing = p.box_step = used;
+    placed.push_back(p);
+  }
+  toGeneralPosition(box, &placed);
+  std::vector<glm::vec3> moved;
+  size_t on_layer = 0, in_lattice_layer = 0;
+  float bottom = INFINITY;
+  for (const glm::vec3& q : lattice) bottom = std::min(bottom, q.y);
+  for (const glm::vec3& q : lattice) in_lattice_layer += q.y == bottom;
+  for (size_t i = 0; i < placed.size(); ++i) {
+    moved.push_back(placed[i].position);
+    EXPECT_LE(glm::length(placed[i].position - lattice[i]), 1.8f * kGeneralPosition * used);
+    on_layer += placed[i].position.y == bottom;  // the outer layers stay planar
+  }
+  EXPECT_EQ(on_layer, in_lattice_layer);
+  EXPECT_GT(on_layer, 20u);
+  ASSERT_TRUE(buildCells(moved, &cells, &report).isOk());
+  EXPECT_GT(delaunayMargin(moved, cells), 1e-6);
+  // And so does a default placement of the bundled Cornell box (octree levels, relocated
+  // probes, probes around the light).
+  Scene scene;
+  Reporter quiet(Reporter::Mode::kQuiet);
+  ASSERT_TRUE(importGltf(testing::sourcePath("scenes/cornell_box.gltf"), {}, quiet, &scene).isOk());
+  std::unique_ptr<RayTracer> tracer;
+  ASSERT_TRUE(RayTracer::build(scene, &tracer).isOk());
+  PlacementSettings ps;
+  ps.mode = PlacementMode::kGrid;
+  ps.adaptive_levels = 1;
+  ps.feature_levels = 1;
+  Placement placement;
+  ASSERT_TRUE(placeProbes(scene, *tracer, ps, {}, &placement).isOk());
+  const ProbeSet probes = keptProbes(placement);
+  ASSERT_TRUE(buildCells(probes.positions, &cells, &report).isOk());
+  EXPECT_GT(delaunayMargin(probes.positions, cells), 1e-6) << probes.size() << " probes";
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <tuple>
 #include <unordered_map>
@@ -465,6 +466,32 @@ void mergeNearDuplicates(float marker_tolerance, std::vector<PlacedProbe>* probe
 
 }  // namespace
 
+void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes) {
+  for (PlacedProbe& p : *probes) {
+    if (p.source == ProbeSource::kMarker || p.source == ProbeSource::kPositions || !(p.spacing > 0)) continue;
+    // A probe on its lattice's outer layer stays in it (the hull's faces stay the layers'
+    // planes, which HUL0's outer cells read from): it moves only within the layer, where four
+    // points off a circle are enough.
+    const Bounds box = p.box_step > 0 ? gridBox(space, p.box_step) : Bounds{};
+    // A hash of the candidate's bits: the same offset for the same probe, whatever the order.
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t bits;
+      std::memcpy(&bits, &p.candidate[k], 4);
+      h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
+      h ^= h >> 29;
+    }
+    glm::vec3 offset;
+    for (int k = 0; k < 3; ++k) {
+      h = h * 6364136223846793005ull + 1442695040888963407ull;
+      const bool on_layer = !box.empty && (p.position[k] == box.min[k] || p.position[k] == box.max[k]);
+      offset[k] = on_layer ? 0.0f : float(double(h >> 40) / double(1u << 24) * 2.0 - 1.0);
+    }
+    p.candidate += kGeneralPosition * p.spacing * offset;
+    p.position = p.candidate;
+  }
+}
+
 Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
                    const std::vector<glm::vec3>& positions, Placement* out) {
   *out = Placement{};
@@ -564,6 +591,8 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
       break;
     case PlacementMode::kAuto: break;
   }
+  // Before validity, which then judges (and relocates) the moved candidates.
+  toGeneralPosition(scene.space(), &probes);
   if (settings.validity) {
     std::vector<glm::vec3> candidates;
     std::vector<float> spacings, box_steps;

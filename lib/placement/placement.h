@@ -95,6 +95,17 @@ struct Placement {
   size_t count(ProbeStatus s) const;
 };
 
+// Grid, volume and lattice candidates (not markers or given positions) are moved by up to
+// kGeneralPosition of their local spacing along each axis, deterministically (a hash of the
+// candidate point), before validity judges them: a lattice has five points on one sphere in every cube and four on one
+// plane on every face, so its Delaunay tetrahedralization is not unique, and an engine that
+// builds its own from the positions (Unity) could pick other cells than the file's. Moved off
+// the lattice, it is unique (tests/placement_test.cpp checks every cell's sphere is empty with
+// a margin). A centimetre at a half-metre spacing: nothing an interpolated field shows.
+inline constexpr float kGeneralPosition = 0.02f;
+// A probe on the outer layer of its lattice (gridBox(space, box_step)) moves only within it.
+void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes);
+
 // auto: `positions` if given; else the scene's markers and volumes if it has any; else a grid.
 // Markers and given positions are kept exactly where they are (no validity move). Probes
 // closer than a tenth of the local spacing to an earlier one (markers first, then unmoved,
