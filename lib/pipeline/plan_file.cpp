@@ -414,7 +414,7 @@ std::string planContentError(const BakePlan& plan) {
   uint64_t kept = 0;
   for (size_t i = 0; i < p.probes.size(); ++i) {
     const PlacedProbe& q = p.probes[i];
-    if (uint32_t(q.source) > uint32_t(ProbeSource::kLight) || uint32_t(q.status) > uint32_t(ProbeStatus::kPruned))
+    if (uint32_t(q.source) > uint32_t(ProbeSource::kWall) || uint32_t(q.status) > uint32_t(ProbeStatus::kPruned))
       return "candidate " + std::to_string(i) + " has an unknown source or status";
     if (!finite3(q.candidate) || !finite3(q.position) ||
         glm::any(glm::greaterThan(glm::abs(q.position), glm::vec3(1e18f))) ||

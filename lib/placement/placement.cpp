@@ -466,6 +466,24 @@ void mergeNearDuplicates(float marker_tolerance, std::vector<PlacedProbe>* probe
 
 }  // namespace
 
+// Each component in [-1, 1), from a hash of the point's bits: the same for the same point,
+// whatever the order probes come in.
+glm::vec3 offAxisShift(const glm::vec3& point) {
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (int k = 0; k < 3; ++k) {
+    uint32_t bits;
+    std::memcpy(&bits, &point[k], 4);
+    h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 29;
+  }
+  glm::vec3 u;
+  for (int k = 0; k < 3; ++k) {
+    h = h * 6364136223846793005ull + 1442695040888963407ull;
+    u[k] = float(double(h >> 40) / double(1u << 24) * 2.0 - 1.0);
+  }
+  return u;
+}
+
 void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes) {
   for (PlacedProbe& p : *probes) {
     if (p.source == ProbeSource::kMarker || p.source == ProbeSource::kPositions || !(p.spacing > 0)) continue;
@@ -473,23 +491,41 @@ void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes) {
     // planes, which HUL0's outer cells read from): it moves only within the layer, where four
     // points off a circle are enough.
     const Bounds box = p.box_step > 0 ? gridBox(space, p.box_step) : Bounds{};
-    // A hash of the candidate's bits: the same offset for the same probe, whatever the order.
-    uint64_t h = 0x9E3779B97F4A7C15ull;
-    for (int k = 0; k < 3; ++k) {
-      uint32_t bits;
-      std::memcpy(&bits, &p.candidate[k], 4);
-      h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
-      h ^= h >> 29;
-    }
-    glm::vec3 offset;
-    for (int k = 0; k < 3; ++k) {
-      h = h * 6364136223846793005ull + 1442695040888963407ull;
-      const bool on_layer = !box.empty && (p.position[k] == box.min[k] || p.position[k] == box.max[k]);
-      offset[k] = on_layer ? 0.0f : float(double(h >> 40) / double(1u << 24) * 2.0 - 1.0);
-    }
+    glm::vec3 offset = offAxisShift(p.candidate);
+    for (int k = 0; k < 3; ++k)
+      if (!box.empty && (p.position[k] == box.min[k] || p.position[k] == box.max[k])) offset[k] = 0.0f;
     p.candidate += kGeneralPosition * p.spacing * offset;
     p.position = p.candidate;
   }
+}
+
+void placeBesideThinWalls(const RayTracer& tracer, std::vector<PlacedProbe>* probes) {
+  static const glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<PlacedProbe> added;
+  for (size_t i = 0; i < probes->size(); ++i) {
+    const PlacedProbe& p = (*probes)[i];
+    if (!p.kept() || (p.source != ProbeSource::kGrid && p.source != ProbeSource::kVolume) || !(p.spacing > 0))
+      continue;
+    const float s = p.spacing, offset = kWallOffset * s;
+    for (const glm::vec3& dir : kAxes) {
+      Hit front, back;
+      if (!tracer.intersect(p.position, dir, 0.0f, s, &front) || glm::dot(front.normal, dir) >= 0.0f) continue;
+      if (front.t < 2.0f * offset) continue;  // the probe is at the face already
+      const glm::vec3 at = p.position + front.t * dir;
+      if (!tracer.intersect(at + 1e-4f * s * dir, dir, 0.0f, s, &back) || glm::dot(back.normal, dir) <= 0.0f)
+        continue;  // not a wall with a back within the spacing
+      PlacedProbe w = p;
+      w.candidate = w.position = p.position + (front.t - offset) * dir;
+      // Off the layer's plane (along the axis only: across it the probe is its parent's, which
+      // validity accepted), by less than the offset.
+      w.candidate = w.position += kGeneralPosition * s * glm::dot(offAxisShift(w.position), dir) * dir;
+      w.source = ProbeSource::kWall;
+      w.status = ProbeStatus::kValid;
+      w.box_step = 0;
+      added.push_back(w);
+    }
+  }
+  probes->insert(probes->end(), added.begin(), added.end());
 }
 
 Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementSettings& settings,
@@ -613,6 +649,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
       p.backface_share = v[k].backface_share;
     }
   }
+  placeBesideThinWalls(tracer, &probes);
   // Markers stay where the artist put them, but one inside geometry will come out dark.
   for (auto& p : probes)
     if (p.source == ProbeSource::kMarker) {

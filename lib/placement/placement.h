@@ -30,7 +30,7 @@ Status placeGrid(const Bounds& bounds, const GridSettings& settings, std::vector
                  float* spacing_used);
 
 enum class PlacementMode { kAuto, kGrid, kMarkers, kVolumes, kPositions };
-enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined, kLight };
+enum class ProbeSource : uint8_t { kGrid, kVolume, kMarker, kPositions, kRefined, kLight, kWall };
 
 inline constexpr EnumName<PlacementMode> kPlacementModes[] = {
     {PlacementMode::kAuto, "auto"},       {PlacementMode::kGrid, "grid"},
@@ -39,7 +39,8 @@ inline constexpr EnumName<PlacementMode> kPlacementModes[] = {
 inline constexpr EnumName<ProbeSource> kProbeSources[] = {
     {ProbeSource::kGrid, "grid"},           {ProbeSource::kVolume, "volume"},
     {ProbeSource::kMarker, "marker"},       {ProbeSource::kPositions, "positions"},
-    {ProbeSource::kRefined, "refined"},     {ProbeSource::kLight, "light"}};
+    {ProbeSource::kRefined, "refined"},     {ProbeSource::kLight, "light"},
+    {ProbeSource::kWall, "wall"}};
 inline constexpr EnumName<ProbeStatus> kProbeStatuses[] = {
     {ProbeStatus::kValid, "valid"},
     {ProbeStatus::kRelocated, "relocated"},
@@ -105,6 +106,19 @@ struct Placement {
 inline constexpr float kGeneralPosition = 0.02f;
 // A probe on the outer layer of its lattice (gridBox(space, box_step)) moves only within it.
 void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes);
+
+// Probes on both faces of every thin wall. A reader without visibility (Godot, Unity: plain
+// barycentric weights) interpolates across a wall wherever a cell has probes on both sides,
+// and the probes nearest a wall sit half a cell from it: a point up to that far behind a lit
+// wall read the lit side (bundled two rooms, --reader l2: 14% of the lit side 5 cm behind the
+// wall, 26% at 3 cm). So each kept grid or volume probe looks along the six axes; where a
+// front face lies within its spacing and the surface's back face within the spacing past it
+// (a wall, not a room's shell), a probe goes kWallOffset of the spacing in front of the face.
+// Both sides' probes do it, so the wall gets a layer on each face and the cells across it
+// are the thin ones between the layers. Each is moved off its layer's plane by up to
+// kGeneralPosition of the spacing along the axis (in the plane it is where its parent is).
+inline constexpr float kWallOffset = 0.05f;
+void placeBesideThinWalls(const RayTracer& tracer, std::vector<PlacedProbe>* probes);
 
 // auto: `positions` if given; else the scene's markers and volumes if it has any; else a grid.
 // Markers and given positions are kept exactly where they are (no validity move). Probes
