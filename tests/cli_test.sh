@@ -74,6 +74,26 @@ expect 65 "probe 0 and probe 3 coincide" -- "$PB" "$SRC/scenes/furnace_box.gltf"
 echo '[[0,0,0],[0.5,0,0],[0,0,0.5],[0.5,0,0.5]]' >"$T/coplanar.json"
 "$PB" -q "$SRC/scenes/furnace_box.gltf" -o "$T/c.bin" --positions "$T/coplanar.json" --samples 8 || fail "coplanar bake"
 "$PB" info "$T/c.bin" | grep -q "cells: 2 triangles" || fail "coplanar set did not give 2 triangles"
+# --wall-probes: an engine's reading without visibility (sample --no-visibility) 5 cm behind
+# the two rooms' wall, over the lit side's reading at the mirrored point (the dark room is
+# black there): most of the lit side without them, none of it with them.
+behind() {
+  python3 - "$PB" "$1" <<'PY'
+import json, subprocess, sys
+pb, f = sys.argv[1:]
+def peak(x, y, z, plain):
+    out = subprocess.run([pb, "sample", f, "--at", f"{x},{y},{z}", "--json"] + (["--no-visibility"] if plain else []),
+                         capture_output=True, text=True, check=True).stdout
+    return max(max(v["lux"]) for v in json.loads(out)["irradiance"].values())
+print(max(peak(0.06, y, z, True) / peak(-0.06, y, z, False) for y in (0.5, 1.0, 1.5) for z in (-0.5, 0.0, 0.5)))
+PY
+}
+"$PB" -q "$SRC/scenes/two_rooms.gltf" -o "$T/tr.bin" --quality draft --samples 64 || fail "two rooms draft"
+"$PB" -q "$SRC/scenes/two_rooms.gltf" -o "$T/trw.bin" --quality draft --samples 64 --wall-probes || fail "two rooms --wall-probes"
+"$PB" info "$T/trw.bin" | grep -q "wall_probes=on" || fail "META lacks wall_probes=on"
+python3 -c "import sys; a, b = map(float, sys.argv[1:]); sys.exit(not (a > 0.2 and b < 0.02))" "$(behind "$T/tr.bin")" "$(behind "$T/trw.bin")" ||
+  fail "leak 5 cm behind the wall: $(behind "$T/tr.bin") without wall probes, $(behind "$T/trw.bin") with"
+
 # evaluate --reader: Godot reads tetrahedra only; its reading is named in the JSON.
 expect 65 "Godot reads tetrahedra" -- "$PB" evaluate "$T/c.bin" "$SRC/scenes/furnace_box.gltf" --reader godot --count 4 --standing 0 --samples 8
 "$PB" evaluate -q "$T/lb.bin" "$SUN" --count 8 --standing 0 --samples 64 --reader godot --json "$T/lg.eval.json" &&

@@ -163,12 +163,16 @@ TEST(Pipeline, WrittenFileDecodesWithTheGridAndCells) {
   const auto bytes = bytesOf(s.output_path);
   const DecodeResult d = decodeProbeFile(bytes.data(), bytes.size());
   ASSERT_TRUE(d.ok) << d.error;
-  // ceil(0.55 / 0.15) + 1 = 5 nodes per axis, spanning the bounds, and probes on both faces
-  // of the blocks (thinner than the spacing: placeBesideThinWalls); candidates inside the
+  // ceil(0.55 / 0.15) + 1 = 5 nodes per axis, spanning the bounds; candidates inside the
   // blocks are relocated or dropped.
-  EXPECT_GT(r.candidates, 5u * 5u * 5u);
-  EXPECT_LT(r.candidates, 2u * 5u * 5u * 5u);
-  EXPECT_EQ(d.file.positions.size() + r.dropped.size(), r.candidates);
+  EXPECT_EQ(r.candidates, 5u * 5u * 5u);
+  EXPECT_EQ(d.file.positions.size() + r.dropped.size(), 5u * 5u * 5u);
+  // With --wall-probes, probes on both faces of the blocks (thinner than the spacing) too.
+  s.placement.wall_probes = true;
+  PipelineResult walls;
+  ASSERT_TRUE(runPipeline(s, quiet, &walls).isOk());
+  EXPECT_GT(walls.candidates, 5u * 5u * 5u);
+  EXPECT_LT(walls.candidates, 2u * 5u * 5u * 5u);
   EXPECT_EQ(d.file.cells.dimension, 3u);
   EXPECT_GT(d.file.cells.vertices.size(), 0u);
   EXPECT_NE(d.file.metadata.find("samples=64"), std::string::npos);

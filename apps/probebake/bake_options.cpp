@@ -34,6 +34,11 @@ void addBakeOptions(CLI::App& app, BakeCommandLine* cl) {
                                 "lights (emissive surfaces), down to --spacing / 2^F there "
                                 "(default: the quality preset's)")
                      ->check(CLI::Range(0u, 4u));
+  app.add_flag("--wall-probes", s.placement.wall_probes,
+               "grid and volume placement: probes on both faces of every wall thinner than the "
+               "spacing, so that an engine reading the file without visibility (export --to "
+               "godot or unity: plain barycentric weights) does not interpolate across the wall "
+               "(docs/engine_exports.md); probebake's own reader does not need them");
   app.add_option("--positions", s.positions_path,
                  "JSON array of [x, y, z] (scene space): bake probes exactly there");
   app.add_option("--samples", given.samples,

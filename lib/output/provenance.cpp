@@ -143,6 +143,7 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     for (size_t i = 0; i < scene.light_bake.size(); ++i) t << (i ? "," : "") << nameOf(kLightBakeNames, scene.light_bake[i]);
     t << "\n";
   }
+  if (settings.placement.wall_probes) t << "wall_probes=on\n";
   t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
   if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";
   t << "denoise=" << (denoised ? "on" : "off") << "\n";  // as applied

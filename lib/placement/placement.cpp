@@ -649,7 +649,7 @@ Status placeProbes(const Scene& scene, const RayTracer& tracer, const PlacementS
       p.backface_share = v[k].backface_share;
     }
   }
-  placeBesideThinWalls(tracer, &probes);
+  if (settings.wall_probes) placeBesideThinWalls(tracer, &probes);
   // Markers stay where the artist put them, but one inside geometry will come out dark.
   for (auto& p : probes)
     if (p.source == ProbeSource::kMarker) {

@@ -69,6 +69,8 @@ struct PlacementSettings {
   // Density around point and spot lights on the scene grid (placeAroundLights), where their
   // 1/r^2 falloff and the pool of light they cast change faster than the grid's spacing.
   bool around_lights = true;
+  // Probes on both faces of thin walls (placeBesideThinWalls), for readers without visibility.
+  bool wall_probes = false;
   bool validity = true;  // relocate or drop grid and volume probes inside geometry
   ValiditySettings validity_settings;
 };
@@ -117,6 +119,9 @@ void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes);
 // Both sides' probes do it, so the wall gets a layer on each face and the cells across it
 // are the thin ones between the layers. Each is moved off its layer's plane by up to
 // kGeneralPosition of the spacing along the axis (in the plane it is where its parent is).
+// Off by default (--wall-probes): probebake's own reader has visibility, and a probe this near
+// a wall has a coarse depth map there, so its light can reach a point behind the wall (the
+// shared zdm2: one standing point read 254% of its floor-relative peak).
 inline constexpr float kWallOffset = 0.05f;
 void placeBesideThinWalls(const RayTracer& tracer, std::vector<PlacedProbe>* probes);
 
