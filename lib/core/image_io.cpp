@@ -42,6 +42,12 @@ std::string oneLine(std::string s) {
   return s;
 }
 
+// An environment map of w x h: at most kMaxImagePixels.
+Status imageSizeProblem(const std::string& path, int64_t w, int64_t h) {
+  if (w > 0 && h > 0 && w * h <= kMaxImagePixels) return Status::ok();
+  return {ErrorCode::kBadInput, path + ": image size " + std::to_string(w) + "x" + std::to_string(h) + " is not usable"};
+}
+
 Status textureSizeProblem(int64_t w, int64_t h, int channels) {
   if (w > 0 && h > 0 && w <= kMaxTextureSide && h <= kMaxTextureSide) return Status::ok();
   return {ErrorCode::kBadInput, "image of " + std::to_string(w) + "x" + std::to_string(h) + "x" +
@@ -244,8 +250,7 @@ Status readRadiance(const std::string& path, const std::vector<unsigned char>& b
   const std::string res = line();
   if (std::sscanf(res.c_str(), "-Y %d +X %d%c", &h, &w, &tail) != 2 || w <= 0 || h <= 0)
     return bad("Radiance orientation '" + res.substr(0, 40) + "' is not read (only -Y H +X W)");
-  if (int64_t(w) * h > kMaxImagePixels)
-    return bad("image size " + std::to_string(w) + "x" + std::to_string(h) + " is not usable");
+  PB_RETURN_IF_ERROR(imageSizeProblem(path, w, h));
   std::vector<uint8_t> scan(size_t(w) * 4);
   rgb->assign(size_t(w) * size_t(h) * 3, 0.0f);
   for (int y = 0; y < h; ++y) {
@@ -289,9 +294,7 @@ Status readExr(const std::string& path, int* width, int* height, std::vector<flo
     Imf::InputFile in(path.c_str(), 1);
     const Imath::Box2i dw = in.header().dataWindow();
     const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
-    if (w <= 0 || h <= 0 || w * h > kMaxImagePixels)
-      return {ErrorCode::kBadInput, path + ": image size " + std::to_string(w) + "x" +
-                                        std::to_string(h) + " is not usable"};
+    PB_RETURN_IF_ERROR(imageSizeProblem(path, w, h));
     const Imf::ChannelList& channels = in.header().channels();
     std::vector<std::string> names;
     if (channels.findChannel("R") && channels.findChannel("G") && channels.findChannel("B")) {

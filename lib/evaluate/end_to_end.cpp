@@ -132,7 +132,6 @@ CellWeights restricted(CellWeights w, const std::vector<bool>& use) {
   return w;
 }
 
-// One point: the terms of its error, and what it is near.
 // How a reader finds a point's probes and weights: probebake's walk (`godot` null), or
 // Godot's capture.
 struct GodotReading {
@@ -152,6 +151,7 @@ CellWeights locateFor(const ProbeInterpolator& interp, const ProbeFile& file, co
   return g;
 }
 
+// One point: the terms of its error, and what it is near.
 PointError measurePoint(const Scene& scene, const RayTracer& tracer, const ProbeFile& file,
                         const ProbeInterpolator& interp, const GodotReading* godot,
                         const LightSites& sites, const glm::vec3& p, const ProbeBake& direct,

@@ -46,6 +46,25 @@ std::string formatFloat(float v) {
   return o.str();
 }
 
+std::string lightBakeMeta(const std::vector<LightBake>& modes) {
+  if (std::all_of(modes.begin(), modes.end(), [](LightBake m) { return m == LightBake::kAll; })) return "";
+  std::string text;
+  for (size_t i = 0; i < modes.size(); ++i) text += (i ? "," : "") + std::string(nameOf(kLightBakeNames, modes[i]));
+  return text;
+}
+
+bool parseLightBakeMeta(const std::string& text, std::vector<LightBake>* modes) {
+  modes->clear();
+  for (size_t at = 0; !text.empty() && at <= text.size();) {
+    const size_t comma = std::min(text.find(',', at), text.size());
+    LightBake mode;
+    if (!parseName(kLightBakeNames, text.substr(at, comma - at), &mode)) return false;
+    modes->push_back(mode);
+    at = comma + 1;
+  }
+  return true;
+}
+
 std::string hashHex(uint64_t hash) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)hash);
@@ -137,12 +156,7 @@ std::string settingsText(const PipelineSettings& settings, const Placement& plac
     t << "space=" << formatFloat(space.min.x) << "," << formatFloat(space.min.y) << ","
       << formatFloat(space.min.z) << "," << formatFloat(space.max.x) << ","
       << formatFloat(space.max.y) << "," << formatFloat(space.max.z) << "\n";
-  // What the probes hold of each light, in scene order, when some light is not baked `all`.
-  if (std::any_of(scene.light_bake.begin(), scene.light_bake.end(), [](LightBake m) { return m != LightBake::kAll; })) {
-    t << "light_bake=";
-    for (size_t i = 0; i < scene.light_bake.size(); ++i) t << (i ? "," : "") << nameOf(kLightBakeNames, scene.light_bake[i]);
-    t << "\n";
-  }
+  if (const std::string modes = lightBakeMeta(scene.light_bake); !modes.empty()) t << "light_bake=" << modes << "\n";
   if (settings.placement.wall_probes) t << "wall_probes=on\n";
   t << "radiance_cache=" << nameOf(kRadianceCacheModes, cache_used) << "\n";  // as used
   if (cache_used != RadianceCacheMode::kOff) t << "cache_resolution=" << settings.cache.resolution << "\n";

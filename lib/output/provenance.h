@@ -34,6 +34,12 @@ std::string provenanceMetadata(const PipelineSettings& settings, const Placement
 // The value of `key` in META text ("key=value" lines), or "" when it has none.
 std::string metadataValue(const std::string& metadata, const std::string& key);
 
+// META light_bake, what the probes hold of each light in scene order: the modes comma-separated,
+// or "" when every light is baked `all` (the key is then not written). parseLightBakeMeta
+// reads it back ("" gives no modes); false when it is not such a list.
+std::string lightBakeMeta(const std::vector<LightBake>& modes);
+bool parseLightBakeMeta(const std::string& text, std::vector<LightBake>* modes);
+
 // A 64-bit hash as META writes it: 16 lowercase hex digits.
 std::string hashHex(uint64_t hash);
 

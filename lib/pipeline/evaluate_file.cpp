@@ -40,15 +40,9 @@ Status runEvaluation(const EvaluateRequest& request, Reporter& reporter, EndToEn
   // direct light left out of the truth too, one baked `none` all of its light.
   PipelineSettings scene_settings = request.scene;
   const std::string light_bake = metadataValue(decoded.file.metadata, "light_bake");
-  for (size_t at = 0; !light_bake.empty() && at <= light_bake.size();) {
-    const size_t comma = std::min(light_bake.find(',', at), light_bake.size());
-    LightBake mode;
-    if (!parseName(kLightBakeNames, light_bake.substr(at, comma - at), &mode))
-      return {ErrorCode::kBadInput, request.probes_path + ": META light_bake '" + light_bake.substr(0, 200) +
-                                        "' is not a list of all, indirect and none"};
-    scene_settings.import.light_bake_record.push_back(mode);
-    at = comma + 1;
-  }
+  if (!parseLightBakeMeta(light_bake, &scene_settings.import.light_bake_record))
+    return {ErrorCode::kBadInput, request.probes_path + ": META light_bake '" + light_bake.substr(0, 200) +
+                                      "' is not a list of all, indirect and none"};
   Scene scene;
   PB_RETURN_IF_ERROR(importScene(scene_settings, reporter, &scene));
   std::unique_ptr<RayTracer> tracer;

@@ -466,6 +466,8 @@ void mergeNearDuplicates(float marker_tolerance, std::vector<PlacedProbe>* probe
 
 }  // namespace
 
+namespace {
+
 // Each component in [-1, 1), from a hash of the point's bits: the same for the same point,
 // whatever the order probes come in.
 glm::vec3 offAxisShift(const glm::vec3& point) {
@@ -483,6 +485,8 @@ glm::vec3 offAxisShift(const glm::vec3& point) {
   }
   return u;
 }
+
+}  // namespace
 
 void toGeneralPosition(const Bounds& space, std::vector<PlacedProbe>* probes) {
   for (PlacedProbe& p : *probes) {
